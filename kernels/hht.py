@@ -56,8 +56,8 @@ N_K = 30
 S_N, S_X, S_XD, S_XA, S_FC, S_XPREV = 0, 1, 2, 3, 4, 5  # step count, slider x, x', x'', fc
 S_COS, S_SIN = 6, 7  # cos ωt_n, sin ωt_n
 S_GOLD, S_P2OLD = 8, 9  # a²φ + d̄φ' and φ'' at t_n (the α-weighted support terms)
-S_WSUP, S_WVIS, S_PSUP, S_PVIS = 10, 11, 12, 13  # work of support, viscous loss; their rates
-N_ST = 14
+S_WSUP, S_WVIS = 10, 11  # work done by the support, energy lost to viscosity, since t = 0
+N_ST = 12
 
 # --- stats: impact statistics accumulated by advance (indices) -------------------------
 T_STEPS, T_IMPACTS, T_CONTACT_STEPS, T_MAX_PEN, T_MAX_FC = 0, 1, 2, 3, 4
@@ -152,7 +152,6 @@ def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, 
     st[S_XPREV] = x0 - dt * xdot0
     st[S_COS], st[S_SIN] = 1.0, 0.0
     st[S_GOLD], st[S_P2OLD] = g0, 0.0
-    st[S_PSUP], st[S_PVIS] = powers(k, u, v, fa, fb, 0.0, phi_dot0, 0.0, np.empty(M), np.empty(M))
     return k, lu, w, fa, fb, st, u, v, a
 
 
@@ -185,38 +184,54 @@ def weight(i, h):
 
 
 @njit(nogil=True, cache=True)
-def powers(k, u, v, fa, fb, phi, phi_dot, phi_dd, rel, hrel):
-    """(power of the support, rate of viscous dissipation) at one instant (NOTES §2).
+def work_increments(k, u_old, v_old, u, v, fa, fb, phi, phi_dot, phi_dd, mid, hmid):
+    """Work of the support and viscous loss over one step, in the scheme's own balance.
 
-    consistent: with the relative motion w = u − φ, r = v − φ', the support works through
-    the clamp rows, P = −φ'·(Wc)ᵀ(a²w + d̄r) with c = (−1, +4)/h⁴ in rows M−2, M−1, and
-    the beam dissipates D = −d̄ rᵀWℍr ≥ 0. paper: the balance of the transformed system
-    (seed (3.5)), P = v̄ᵀW f̄(t), D = −d̄ v̄ᵀWℍv̄. ``rel`` and ``hrel`` are scratch (M,).
+    ``phi``, ``phi_dot``, ``phi_dd`` are (value at t_n, value at t_{n+1}) pairs. For the
+    trapezoidal rule (α = 0) the discrete energy of NOTES §2 changes by exactly
+    ΔH = ΔW_support − ΔW_viscous (+ the contact spring's trapezoid error), with, in the
+    midpoint state ū, v̄ (the averages over the step):
+
+    consistent, w = u − φ, r = v − φ' (relative motion):
+        ΔW_support = −(Wc)ᵀ(a² w̄ Δφ + d̄ r̄ φ̄' Δt),  c = (−1, +4)/h⁴ in rows M−2, M−1,
+        ΔW_viscous = −Δt d̄ r̄ᵀWℍr̄ ≥ 0;
+    paper (the transformed system of seed (3.5)):
+        ΔW_support = Δt f̄(t)ᵀW v̄ with f̄ averaged over the step,  ΔW_viscous = −Δt d̄ v̄ᵀWℍv̄.
+
+    A trapezoid of the power instead would miss most of the loss of the overdamped
+    modes (their decay rate d·ω² is far above 1/Δt). ``mid``, ``hmid`` are scratch (M,).
     """
     M = u.shape[0]
     h = k[K_H]
     a2 = k[K_A2]
     dbar = k[K_DBAR]
+    dt = k[K_DT]
     h4 = h**4
+    phid_mid = 0.5 * (phi_dot[0] + phi_dot[1])
     if k[K_FORCING] == FORCING_CONSISTENT:
-        shift = phi_dot
-        wa = a2 * (u[M - 2] - phi) + dbar * (v[M - 2] - phi_dot)
-        wb = a2 * (u[M - 1] - phi) + dbar * (v[M - 1] - phi_dot)
-        p_sup = -phi_dot * h * (-wa + 4.0 * wb) / h4
+        dphi = phi[1] - phi[0]
+        phi_mid = 0.5 * (phi[0] + phi[1])
+        shift = phid_mid
+        dw = 0.0
+        for i, c in ((M - 2, -1.0), (M - 1, 4.0)):
+            w_mid = 0.5 * (u_old[i] + u[i]) - phi_mid
+            r_mid = 0.5 * (v_old[i] + v[i]) - phid_mid
+            dw -= h * c / h4 * (a2 * w_mid * dphi + dbar * r_mid * phid_mid * dt)
     else:
         shift = 0.0
-        g = a2 * phi + dbar * phi_dot
-        p_sup = 0.0
+        g_mid = a2 * 0.5 * (phi[0] + phi[1]) + dbar * phid_mid
+        pdd_mid = 0.5 * (phi_dd[0] + phi_dd[1])
+        dw = 0.0
         for i in range(M):
-            p_sup += weight(i, h) * v[i] * (fa[i] * phi_dd + fb[i] * g)
-    d_vis = 0.0
+            dw += dt * weight(i, h) * 0.5 * (v_old[i] + v[i]) * (fa[i] * pdd_mid + fb[i] * g_mid)
+    dv = 0.0
     if dbar > 0.0:
         for i in range(M):
-            rel[i] = v[i] - shift
-        h_matvec(rel, 1.0 / h4, hrel)
+            mid[i] = 0.5 * (v_old[i] + v[i]) - shift
+        h_matvec(mid, 1.0 / h4, hmid)
         for i in range(M):
-            d_vis -= dbar * weight(i, h) * rel[i] * hrel[i]
-    return p_sup, d_vis
+            dv -= dt * dbar * weight(i, h) * mid[i] * hmid[i]
+    return dw, dv
 
 
 @njit(nogil=True, cache=True)
@@ -303,12 +318,19 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     r = np.empty(M)
     rel = np.empty(M)
     hrel = np.empty(M)
+    u_old = np.empty(M)
+    v_old = np.empty(M)
     no_row = np.empty(0)
     n_rec = samples.shape[0]
     rec = 0
     countdown = sample_every
+    phi_prev = phid_prev = phidd_prev = 0.0
     code = status.OK
     for step in range(n_steps):
+        if energy:
+            phi_prev, phid_prev, phidd_prev = E * sn, E * omega * cs, p2_old
+            u_old[:] = u
+            v_old[:] = v
         # drive phase at t_{n+1}: one rotation, exact resync every PHASE_RESYNC steps
         n += 1
         if n % PHASE_RESYNC == 0:
@@ -382,10 +404,10 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
         g_old, p2_old = g_new, phi_dd
 
         if energy:
-            p_sup, d_vis = powers(k, u, v, fa, fb, phi, phi_dot, phi_dd, rel, hrel)
-            st[S_WSUP] += 0.5 * dt * (st[S_PSUP] + p_sup)
-            st[S_WVIS] += 0.5 * dt * (st[S_PVIS] + d_vis)
-            st[S_PSUP], st[S_PVIS] = p_sup, d_vis
+            dw, dv = work_increments(k, u_old, v_old, u, v, fa, fb, (phi_prev, phi),
+                                     (phid_prev, phi_dot), (phidd_prev, phi_dd), rel, hrel)
+            st[S_WSUP] += dw
+            st[S_WVIS] += dv
 
         countdown -= 1
         if countdown == 0 and rec < n_rec:

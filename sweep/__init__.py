@@ -1,0 +1,13 @@
+"""Beam with a slider: single runs and (ω, m, κ, d) sweeps of the model of Dumont, Kuttler &
+Shillor (J. Eng. Math. 47, 2003), with the numerics of NOTES.md."""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("beam-slider-sweep")
+except PackageNotFoundError:  # running from a source tree
+    __version__ = "0+unknown"
+
+from sweep.simulate import SimulationError, simulate  # noqa: E402
+
+__all__ = ["SimulationError", "simulate", "__version__"]

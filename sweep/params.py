@@ -1,0 +1,110 @@
+"""Parameter names, defaults and the validation rules shared by ``simulate`` and sweeps.
+
+Every rule produces an error that names the parameter, shows the value and says what is
+allowed (GUIDE practice 10), and runs before any kernel does.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+from kernels import hht
+
+# Model parameters, named as in the paper (NOTES §1), with the paper's values (§4 of the seed)
+MODEL_DEFAULTS: dict[str, float] = {
+    "omega": 10.0,  # drive frequency ω of φ(t) = E sin ωt
+    "E": 0.2,  # drive amplitude
+    "m": 1.0,  # slider mass
+    "kappa": 1e4,  # stop stiffness κ
+    "d": 0.0,  # Kelvin–Voigt viscosity
+    "g1": 0.1,  # gap to the stop at x − g1
+    "g2": 0.1,  # gap to the stop at x + g2
+    "x0": 0.0,  # slider initial position
+    "xdot0": 0.0,  # slider initial velocity
+    "a2": 300.0,  # a² = EI/(Aρ)
+}
+NUMERICS_DEFAULTS: dict[str, object] = {
+    "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (NOTES §2)
+    "T": 2.0,  # simulated time
+    "dt": 1e-5,  # HHT time step
+    "alpha": -0.01,  # HHT α (seed §4)
+    "scheme": "monolithic",
+    "forcing": "consistent",
+    "output_dt": 1e-3,
+}
+SCHEMES = {"monolithic": hht.SCHEME_MONOLITHIC, "staggered": hht.SCHEME_STAGGERED}
+FORCINGS = {"consistent": hht.FORCING_CONSISTENT, "paper": hht.FORCING_PAPER}
+
+# (test, what is allowed) for each real parameter
+_RULES = {
+    "omega": (lambda v: v > 0, "> 0"),
+    "E": (lambda v: v >= 0, ">= 0"),
+    "m": (lambda v: v > 0, "> 0"),
+    "kappa": (lambda v: v > 0, "> 0"),
+    "d": (lambda v: v >= 0, ">= 0"),
+    "g1": (lambda v: v > 0, "> 0"),
+    "g2": (lambda v: v > 0, "> 0"),
+    "x0": (lambda v: True, "finite"),
+    "xdot0": (lambda v: True, "finite"),
+    "a2": (lambda v: v > 0, "> 0"),
+    "alpha": (lambda v: -1.0 / 3.0 <= v <= 0.0, "in [-1/3, 0] (HHT-α is unconditionally stable there)"),
+    "T": (lambda v: v > 0, "> 0"),
+    "dt": (lambda v: v > 0, "> 0"),
+    "output_dt": (lambda v: v > 0, "> 0"),
+}
+MODEL_NAMES = tuple(MODEL_DEFAULTS)
+
+
+def check_real(name: str, value: object) -> float:
+    """Return ``value`` as a float if it is a finite real obeying ``name``'s rule."""
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    v = float(value)
+    test, allowed = _RULES[name]
+    if not math.isfinite(v):
+        raise ValueError(f"{name} must be finite and {allowed}, got {value!r}")
+    if not test(v):
+        raise ValueError(f"{name} must be {allowed}, got {value!r}")
+    return v
+
+
+def check_M(value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, Integral):
+        raise ValueError(f"M must be an integer >= 5, got {value!r}")
+    if int(value) < 5:
+        raise ValueError(f"M must be an integer >= 5 (the stencil needs five nodes), got {value!r}")
+    return int(value)
+
+
+def check_choice(name: str, value: object, choices: dict) -> int:
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {sorted(choices)}, got {value!r}")
+    return choices[value]
+
+
+def check_initial_tip(x0: float, g1: float, g2: float) -> None:
+    """The tip starts at u(0,0) = 0 and must lie between the stops x0 − g1 and x0 + g2."""
+    if not (x0 - g1 <= 0.0 <= x0 + g2):
+        raise ValueError(
+            f"x0 = {x0!r} puts the initial tip u(0,0) = 0 outside the stops "
+            f"[x0 - g1, x0 + g2] = [{x0 - g1!r}, {x0 + g2!r}]; need -g2 <= x0 <= g1"
+        )
+
+
+def steps_of(name: str, duration: float, dt: float) -> int:
+    """Number of Δt steps in ``duration``, refusing a duration that is not a multiple of Δt."""
+    n = round(duration / dt)
+    if n < 1 or abs(n * dt - duration) > 1e-9 * max(duration, dt):
+        raise ValueError(f"{name} must be a positive multiple of dt = {dt!r}, got {duration!r}")
+    return n
+
+
+def validate_model(values: dict) -> dict:
+    """Check every model parameter of ``values`` (a full set); return them as floats."""
+    unknown = set(values) - set(MODEL_DEFAULTS)
+    if unknown:
+        raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {list(MODEL_NAMES)}")
+    out = {name: check_real(name, values[name]) for name in MODEL_NAMES}
+    check_initial_tip(out["x0"], out["g1"], out["g2"])
+    return out

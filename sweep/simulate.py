@@ -1,0 +1,123 @@
+"""One run of the model: validate, call the kernels once, return an xarray Dataset."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import xarray as xr
+
+from kernels import hht, status
+from sweep import params
+from sweep.variables import RUN_SUMMARIES, run_dataset, with_attrs
+
+
+class SimulationError(RuntimeError):
+    """A run the kernel stopped or refused; ``status`` is the kernel's code."""
+
+    def __init__(self, code: int, message: str):
+        super().__init__(message)
+        self.status = code
+
+
+def provenance() -> dict:
+    """Attributes that say how a file was made."""
+    from sweep import __version__
+
+    return {"Conventions": "CF-1.11", "source": f"beam-slider-sweep {__version__}"}
+
+
+def raise_for_status(code: int, where: str) -> None:
+    """Turn a kernel status into an exception (fatal) or a warning (flag)."""
+    if code in status.FATAL:
+        raise SimulationError(code, f"{where}: {status.MEANINGS[code]} (status {code})")
+    if code == status.DEEP_PENETRATION:
+        warnings.warn(
+            f"{where}: the tip went deeper into a stop than that stop's gap; "
+            "kappa is too soft for this drive (status 3)",
+            RuntimeWarning,
+            stacklevel=3,
+        )
+
+
+def simulate(
+    omega: float = params.MODEL_DEFAULTS["omega"],
+    E: float = params.MODEL_DEFAULTS["E"],
+    m: float = params.MODEL_DEFAULTS["m"],
+    kappa: float = params.MODEL_DEFAULTS["kappa"],
+    d: float = params.MODEL_DEFAULTS["d"],
+    g1: float = params.MODEL_DEFAULTS["g1"],
+    g2: float = params.MODEL_DEFAULTS["g2"],
+    x0: float = params.MODEL_DEFAULTS["x0"],
+    xdot0: float = params.MODEL_DEFAULTS["xdot0"],
+    a2: float = params.MODEL_DEFAULTS["a2"],
+    M: int = params.NUMERICS_DEFAULTS["M"],
+    T: float = params.NUMERICS_DEFAULTS["T"],
+    dt: float = params.NUMERICS_DEFAULTS["dt"],
+    alpha: float = params.NUMERICS_DEFAULTS["alpha"],
+    scheme: str = params.NUMERICS_DEFAULTS["scheme"],
+    forcing: str = params.NUMERICS_DEFAULTS["forcing"],
+    output_dt: float = params.NUMERICS_DEFAULTS["output_dt"],
+    snapshots: bool = False,
+    energy: bool = True,
+) -> xr.Dataset:
+    """Simulate the beam with a slider from rest and return the recorded signals.
+
+    The Dataset is on ``time`` = 0, output_dt, …, T and holds ``tip``, ``slider``,
+    ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
+    terms of NOTES §2 with the work of the support and of viscosity (if ``energy``), the
+    beam shape ``beam(time, y)`` (if ``snapshots``) and the impact statistics; parameters
+    and numerics are attributes. Raises ``ValueError`` for bad input and
+    ``SimulationError`` for a run the kernel stopped (non-finite state) or refused
+    (staggered step beyond 2√(m/κ), NOTES §5).
+    """
+    model = params.validate_model(
+        dict(omega=omega, E=E, m=m, kappa=kappa, d=d, g1=g1, g2=g2, x0=x0, xdot0=xdot0, a2=a2)
+    )
+    M = params.check_M(M)
+    T = params.check_real("T", T)
+    dt = params.check_real("dt", dt)
+    alpha = params.check_real("alpha", alpha)
+    output_dt = params.check_real("output_dt", output_dt)
+    scheme_code = params.check_choice("scheme", scheme, params.SCHEMES)
+    forcing_code = params.check_choice("forcing", forcing, params.FORCINGS)
+    if dt > T:
+        raise ValueError(f"dt must be <= T = {T!r}, got {dt!r}")
+    n_steps = params.steps_of("T", T, dt)
+    record_every = params.steps_of("output_dt", output_dt, dt)
+    if n_steps % record_every:
+        raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
+    n_rec = n_steps // record_every
+
+    k, lu, w, fa, fb, st, u, v, a = hht.prepare(
+        M, model["a2"], model["d"], model["m"], model["kappa"], model["g1"], model["g2"],
+        model["E"], model["omega"], model["x0"], model["xdot0"], alpha, dt, scheme_code,
+        forcing_code,
+    )  # fmt: skip
+    samples = np.empty((n_rec + 1, hht.N_FIELDS))
+    snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
+    scratch = np.empty(M), np.empty(M)
+    hht.sample_state(k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else
+                     np.empty(0), *scratch)  # fmt: skip
+    stats = np.zeros(hht.N_STATS)
+    code = hht.advance(k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:],
+                       snaps[1:], stats, energy)  # fmt: skip
+    raise_for_status(code, f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})")
+
+    time = np.arange(n_rec + 1) * output_dt
+    ds = run_dataset(samples, time, snaps if snapshots else None, energy)
+    summaries = {
+        "n_impacts": stats[hht.T_IMPACTS],
+        "contact_fraction": stats[hht.T_CONTACT_STEPS] / max(stats[hht.T_STEPS], 1.0),
+        "max_penetration": stats[hht.T_MAX_PEN],
+        "max_contact_force": stats[hht.T_MAX_FC],
+    }
+    for name, value in summaries.items():
+        ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])
+    ds.attrs.update(provenance())
+    ds.attrs.update(model)
+    ds.attrs.update(M=M, T=T, dt=dt, alpha=alpha, scheme=scheme, forcing=forcing,
+                    output_dt=output_dt, steps=n_steps, status=code,
+                    status_meaning=status.MEANINGS[code])  # fmt: skip
+    ds.attrs["title"] = "beam with a slider: one run (Dumont, Kuttler, Shillor 2003)"
+    return ds

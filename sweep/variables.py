@@ -1,0 +1,90 @@
+"""Every output variable declared once: dims, units, long_name (GUIDE practice 5).
+
+The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
+attributes, and the README's variable list. All quantities are nondimensional (NOTES
+intro): CF spells that unit "1".
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from kernels import hht
+
+# name: (sample column in kernels.hht or None if derived, units, long_name)
+RUN_VARIABLES: dict[str, tuple[int | None, str, str]] = {
+    "tip": (hht.F_TIP, "1", "beam tip displacement u(0,t)"),
+    "tip_velocity": (hht.F_TIP_VEL, "1", "beam tip velocity u_t(0,t)"),
+    "slider": (hht.F_SLIDER, "1", "slider position x(t)"),
+    "slider_velocity": (hht.F_SLIDER_VEL, "1", "slider velocity x'(t)"),
+    "contact_force": (
+        hht.F_FC,
+        "1",
+        "force of the tip on the slider, kappa*[(u0-x-g2)+ - (x-g1-u0)+], positive towards +x",
+    ),
+    "support": (hht.F_SUPPORT, "1", "support displacement phi(t) = E sin(omega t)"),
+    "kinetic_energy": (hht.F_KIN, "1", "beam kinetic energy 1/2 v'Wv"),
+    "elastic_energy": (hht.F_ELA, "1", "beam elastic energy -1/2 a2 w'WHw, w relative to the support"),
+    "contact_energy": (hht.F_CON, "1", "energy stored in the compressed stop"),
+    "slider_energy": (hht.F_SLK, "1", "slider kinetic energy 1/2 m x'^2"),
+    "support_work": (hht.F_WSUP, "1", "work done on the beam by the support since t = 0"),
+    "viscous_dissipation": (hht.F_WVIS, "1", "energy dissipated by Kelvin-Voigt viscosity since t = 0"),
+    "total_energy": (None, "1", "kinetic + elastic + contact + slider energy"),
+    "energy_balance_error": (
+        None,
+        "1",
+        "total_energy(t) - total_energy(0) - support_work + viscous_dissipation",
+    ),
+}
+ENERGY_VARIABLES = (
+    "kinetic_energy",
+    "elastic_energy",
+    "contact_energy",
+    "slider_energy",
+    "support_work",
+    "viscous_dissipation",
+    "total_energy",
+    "energy_balance_error",
+)
+RUN_SUMMARIES: dict[str, tuple[str, str]] = {
+    "n_impacts": ("1", "number of impacts (contact onsets)"),
+    "contact_fraction": ("1", "fraction of time steps with the tip in contact"),
+    "max_penetration": ("1", "largest penetration of the tip into a stop"),
+    "max_contact_force": ("1", "largest |contact_force|"),
+}
+COORDINATES: dict[str, tuple[str, str]] = {
+    "time": ("1", "nondimensional time"),
+    "y": ("1", "position along the beam, 0 = free end (tip), 1 = clamp"),
+}
+
+
+def with_attrs(da: xr.DataArray, units: str, long_name: str) -> xr.DataArray:
+    da.attrs.update(units=units, long_name=long_name)
+    return da
+
+
+def run_dataset(
+    samples: np.ndarray, time: np.ndarray, snaps: np.ndarray | None, energy: bool
+) -> xr.Dataset:
+    """Dataset of one run from the kernel's sample rows (columns kernels.hht.F_*)."""
+    data = {}
+    for name, (col, units, long_name) in RUN_VARIABLES.items():
+        if name in ENERGY_VARIABLES and not energy:
+            continue
+        if col is not None:
+            values = samples[:, col]
+        elif name == "total_energy":
+            values = samples[:, [hht.F_KIN, hht.F_ELA, hht.F_CON, hht.F_SLK]].sum(axis=1)
+        else:
+            total = data["total_energy"].values
+            values = total - total[0] - samples[:, hht.F_WSUP] + samples[:, hht.F_WVIS]
+        data[name] = with_attrs(xr.DataArray(values, dims=("time",)), units, long_name)
+    coords = {"time": with_attrs(xr.DataArray(time, dims=("time",)), *COORDINATES["time"])}
+    if snaps is not None:
+        M = snaps.shape[1] - 1
+        coords["y"] = with_attrs(xr.DataArray(np.arange(M + 1) / M, dims=("y",)), *COORDINATES["y"])
+        data["beam"] = with_attrs(
+            xr.DataArray(snaps, dims=("time", "y")), "1", "beam displacement u(y,t), true coordinates"
+        )
+    return xr.Dataset(data, coords=coords)
