@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from kernels import status
-from kernels.banded import h_band, h_matvec, hht_matrix_band, lu_factor, lu_solve
+from kernels.banded import h_matvec, hht_matrix_band, lu_factor, lu_solve
 
 SCHEME_MONOLITHIC = 0
 SCHEME_STAGGERED = 1
@@ -246,9 +246,7 @@ def sample_state(k, st, u, v, a, fa, fb, energy, row, snap, rel, hrel):
     M = u.shape[0]
     h = k[K_H]
     E = k[K_E]
-    omega = k[K_OMEGA]
     phi = E * st[S_SIN]
-    phi_dot = E * omega * st[S_COS]
     paper = k[K_FORCING] == FORCING_PAPER
     x = st[S_X]
     row[F_TIP] = u[0]
@@ -287,8 +285,7 @@ def sample_state(k, st, u, v, a, fa, fb, energy, row, snap, rel, hrel):
 
 
 @njit(nogil=True, cache=True)
-def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps, stats,
-            energy):
+def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps, stats, energy):
     """Advance ``n_steps`` HHT steps; after every ``sample_every`` steps write a sample.
 
     ``samples`` has n_steps // sample_every rows (or none: then nothing is recorded);
@@ -306,7 +303,6 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     cos_dt, sin_dt = k[K_COS_DT], k[K_SIN_DT]
     staggered = k[K_SCHEME] == SCHEME_STAGGERED
     f_lo = int(k[K_F_LO])
-    w0 = w[0]
     if staggered and dt >= 2.0 * math.sqrt(k[K_M_SLIDER] / kappa):
         return status.STAGGERED_UNSTABLE  # explicit slider step beyond its bound (NOTES §5)
 
@@ -326,7 +322,7 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     countdown = sample_every
     phi_prev = phid_prev = phidd_prev = 0.0
     code = status.OK
-    for step in range(n_steps):
+    for _ in range(n_steps):
         if energy:
             phi_prev, phid_prev, phidd_prev = E * sn, E * omega * cs, p2_old
             u_old[:] = u
@@ -404,8 +400,20 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
         g_old, p2_old = g_new, phi_dd
 
         if energy:
-            dw, dv = work_increments(k, u_old, v_old, u, v, fa, fb, (phi_prev, phi),
-                                     (phid_prev, phi_dot), (phidd_prev, phi_dd), rel, hrel)
+            dw, dv = work_increments(
+                k,
+                u_old,
+                v_old,
+                u,
+                v,
+                fa,
+                fb,
+                (phi_prev, phi),
+                (phid_prev, phi_dot),
+                (phidd_prev, phi_dd),
+                rel,
+                hrel,
+            )
             st[S_WSUP] += dw
             st[S_WVIS] += dv
 

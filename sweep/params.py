@@ -48,7 +48,10 @@ _RULES = {
     "x0": (lambda v: True, "finite"),
     "xdot0": (lambda v: True, "finite"),
     "a2": (lambda v: v > 0, "> 0"),
-    "alpha": (lambda v: -1.0 / 3.0 <= v <= 0.0, "in [-1/3, 0] (HHT-α is unconditionally stable there)"),
+    "alpha": (
+        lambda v: -1.0 / 3.0 <= v <= 0.0,
+        "in [-1/3, 0] (HHT-α is unconditionally stable there)",
+    ),
     "T": (lambda v: v > 0, "> 0"),
     "dt": (lambda v: v > 0, "> 0"),
     "output_dt": (lambda v: v > 0, "> 0"),
@@ -104,7 +107,9 @@ def validate_model(values: dict) -> dict:
     """Check every model parameter of ``values`` (a full set); return them as floats."""
     unknown = set(values) - set(MODEL_DEFAULTS)
     if unknown:
-        raise ValueError(f"unknown model parameter(s) {sorted(unknown)}; allowed: {list(MODEL_NAMES)}")
+        raise ValueError(
+            f"unknown model parameter(s) {sorted(unknown)}; allowed: {list(MODEL_NAMES)}"
+        )
     out = {name: check_real(name, values[name]) for name in MODEL_NAMES}
     check_initial_tip(out["x0"], out["g1"], out["g2"])
     return out

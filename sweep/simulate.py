@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -38,6 +39,11 @@ def raise_for_status(code: int, where: str) -> None:
             RuntimeWarning,
             stacklevel=3,
         )
+
+
+def contact_resolution(kappa: float, m: float, M: int, dt: float) -> float:
+    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≲ 0.1 resolves impacts."""
+    return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
 
 
 def simulate(
@@ -88,6 +94,15 @@ def simulate(
     if n_steps % record_every:
         raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
     n_rec = n_steps // record_every
+    resolution = contact_resolution(model["kappa"], model["m"], M, dt)
+    if resolution > 1.0:
+        warnings.warn(
+            f"contact is under-resolved: dt*sqrt(kappa*(2/h + 1/m)) = {resolution:.3g} > 1; the "
+            "monolithic scheme stays bounded but impacts are inaccurate and can gain energy "
+            "(NOTES §8 asks for <= 0.1)",
+            RuntimeWarning,
+            stacklevel=2,
+        )
 
     k, lu, w, fa, fb, st, u, v, a = hht.prepare(
         M, model["a2"], model["d"], model["m"], model["kappa"], model["g1"], model["g2"],
@@ -117,7 +132,7 @@ def simulate(
     ds.attrs.update(provenance())
     ds.attrs.update(model)
     ds.attrs.update(M=M, T=T, dt=dt, alpha=alpha, scheme=scheme, forcing=forcing,
-                    output_dt=output_dt, steps=n_steps, status=code,
+                    output_dt=output_dt, steps=n_steps, contact_resolution=resolution, status=code,
                     status_meaning=status.MEANINGS[code])  # fmt: skip
     ds.attrs["title"] = "beam with a slider: one run (Dumont, Kuttler, Shillor 2003)"
     return ds

@@ -25,11 +25,19 @@ RUN_VARIABLES: dict[str, tuple[int | None, str, str]] = {
     ),
     "support": (hht.F_SUPPORT, "1", "support displacement phi(t) = E sin(omega t)"),
     "kinetic_energy": (hht.F_KIN, "1", "beam kinetic energy 1/2 v'Wv"),
-    "elastic_energy": (hht.F_ELA, "1", "beam elastic energy -1/2 a2 w'WHw, w relative to the support"),
+    "elastic_energy": (
+        hht.F_ELA,
+        "1",
+        "beam elastic energy -1/2 a2 w'WHw, w relative to the support",
+    ),
     "contact_energy": (hht.F_CON, "1", "energy stored in the compressed stop"),
     "slider_energy": (hht.F_SLK, "1", "slider kinetic energy 1/2 m x'^2"),
     "support_work": (hht.F_WSUP, "1", "work done on the beam by the support since t = 0"),
-    "viscous_dissipation": (hht.F_WVIS, "1", "energy dissipated by Kelvin-Voigt viscosity since t = 0"),
+    "viscous_dissipation": (
+        hht.F_WVIS,
+        "1",
+        "energy dissipated by Kelvin-Voigt viscosity since t = 0",
+    ),
     "total_energy": (None, "1", "kinetic + elastic + contact + slider energy"),
     "energy_balance_error": (
         None,
@@ -85,6 +93,8 @@ def run_dataset(
         M = snaps.shape[1] - 1
         coords["y"] = with_attrs(xr.DataArray(np.arange(M + 1) / M, dims=("y",)), *COORDINATES["y"])
         data["beam"] = with_attrs(
-            xr.DataArray(snaps, dims=("time", "y")), "1", "beam displacement u(y,t), true coordinates"
+            xr.DataArray(snaps, dims=("time", "y")),
+            "1",
+            "beam displacement u(y,t), true coordinates",
         )
     return xr.Dataset(data, coords=coords)

@@ -1,0 +1,42 @@
+"""Writing netCDF4 files: compressed, and atomically (a reader never sees half a file)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import xarray as xr
+
+
+def check_writable(path: str | Path, name: str = "out") -> Path:
+    """Refuse early a path whose folder does not exist or cannot be written."""
+    path = Path(path)
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise ValueError(f"{name} must be in an existing folder, got {str(path)!r}")
+    if not os.access(folder, os.W_OK):
+        raise ValueError(f"{name} must be in a writable folder, got {str(path)!r}")
+    if path.is_dir():
+        raise ValueError(f"{name} must be a file path, got the folder {str(path)!r}")
+    return path
+
+
+def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write ``ds`` as netCDF4 with zlib compression through a temporary file + rename."""
+    path = Path(path)
+    encoding = {
+        name: {"zlib": True, "complevel": 4}
+        for name, var in ds.variables.items()
+        if var.dtype.kind in "fiu" and var.ndim > 0
+    }
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent or ".")
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+    return path

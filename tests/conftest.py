@@ -1,0 +1,49 @@
+"""Shared test helpers. The dense ℍ here is written from NOTES §2 independently of kernels/."""
+
+import math
+
+import numpy as np
+import pytest
+
+A2 = 300.0
+# continuum cantilever: ω₁ = λ₁² a with λ₁ the first root of 1 + cos λ cosh λ = 0
+LAMBDA1 = 1.8751040687119611
+OMEGA1_CONTINUUM = LAMBDA1**2 * math.sqrt(A2)
+
+
+def dense_H(M: int) -> np.ndarray:
+    """ℍ of NOTES §2 (with the 1/h⁴), M unknowns, ghost points at both ends."""
+    h = 1.0 / M
+    H = np.zeros((M, M))
+    for i in range(M):
+        for j, c in zip(range(i - 2, i + 3), (-1.0, 4.0, -6.0, 4.0, -1.0), strict=True):
+            if 0 <= j < M:
+                H[i, j] = c
+    H[0, :3] = [-2.0, 4.0, -2.0]
+    H[1, :4] = [2.0, -5.0, 4.0, -1.0]
+    H[M - 1, M - 1] = -7.0
+    return H / h**4
+
+
+def transmissibility(omega: float, a2: float = A2) -> float:
+    """Tip/support amplitude of the continuum cantilever, no contact (NOTES §6)."""
+    lam = math.sqrt(omega / math.sqrt(a2))
+    return (math.cos(lam) + math.cosh(lam)) / (1.0 + math.cos(lam) * math.cosh(lam))
+
+
+def harmonic(t: np.ndarray, y: np.ndarray, omega: float) -> complex:
+    """Complex amplitude of y at angular frequency omega over a window of whole periods."""
+    return 2.0 / y.size * np.sum(y * np.exp(-1j * omega * t))
+
+
+def log_slope(x, y) -> float:
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+@pytest.fixture(scope="session")
+def warm_simulate():
+    """``sweep.simulate`` with its kernels compiled once for the session (tiny warm-up run)."""
+    import sweep
+
+    sweep.simulate(T=1e-3, dt=1e-4, output_dt=1e-4)
+    return sweep.simulate

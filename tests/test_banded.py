@@ -1,0 +1,72 @@
+"""ℍ, its stencil matvec and the banded LU against dense NumPy and scipy (GUIDE practice 7)."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+from kernels import banded
+from tests.conftest import dense_H
+
+
+@pytest.mark.parametrize("M", [5, 6, 7, 25, 60])
+def test_band_storage_is_the_notes_matrix(M):
+    h4 = (1.0 / M) ** 4
+    ab = banded.h_band(M)
+    dense = np.zeros((M, M))
+    for i in range(M):
+        for j in range(max(0, i - 2), min(M, i + 3)):
+            dense[i, j] = ab[2 + i - j, j]
+    np.testing.assert_array_equal(dense, dense_H(M) * h4)
+
+
+@pytest.mark.parametrize("M", [5, 6, 25, 60])
+def test_stencil_matvec_matches_dense(M):
+    rng = np.random.default_rng(M)
+    z = rng.standard_normal(M)
+    out = np.empty(M)
+    banded.h_matvec(z, 2.5, out)
+    h4 = (1.0 / M) ** 4
+    np.testing.assert_allclose(out, 2.5 * h4 * dense_H(M) @ z, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(banded.band_matvec(banded.h_band(M), z), h4 * dense_H(M) @ z,
+                               rtol=1e-12, atol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize("M,c", [(5, 0.3), (25, 1e-3), (25, 12.0), (100, 0.05)])
+def test_lu_solve_matches_solve_banded(M, c):
+    ab = banded.hht_matrix_band(M, c)
+    rng = np.random.default_rng(7)
+    rhs = rng.standard_normal(M)
+    lu = banded.lu_factor(ab)
+    x = np.empty(M)
+    banded.lu_solve(lu, rhs.copy(), x)
+    expected = scipy.linalg.solve_banded((2, 2), ab, rhs)
+    np.testing.assert_allclose(x, expected, rtol=1e-11, atol=1e-13)
+    S = np.eye(M) - c * dense_H(M) * (1.0 / M) ** 4
+    np.testing.assert_allclose(S @ x, rhs, rtol=1e-10, atol=1e-10)
+
+
+def test_weighted_H_is_symmetric_negative_definite():
+    M = 25
+    h = 1.0 / M
+    W = np.diag(np.r_[0.5 * h, np.full(M - 1, h)])
+    WH = W @ dense_H(M)
+    np.testing.assert_allclose(WH, WH.T, rtol=0, atol=1e-9 * abs(WH).max())
+    assert np.linalg.eigvalsh(0.5 * (WH + WH.T)).max() < 0
+
+
+def test_python_bodies_agree_with_compiled():
+    """The kernels' pure-Python bodies (GUIDE practice 8) give the compiled results."""
+    M = 9
+    ab = banded.hht_matrix_band(M, 0.7)
+    lu = banded.lu_factor(ab)
+    np.testing.assert_allclose(banded.lu_factor.py_func(ab), lu, rtol=1e-14)
+    rhs = np.linspace(-1.0, 2.0, M)
+    x_jit, x_py = np.empty(M), np.empty(M)
+    banded.lu_solve(lu, rhs.copy(), x_jit)
+    banded.lu_solve.py_func(lu, rhs.copy(), x_py)
+    np.testing.assert_allclose(x_py, x_jit, rtol=1e-14)
+    out_jit, out_py = np.empty(M), np.empty(M)
+    banded.h_matvec(rhs, 1.0, out_jit)
+    banded.h_matvec.py_func(rhs, 1.0, out_py)
+    np.testing.assert_array_equal(out_py, out_jit)
+    np.testing.assert_array_equal(banded.h_band.py_func(M), banded.h_band(M))
