@@ -1,0 +1,56 @@
+"""Single-run throughput at M = 25, contact and slider on (issue: ≥ 5e6 HHT steps/s, one core).
+
+Run the timings with ``python -m pytest benchmarks --benchmark-enable``; in the normal test
+run these execute once, untimed (``--benchmark-disable``), so they cannot rot.
+Compilation is warmed up before anything is timed.
+"""
+
+import numpy as np
+import pytest
+
+import sweep
+from kernels import hht
+
+N_STEPS = 200_000
+# the paper's elastic beam, a slider of the beam's mass, contact every drive period
+CASE = dict(M=25, a2=300.0, d=0.0, m=1.0, kappa=1e4, g1=0.1, g2=0.1, E=0.2, omega=10.0,
+            x0=0.0, xdot0=0.0, alpha=-0.01, dt=1e-5, scheme=0, forcing=0)  # fmt: skip
+
+
+def fresh_state():
+    k, lu, w, fa, fb, st, u, v, a = hht.prepare(*CASE.values())
+    samples = np.empty((N_STEPS // 100, hht.N_FIELDS))
+    args = (k, st, u, v, a, lu, w, fa, fb, N_STEPS, 100, samples, np.empty((0, 26)))
+    return args
+
+
+@pytest.fixture(scope="module", autouse=True)
+def warm():
+    args = fresh_state()
+    hht.advance(*args, np.zeros(hht.N_STATS), True)
+    hht.advance(*args, np.zeros(hht.N_STATS), False)
+
+
+@pytest.mark.parametrize("energy", [False, True], ids=["no-energy", "energy"])
+def test_kernel_steps_per_second(benchmark, energy):
+    def setup():
+        return (*fresh_state(), np.zeros(hht.N_STATS), energy), {}
+
+    code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
+    assert code == 0
+    if benchmark.stats is not None:
+        rate = N_STEPS / benchmark.stats.stats.min
+        benchmark.extra_info["steps_per_second"] = rate
+        print(f"\nHHT steps/s (M = 25, contact + slider, energy={energy}): {rate:.3g}")
+
+
+def test_simulate_steps_per_second(benchmark):
+    """The whole ``sweep.simulate`` call: validation, setup, kernel, Dataset."""
+    kw = dict(T=N_STEPS * 1e-5, dt=1e-5, output_dt=1e-3, energy=False)
+    sweep.simulate(**kw)
+    ds = benchmark.pedantic(sweep.simulate, kwargs=kw, rounds=10, iterations=1)
+    assert ds.attrs["steps"] == N_STEPS
+    if benchmark.stats is not None:
+        rate = N_STEPS / benchmark.stats.stats.min
+        benchmark.extra_info["steps_per_second"] = rate
+        print(f"\nsweep.simulate steps/s: {rate:.3g}")
