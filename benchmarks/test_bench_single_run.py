@@ -27,14 +27,14 @@ def fresh_state():
 @pytest.fixture(scope="module", autouse=True)
 def warm():
     args = fresh_state()
-    hht.advance(*args, np.zeros(hht.N_STATS), True)
-    hht.advance(*args, np.zeros(hht.N_STATS), False)
+    hht.advance(*args, hht.new_stats(), True)
+    hht.advance(*args, hht.new_stats(), False)
 
 
 @pytest.mark.parametrize("energy", [False, True], ids=["no-energy", "energy"])
 def test_kernel_steps_per_second(benchmark, energy):
     def setup():
-        return (*fresh_state(), np.zeros(hht.N_STATS), energy), {}
+        return (*fresh_state(), hht.new_stats(), energy), {}
 
     code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
     assert code == 0

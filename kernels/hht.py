@@ -61,12 +61,22 @@ N_ST = 12
 
 # --- stats: impact statistics accumulated by advance (indices) -------------------------
 T_STEPS, T_IMPACTS, T_CONTACT_STEPS, T_MAX_PEN, T_MAX_FC = 0, 1, 2, 3, 4
-N_STATS = 5
+T_TIP_MIN, T_TIP_MAX, T_TIP_SQ, T_X_MIN, T_X_MAX = 5, 6, 7, 8, 9  # extremes, Σu₀², of the steps
+N_STATS = 10
 
 # --- one recorded sample (columns) -----------------------------------------------------
 F_TIP, F_TIP_VEL, F_SLIDER, F_SLIDER_VEL, F_FC, F_SUPPORT = 0, 1, 2, 3, 4, 5
 F_KIN, F_ELA, F_CON, F_SLK, F_WSUP, F_WVIS = 6, 7, 8, 9, 10, 11
 N_FIELDS = 12
+
+
+@njit(nogil=True, cache=True)
+def new_stats() -> np.ndarray:
+    """An empty statistics accumulator for :func:`advance` (extremes start at ∓inf)."""
+    stats = np.zeros(N_STATS)
+    stats[T_TIP_MIN] = stats[T_X_MIN] = np.inf
+    stats[T_TIP_MAX] = stats[T_X_MAX] = -np.inf
+    return stats
 
 
 @njit(nogil=True, cache=True)
@@ -321,6 +331,14 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     rec = 0
     countdown = sample_every
     phi_prev = phid_prev = phidd_prev = 0.0
+    n_done, impacts, contact_steps = stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS]
+    max_pen, tip_sq = stats[T_MAX_PEN], stats[T_TIP_SQ]
+    tip_min, tip_max, x_min, x_max = (
+        stats[T_TIP_MIN],
+        stats[T_TIP_MAX],
+        stats[T_X_MIN],
+        stats[T_X_MAX],
+    )
     code = status.OK
     for _ in range(n_steps):
         if energy:
@@ -383,17 +401,20 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
             xd += c2 * xa + gdt * xa_new
         xa = xa_new
 
-        # impact statistics
-        stats[T_STEPS] += 1.0
+        # impact and motion statistics (locals, written back once at the end)
+        n_done += 1.0
+        tip = u[0]
+        tip_sq += tip * tip
+        tip_min = min(tip_min, tip)
+        tip_max = max(tip_max, tip)
+        x_min = min(x_min, x)
+        x_max = max(x_max, x)
         if fc_new != 0.0:
-            stats[T_CONTACT_STEPS] += 1.0
+            contact_steps += 1.0
             if fc == 0.0:
-                stats[T_IMPACTS] += 1.0
+                impacts += 1.0
             pen = abs(fc_new) / kappa
-            if pen > stats[T_MAX_PEN]:
-                stats[T_MAX_PEN] = pen
-            if abs(fc_new) > stats[T_MAX_FC]:
-                stats[T_MAX_FC] = abs(fc_new)
+            max_pen = max(max_pen, pen)
             if pen > (g2 if fc_new > 0.0 else g1):
                 code = status.DEEP_PENETRATION
         fc = fc_new
@@ -429,4 +450,12 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     st[S_N], st[S_X], st[S_XD], st[S_XA], st[S_FC], st[S_XPREV] = n, x, xd, xa, fc, xprev
     st[S_COS], st[S_SIN] = cs, sn
     st[S_GOLD], st[S_P2OLD] = g_old, p2_old
+    stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS] = n_done, impacts, contact_steps
+    stats[T_MAX_PEN], stats[T_MAX_FC], stats[T_TIP_SQ] = max_pen, max_pen * kappa, tip_sq
+    stats[T_TIP_MIN], stats[T_TIP_MAX], stats[T_X_MIN], stats[T_X_MAX] = (
+        tip_min,
+        tip_max,
+        x_min,
+        x_max,
+    )
     return code

@@ -11,3 +11,7 @@ except PackageNotFoundError:  # running from a source tree
 from sweep.simulate import SimulationError, simulate  # noqa: E402
 
 __all__ = ["SimulationError", "simulate", "__version__"]
+
+from sweep.engine import run  # noqa: E402
+
+__all__ += ["run"]

@@ -1,4 +1,4 @@
-"""Command line: ``python -m sweep simulate …`` (one run)."""
+"""Command line: ``python -m sweep run [grid.toml]`` (a sweep) and ``simulate`` (one run)."""
 
 from __future__ import annotations
 
@@ -79,15 +79,69 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     return 0
 
 
+# The main job: a few hundred points over the paper's ranges, under two minutes on 2 cores.
+DEFAULT_GRID = {
+    "omega": {"start": 5.0, "stop": 120.0, "num": 47},
+    "m": [0.1, 1.0, 10.0],
+    "kappa": [1e4, 1e5],
+    "d": [0.001, 0.01],
+}
+DEFAULT_FIXED = {"E": 0.2}
+DEFAULT_NUMERICS = {"dt": 1e-4, "transient_periods": 20, "record_periods": 40}
+
+
+def add_run(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("run", help="a sweep over an (omega, m, kappa, d) grid into netCDF maps")
+    p.add_argument(
+        "grid", nargs="?", default=None,
+        help="TOML file: [grid], [fixed], [numerics]; default: the built-in grid",
+    )  # fmt: skip
+    p.add_argument("--out", default="maps.nc", help="netCDF4 store [maps.nc]")
+    p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
+    p.add_argument("--chunk-size", type=int, default=64, help="grid points per task [64]")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="do not draw the maps")
+
+
+def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
+    import logging
+
+    from sweep.engine import run
+    from sweep.grid import load_toml
+
+    logging.basicConfig(level=logging.INFO, format="%(message)s")
+    logging.getLogger("distributed").setLevel(logging.WARNING)
+    if args.grid is None:
+        grid, fixed, numerics = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS
+    else:
+        grid, fixed, numerics = load_toml(args.grid)
+    start = time.perf_counter()
+    ds = run(grid, fixed, numerics, store=args.out, chunk_size=args.chunk_size,
+             scheduler=args.scheduler, progress=not args.no_progress, argv=argv)  # fmt: skip
+    elapsed = time.perf_counter() - start
+    n = int(ds["status"].size)
+    print(f"wrote {args.out}: {n} points in {elapsed:.1f} s ({n / elapsed:.1f} points/s)")
+    if not args.no_figures:
+        from sweep.maps_plot import default_figures
+
+        for path in default_figures(ds, args.out):
+            print(f"wrote {path}")
+    ds.close()
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
+    add_run(sub)
     add_simulate(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "simulate":
             return run_simulate(args, argv)
+        if args.command == "run":
+            return run_sweep(args, argv)
     except ValueError as err:
         parser.exit(2, f"error: {err}\n")
     return 1

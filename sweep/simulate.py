@@ -114,7 +114,7 @@ def simulate(
     scratch = np.empty(M), np.empty(M)
     hht.sample_state(k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else
                      np.empty(0), *scratch)  # fmt: skip
-    stats = np.zeros(hht.N_STATS)
+    stats = hht.new_stats()
     code = hht.advance(k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:],
                        snaps[1:], stats, energy)  # fmt: skip
     raise_for_status(code, f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})")

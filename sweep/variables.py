@@ -98,3 +98,69 @@ def run_dataset(
             "beam displacement u(y,t), true coordinates",
         )
     return xr.Dataset(data, coords=coords)
+
+
+# --- sweep maps: name → (dims beyond the grid's, dtype, units, long_name) ------------------
+GRID_DIMS = ("omega", "m", "kappa", "d")
+MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
+    "tip_amplitude": ((), "f8", "1", "tip amplitude, half the peak-to-peak u(0,t) over the window"),
+    "tip_rms": ((), "f8", "1", "root mean square of u(0,t) over the window"),
+    "slider_range": ((), "f8", "1", "range (max - min) of the slider position over the window"),
+    "slider_drift": ((), "f8", "1", "mean slider velocity over the window"),
+    "spectrum": (
+        ("order",),
+        "f8",
+        "1",
+        "amplitude spectrum of u(0,t) over the window, on frequency / omega",
+    ),
+    "dominant_frequency": (
+        (),
+        "f8",
+        "1",
+        "angular frequency of the largest non-constant spectral line of u(0,t)",
+    ),
+    "noise_fraction": (
+        (),
+        "f8",
+        "1",
+        "fraction of the tip's spectral energy away from the multiples of omega/2 (broadband)",
+    ),
+    "impacts_per_period": ((), "f8", "1", "contact onsets per drive period over the window"),
+    "contact_fraction": ((), "f8", "1", "fraction of the window with the tip in contact"),
+    "max_penetration": ((), "f8", "1", "largest penetration of the tip into a stop in the window"),
+    "max_contact_force": ((), "f8", "1", "largest |contact force| in the window"),
+    "period": (
+        (),
+        "i4",
+        "1",
+        "smallest n <= period_max with stroboscopic (tip, tip velocity, gap) repeating every "
+        "n drive periods; 0: none (quasi-periodic or chaotic); -1: not computed",
+    ),
+    "strobe_tip": (
+        ("strobe",),
+        "f8",
+        "1",
+        "tip u(0,t) at the last drive-period boundaries of the window (stroboscopic samples)",
+    ),
+    "time_step": ((), "f8", "1", "time step used at this point (whole steps per drive period)"),
+    "contact_resolution": (
+        (),
+        "f8",
+        "1",
+        "time step times the contact frequency sqrt(kappa (2/h + 1/m)); <= 0.1 resolves impacts",
+    ),
+    "status": ((), "i1", "1", "kernel status of the grid point"),
+}
+MAP_COORDINATES: dict[str, tuple[str, str]] = {
+    "omega": ("1", "drive angular frequency omega of phi(t) = E sin(omega t)"),
+    "m": ("1", "slider mass m"),
+    "kappa": ("1", "stop stiffness kappa"),
+    "d": ("1", "Kelvin-Voigt viscosity d"),
+    "order": ("1", "frequency / omega (harmonic order)"),
+    "strobe": ("1", "stroboscopic sample, counted back from the last (-1 = last)"),
+    "peak": ("1", "resonance peak, by decreasing tip amplitude"),
+}
+RESONANCE_VARIABLES: dict[str, tuple[str, str]] = {
+    "resonance_omega": ("1", "omega of a peak of tip_amplitude along omega"),
+    "resonance_amplitude": ("1", "tip_amplitude at that peak"),
+}

@@ -13,7 +13,7 @@ def test_advance_python_body_matches_compiled(scheme, forcing):
     for fn in (hht.advance, hht.advance.py_func):
         k, lu, w, fa, fb, st, u, v, a = hht.prepare(*args)
         samples = np.zeros((30, hht.N_FIELDS))
-        stats = np.zeros(hht.N_STATS)
+        stats = hht.new_stats()
         code = fn(k, st, u, v, a, lu, w, fa, fb, 300, 10, samples, np.zeros((0, 8)), stats, True)
         runs.append((code, samples, stats, u))
     (c1, s1, t1, u1), (c2, s2, t2, u2) = runs

@@ -1,0 +1,192 @@
+"""``sweep.run``: map the chunk kernel over a grid on dask, persist, consolidate."""
+
+from __future__ import annotations
+
+import logging
+import os
+import sys
+import time
+from contextlib import contextmanager
+from datetime import datetime, timezone
+from numbers import Integral
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from scipy.signal import find_peaks
+
+from sweep.compute import compute_chunk
+from sweep.grid import AXES, SweepSpec, make_spec
+from sweep.io import check_writable
+from sweep.store import ChunkStore, failed_chunk, resonance_peak_count, write_maps
+
+log = logging.getLogger("sweep")
+
+
+def resonance_maps(spec: SweepSpec, amplitude: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each (m, κ, d): the ω of the interior peaks of tip_amplitude(ω), strongest first.
+
+    A peak must stand out of its surroundings by 10 % of the curve's range (scipy's
+    prominence), so a flat or monotone curve, or one that only jitters, has none. Unused
+    slots are NaN.
+    """
+    n_peaks = resonance_peak_count(spec)
+    n_o, n_m, n_k, n_d = spec.shape
+    res_omega = np.full((n_m, n_k, n_d, n_peaks), np.nan)
+    res_amp = np.full((n_m, n_k, n_d, n_peaks), np.nan)
+    omega = spec.axes["omega"]
+    for i_m in range(n_m):
+        for i_k in range(n_k):
+            for i_d in range(n_d):
+                curve = amplitude[:, i_m, i_k, i_d]
+                finite = np.isfinite(curve)
+                if finite.sum() < 3:
+                    continue
+                filled = np.where(finite, curve, np.nanmin(curve))
+                spread = float(np.nanmax(curve) - np.nanmin(curve))
+                peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
+                peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
+                res_omega[i_m, i_k, i_d, : peaks.size] = omega[peaks]
+                res_amp[i_m, i_k, i_d, : peaks.size] = filled[peaks]
+    return res_omega, res_amp
+
+
+@contextmanager
+def dask_client(scheduler):
+    """A dask.distributed Client: the one given, one at an address, or a local one.
+
+    The local default runs in this process with one thread per core (the kernels release
+    the GIL), so it needs no setup and compiles the kernels once.
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        cluster = LocalCluster(
+            n_workers=1, threads_per_worker=os.cpu_count() or 1, processes=False,
+            dashboard_address=None,
+        )  # fmt: skip
+        with cluster, Client(cluster) as client:
+            yield client
+    elif isinstance(scheduler, Client):
+        yield scheduler
+    elif isinstance(scheduler, str):
+        with Client(scheduler) as client:
+            yield client
+    else:
+        raise ValueError(
+            f"scheduler must be None, a dask.distributed address or Client, got {scheduler!r}"
+        )
+
+
+def _progress_bar(total: int, initial: int, enabled: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, unit="pt", desc="sweep", disable=not enabled,
+                smoothing=0.1, mininterval=0.5 if sys.stderr.isatty() else 10.0)  # fmt: skip
+
+
+def _history(argv: list[str] | None) -> str:
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    command = "python -m sweep " + " ".join(argv) if argv is not None else "sweep.run(...)"
+    return f"{stamp}: {command}"
+
+
+def run(
+    grid: dict,
+    fixed: dict | None = None,
+    numerics: dict | None = None,
+    store: str | Path = "maps.nc",
+    chunk_size: int = 64,
+    scheduler=None,
+    progress: bool | None = None,
+    argv: list[str] | None = None,
+) -> xr.Dataset:
+    """Run a sweep over an (ω, m, κ, d) grid and return its maps (also written to ``store``).
+
+    ``grid`` maps axis names (omega, m, kappa, d) to lists, scalars or
+    ``{"start", "stop", "num", "log"}``; an axis not given is one value from ``fixed`` or
+    the defaults. ``fixed`` sets the other model parameters (E, g1, g2, x0, xdot0, a2);
+    ``numerics`` the time step, windows and reductions (``sweep.grid.NUMERICS_DEFAULTS``).
+    Chunks of ``chunk_size`` points run as dask tasks on ``scheduler`` (None: local, all
+    cores; or a dask.distributed address or Client). Finished chunks are persisted as they
+    arrive: rerunning the same call after an interruption resumes. A chunk whose task
+    raises is marked ``status = task_failed`` and the sweep goes on.
+    """
+    spec = make_spec(grid, fixed, numerics)
+    if isinstance(chunk_size, bool) or not isinstance(chunk_size, Integral) or chunk_size < 1:
+        raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
+    store = check_writable(store, "store")
+    if scheduler is not None and not isinstance(scheduler, str):
+        from distributed import Client
+
+        if not isinstance(scheduler, Client):
+            raise ValueError(
+                f"scheduler must be None, a dask.distributed address or Client, got {scheduler!r}"
+            )
+    if progress is None:
+        progress = sys.stderr.isatty()
+
+    chunks = ChunkStore.open(store, spec, int(chunk_size), _history(argv))
+    done = chunks.done()
+    todo = [i for i in range(chunks.n_chunks) if i not in done]
+    done_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in done)
+    if done:
+        log.info("resuming %s: %d of %d chunks already done", store, len(done), chunks.n_chunks)
+    failed: dict[int, str] = {}
+    start_time = time.perf_counter()
+    if todo:
+        from distributed import as_completed
+
+        spec_json = spec.to_json()
+        with (
+            dask_client(scheduler) as client,
+            _progress_bar(spec.n_points, int(done_points), progress) as bar,
+        ):
+            futures = {}
+            for i in todo:
+                lo, hi = chunks.chunk_range(i)
+                fut = client.submit(compute_chunk, spec_json, lo, hi, pure=False,
+                                    key=f"sweep-{spec.hash}-chunk-{i}")  # fmt: skip
+                futures[fut] = i
+            for fut in as_completed(futures):
+                i = futures[fut]
+                lo, hi = chunks.chunk_range(i)
+                try:
+                    result = fut.result()
+                except Exception as err:  # a failed task must not lose the others
+                    failed[i] = f"{type(err).__name__}: {err}"
+                    log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
+                else:
+                    chunks.write_chunk(i, result)
+                bar.update(hi - lo)
+                fut.release()
+    elapsed = time.perf_counter() - start_time
+
+    def results():
+        for i in range(chunks.n_chunks):
+            lo, hi = chunks.chunk_range(i)
+            yield lo, hi, failed_chunk(spec, lo, hi) if i in failed else chunks.read_chunk(i)
+
+    from sweep import __version__
+
+    attrs = {
+        "Conventions": "CF-1.11",
+        "title": "beam with a slider: (omega, m, kappa, d) sweep (Dumont, Kuttler, Shillor 2003)",
+        "history": chunks.history,
+        "source": f"beam-slider-sweep {__version__}",
+        "spec": spec.to_json(),
+        "spec_hash": spec.hash,
+        "grid_axes": " ".join(AXES),
+        "failed_chunks": len(failed),
+    }
+    for name, value in {**spec.fixed, **spec.numerics}.items():
+        attrs[name] = value
+    write_maps(store, spec, results(), attrs, lambda amp: resonance_maps(spec, amp))
+    if failed:
+        log.warning("%d chunk(s) failed; rerun the same sweep to retry them", len(failed))
+    else:
+        chunks.remove()
+    if todo:
+        rate = (spec.n_points - done_points) / max(elapsed, 1e-9)
+        log.info("%d points in %.1f s (%.1f points/s)", spec.n_points - done_points, elapsed, rate)
+    return xr.open_dataset(store)

@@ -1,0 +1,244 @@
+"""A sweep's specification: validated (ω, m, κ, d) axes, fixed parameters and numerics.
+
+Everything is checked here, before any task is built (GUIDE practice 10), with the same
+rules as ``simulate`` (``sweep.params``). The canonical JSON form of a spec and its hash
+identify a store, so that a resume never mixes results of two different sweeps.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import dataclass
+from numbers import Integral, Real
+from pathlib import Path
+
+import numpy as np
+
+from sweep import params
+
+AXES = ("omega", "m", "kappa", "d")
+FIXED_NAMES = tuple(n for n in params.MODEL_NAMES if n not in AXES)
+SPEC_FORMAT = 1  # bump when the meaning of a stored spec changes
+
+NUMERICS_DEFAULTS: dict[str, object] = {
+    "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
+    "transient_periods": 20,  # drive periods simulated before recording
+    "record_periods": 40,  # drive periods recorded (even: ω/2 falls on an FFT bin)
+    "M": 25,
+    "alpha": -0.01,
+    "scheme": "monolithic",
+    "forcing": "consistent",
+    "samples_per_period": 64,  # tip samples per drive period in the window
+    "max_order": 16,  # spectrum kept up to this multiple of ω
+    "period_max": 8,  # longest period (in drive periods) the detector looks for
+    "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to each signal's range
+    "strobe_count": 32,  # last stroboscopic tip samples kept per point (orbit diagrams)
+    "max_contact_resolution": 0.0,  # > 0: cap Δt_p so Δt_p·√(κ(2/h + 1/m)) ≤ it; 0: off
+}
+_INT_NUMERICS = {
+    "transient_periods": 0,
+    "record_periods": 2,
+    "M": 5,
+    "samples_per_period": 4,
+    "max_order": 1,
+    "period_max": 1,
+    "strobe_count": 1,
+}
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    axes: dict[str, np.ndarray]  # the four axes, each strictly increasing, length ≥ 1
+    fixed: dict[str, float]  # E, g1, g2, x0, xdot0, a2
+    numerics: dict[str, object]
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(self.axes[a].size for a in AXES)
+
+    @property
+    def n_points(self) -> int:
+        return math.prod(self.shape)
+
+    def canonical(self) -> dict:
+        return {
+            "format": SPEC_FORMAT,
+            "grid": {a: [float(v) for v in self.axes[a]] for a in AXES},
+            "fixed": dict(self.fixed),
+            "numerics": dict(self.numerics),
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.canonical(), sort_keys=True)
+
+    @property
+    def hash(self) -> str:
+        return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
+
+    def points(self, start: int, stop: int) -> np.ndarray:
+        """(omega, m, kappa, d) of flat points start … stop−1; ω varies fastest."""
+        idx = np.arange(start, stop)
+        i_omega, i_m, i_kappa, i_d = self.unravel(idx)
+        return np.stack(
+            [self.axes["omega"][i_omega], self.axes["m"][i_m], self.axes["kappa"][i_kappa],
+             self.axes["d"][i_d]], axis=1,
+        )  # fmt: skip
+
+    def unravel(self, flat: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Axis indices (i_omega, i_m, i_kappa, i_d) of flat point numbers (ω fastest)."""
+        n_o, n_m, n_k, n_d = self.shape
+        i_m, i_k, i_d, i_o = np.unravel_index(flat, (n_m, n_k, n_d, n_o))
+        return i_o, i_m, i_k, i_d
+
+
+def _axis_values(name: str, value: object) -> np.ndarray:
+    if isinstance(value, dict):
+        allowed = {"start", "stop", "num", "log"}
+        unknown = set(value) - allowed
+        if unknown or not {"start", "stop", "num"} <= set(value):
+            raise ValueError(
+                f"grid axis {name} as a table needs start, stop, num (and optional log), "
+                f"got keys {sorted(value)}"
+            )
+        start = params.check_real(name, value["start"])
+        stop = params.check_real(name, value["stop"])
+        num = value["num"]
+        if isinstance(num, bool) or not isinstance(num, Integral) or num < 1:
+            raise ValueError(f"grid axis {name}: num must be an integer >= 1, got {num!r}")
+        log = value.get("log", False)
+        if not isinstance(log, bool):
+            raise ValueError(f"grid axis {name}: log must be true or false, got {log!r}")
+        if log:
+            if start <= 0 or stop <= 0:
+                raise ValueError(
+                    f"grid axis {name}: a log axis needs start, stop > 0, got {start!r}, {stop!r}"
+                )
+            return np.geomspace(start, stop, int(num))
+        return np.linspace(start, stop, int(num))
+    if isinstance(value, (str, bytes)):
+        raise ValueError(f"grid axis {name} must be a number, a list or a table, got {value!r}")
+    values = np.atleast_1d(np.asarray(value, dtype=object))
+    if values.ndim != 1:
+        raise ValueError(f"grid axis {name} must be one-dimensional, got shape {values.shape}")
+    return np.array([params.check_real(name, v) for v in values], dtype=float)
+
+
+def make_axis(name: str, value: object) -> np.ndarray:
+    """A validated, strictly increasing axis from a list, a scalar or {start, stop, num, log}."""
+    values = _axis_values(name, value)
+    if values.size == 0:
+        raise ValueError(f"grid axis {name} is empty; give at least one value")
+    for v in values:
+        params.check_real(name, float(v))  # the model's rule for every value
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        raise ValueError(f"grid axis {name} must be strictly increasing, got {values.tolist()!r}")
+    return values
+
+
+def _check_numerics(numerics: dict) -> dict:
+    unknown = set(numerics) - set(NUMERICS_DEFAULTS)
+    if unknown:
+        raise ValueError(
+            f"unknown numerics name(s) {sorted(unknown)}; allowed: {sorted(NUMERICS_DEFAULTS)}"
+        )
+    out = dict(NUMERICS_DEFAULTS)
+    out.update(numerics)
+    for name, low in _INT_NUMERICS.items():
+        value = out[name]
+        if isinstance(value, bool) or not isinstance(value, Integral) or value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+        out[name] = int(value)
+    if out["record_periods"] % 2:
+        raise ValueError(
+            "record_periods must be an even integer (so that the subharmonic ω/2 falls on an "
+            f"FFT bin), got {out['record_periods']!r}"
+        )
+    out["dt"] = params.check_real("dt", out["dt"])
+    out["alpha"] = params.check_real("alpha", out["alpha"])
+    params.check_choice("scheme", out["scheme"], params.SCHEMES)
+    params.check_choice("forcing", out["forcing"], params.FORCINGS)
+    tol = out["period_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
+        raise ValueError(f"period_tol must be a number in (0, 1), got {tol!r}")
+    out["period_tol"] = float(tol)
+    res = out["max_contact_resolution"]
+    if isinstance(res, bool) or not isinstance(res, Real) or not (float(res) >= 0):
+        raise ValueError(f"max_contact_resolution must be a number >= 0 (0: off), got {res!r}")
+    if not math.isfinite(float(res)):
+        raise ValueError(f"max_contact_resolution must be finite, got {res!r}")
+    out["max_contact_resolution"] = float(res)
+    if 2 * out["max_order"] > out["samples_per_period"]:
+        raise ValueError(
+            f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "
+            f"(the sampling's Nyquist order), got {out['max_order']!r}"
+        )
+    if out["samples_per_period"] % 2:
+        raise ValueError(
+            f"samples_per_period must be an even integer, got {out['samples_per_period']!r}"
+        )
+    if out["period_max"] > out["record_periods"] // 2:
+        raise ValueError(
+            f"period_max must be <= record_periods / 2 = {out['record_periods'] // 2} (the "
+            f"detector compares the window's second half), got {out['period_max']!r}"
+        )
+    if out["strobe_count"] > out["record_periods"] + 1:
+        raise ValueError(
+            f"strobe_count must be <= record_periods + 1 = {out['record_periods'] + 1}, "
+            f"got {out['strobe_count']!r}"
+        )
+    return out
+
+
+def make_spec(grid: dict, fixed: dict | None = None, numerics: dict | None = None) -> SweepSpec:
+    """Validate a grid description (the Python or TOML form) into a :class:`SweepSpec`."""
+    fixed = dict(fixed or {})
+    numerics = dict(numerics or {})
+    if not isinstance(grid, dict):
+        raise ValueError(f"grid must be a mapping of axis names to values, got {grid!r}")
+    unknown = set(grid) - set(AXES)
+    if unknown:
+        raise ValueError(f"unknown grid axis name(s) {sorted(unknown)}; allowed: {list(AXES)}")
+    unknown = set(fixed) - set(params.MODEL_NAMES)
+    if unknown:
+        raise ValueError(
+            f"unknown fixed parameter name(s) {sorted(unknown)}; "
+            f"allowed: {list(params.MODEL_NAMES)}"
+        )
+    both = set(grid) & set(fixed)
+    if both:
+        raise ValueError(f"parameter(s) {sorted(both)} given both as a grid axis and as fixed")
+    axes = {}
+    for name in AXES:
+        value = grid[name] if name in grid else fixed.get(name, params.MODEL_DEFAULTS[name])
+        axes[name] = make_axis(name, value)
+    fixed_values = {}
+    for name in FIXED_NAMES:
+        fixed_values[name] = params.check_real(name, fixed.get(name, params.MODEL_DEFAULTS[name]))
+    params.check_initial_tip(fixed_values["x0"], fixed_values["g1"], fixed_values["g2"])
+    return SweepSpec(axes=axes, fixed=fixed_values, numerics=_check_numerics(numerics))
+
+
+def load_toml(path: str | Path) -> tuple[dict, dict, dict]:
+    """(grid, fixed, numerics) tables of a sweep's TOML file."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python < 3.11
+        import tomli as tomllib
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"grid file must be an existing TOML file, got {str(path)!r}")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"grid file {str(path)!r} is not valid TOML: {err}") from None
+    unknown = set(data) - {"grid", "fixed", "numerics"}
+    if unknown:
+        raise ValueError(
+            f"grid file {str(path)!r}: unknown table(s) {sorted(unknown)}; "
+            "allowed: [grid], [fixed], [numerics]"
+        )
+    if "grid" not in data:
+        raise ValueError(f"grid file {str(path)!r} has no [grid] table")
+    return data["grid"], data.get("fixed", {}), data.get("numerics", {})

@@ -1,0 +1,190 @@
+"""Resumable storage of a sweep (GUIDE practice 6).
+
+While a sweep runs, each finished chunk is written as ``<store>.parts/chunk-NNNNNN.npz``
+by one writer (the process that schedules), through a temporary file and an atomic rename,
+so a chunk file is either whole or absent. ``<store>.parts/manifest.json`` holds the spec,
+its hash and the chunking: a rerun with the same spec skips the chunks present; a rerun
+with another spec is refused. At the end the chunks are consolidated, one at a time, into a
+single CF netCDF4 file (written to a temporary name, then renamed), and the parts removed.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+
+from kernels import status
+from sweep.grid import SweepSpec
+from sweep.io import atomic_write
+from sweep.variables import GRID_DIMS, MAP_COORDINATES, MAP_VARIABLES, RESONANCE_VARIABLES
+
+MANIFEST = "manifest.json"
+
+
+class ChunkStore:
+    """The parts folder of one sweep store."""
+
+    def __init__(self, store: Path, spec: SweepSpec, chunk_size: int):
+        self.store = store
+        self.parts = store.with_name(store.name + ".parts")
+        self.spec = spec
+        self.chunk_size = chunk_size
+
+    @property
+    def n_chunks(self) -> int:
+        return -(-self.spec.n_points // self.chunk_size)
+
+    def chunk_range(self, i: int) -> tuple[int, int]:
+        start = i * self.chunk_size
+        return start, min(start + self.chunk_size, self.spec.n_points)
+
+    def chunk_path(self, i: int) -> Path:
+        return self.parts / f"chunk-{i:06d}.npz"
+
+    @classmethod
+    def open(cls, store: Path, spec: SweepSpec, chunk_size: int, history: str) -> ChunkStore:
+        """Create the parts folder, or reopen one made from the same spec (resume)."""
+        parts = store.with_name(store.name + ".parts")
+        manifest_path = parts / MANIFEST
+        if manifest_path.exists():
+            manifest = json.loads(manifest_path.read_text())
+            if manifest["spec_hash"] != spec.hash or manifest["spec"] != spec.canonical():
+                raise ValueError(
+                    f"store {str(store)!r} holds an unfinished sweep of a different spec "
+                    f"(hash {manifest['spec_hash']}, this spec {spec.hash}); refusing to mix "
+                    f"results: remove {str(parts)!r} or choose another store"
+                )
+            self = cls(store, spec, int(manifest["chunk_size"]))
+            self.history = manifest["history"]
+            return self
+        parts.mkdir(exist_ok=True)
+        manifest = {
+            "spec": spec.canonical(),
+            "spec_hash": spec.hash,
+            "chunk_size": chunk_size,
+            "n_points": spec.n_points,
+            "history": history,
+        }
+        atomic_write(manifest_path, lambda tmp: Path(tmp).write_text(json.dumps(manifest)))
+        self = cls(store, spec, chunk_size)
+        self.history = history
+        return self
+
+    def done(self) -> set[int]:
+        return {int(p.stem.split("-")[1]) for p in self.parts.glob("chunk-*.npz")}
+
+    def write_chunk(self, i: int, result: dict) -> None:
+        def write(tmp):
+            with open(tmp, "wb") as fh:
+                np.savez(fh, **result)
+
+        atomic_write(self.chunk_path(i), write)
+
+    def read_chunk(self, i: int) -> dict:
+        with np.load(self.chunk_path(i)) as data:
+            return {k: data[k] for k in data.files}
+
+    def remove(self) -> None:
+        shutil.rmtree(self.parts, ignore_errors=True)
+
+
+def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
+    """Results for points whose task raised: NaN numbers, status TASK_FAILED."""
+    n = stop - start
+    out = {}
+    for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
+        shape = (n, *(_extra_size(spec, e) for e in extra))
+        out[name] = np.full(shape, np.nan) if dtype == "f8" else np.full(shape, -1, dtype=dtype)
+    out["status"] = np.full(n, status.TASK_FAILED, dtype=np.int8)
+    return out
+
+
+def _extra_size(spec: SweepSpec, dim: str) -> int:
+    nm = spec.numerics
+    if dim == "order":
+        return nm["max_order"] * nm["record_periods"] + 1
+    if dim == "strobe":
+        return nm["strobe_count"]
+    raise KeyError(dim)
+
+
+def omega_runs(spec: SweepSpec, start: int, stop: int):
+    """Split flat points start … stop−1 (ω fastest) into runs along ω at fixed (m, κ, d).
+
+    Yields (omega slice, i_m, i_kappa, i_d, slice into the chunk's rows).
+    """
+    n_omega = spec.shape[0]
+    p = start
+    while p < stop:
+        run_stop = min(stop, (p // n_omega + 1) * n_omega)
+        i_o, i_m, i_k, i_d = spec.unravel(np.array([p]))
+        o0 = int(i_o[0])
+        yield (slice(o0, o0 + run_stop - p), int(i_m[0]), int(i_k[0]), int(i_d[0]),
+               slice(p - start, run_stop - start))  # fmt: skip
+        p = run_stop
+
+
+def write_maps(path: Path, spec: SweepSpec, chunks, attrs: dict, resonances) -> None:
+    """Write the consolidated CF netCDF4 file from ``chunks`` (an iterable of (start, stop,
+    results)), one chunk in memory at a time; ``resonances(tip_amplitude)`` gives the
+    resonance maps from the whole (ω, m, κ, d) amplitude array (small)."""
+    nm = spec.numerics
+
+    def write(tmp):
+        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
+            sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
+            sizes["order"] = _extra_size(spec, "order")
+            sizes["strobe"] = _extra_size(spec, "strobe")
+            n_peaks = resonance_peak_count(spec)
+            sizes["peak"] = n_peaks
+            for dim, size in sizes.items():
+                nc.createDimension(dim, size)
+            coords = {a: spec.axes[a] for a in GRID_DIMS}
+            coords["order"] = np.arange(sizes["order"]) / nm["record_periods"]
+            coords["strobe"] = np.arange(-sizes["strobe"], 0)
+            coords["peak"] = np.arange(n_peaks)
+            for name, values in coords.items():
+                var = nc.createVariable(name, values.dtype, (name,))
+                var[:] = values
+                units, long_name = MAP_COORDINATES[name]
+                var.setncatts({"units": units, "long_name": long_name})
+            variables = {}
+            for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
+                dims = (*GRID_DIMS, *extra)
+                chunksizes = (spec.shape[0], 1, 1, 1, *(sizes[e] for e in extra))
+                fill = np.nan if dtype == "f8" else None
+                var = nc.createVariable(name, dtype, dims, zlib=True, complevel=4,
+                                        chunksizes=chunksizes, fill_value=fill)  # fmt: skip
+                var.setncatts({"units": units, "long_name": long_name})
+                if name == "status":
+                    codes = sorted(status.MEANINGS)
+                    var.setncatts({
+                        "flag_values": np.array(codes, dtype=np.int8),
+                        "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
+                    })  # fmt: skip
+                variables[name] = var
+            amplitude = np.full(spec.shape, np.nan)
+            for start, stop, result in chunks:
+                for o_slice, i_m, i_k, i_d, rows in omega_runs(spec, start, stop):
+                    for name, var in variables.items():
+                        var[o_slice, i_m, i_k, i_d] = result[name][rows]
+                    amplitude[o_slice, i_m, i_k, i_d] = result["tip_amplitude"][rows]
+            res_omega, res_amp = resonances(amplitude)
+            for name, values in (("resonance_omega", res_omega), ("resonance_amplitude", res_amp)):
+                var = nc.createVariable(name, "f8", ("m", "kappa", "d", "peak"), zlib=True,
+                                        fill_value=np.nan)  # fmt: skip
+                var[:] = values
+                units, long_name = RESONANCE_VARIABLES[name]
+                var.setncatts({"units": units, "long_name": long_name})
+            nc.setncatts(attrs)
+
+    atomic_write(path, write)
+
+
+def resonance_peak_count(spec: SweepSpec) -> int:
+    """Room for the peaks along ω: at most one per two ω values, capped at 8."""
+    return max(1, min(8, spec.shape[0] // 2))
