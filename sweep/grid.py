@@ -32,9 +32,9 @@ NUMERICS_DEFAULTS: dict[str, object] = {
     "forcing": "consistent",
     "samples_per_period": 64,  # tip samples per drive period in the window
     "max_order": 16,  # spectrum kept up to this multiple of ω
-    "period_max": 8,  # longest period (in drive periods) the detector looks for
+    "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
     "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to each signal's range
-    "strobe_count": 32,  # last stroboscopic tip samples kept per point (orbit diagrams)
+    "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
     "max_contact_resolution": 0.0,  # > 0: cap Δt_p so Δt_p·√(κ(2/h + 1/m)) ≤ it; 0: off
 }
 _INT_NUMERICS = {
@@ -145,6 +145,12 @@ def _check_numerics(numerics: dict) -> dict:
         )
     out = dict(NUMERICS_DEFAULTS)
     out.update(numerics)
+    record = out["record_periods"]
+    if isinstance(record, Integral) and not isinstance(record, bool):
+        if out["period_max"] is None:
+            out["period_max"] = max(1, min(8, int(record) // 2))
+        if out["strobe_count"] is None:
+            out["strobe_count"] = min(32, int(record) + 1)
     for name, low in _INT_NUMERICS.items():
         value = out[name]
         if isinstance(value, bool) or not isinstance(value, Integral) or value < low:

@@ -1,0 +1,234 @@
+"""The sweep engine end to end: API, CLI, schedulers, resume, chunking, reductions."""
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import sweep
+from kernels import reduce, status
+from sweep import engine
+from sweep.compute import compute_points, spectral_reductions
+from sweep.grid import make_spec
+
+SMALL_GRID = {"omega": [40.0, 60.0, 80.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
+SMALL_FIXED = {"E": 0.2}
+SMALL_NUMERICS = {"dt": 1e-4, "transient_periods": 4, "record_periods": 4,
+                  "samples_per_period": 32, "max_order": 8, "strobe_count": 5}  # fmt: skip
+
+
+def small_run(tmp_path, name="maps.nc", **kw):
+    kw.setdefault("chunk_size", 5)
+    return sweep.run(SMALL_GRID, SMALL_FIXED, SMALL_NUMERICS, store=tmp_path / name, **kw)
+
+
+def without_history(ds: xr.Dataset) -> xr.Dataset:
+    ds = ds.load()
+    ds.attrs.pop("history")
+    return ds
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """The small grid, run once on the default local scheduler."""
+    path = tmp_path_factory.mktemp("ref")
+    ds = small_run(path, chunk_size=64)
+    return without_history(ds)
+
+
+def test_dataset_is_complete_and_cf(reference):
+    ds = reference
+    assert dict(ds.sizes) == {"omega": 3, "m": 2, "kappa": 2, "d": 2, "order": 33, "strobe": 5,
+                              "peak": 1}  # fmt: skip
+    for name, var in ds.variables.items():
+        assert var.attrs.get("units") and var.attrs.get("long_name"), name
+    assert ds.attrs["Conventions"] == "CF-1.11"
+    assert json.loads(ds.attrs["spec"])["grid"]["omega"] == [40.0, 60.0, 80.0]
+    assert ds.attrs["E"] == 0.2 and ds.attrs["record_periods"] == 4
+    assert list(ds.status.attrs["flag_values"]) == sorted(status.MEANINGS)
+    assert "task_failed" in ds.status.attrs["flag_meanings"]
+    assert (ds.status.values != status.TASK_FAILED).all()
+    assert np.isfinite(ds.tip_amplitude.values).all()
+    np.testing.assert_allclose(ds.order.values, np.arange(33) / 4)
+    # the dominant line of a driven, damped beam is a drive harmonic
+    damped = ds.sel(d=0.01)
+    ratio = damped.dominant_frequency / damped.omega
+    assert np.allclose(ratio, np.round(ratio * 2) / 2)
+
+
+def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
+    nm = dict(make_spec(SMALL_GRID, SMALL_FIXED, SMALL_NUMERICS).numerics)
+    point = reference.sel(omega=60.0, m=0.1, kappa=1e5, d=0.01)
+    assert float(point.impacts_per_period) > 0
+    dt = float(point.time_step)
+    per_period = round(2 * math.pi / 60.0 / dt)
+    n_trans, n_rec = nm["transient_periods"] * per_period, nm["record_periods"] * per_period
+    ds = sweep.simulate(omega=60.0, m=0.1, kappa=1e5, d=0.01, E=0.2, T=(n_trans + n_rec) * dt,
+                        dt=dt, output_dt=dt, energy=False)  # fmt: skip
+    window = slice(n_trans + 1, None)  # the steps of the window (its start state excluded)
+    tip = ds.tip.values
+    assert float(point.tip_amplitude) == 0.5 * (tip[window].max() - tip[window].min())
+    assert float(point.tip_rms) == pytest.approx(math.sqrt(np.mean(tip[window] ** 2)), rel=1e-12)
+    x = ds.slider.values
+    assert float(point.slider_range) == x[window].max() - x[window].min()
+    every = per_period // nm["samples_per_period"]
+    samples = tip[n_trans : n_trans + n_rec : every]
+    spectral = spectral_reductions(samples[None, :], nm["record_periods"], nm["max_order"])
+    np.testing.assert_array_equal(point.spectrum.values, spectral["spectrum"][0])
+    assert float(point.noise_fraction) == spectral["noise_fraction"][0]
+    bounds = slice(n_trans, None, per_period)
+    strobe = np.stack([tip[bounds], ds.tip_velocity.values[bounds], (tip - x)[bounds]], axis=1)
+    np.testing.assert_array_equal(point.strobe_tip.values, strobe[-nm["strobe_count"] :, 0])
+    fine = slice(n_trans, n_trans + n_rec, every)
+    scale = np.array([np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])])
+    assert int(point.period) == reduce.detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
+
+
+@pytest.mark.parametrize("chunk_size", [1, 7])
+def test_chunk_size_does_not_change_a_bit(tmp_path, reference, chunk_size):
+    ds = without_history(small_run(tmp_path, chunk_size=chunk_size))
+    xr.testing.assert_identical(ds, reference)
+
+
+def test_two_process_local_cluster_gives_the_same_maps(tmp_path, reference):
+    from distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+        ds = without_history(small_run(tmp_path, scheduler=client, chunk_size=3))
+        assert len(client.scheduler_info()["workers"]) == 2
+    xr.testing.assert_identical(ds, reference)
+
+
+def test_cli_run_with_toml(tmp_path, reference):
+    toml = tmp_path / "grid.toml"
+    toml.write_text(
+        "[grid]\nomega = {start = 40, stop = 80, num = 3}\nm = [0.1, 1.0]\n"
+        "kappa = {start = 1e4, stop = 1e5, num = 2, log = true}\nd = [0.0, 0.01]\n"
+        "[fixed]\nE = 0.2\n[numerics]\n"
+        + "".join(f"{k} = {v!r}\n" for k, v in SMALL_NUMERICS.items())
+    )
+    out = tmp_path / "cli.nc"
+    proc = subprocess.run([sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out),
+                           "--chunk-size", "4", "--no-progress"], capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert "points/s" in proc.stdout
+    for kind in ("resonance", "spectral"):
+        assert (tmp_path / f"cli_{kind}.png").stat().st_size > 5000
+    with xr.open_dataset(out) as ds:
+        assert "python -m sweep run" in ds.attrs["history"]
+        xr.testing.assert_identical(without_history(ds), reference)
+    assert not (tmp_path / "cli.nc.parts").exists()
+
+
+SLOW_TOML = """[grid]
+omega = [5.0, 6.0, 7.0, 8.0]
+m = [1.0, 10.0]
+kappa = [1e4]
+d = [0.001, 0.01]
+[numerics]
+dt = 5e-6
+transient_periods = 4
+record_periods = 4
+"""
+
+
+def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
+    toml = tmp_path / "slow.toml"
+    toml.write_text(SLOW_TOML)
+    out = tmp_path / "killed.nc"
+    cmd = [sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out), "--chunk-size",
+           "1", "--no-progress", "--no-figures"]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)  # fmt: skip
+    parts = tmp_path / "killed.nc.parts"
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(parts.glob("chunk-*.npz"))) < 3:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    done_at_kill = len(list(parts.glob("chunk-*.npz")))
+    assert 3 <= done_at_kill < 16, "the sweep must be killed part-way"
+    assert not out.exists()
+    resumed = subprocess.run(cmd, capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"{done_at_kill} of 16 chunks already done" in resumed.stderr
+    assert not parts.exists()
+    from sweep.grid import load_toml
+
+    fresh = sweep.run(*load_toml(toml), store=tmp_path / "fresh.nc", chunk_size=5)
+    with xr.open_dataset(out) as ds:
+        xr.testing.assert_identical(without_history(ds), without_history(fresh))
+
+
+def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkeypatch):
+    real = engine.compute_chunk
+
+    def flaky(spec_json, start, stop):
+        if start == 0:
+            raise RuntimeError("simulated worker crash")
+        return real(spec_json, start, stop)
+
+    monkeypatch.setattr(engine, "compute_chunk", flaky)
+    ds = small_run(tmp_path, chunk_size=5).load()
+    flat = ds.status.transpose("m", "kappa", "d", "omega").values.ravel()  # ω fastest
+    assert (flat[:5] == status.TASK_FAILED).all() and (flat[5:] != status.TASK_FAILED).all()
+    assert ds.attrs["failed_chunks"] == 1
+    bad = ds.tip_amplitude.transpose("m", "kappa", "d", "omega").values.ravel()
+    assert np.isnan(bad[:5]).all() and np.isfinite(bad[5:]).all()
+    assert (tmp_path / "maps.nc.parts").exists()  # kept, so a rerun retries the failed chunk
+    monkeypatch.setattr(engine, "compute_chunk", real)
+    xr.testing.assert_identical(without_history(small_run(tmp_path, chunk_size=5)), reference)
+    assert not (tmp_path / "maps.nc.parts").exists()
+
+
+def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
+    ds = sweep.run({"omega": [30.0], "m": [0.001, 10.0], "kappa": [1e6], "d": [0.01]},
+                   numerics=dict(SMALL_NUMERICS, scheme="staggered"), store=tmp_path / "s.nc")  # fmt: skip
+    codes = ds.status.values.ravel()
+    assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (status.OK, status.DEEP_PENETRATION)
+    amp = ds.tip_amplitude.values.ravel()
+    assert np.isnan(amp[0]) and np.isfinite(amp[1])
+    assert ds.period.values.ravel()[0] == -1
+
+
+def test_period_one_at_low_forcing():
+    spec = make_spec({"omega": [10.0, 30.0], "d": [0.01]}, {"E": 0.01},
+                     {"transient_periods": 20, "record_periods": 20})  # fmt: skip
+    out = compute_points(spec, spec.points(0, 2))
+    assert list(out["period"]) == [1, 1]
+    assert (out["impacts_per_period"] == 0).all()
+    assert (out["noise_fraction"] < 1e-6).all()
+
+
+def strobe_of(phase: np.ndarray) -> np.ndarray:
+    return np.stack([np.cos(phase), np.sin(phase), 0.5 * np.cos(phase)], axis=1)
+
+
+def test_period_detector_on_built_signals():
+    j = np.arange(41)
+    scale = np.ones(3)
+    golden = (math.sqrt(5) - 1) / 2
+    assert reduce.detect_period(strobe_of(2 * math.pi * golden * j), scale, 8, 1e-3) == 0
+    assert reduce.detect_period(strobe_of(2 * math.pi * j / 3), scale, 8, 1e-3) == 3
+    assert reduce.detect_period(strobe_of(2 * math.pi * j / 3), scale, 2, 1e-3) == 0
+    period_two = strobe_of(math.pi * j) + 1e-6 * np.random.default_rng(0).standard_normal((41, 3))
+    assert reduce.detect_period(period_two, scale, 8, 1e-3) == 2
+    assert reduce.detect_period(strobe_of(0.0 * j), scale, 8, 1e-3) == 1
+
+
+def test_resonance_of_a_clean_curve():
+    spec = make_spec({"omega": np.linspace(10, 100, 10)})
+    amp = np.zeros(spec.shape)
+    amp[:, 0, 0, 0] = [1, 2, 5, 2, 1, 1, 1, 3, 1, 1]
+    res_omega, res_amp = engine.resonance_maps(spec, amp)
+    assert res_omega[0, 0, 0, :2].tolist() == [30.0, 80.0]
+    assert res_amp[0, 0, 0, :2].tolist() == [5.0, 3.0]
+    assert np.isnan(res_omega[0, 0, 0, 2:]).all()
