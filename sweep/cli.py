@@ -101,26 +101,29 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--chunk-size", type=int, default=64, help="grid points per task [64]")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="do not draw the maps")
+    p.add_argument("--overwrite", action="store_true", help="replace a store of another sweep")
 
 
 def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
     import logging
 
+    import distributed  # noqa: F401  (its import sets its loggers' levels: quiet them after)
+
     from sweep.engine import run
     from sweep.grid import load_toml
 
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    logging.getLogger("distributed").setLevel(logging.WARNING)
+    for name in list(logging.root.manager.loggerDict):
+        if name.startswith("distributed"):
+            logging.getLogger(name).setLevel(logging.WARNING)
     if args.grid is None:
         grid, fixed, numerics = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS
     else:
         grid, fixed, numerics = load_toml(args.grid)
-    start = time.perf_counter()
     ds = run(grid, fixed, numerics, store=args.out, chunk_size=args.chunk_size,
-             scheduler=args.scheduler, progress=not args.no_progress, argv=argv)  # fmt: skip
-    elapsed = time.perf_counter() - start
-    n = int(ds["status"].size)
-    print(f"wrote {args.out}: {n} points in {elapsed:.1f} s ({n / elapsed:.1f} points/s)")
+             scheduler=args.scheduler, progress=not args.no_progress,
+             overwrite=args.overwrite, argv=argv)  # fmt: skip
+    print(f"wrote {args.out} ({int(ds['status'].size)} grid points)")
     if not args.no_figures:
         from sweep.maps_plot import default_figures
 

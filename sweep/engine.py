@@ -11,6 +11,7 @@ from datetime import datetime, timezone
 from numbers import Integral
 from pathlib import Path
 
+import netCDF4
 import numpy as np
 import xarray as xr
 from scipy.signal import find_peaks
@@ -49,6 +50,14 @@ def resonance_maps(spec: SweepSpec, amplitude: np.ndarray) -> tuple[np.ndarray, 
                 res_omega[i_m, i_k, i_d, : peaks.size] = omega[peaks]
                 res_amp[i_m, i_k, i_d, : peaks.size] = filled[peaks]
     return res_omega, res_amp
+
+
+def _spec_hash_of(path: Path) -> str | None:
+    try:
+        with netCDF4.Dataset(path) as nc:
+            return getattr(nc, "spec_hash", None)
+    except OSError:
+        return None
 
 
 @contextmanager
@@ -99,6 +108,7 @@ def run(
     chunk_size: int = 64,
     scheduler=None,
     progress: bool | None = None,
+    overwrite: bool = False,
     argv: list[str] | None = None,
 ) -> xr.Dataset:
     """Run a sweep over an (ω, m, κ, d) grid and return its maps (also written to ``store``).
@@ -110,7 +120,9 @@ def run(
     Chunks of ``chunk_size`` points run as dask tasks on ``scheduler`` (None: local, all
     cores; or a dask.distributed address or Client). Finished chunks are persisted as they
     arrive: rerunning the same call after an interruption resumes. A chunk whose task
-    raises is marked ``status = task_failed`` and the sweep goes on.
+    raises is marked ``status = task_failed`` and the sweep goes on. A finished store of
+    the same spec is returned as it is; one of another spec is only replaced with
+    ``overwrite=True``.
     """
     spec = make_spec(grid, fixed, numerics)
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, Integral) or chunk_size < 1:
@@ -125,6 +137,18 @@ def run(
             )
     if progress is None:
         progress = sys.stderr.isatty()
+    parts = store.with_name(store.name + ".parts")
+    if store.exists() and not parts.exists():
+        previous = _spec_hash_of(store)
+        if previous == spec.hash:
+            log.info("%s already holds this sweep (spec %s): nothing to compute", store, spec.hash)
+            return xr.open_dataset(store)
+        if not overwrite:
+            raise ValueError(
+                f"store {str(store)!r} exists and holds "
+                + (f"another sweep (spec {previous})" if previous else "something else")
+                + "; choose another store or pass overwrite=True (--overwrite)"
+            )
 
     chunks = ChunkStore.open(store, spec, int(chunk_size), _history(argv))
     done = chunks.done()

@@ -87,8 +87,12 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     strobe = np.stack([tip[bounds], ds.tip_velocity.values[bounds], (tip - x)[bounds]], axis=1)
     np.testing.assert_array_equal(point.strobe_tip.values, strobe[-nm["strobe_count"] :, 0])
     fine = slice(n_trans, n_trans + n_rec, every)
-    scale = np.array([np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])])
-    assert int(point.period) == reduce.detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
+    scale = np.array(
+        [np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])]
+    )
+    assert int(point.period) == reduce.detect_period(
+        strobe, scale, nm["period_max"], nm["period_tol"]
+    )
 
 
 @pytest.mark.parametrize("chunk_size", [1, 7])
@@ -119,7 +123,7 @@ def test_cli_run_with_toml(tmp_path, reference):
     proc = subprocess.run([sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out),
                            "--chunk-size", "4", "--no-progress"], capture_output=True, text=True)  # fmt: skip
     assert proc.returncode == 0, proc.stderr
-    assert "points/s" in proc.stdout
+    assert "points/s" in proc.stderr and "wrote" in proc.stdout
     for kind in ("resonance", "spectral"):
         assert (tmp_path / f"cli_{kind}.png").stat().st_size > 5000
     with xr.open_dataset(out) as ds:
@@ -193,7 +197,10 @@ def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
     ds = sweep.run({"omega": [30.0], "m": [0.001, 10.0], "kappa": [1e6], "d": [0.01]},
                    numerics=dict(SMALL_NUMERICS, scheme="staggered"), store=tmp_path / "s.nc")  # fmt: skip
     codes = ds.status.values.ravel()
-    assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (status.OK, status.DEEP_PENETRATION)
+    assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (
+        status.OK,
+        status.DEEP_PENETRATION,
+    )
     amp = ds.tip_amplitude.values.ravel()
     assert np.isnan(amp[0]) and np.isfinite(amp[1])
     assert ds.period.values.ravel()[0] == -1

@@ -1,0 +1,105 @@
+"""A sweep's bad input is refused before any task is built, naming what is wrong."""
+
+import math
+
+import numpy as np
+import pytest
+
+import sweep
+from sweep.grid import make_spec
+from sweep.store import ChunkStore
+
+GRID = {"omega": [20.0, 30.0], "m": [1.0]}
+QUICK = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
+
+
+@pytest.mark.parametrize(
+    "grid,fixed,numerics,match",
+    [
+        ({"Omega": [1.0]}, {}, {}, r"unknown grid axis name\(s\) \['Omega'\]"),
+        ({"E": [0.1, 0.2]}, {}, {}, r"unknown grid axis name\(s\) \['E'\]"),
+        (GRID, {"Q": 1.0}, {}, r"unknown fixed parameter name\(s\) \['Q'\]"),
+        (GRID, {}, {"dtt": 1e-4}, r"unknown numerics name\(s\) \['dtt'\]"),
+        ({"omega": []}, {}, {}, r"grid axis omega is empty"),
+        ({"m": [1.0, math.nan]}, {}, {}, r"m must be finite and > 0, got nan"),
+        ({"kappa": [1e4, -1.0]}, {}, {}, r"kappa must be > 0, got -1.0"),
+        ({"d": [-0.01]}, {}, {}, r"d must be >= 0, got -0.01"),
+        ({"omega": [30.0, 20.0]}, {}, {}, r"grid axis omega must be strictly increasing"),
+        ({"omega": [20.0, 20.0]}, {}, {}, r"grid axis omega must be strictly increasing"),
+        ({"omega": {"start": 1, "stop": 2}}, {}, {}, r"grid axis omega as a table needs"),
+        ({"omega": {"start": 1, "stop": 2, "num": 0}}, {}, {}, r"num must be an integer >= 1"),
+        ({"kappa": {"start": 0, "stop": 1e4, "num": 3, "log": True}}, {}, {}, r"kappa must be > 0"),
+        ({"omega": "fast"}, {}, {}, r"grid axis omega must be a number, a list or a table"),
+        (GRID, {"E": -1.0}, {}, r"E must be >= 0, got -1.0"),
+        (GRID, {"x0": 0.5}, {}, r"x0 = 0.5 puts the initial tip"),
+        ({"m": [1.0]}, {"m": 2.0}, {}, r"given both as a grid axis and as fixed"),
+        (GRID, {}, {"transient_periods": 20.5}, r"transient_periods must be an integer >= 0"),
+        (GRID, {}, {"record_periods": 3}, r"record_periods must be an even integer"),
+        (GRID, {}, {"record_periods": 0}, r"record_periods must be an integer >= 2"),
+        (GRID, {}, {"dt": 0.0}, r"dt must be > 0, got 0.0"),
+        (GRID, {}, {"alpha": 0.5}, r"alpha must be in \[-1/3, 0\]"),
+        (GRID, {}, {"scheme": "rk4"}, r"scheme must be one of"),
+        (GRID, {}, {"forcing": "exact"}, r"forcing must be one of"),
+        (GRID, {}, {"M": 3}, r"M must be an integer >= 5"),
+        (GRID, {}, {"max_order": 40}, r"max_order must be <= samples_per_period / 2"),
+        (GRID, {}, {"period_max": 30}, r"period_max must be <= record_periods / 2"),
+        (GRID, {}, {"period_tol": 0.0}, r"period_tol must be a number in \(0, 1\)"),
+        (GRID, {}, {"max_contact_resolution": -1}, r"max_contact_resolution must be"),
+    ],
+)  # fmt: skip
+def test_bad_spec_is_refused(tmp_path, grid, fixed, numerics, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.run(grid, fixed, numerics, store=tmp_path / "x.nc")
+    assert not list(tmp_path.iterdir())  # nothing was started
+
+
+def test_unwritable_store(tmp_path):
+    with pytest.raises(ValueError, match=r"store must be in an existing folder"):
+        sweep.run(GRID, numerics=QUICK, store=tmp_path / "missing" / "x.nc")
+
+
+@pytest.mark.parametrize("chunk_size", [0, -3, 2.5, True])
+def test_bad_chunk_size(tmp_path, chunk_size):
+    with pytest.raises(ValueError, match=r"chunk_size must be an integer >= 1"):
+        sweep.run(GRID, numerics=QUICK, store=tmp_path / "x.nc", chunk_size=chunk_size)
+
+
+def test_bad_scheduler(tmp_path):
+    with pytest.raises(ValueError, match=r"scheduler must be None, a dask.distributed address"):
+        sweep.run(GRID, numerics=QUICK, store=tmp_path / "x.nc", scheduler=42)
+
+
+def test_resume_against_a_different_spec_is_refused(tmp_path):
+    store = tmp_path / "x.nc"
+    ChunkStore.open(store, make_spec(GRID, numerics=QUICK), 64, "test")  # an unfinished sweep
+    other = dict(QUICK, transient_periods=4)
+    with pytest.raises(ValueError, match=r"holds an unfinished sweep of a different spec"):
+        sweep.run(GRID, numerics=other, store=store)
+
+
+def test_finished_store_is_reused_or_protected(tmp_path):
+    store = tmp_path / "x.nc"
+    first = sweep.run(GRID, numerics=QUICK, store=store).load()
+    stamp = store.stat().st_mtime_ns
+    again = sweep.run(GRID, numerics=QUICK, store=store).load()  # same spec: nothing to do
+    assert store.stat().st_mtime_ns == stamp
+    np.testing.assert_array_equal(first.tip_amplitude.values, again.tip_amplitude.values)
+    other = dict(QUICK, transient_periods=4)
+    with pytest.raises(ValueError, match=r"holds another sweep .*overwrite=True"):
+        sweep.run(GRID, numerics=other, store=store)
+    replaced = sweep.run(GRID, numerics=other, store=store, overwrite=True)
+    assert replaced.attrs["transient_periods"] == 4
+
+
+def test_toml_errors(tmp_path):
+    from sweep.grid import load_toml
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[grid\nomega = 1")
+    with pytest.raises(ValueError, match=r"is not valid TOML"):
+        load_toml(bad)
+    bad.write_text("[grid]\nomega = [1.0]\n[extra]\nx = 1\n")
+    with pytest.raises(ValueError, match=r"unknown table\(s\) \['extra'\]"):
+        load_toml(bad)
+    with pytest.raises(ValueError, match=r"grid file must be an existing TOML file"):
+        load_toml(tmp_path / "none.toml")
