@@ -120,8 +120,8 @@ def test_cli_run_with_toml(tmp_path, reference):
         + "".join(f"{k} = {v!r}\n" for k, v in SMALL_NUMERICS.items())
     )
     out = tmp_path / "cli.nc"
-    proc = subprocess.run([sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out),
-                           "--chunk-size", "4", "--no-progress"], capture_output=True, text=True)  # fmt: skip
+    cmd = [sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out), "--chunk-size", "4"]
+    proc = subprocess.run([*cmd, "--no-progress"], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert "points/s" in proc.stderr and "wrote" in proc.stdout
     for kind in ("resonance", "spectral"):
@@ -194,8 +194,9 @@ def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkey
 
 
 def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
-    ds = sweep.run({"omega": [30.0], "m": [0.001, 10.0], "kappa": [1e6], "d": [0.01]},
-                   numerics=dict(SMALL_NUMERICS, scheme="staggered"), store=tmp_path / "s.nc")  # fmt: skip
+    grid = {"omega": [30.0], "m": [0.001, 10.0], "kappa": [1e6], "d": [0.01]}
+    numerics = dict(SMALL_NUMERICS, scheme="staggered")
+    ds = sweep.run(grid, numerics=numerics, store=tmp_path / "s.nc")
     codes = ds.status.values.ravel()
     assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (
         status.OK,
