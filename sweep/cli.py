@@ -133,18 +133,78 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
     return 0
 
 
+def parse_sel(items: list[str]) -> dict:
+    """``["m=0.1", "d=0"]`` → {"m": 0.1, "d": 0.0}, refusing anything else clearly."""
+    sel = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq:
+            raise ValueError(f"--sel takes name=value pairs (e.g. m=0.1), got {item!r}")
+        try:
+            sel[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--sel {name.strip()} must be a number, got {value!r}") from None
+    return sel
+
+
+def add_plot(sub: argparse._SubParsersAction) -> None:
+    from sweep.maps_plot import PLOTS
+
+    p = sub.add_parser("plot", help="draw the maps of a sweep's netCDF file")
+    p.add_argument("store", help="netCDF file written by `python -m sweep run`")
+    p.add_argument("--out", default=None, help="folder for the figures [next to the store]")
+    p.add_argument("--kind", nargs="+", default=list(PLOTS), choices=sorted(PLOTS),
+                   help="which plots [all]")  # fmt: skip
+    p.add_argument("--sel", nargs="+", default=[], metavar="NAME=VALUE",
+                   help="grid values to select, e.g. --sel m=0.1 d=0")  # fmt: skip
+    p.add_argument("--y", default=None, choices=["m", "kappa", "d"],
+                   help="second axis of the 2-D maps and lines of the response curves")  # fmt: skip
+    p.add_argument("--svg", action="store_true", help="write SVG instead of PNG")
+
+
+def run_plot(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    import xarray as xr
+
+    from sweep.maps_plot import PLOTS, select
+
+    store = Path(args.store)
+    if not store.is_file():
+        raise ValueError(f"store must be an existing netCDF file, got {str(store)!r}")
+    out_dir = Path(args.out) if args.out else store.parent
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sel = parse_sel(args.sel)
+    fmt = "svg" if args.svg else "png"
+    with xr.open_dataset(store) as ds:
+        if "tip_amplitude" not in ds:
+            raise ValueError(f"store {str(store)!r} is not a sweep's maps (no tip_amplitude)")
+        select(ds, sel)  # refuse a bad selection before drawing anything
+        for kind in args.kind:
+            path = out_dir / f"{store.stem}_{kind}.{fmt}"
+            kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response") else {}
+            if kind == "response":
+                kwargs = {"by": args.y}
+            PLOTS[kind](ds, sel=sel, path=path, **kwargs)
+            print(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     add_run(sub)
     add_simulate(sub)
+    add_plot(sub)
     args = parser.parse_args(argv)
     try:
         if args.command == "simulate":
             return run_simulate(args, argv)
         if args.command == "run":
             return run_sweep(args, argv)
+        if args.command == "plot":
+            return run_plot(args)
     except ValueError as err:
         parser.exit(2, f"error: {err}\n")
     return 1

@@ -53,6 +53,18 @@ def is_log_axis(values: np.ndarray) -> bool:
     return bool(np.allclose(ratios, ratios[0], rtol=1e-6) and ratios[0] > 1.5)
 
 
+def edges(values: np.ndarray, log: bool) -> np.ndarray:
+    """Cell edges around grid values: midpoints, geometric on a log axis."""
+    v = np.log(values) if log else np.asarray(values, dtype=float)
+    if v.size == 1:
+        half = 0.1 if log else (0.1 * abs(v[0]) or 0.5)
+        e = np.array([v[0] - half, v[0] + half])
+    else:
+        mid = 0.5 * (v[1:] + v[:-1])
+        e = np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+    return np.exp(e) if log else e
+
+
 def title_of(ds: xr.Dataset, extra: str = "") -> str:
     a = ds.attrs
     fixed = ", ".join(f"{k} = {a[k]:g}" for k in ("E", "g1", "g2", "a2") if k in a)
@@ -117,20 +129,16 @@ def _map(ds, variable, y, sel, path, *, norm=None, cmap="viridis", label=None, p
     omega = ds["omega"].values
     for ax, (text, sub) in zip(axes, panels, strict=False):
         yv = sub[y].values
+        log_y = is_log_axis(yv)
         z = sub[variable].transpose(y, "omega").values.astype(float)
-        if yv.size == 1:  # a single row: draw it as a band
-            yv_plot = np.array([yv[0] * 0.9, yv[0] * 1.1]) if yv[0] > 0 else np.array([-0.5, 0.5])
-            z = np.repeat(z, 2, axis=0)
-        else:
-            yv_plot = yv
-        mesh = ax.pcolormesh(omega, yv_plot, np.ma.masked_invalid(z), shading="nearest",
-                             norm=norm, cmap=cmap)  # fmt: skip
+        mesh = ax.pcolormesh(edges(omega, False), edges(yv, log_y), np.ma.masked_invalid(z),
+                             shading="flat", norm=norm, cmap=cmap)  # fmt: skip
         if categorical is not None:
             cbar = fig.colorbar(mesh, ax=ax, ticks=categorical[0])
             cbar.ax.set_yticklabels(categorical[1], fontsize=7)
         else:
             fig.colorbar(mesh, ax=ax, label=label or f"{variable} [1]")
-        if is_log_axis(yv):
+        if log_y:
             ax.set_yscale("log")
         if peaks and "resonance_omega" in sub:
             res = sub["resonance_omega"].transpose(y, "peak").values
@@ -202,7 +210,8 @@ def spectral_map(ds, sel=None, path=None):
             vmax = float(positive.max())
             norm = LogNorm(vmin=max(vmax * 1e-6, float(positive.min())), vmax=vmax)
             data = np.ma.masked_invalid(np.where(spec > 0, spec, np.nan))
-            mesh = ax.pcolormesh(omega, order, data, shading="nearest", norm=norm, cmap="inferno")
+            mesh = ax.pcolormesh(edges(omega, False), edges(order, False), data, shading="flat",
+                                 norm=norm, cmap="inferno")  # fmt: skip
             fig.colorbar(mesh, ax=ax, label="|FFT(tip)| [1]")
         for k in range(1, int(top) + 1):
             ax.axhline(k, color="white", lw=0.5, alpha=0.3)
@@ -273,10 +282,10 @@ def default_figures(
         if kind not in PLOTS:
             raise ValueError(f"unknown plot {kind!r}; allowed: {sorted(PLOTS)}")
         path = out_dir / f"{store.stem}_{kind}.{fmt}"
-        sub = ds
-        if kind in ("spectral", "orbit") and sel is None:
-            sub = _first_values(ds, keep=("omega", "m"))
-        PLOTS[kind](sub, sel=sel, path=path)
+        sub = select(ds, sel)
+        if kind in ("spectral", "orbit"):  # one panel per m, the rest at one value
+            sub = _first_values(sub, keep=("omega", "m"))
+        PLOTS[kind](sub, path=path)
         written.append(path)
     return written
 

@@ -61,12 +61,14 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
 
     ax = axes[0, 1]
     freq, amp = tip_spectrum(ds)
-    ax.semilogy(freq[1:], np.maximum(amp[1:], 1e-12), lw=0.8)
-    for order in range(1, 8):
-        ax.axvline(order * omega, color="C3", lw=0.5, alpha=0.4)
-    top = max(20.0 * omega, 400.0)
-    ax.set(xlim=(0, min(top, freq[-1])), xlabel="angular frequency [1]",
-           ylabel="|FFT(tip)| [1]", title="spectrum of the tip (steady window)")  # fmt: skip
+    order = freq / omega
+    top = min(max(12.0, 400.0 / omega), order[-1])
+    keep = (order > 0) & (order <= top)
+    ax.semilogy(order[keep], np.maximum(amp[keep], 1e-12), lw=0.8)
+    for k in range(1, int(top) + 1):  # odd harmonics solid, even dashed
+        ax.axvline(k, color="C3" if k % 2 else "0.5", lw=0.6, alpha=0.45, ls="-" if k % 2 else "--")
+    ax.set(xlim=(0, top), xlabel="frequency / ω [1]", ylabel="|FFT(tip)| [1]",
+           title="tip spectrum, steady window (red: odd orders)")  # fmt: skip
 
     ax = axes[1, 0]
     fc = ds["contact_force"].values

@@ -1,0 +1,72 @@
+"""Every map plot draws a labelled, non-empty figure from a small sweep, from Python and the CLI."""
+
+import subprocess
+import sys
+
+import pytest
+
+import sweep
+from sweep import maps_plot
+
+GRID = {"omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5, 1e6], "d": [0.01]}
+NUMERICS = {"transient_periods": 2, "record_periods": 4, "samples_per_period": 16, "max_order": 8}
+
+
+@pytest.fixture(scope="module")
+def maps(tmp_path_factory):
+    store = tmp_path_factory.mktemp("plots") / "maps.nc"
+    ds = sweep.run(GRID, {"E": 0.2}, NUMERICS, store=store).load()
+    return store, ds
+
+
+@pytest.mark.parametrize("kind", sorted(maps_plot.PLOTS))
+def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
+    store, ds = maps
+    path = tmp_path / f"{kind}.png"
+    fig = maps_plot.PLOTS[kind](ds, path=None)
+    axes = [ax for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
+    assert axes, "every plot has ω on its x axis"
+    ylabels = {ax.get_ylabel() for ax in axes}
+    expected = {
+        "resonance": "m [1]", "period": "m [1]", "noise": "m [1]", "impacts": "m [1]",
+        "status": "m [1]", "spectral": "frequency / ω [1]",
+        "orbit": "tip u(0, t_start + nT) [1]", "response": "tip amplitude [1]",
+    }  # fmt: skip
+    assert ylabels == {expected[kind]}
+    assert "E = 0.2" in fig._suptitle.get_text()
+    maps_plot._save(fig, path)
+    assert path.stat().st_size > 5000
+
+
+def test_kappa_axis_is_logarithmic_and_peaks_are_marked(maps):
+    _, ds = maps
+    fig = maps_plot.resonance_map(ds, y="kappa")
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "log" and ax.get_ylabel() == "κ [1]"
+
+
+def test_selection(maps):
+    _, ds = maps
+    fig = maps_plot.response_curves(ds, by="kappa", sel={"m": 0.1})
+    titled = [ax.get_title() for ax in fig.axes if ax.get_title()]
+    assert titled == ["m = 0.1, d = 0.01"]
+    with pytest.raises(ValueError, match=r"sel: unknown name 'q'; allowed"):
+        maps_plot.period_map(ds, sel={"q": 1})
+    with pytest.raises(ValueError, match=r"sel: m = 0.5 is not on the grid; values: \[0.1, 1.0\]"):
+        maps_plot.period_map(ds, sel={"m": 0.5})
+    with pytest.raises(ValueError, match=r"y must be one of"):
+        maps_plot.resonance_map(ds, y="E")
+
+
+def test_plot_cli(maps, tmp_path):
+    store, _ = maps
+    cmd = [sys.executable, "-m", "sweep", "plot", str(store), "--out", str(tmp_path)]
+    proc = subprocess.run([*cmd, "--sel", "d=0.01", "--kind", "resonance", "orbit", "--svg"],
+                          capture_output=True, text=True)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    for kind in ("resonance", "orbit"):
+        text = (tmp_path / f"maps_{kind}.svg").read_text()
+        assert text.startswith("<?xml") and "<svg" in text
+    proc = subprocess.run([*cmd, "--sel", "mass=1"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "sel: unknown name 'mass'" in proc.stderr

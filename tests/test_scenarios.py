@@ -1,0 +1,32 @@
+"""Each of the paper's scenario scripts (Figures 2–8) runs with a short --T."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+SCRIPTS = sorted((Path(__file__).parents[1] / "scripts").glob("figure*.py"))
+
+
+def load(path: Path):
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_all_seven_figures_have_a_script():
+    assert [p.stem.split("_")[0] for p in SCRIPTS] == [f"figure{i}" for i in range(2, 9)]
+
+
+@pytest.mark.parametrize("path", SCRIPTS, ids=[p.stem for p in SCRIPTS])
+def test_scenario_runs(path, tmp_path):
+    module = load(path)
+    assert module.__doc__ and "Parameters" in module.__doc__
+    module.main(["--T", "0.05", "--out", str(tmp_path)])
+    assert (tmp_path / f"{path.stem}.png").stat().st_size > 10_000
+    with xr.open_dataset(tmp_path / f"{path.stem}.nc") as ds:
+        assert ds.attrs["T"] == 0.05
+        for name in ("omega", "E", "m", "kappa", "d", "xdot0"):
+            assert ds.attrs[name] == module.PARAMETERS.get(name, ds.attrs[name])
