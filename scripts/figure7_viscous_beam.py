@@ -1,7 +1,8 @@
 """Figure 7: a viscous beam, d = 0.01: a more regular solution.
 
 Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
-As Figure 3 but d = 0.01 (zeta_1 = 0.30, higher modes overdamped, NOTES §6): the chatter of the higher modes is damped away.
+As Figure 3 but d = 0.01 (zeta_1 = 0.30, higher modes overdamped, NOTES §6): the chatter of the
+higher modes is damped away.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 
 Run: python scripts/figure7_viscous_beam.py [--T 2] [--out DIR]
