@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import sweep
+from benchmarks.conftest import record
 from kernels import hht
 
 N_STEPS = 200_000
@@ -38,10 +39,8 @@ def test_kernel_steps_per_second(benchmark, energy):
 
     code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
     assert code == 0
-    if benchmark.stats is not None:
-        rate = N_STEPS / benchmark.stats.stats.min
-        benchmark.extra_info["steps_per_second"] = rate
-        print(f"\nHHT steps/s (M = 25, contact + slider, energy={energy}): {rate:.3g}")
+    name = "single-run kernel, one run" + (" with energy terms" if energy else "")
+    record(benchmark, f"{name} (steps/s)", N_STEPS, "steps/s")
 
 
 def test_simulate_steps_per_second(benchmark):
@@ -50,7 +49,4 @@ def test_simulate_steps_per_second(benchmark):
     sweep.simulate(**kw)
     ds = benchmark.pedantic(sweep.simulate, kwargs=kw, rounds=10, iterations=1)
     assert ds.attrs["steps"] == N_STEPS
-    if benchmark.stats is not None:
-        rate = N_STEPS / benchmark.stats.stats.min
-        benchmark.extra_info["steps_per_second"] = rate
-        print(f"\nsweep.simulate steps/s: {rate:.3g}")
+    record(benchmark, "sweep.simulate, whole call (steps/s)", N_STEPS, "steps/s")

@@ -95,14 +95,16 @@ def lu_solve(lu: np.ndarray, r: np.ndarray, x: np.ndarray) -> None:
     """Solve A x = r with the factors of :func:`lu_factor`; r is overwritten (hot path)."""
     n = r.shape[0]
     # forward: L y = r, L unit lower with two sub-diagonals
+    # Each row subtracts its far neighbour first: the chain from the nearest row is then one
+    # multiply and one subtract long (the solve is latency-bound, NOTES §4's hot path).
     r[1] -= lu[1, 1] * r[0]
     for i in range(2, n):
-        r[i] -= lu[1, i] * r[i - 1] + lu[0, i] * r[i - 2]
+        r[i] = (r[i] - lu[0, i] * r[i - 2]) - lu[1, i] * r[i - 1]
     # back: U x = y, rows pre-scaled by 1/U_ii
     x[n - 1] = r[n - 1] * lu[2, n - 1]
     x[n - 2] = r[n - 2] * lu[2, n - 2] - lu[3, n - 2] * x[n - 1]
     for i in range(n - 3, -1, -1):
-        x[i] = r[i] * lu[2, i] - lu[3, i] * x[i + 1] - lu[4, i] * x[i + 2]
+        x[i] = (r[i] * lu[2, i] - lu[4, i] * x[i + 2]) - lu[3, i] * x[i + 1]
 
 
 @njit(nogil=True, cache=True)

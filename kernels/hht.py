@@ -60,7 +60,8 @@ S_WSUP, S_WVIS = 10, 11  # work done by the support, energy lost to viscosity, s
 N_ST = 12
 
 # --- stats: impact statistics accumulated by advance (indices) -------------------------
-T_STEPS, T_IMPACTS, T_CONTACT_STEPS, T_MAX_PEN, T_MAX_FC = 0, 1, 2, 3, 4
+T_STEPS, T_IMPACTS, T_CONTACT_STEPS = 0, 1, 2
+T_FC_POS_MAX, T_FC_NEG_MAX = 3, 4  # largest fc > 0 (stop x + g2) and largest −fc (stop x − g1)
 T_TIP_MIN, T_TIP_MAX, T_TIP_SQ, T_X_MIN, T_X_MAX = 5, 6, 7, 8, 9  # extremes, Σu₀², of the steps
 N_STATS = 10
 
@@ -77,6 +78,23 @@ def new_stats() -> np.ndarray:
     stats[T_TIP_MIN] = stats[T_X_MIN] = np.inf
     stats[T_TIP_MAX] = stats[T_X_MAX] = -np.inf
     return stats
+
+
+@njit(nogil=True, cache=True)
+def max_contact_force(stats: np.ndarray) -> float:
+    return max(stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX])
+
+
+@njit(nogil=True, cache=True)
+def max_penetration(stats: np.ndarray, kappa: float) -> float:
+    """Largest penetration |fc|/κ; dividing the largest force is exact: x ↦ x/κ is monotone."""
+    return max_contact_force(stats) / kappa
+
+
+@njit(nogil=True, cache=True)
+def too_deep(stats: np.ndarray, kappa: float, g1: float, g2: float) -> bool:
+    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION)."""
+    return stats[T_FC_POS_MAX] / kappa > g2 or stats[T_FC_NEG_MAX] / kappa > g1
 
 
 @njit(nogil=True, cache=True)
@@ -332,7 +350,7 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     countdown = sample_every
     phi_prev = phid_prev = phidd_prev = 0.0
     n_done, impacts, contact_steps = stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS]
-    max_pen, tip_sq = stats[T_MAX_PEN], stats[T_TIP_SQ]
+    fc_pos_max, fc_neg_max, tip_sq = stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX], stats[T_TIP_SQ]
     tip_min, tip_max, x_min, x_max = (
         stats[T_TIP_MIN],
         stats[T_TIP_MAX],
@@ -413,10 +431,8 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
             contact_steps += 1.0
             if fc == 0.0:
                 impacts += 1.0
-            pen = abs(fc_new) / kappa
-            max_pen = max(max_pen, pen)
-            if pen > (g2 if fc_new > 0.0 else g1):
-                code = status.DEEP_PENETRATION
+        fc_pos_max = max(fc_pos_max, fc_new)
+        fc_neg_max = max(fc_neg_max, -fc_new)
         fc = fc_new
         g_old, p2_old = g_new, phi_dd
 
@@ -451,11 +467,13 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     st[S_COS], st[S_SIN] = cs, sn
     st[S_GOLD], st[S_P2OLD] = g_old, p2_old
     stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS] = n_done, impacts, contact_steps
-    stats[T_MAX_PEN], stats[T_MAX_FC], stats[T_TIP_SQ] = max_pen, max_pen * kappa, tip_sq
+    stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX], stats[T_TIP_SQ] = fc_pos_max, fc_neg_max, tip_sq
     stats[T_TIP_MIN], stats[T_TIP_MAX], stats[T_X_MIN], stats[T_X_MAX] = (
         tip_min,
         tip_max,
         x_min,
         x_max,
     )
+    if code == status.OK and too_deep(stats, kappa, g1, g2):
+        code = status.DEEP_PENETRATION
     return code

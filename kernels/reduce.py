@@ -13,6 +13,7 @@ import numpy as np
 from numba import njit
 
 from kernels import hht, status
+from kernels.batch import LANES, point_time_step, run_block
 
 # --- summary columns per point ------------------------------------------------------------
 R_TIP_AMPLITUDE, R_TIP_RMS, R_SLIDER_RANGE, R_SLIDER_DRIFT = 0, 1, 2, 3
@@ -22,22 +23,6 @@ N_SUMMARY = 10
 
 # stroboscopic components compared by the period detector: tip, tip velocity, gap u₀ − x
 N_STROBE_COMPONENTS = 3
-
-
-@njit(nogil=True, cache=True)
-def point_time_step(omega, dt, samples_per_period, kappa, m, M, max_resolution):
-    """(Δt_p, steps per period) for one point: whole steps and samples in 2π/ω.
-
-    With ``max_resolution`` > 0 the step is also small enough that Δt_p·√(κ(2/h + 1/m))
-    stays below it (NOTES §8: under-resolved impacts are inaccurate).
-    """
-    period = 2.0 * math.pi / omega
-    limit = dt
-    if max_resolution > 0.0:
-        limit = min(limit, max_resolution / math.sqrt(kappa * (2.0 * M + 1.0 / m)))
-    per_sample = math.ceil(period / (limit * samples_per_period) * (1.0 - 1e-12))
-    steps = samples_per_period * max(per_sample, 1)
-    return period / steps, steps
 
 
 @njit(nogil=True, cache=True)
@@ -67,27 +52,84 @@ def detect_period(strobe, scale, period_max, tol):
 
 
 @njit(nogil=True, cache=True)
+def finish_point(p, point, M, dtp, code, stats, x_start, x_end, window_samples, record_periods,
+                 S, period_max, period_tol, tips, summary, strobe, periods, codes):  # fmt: skip
+    """Reduce one point's recorded window into row ``p`` of the chunk's outputs.
+
+    ``window_samples`` (record_periods·S + 1, 3) holds (tip, tip velocity, slider) at the
+    window's start and every period/S after. A fatal status gives NaN and period −1.
+    """
+    omega, m, kappa = point[0], point[1], point[2]
+    resolution = dtp * math.sqrt(kappa * (2.0 * M + 1.0 / m))
+    if code == status.OK and resolution > 1.0 and stats[hht.T_CONTACT_STEPS] > 0:
+        code = status.UNDER_RESOLVED
+    codes[p] = code
+    summary[p, R_TIME_STEP] = dtp
+    summary[p, R_CONTACT_RESOLUTION] = resolution
+    if code in (status.NONFINITE, status.STAGGERED_UNSTABLE):
+        for c in range(R_TIME_STEP):
+            summary[p, c] = np.nan
+        tips[p, :] = np.nan
+        strobe[p, :, :] = np.nan
+        periods[p] = -1
+        return
+    window = record_periods * 2.0 * math.pi / omega
+    n_steps = stats[hht.T_STEPS]
+    summary[p, R_TIP_AMPLITUDE] = 0.5 * (stats[hht.T_TIP_MAX] - stats[hht.T_TIP_MIN])
+    summary[p, R_TIP_RMS] = math.sqrt(stats[hht.T_TIP_SQ] / n_steps)
+    summary[p, R_SLIDER_RANGE] = stats[hht.T_X_MAX] - stats[hht.T_X_MIN]
+    summary[p, R_SLIDER_DRIFT] = (x_end - x_start) / window
+    summary[p, R_IMPACTS_PER_PERIOD] = stats[hht.T_IMPACTS] / record_periods
+    summary[p, R_CONTACT_FRACTION] = stats[hht.T_CONTACT_STEPS] / n_steps
+    summary[p, R_MAX_PENETRATION] = hht.max_penetration(stats, kappa)
+    summary[p, R_MAX_CONTACT_FORCE] = hht.max_contact_force(stats)
+    n_samples = record_periods * S
+    # tip samples t_start + iP/S, i = 0 … n_samples − 1: exactly record_periods periods
+    for i in range(n_samples):
+        tips[p, i] = window_samples[i, 0]
+    # stroboscopic samples at t_start + jP, j = 0 … record_periods: tip, tip velocity, gap
+    for j in range(record_periods + 1):
+        row = window_samples[j * S]
+        strobe[p, j, 0] = row[0]
+        strobe[p, j, 1] = row[1]
+        strobe[p, j, 2] = row[0] - row[2]
+    # scales for the period test: each signal's range over the window's samples
+    scale = np.empty(N_STROBE_COMPONENTS)
+    lo = np.full(N_STROBE_COMPONENTS, np.inf)
+    hi = np.full(N_STROBE_COMPONENTS, -np.inf)
+    for i in range(n_samples + 1):
+        values = (window_samples[i, 0], window_samples[i, 1],
+                  window_samples[i, 0] - window_samples[i, 2])  # fmt: skip
+        for c in range(N_STROBE_COMPONENTS):
+            lo[c] = min(lo[c], values[c])
+            hi[c] = max(hi[c], values[c])
+    for c in range(N_STROBE_COMPONENTS):
+        scale[c] = max(hi[c] - lo[c], 1e-12)
+    periods[p] = detect_period(strobe[p], scale, period_max, period_tol)
+
+
+@njit(nogil=True, cache=True)
 def run_chunk(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, record_periods,
               samples_per_period, period_max, period_tol, max_resolution,
               tips, summary, strobe, periods, codes):  # fmt: skip
-    """Run every point of a chunk; write the outputs row by row (one row per point).
+    """Run every point of a chunk one after the other with the single-run kernel.
 
     points: (n, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2).
     Outputs: tips (n, record_periods·samples_per_period) tip samples of the window;
     summary (n, N_SUMMARY); strobe (n, record_periods + 1, 3); periods (n,); codes (n,).
-    A point with a fatal status gets NaN summaries and period −1.
+    The reference for :func:`run_chunk_batched`, which gives the same bits faster.
     """
     E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
     S = samples_per_period
     n_samples = record_periods * S
     rows = np.empty((n_samples, hht.N_FIELDS))
     first = np.empty(hht.N_FIELDS)
+    window_samples = np.empty((n_samples + 1, 3))
     no_snaps = np.empty((0, M + 1))
     no_row = np.empty(0)
     no_samples = np.empty((0, hht.N_FIELDS))
     scratch_a = np.empty(M)
     scratch_b = np.empty(M)
-    scale = np.empty(N_STROBE_COMPONENTS)
     for p in range(points.shape[0]):
         omega, m, kappa, d = points[p, 0], points[p, 1], points[p, 2], points[p, 3]
         dtp, steps = point_time_step(omega, dt, S, kappa, m, M, max_resolution)
@@ -104,58 +146,60 @@ def run_chunk(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
                                 steps // S, rows, no_snaps, stats, False)  # fmt: skip
             if code2 != status.OK:
                 code = code2
-        resolution = dtp * math.sqrt(kappa * (2.0 * M + 1.0 / m))
-        if code == status.OK and resolution > 1.0 and stats[hht.T_CONTACT_STEPS] > 0:
-            code = status.UNDER_RESOLVED
-        codes[p] = code
-        summary[p, R_TIME_STEP] = dtp
-        summary[p, R_CONTACT_RESOLUTION] = resolution
-        if code in (status.NONFINITE, status.STAGGERED_UNSTABLE):
-            for c in range(R_TIME_STEP):
-                summary[p, c] = np.nan
-            tips[p, :] = np.nan
-            strobe[p, :, :] = np.nan
-            periods[p] = -1
-            continue
-
-        window = record_periods * 2.0 * math.pi / omega
-        n_steps = stats[hht.T_STEPS]
-        summary[p, R_TIP_AMPLITUDE] = 0.5 * (stats[hht.T_TIP_MAX] - stats[hht.T_TIP_MIN])
-        summary[p, R_TIP_RMS] = math.sqrt(stats[hht.T_TIP_SQ] / n_steps)
-        summary[p, R_SLIDER_RANGE] = stats[hht.T_X_MAX] - stats[hht.T_X_MIN]
-        summary[p, R_SLIDER_DRIFT] = (st[hht.S_X] - x_start) / window
-        summary[p, R_IMPACTS_PER_PERIOD] = stats[hht.T_IMPACTS] / record_periods
-        summary[p, R_CONTACT_FRACTION] = stats[hht.T_CONTACT_STEPS] / n_steps
-        summary[p, R_MAX_PENETRATION] = stats[hht.T_MAX_PEN]
-        summary[p, R_MAX_CONTACT_FORCE] = stats[hht.T_MAX_FC]
-
-        # stroboscopic samples at the period boundaries t_start + jP, j = 0 … record_periods
-        strobe[p, 0, 0] = first[hht.F_TIP]
-        strobe[p, 0, 1] = first[hht.F_TIP_VEL]
-        strobe[p, 0, 2] = first[hht.F_TIP] - first[hht.F_SLIDER]
-        for j in range(1, record_periods + 1):
-            row = rows[j * S - 1]
-            strobe[p, j, 0] = row[hht.F_TIP]
-            strobe[p, j, 1] = row[hht.F_TIP_VEL]
-            strobe[p, j, 2] = row[hht.F_TIP] - row[hht.F_SLIDER]
-        # tip samples t_start + iP/S, i = 0 … n_samples − 1: exactly record_periods periods
-        tips[p, 0] = first[hht.F_TIP]
-        for i in range(1, n_samples):
-            tips[p, i] = rows[i - 1, hht.F_TIP]
-        # scales for the period test: ranges over the window's samples
-        for c in range(N_STROBE_COMPONENTS):
-            scale[c] = 0.0
-        lo0, hi0 = first[hht.F_TIP], first[hht.F_TIP]
-        lo1, hi1 = first[hht.F_TIP_VEL], first[hht.F_TIP_VEL]
-        gap0 = first[hht.F_TIP] - first[hht.F_SLIDER]
-        lo2, hi2 = gap0, gap0
+        window_samples[0, 0] = first[hht.F_TIP]
+        window_samples[0, 1] = first[hht.F_TIP_VEL]
+        window_samples[0, 2] = first[hht.F_SLIDER]
         for i in range(n_samples):
-            t0, t1 = rows[i, hht.F_TIP], rows[i, hht.F_TIP_VEL]
-            t2 = t0 - rows[i, hht.F_SLIDER]
-            lo0, hi0 = min(lo0, t0), max(hi0, t0)
-            lo1, hi1 = min(lo1, t1), max(hi1, t1)
-            lo2, hi2 = min(lo2, t2), max(hi2, t2)
-        scale[0] = max(hi0 - lo0, 1e-12)
-        scale[1] = max(hi1 - lo1, 1e-12)
-        scale[2] = max(hi2 - lo2, 1e-12)
-        periods[p] = detect_period(strobe[p], scale, period_max, period_tol)
+            window_samples[i + 1, 0] = rows[i, hht.F_TIP]
+            window_samples[i + 1, 1] = rows[i, hht.F_TIP_VEL]
+            window_samples[i + 1, 2] = rows[i, hht.F_SLIDER]
+        finish_point(p, points[p], M, dtp, code, stats, x_start, st[hht.S_X], window_samples,
+                     record_periods, S, period_max, period_tol, tips, summary, strobe, periods,
+                     codes)  # fmt: skip
+
+
+@njit(nogil=True, cache=True)
+def total_steps(points, dt, S, M, max_resolution, periods):
+    """Steps each point needs (its Δt_p and whole periods), to group similar lanes."""
+    out = np.empty(points.shape[0], dtype=np.int64)
+    for p in range(points.shape[0]):
+        _, steps = point_time_step(points[p, 0], dt, S, points[p, 2], points[p, 1], M,
+                                   max_resolution)  # fmt: skip
+        out[p] = periods * steps
+    return out
+
+
+@njit(nogil=True, cache=True)
+def run_chunk_batched(points, fixed, M, scheme, forcing, alpha, dt, transient_periods,
+                      record_periods, samples_per_period, period_max, period_tol, max_resolution,
+                      tips, summary, strobe, periods, codes):  # fmt: skip
+    """:func:`run_chunk` with the points advanced ``batch.LANES`` at a time in lockstep.
+
+    Points are grouped by their number of steps (longest first), so the lanes of a block
+    finish together; a short last block repeats its last point. Every output is bitwise
+    that of :func:`run_chunk`.
+    """
+    n = points.shape[0]
+    S = samples_per_period
+    n_samples = record_periods * S
+    order = np.argsort(-total_steps(points, dt, S, M, max_resolution,
+                                    transient_periods + record_periods), kind="mergesort")  # fmt: skip
+    block = np.empty((LANES, 4))
+    samples = np.empty((LANES, n_samples + 1, 3))
+    stats = np.empty((LANES, hht.N_STATS))
+    x_start = np.empty(LANES)
+    x_end = np.empty(LANES)
+    block_codes = np.empty(LANES, dtype=np.int8)
+    dtp = np.empty(LANES)
+    for b0 in range(0, n, LANES):
+        count = min(LANES, n - b0)
+        for l in range(LANES):
+            block[l] = points[order[b0 + min(l, count - 1)]]
+        run_block(block, fixed, M, scheme, forcing, alpha, dt, transient_periods,
+                  record_periods, S, max_resolution, samples, stats, x_start, x_end,
+                  block_codes, dtp)  # fmt: skip
+        for l in range(count):
+            p = order[b0 + l]
+            finish_point(p, points[p], M, dtp[l], block_codes[l], stats[l], x_start[l],
+                         x_end[l], samples[l], record_periods, S, period_max, period_tol,
+                         tips, summary, strobe, periods, codes)  # fmt: skip

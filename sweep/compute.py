@@ -66,7 +66,7 @@ def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
     strobe = np.empty((n, R + 1, reduce.N_STROBE_COMPONENTS))
     periods = np.empty(n, dtype=np.int32)
     codes = np.empty(n, dtype=np.int8)
-    reduce.run_chunk(
+    reduce.run_chunk_batched(
         np.ascontiguousarray(points, dtype=float), fixed, nm["M"],
         params.SCHEMES[nm["scheme"]], params.FORCINGS[nm["forcing"]], nm["alpha"], nm["dt"],
         nm["transient_periods"], R, S, nm["period_max"], nm["period_tol"],
@@ -81,6 +81,22 @@ def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
     out["strobe_tip"] = strobe[:, R + 1 - nm["strobe_count"] :, 0].copy()
     out["status"] = codes
     return out
+
+
+def warm_kernels() -> tuple[float, bool]:
+    """Compile the sweep's kernels, or load them from Numba's on-disk cache, once.
+
+    Returns (seconds, loaded_from_cache). A tiny chunk exercises every kernel a sweep
+    calls, so no task pays for compilation afterwards.
+    """
+    import time
+
+    start = time.perf_counter()
+    spec = make_spec({"omega": [100.0]}, {}, {"transient_periods": 0, "record_periods": 2,
+                                            "samples_per_period": 8, "max_order": 2})  # fmt: skip
+    compute_points(spec, spec.points(0, 1))
+    hits = sum(reduce.run_chunk_batched.stats.cache_hits.values())
+    return time.perf_counter() - start, hits > 0
 
 
 def compute_chunk(spec_json: str, start: int, stop: int) -> dict:

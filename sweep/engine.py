@@ -161,6 +161,12 @@ def run(
     if todo:
         from distributed import as_completed
 
+        from sweep.compute import warm_kernels
+
+        seconds, cached = warm_kernels()
+        log.info("kernels %s in %.1f s", "loaded from Numba's on-disk cache" if cached else
+                 "compiled (cached on disk for the next run)", seconds)  # fmt: skip
+        start_time = time.perf_counter()
         spec_json = spec.to_json()
         with (
             dask_client(scheduler) as client,

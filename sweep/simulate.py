@@ -124,8 +124,8 @@ def simulate(
     summaries = {
         "n_impacts": stats[hht.T_IMPACTS],
         "contact_fraction": stats[hht.T_CONTACT_STEPS] / max(stats[hht.T_STEPS], 1.0),
-        "max_penetration": stats[hht.T_MAX_PEN],
-        "max_contact_force": stats[hht.T_MAX_FC],
+        "max_penetration": hht.max_penetration(stats, model["kappa"]),
+        "max_contact_force": hht.max_contact_force(stats),
     }
     for name, value in summaries.items():
         ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])

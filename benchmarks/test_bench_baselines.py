@@ -1,0 +1,111 @@
+"""The kernels against what a user would otherwise run (issue: benchmarks 1–3).
+
+``python -m pytest benchmarks --benchmark-enable`` prints the figures and their ratios;
+in the normal test run each executes once, untimed, and checks that the baselines compute
+the same thing as the kernels.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import sweep
+from benchmarks.baselines import CASE, numpy_hht, radau
+from benchmarks.conftest import record
+from kernels import reduce
+from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.compute import warm_kernels
+from sweep.grid import make_spec
+
+FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])
+
+
+def chunk_args(points, nm):
+    R, S = nm["record_periods"], nm["samples_per_period"]
+    n = len(points)
+    out = (np.empty((n, R * S)), np.empty((n, reduce.N_SUMMARY)), np.empty((n, R + 1, 3)),
+           np.empty(n, np.int32), np.empty(n, np.int8))  # fmt: skip
+    return (points, FIXED, nm["M"], 0, 0, nm["alpha"], nm["dt"], nm["transient_periods"], R, S,
+            nm["period_max"], nm["period_tol"], 0.0, *out)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def sweep_points(benchmark_disabled):
+    """The default grid's points in the sweep's chunks of 64 (ω fastest)."""
+    spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS)
+    pts = spec.points(0, spec.n_points)
+    nm = dict(spec.numerics)
+    if benchmark_disabled:
+        pts = pts[:: len(pts) // 16]
+        nm.update(transient_periods=1, record_periods=2, period_max=1)
+    warm_kernels()
+    return np.ascontiguousarray(pts), nm
+
+
+@pytest.fixture(scope="module")
+def benchmark_disabled(request):
+    config = request.config
+    return config.getoption("benchmark_disable") and not config.getoption("benchmark_enable")
+
+
+@pytest.mark.parametrize("kernel", ["single-run", "batched"])
+def test_chunk_kernels(benchmark, sweep_points, kernel):
+    """The raw kernels over the default grid, one core, chunk by chunk as a sweep runs."""
+    points, nm = sweep_points
+    fn = reduce.run_chunk if kernel == "single-run" else reduce.run_chunk_batched
+    steps = reduce.total_steps(points, nm["dt"], nm["samples_per_period"], nm["M"], 0.0,
+                               nm["transient_periods"] + nm["record_periods"]).sum()  # fmt: skip
+    chunks = [chunk_args(np.ascontiguousarray(points[i : i + 64]), nm)
+              for i in range(0, len(points), 64)]  # fmt: skip
+
+    def all_chunks():
+        for args in chunks:
+            fn(*args)
+
+    all_chunks()
+    benchmark.pedantic(all_chunks, rounds=2, iterations=1)
+    record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
+    assert all(np.isfinite(args[-4][:, 0]).all() for args in chunks)
+
+
+def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):
+    n = 300 if benchmark_disabled else 3000
+    tips = benchmark.pedantic(numpy_hht, args=(n, 1e-4), rounds=3, iterations=1)
+    record(benchmark, "NumPy + solve_banded HHT loop (steps/s)", n, "steps/s")
+    # the same step as the kernel, to rounding
+    ds = sweep.simulate(**CASE, T=n * 1e-4, dt=1e-4, output_dt=1e-4, energy=False)
+    np.testing.assert_allclose(ds.tip.values[1:], tips, rtol=0, atol=1e-10 * abs(tips).max())
+
+
+def test_radau_against_kernel_at_equal_accuracy(benchmark, benchmark_disabled):
+    T = 0.02 if benchmark_disabled else 0.1  # the first impact is at t ≈ 0.052
+    reference = sweep.simulate(**CASE, T=T, dt=1e-6, output_dt=T, energy=False).tip.values[-1]
+    tip, _ = benchmark.pedantic(radau, args=(T,), kwargs=dict(rtol=1e-4, atol=1e-6), rounds=1,
+                                iterations=1)  # fmt: skip
+    record(benchmark, "solve_ivp Radau (analytic Jacobian) (simulated time/s)", T,
+           "simulated time/s")  # fmt: skip
+    err_radau = abs(tip - reference)
+    coarse = sweep.simulate(**CASE, T=T, dt=1e-4, output_dt=T, energy=False).tip.values[-1]
+    err_kernel = abs(coarse - reference)
+    assert err_radau < 1e-5 and err_kernel < 1e-4
+    # second order: the Δt that gives Radau's error
+    dt = 1e-4 * math.sqrt(err_radau / err_kernel)
+    steps = math.ceil(T / dt)
+    equal = sweep.simulate(**CASE, T=T, dt=T / steps, output_dt=T, energy=False)
+    assert abs(equal.tip.values[-1] - reference) < 3 * err_radau
+    RESULTS_DT["dt"] = T / steps
+
+
+RESULTS_DT: dict = {}
+
+
+def test_kernel_at_equal_accuracy(benchmark, benchmark_disabled):
+    dt = RESULTS_DT.get("dt", 2e-5)
+    T = 1.0 if not benchmark_disabled else 0.01
+    steps = round(T / dt)
+    kw = dict(CASE, T=steps * dt, dt=dt, output_dt=steps * dt, energy=False)
+    sweep.simulate(**kw)
+    benchmark.pedantic(sweep.simulate, kwargs=kw, rounds=3, iterations=1)
+    record(benchmark, f"kernel at equal accuracy (dt = {dt:.2e}) (simulated time/s)", steps * dt,
+           "simulated time/s")  # fmt: skip

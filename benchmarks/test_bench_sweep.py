@@ -1,0 +1,39 @@
+"""The end-to-end default sweep (dask, reductions, storage) on 1 and 2 workers."""
+
+import pytest
+
+import sweep
+from benchmarks.conftest import record
+from kernels import reduce
+from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.compute import warm_kernels
+from sweep.grid import make_spec
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_default_sweep(benchmark, tmp_path, workers):
+    from distributed import Client, LocalCluster
+
+    grid, numerics = DEFAULT_GRID, DEFAULT_NUMERICS
+    if benchmark.disabled:  # a quick pass through the same code
+        grid = dict(DEFAULT_GRID, omega=[60.0, 90.0, 120.0])
+        numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
+    spec = make_spec(grid, DEFAULT_FIXED, numerics)
+    nm = spec.numerics
+    steps = reduce.total_steps(spec.points(0, spec.n_points), nm["dt"], nm["samples_per_period"],
+                               nm["M"], 0.0, nm["transient_periods"] + nm["record_periods"]).sum()  # fmt: skip
+    warm_kernels()
+    runs = iter(range(100))
+
+    def one_sweep(client):
+        store = tmp_path / f"maps{next(runs)}.nc"
+        sweep.run(grid, DEFAULT_FIXED, numerics, store=store, scheduler=client).close()
+
+    with LocalCluster(n_workers=1, threads_per_worker=workers, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+        benchmark.pedantic(one_sweep, args=(client,), rounds=2 if not benchmark.disabled else 1,
+                           iterations=1)  # fmt: skip
+    record(benchmark, f"default sweep, {workers} worker{'s' * (workers > 1)} (points/s)",
+           spec.n_points, "points/s")  # fmt: skip
+    if workers == 1:
+        record(benchmark, "default sweep, 1 worker (point-steps/s)", steps, "point-steps/s")

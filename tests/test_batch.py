@@ -1,0 +1,69 @@
+"""The batched lockstep kernel gives, bit for bit, what the single-run kernel gives."""
+
+import numpy as np
+import pytest
+
+from kernels import reduce, status
+
+FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])  # E, g1, g2, x0, xdot0, a2
+S = 32
+
+
+def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=1e-4):
+    n = len(points)
+    out = (np.empty((n, record * S)), np.empty((n, reduce.N_SUMMARY)),
+           np.empty((n, record + 1, 3)), np.empty(n, np.int32), np.empty(n, np.int8))  # fmt: skip
+    fn(np.ascontiguousarray(points), fixed, 25, scheme, forcing, -0.01, dt, transient, record,
+       S, 2, 1e-3, 0.0, *out)  # fmt: skip
+    return out
+
+
+def mixed_points(n, seed=0):
+    """Points that differ in every parameter, so lanes of a block share nothing."""
+    rng = np.random.default_rng(seed)
+    return np.stack([rng.uniform(20.0, 120.0, n), 10 ** rng.uniform(-1, 1, n),
+                     10 ** rng.uniform(4, 6, n), rng.choice([0.0, 0.001, 0.01], n)], axis=1)  # fmt: skip
+
+
+def assert_same(a, b):
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("n", [1, 8, 13])
+def test_bitwise_identical_to_single_run(n):
+    points = mixed_points(n)
+    assert_same(run(reduce.run_chunk_batched, points), run(reduce.run_chunk, points))
+
+
+def test_paper_forcing_and_no_transient():
+    points = mixed_points(9, seed=1)
+    assert_same(run(reduce.run_chunk_batched, points, forcing=1, transient=0),
+                run(reduce.run_chunk, points, forcing=1, transient=0))  # fmt: skip
+
+
+def test_staggered_with_an_unstable_lane():
+    points = mixed_points(8, seed=2)
+    points[3, 1], points[3, 2] = 1e-4, 1e6  # Δt ≥ 2√(m/κ): refused
+    out = run(reduce.run_chunk_batched, points, scheme=1)
+    assert out[4][3] == status.STAGGERED_UNSTABLE
+    assert np.isnan(out[1][3, 0]) and np.isfinite(out[1][np.arange(8) != 3, 0]).all()
+    assert_same(out, run(reduce.run_chunk, points, scheme=1))
+
+
+def test_non_finite_lane():
+    points = mixed_points(8, seed=3)
+    huge = FIXED.copy()
+    huge[0] = 1e300  # E: the state overflows
+    out = run(reduce.run_chunk_batched, points, fixed=huge)
+    assert (out[4] == status.NONFINITE).any()
+    assert_same(out, run(reduce.run_chunk, points, fixed=huge))
+
+
+def test_lanes_are_independent():
+    """A point's result does not depend on the points that share its block."""
+    points = mixed_points(8, seed=4)
+    alone = run(reduce.run_chunk_batched, points[:1])
+    together = run(reduce.run_chunk_batched, points)
+    for x, y in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(x[0], y[0])
