@@ -40,8 +40,20 @@ def gap_force(p, q, kappa, g1, g2):
     return 0.0
 
 
-def numpy_hht(n_steps, dt, alpha=-0.01, M=25, a2=300.0, d=0.005, m=1.0, kappa=1e5, g1=0.1,
-              g2=0.1, E=0.2, omega=10.0):  # fmt: skip
+def numpy_hht(
+    n_steps,
+    dt,
+    alpha=-0.01,
+    M=25,
+    a2=300.0,
+    d=0.005,
+    m=1.0,
+    kappa=1e5,
+    g1=0.1,
+    g2=0.1,
+    E=0.2,
+    omega=10.0,
+):
     """Tip u(0, t_n), n = 1 … n_steps, by the monolithic HHT-α step in plain NumPy."""
     h = 1.0 / M
     H, c = operator(M)
@@ -82,8 +94,20 @@ def numpy_hht(n_steps, dt, alpha=-0.01, M=25, a2=300.0, d=0.005, m=1.0, kappa=1e
     return tips
 
 
-def radau(T, rtol=1e-8, atol=1e-10, M=25, a2=300.0, d=0.005, m=1.0, kappa=1e5, g1=0.1,
-          g2=0.1, E=0.2, omega=10.0):  # fmt: skip
+def radau(
+    T,
+    rtol=1e-8,
+    atol=1e-10,
+    M=25,
+    a2=300.0,
+    d=0.005,
+    m=1.0,
+    kappa=1e5,
+    g1=0.1,
+    g2=0.1,
+    E=0.2,
+    omega=10.0,
+):
     """Tip u(0, T) by Radau IIA (order 5) with the analytic Jacobian."""
     h = 1.0 / M
     H, c = operator(M)
@@ -114,8 +138,9 @@ def radau(T, rtol=1e-8, atol=1e-10, M=25, a2=300.0, d=0.005, m=1.0, kappa=1e5, g
         J[2 * M + 1, 2 * M] = -k / m
         return J
 
-    sol = solve_ivp(rhs, (0.0, T), np.zeros(2 * M + 2), method="Radau", jac=jac, rtol=rtol,
-                    atol=atol)  # fmt: skip
+    sol = solve_ivp(
+        rhs, (0.0, T), np.zeros(2 * M + 2), method="Radau", jac=jac, rtol=rtol, atol=atol
+    )
     if not sol.success:
         raise RuntimeError(sol.message)
     return sol.y[0, -1], sol.nfev

@@ -13,7 +13,7 @@ import pytest
 import sweep
 from benchmarks.baselines import CASE, numpy_hht, radau
 from benchmarks.conftest import record
-from kernels import reduce
+from kernels import reduce, window
 from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
 from sweep.grid import make_spec
@@ -24,10 +24,29 @@ FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])
 def chunk_args(points, nm):
     R, S = nm["record_periods"], nm["samples_per_period"]
     n = len(points)
-    out = (np.empty((n, R * S)), np.empty((n, reduce.N_SUMMARY)), np.empty((n, R + 1, 3)),
-           np.empty(n, np.int32), np.empty(n, np.int8))  # fmt: skip
-    return (points, FIXED, nm["M"], 0, 0, nm["alpha"], nm["dt"], nm["transient_periods"], R, S,
-            nm["period_max"], nm["period_tol"], 0.0, *out)  # fmt: skip
+    out = (
+        np.empty((n, R * S)),
+        np.empty((n, window.N_SUMMARY)),
+        np.empty((n, R + 1, 3)),
+        np.empty(n, np.int32),
+        np.empty(n, np.int8),
+    )
+    return (
+        points,
+        FIXED,
+        nm["M"],
+        0,
+        0,
+        nm["alpha"],
+        nm["dt"],
+        nm["transient_periods"],
+        R,
+        S,
+        nm["period_max"],
+        nm["period_tol"],
+        0.0,
+        *out,
+    )
 
 
 @pytest.fixture(scope="module")
@@ -54,10 +73,17 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
     """The raw kernels over the default grid, one core, chunk by chunk as a sweep runs."""
     points, nm = sweep_points
     fn = reduce.run_chunk if kernel == "single-run" else reduce.run_chunk_batched
-    steps = reduce.total_steps(points, nm["dt"], nm["samples_per_period"], nm["M"], 0.0,
-                               nm["transient_periods"] + nm["record_periods"]).sum()  # fmt: skip
-    chunks = [chunk_args(np.ascontiguousarray(points[i : i + 64]), nm)
-              for i in range(0, len(points), 64)]  # fmt: skip
+    steps = reduce.total_steps(
+        points,
+        nm["dt"],
+        nm["samples_per_period"],
+        nm["M"],
+        0.0,
+        nm["transient_periods"] + nm["record_periods"],
+    ).sum()
+    chunks = [
+        chunk_args(np.ascontiguousarray(points[i : i + 64]), nm) for i in range(0, len(points), 64)
+    ]
 
     def all_chunks():
         for args in chunks:
@@ -81,10 +107,12 @@ def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):
 def test_radau_against_kernel_at_equal_accuracy(benchmark, benchmark_disabled):
     T = 0.02 if benchmark_disabled else 0.1  # the first impact is at t ≈ 0.052
     reference = sweep.simulate(**CASE, T=T, dt=1e-6, output_dt=T, energy=False).tip.values[-1]
-    tip, _ = benchmark.pedantic(radau, args=(T,), kwargs=dict(rtol=1e-4, atol=1e-6), rounds=1,
-                                iterations=1)  # fmt: skip
-    record(benchmark, "solve_ivp Radau (analytic Jacobian) (simulated time/s)", T,
-           "simulated time/s")  # fmt: skip
+    tip, _ = benchmark.pedantic(
+        radau, args=(T,), kwargs=dict(rtol=1e-4, atol=1e-6), rounds=1, iterations=1
+    )
+    record(
+        benchmark, "solve_ivp Radau (analytic Jacobian) (simulated time/s)", T, "simulated time/s"
+    )
     err_radau = abs(tip - reference)
     coarse = sweep.simulate(**CASE, T=T, dt=1e-4, output_dt=T, energy=False).tip.values[-1]
     err_kernel = abs(coarse - reference)
@@ -107,5 +135,9 @@ def test_kernel_at_equal_accuracy(benchmark, benchmark_disabled):
     kw = dict(CASE, T=steps * dt, dt=dt, output_dt=steps * dt, energy=False)
     sweep.simulate(**kw)
     benchmark.pedantic(sweep.simulate, kwargs=kw, rounds=3, iterations=1)
-    record(benchmark, f"kernel at equal accuracy (dt = {dt:.2e}) (simulated time/s)", steps * dt,
-           "simulated time/s")  # fmt: skip
+    record(
+        benchmark,
+        f"kernel at equal accuracy (dt = {dt:.2e}) (simulated time/s)",
+        steps * dt,
+        "simulated time/s",
+    )

@@ -14,8 +14,23 @@ from kernels import hht
 
 N_STEPS = 200_000
 # the paper's elastic beam, a slider of the beam's mass, contact every drive period
-CASE = dict(M=25, a2=300.0, d=0.0, m=1.0, kappa=1e4, g1=0.1, g2=0.1, E=0.2, omega=10.0,
-            x0=0.0, xdot0=0.0, alpha=-0.01, dt=1e-5, scheme=0, forcing=0)  # fmt: skip
+CASE = dict(
+    M=25,
+    a2=300.0,
+    d=0.0,
+    m=1.0,
+    kappa=1e4,
+    g1=0.1,
+    g2=0.1,
+    E=0.2,
+    omega=10.0,
+    x0=0.0,
+    xdot0=0.0,
+    alpha=-0.01,
+    dt=1e-5,
+    scheme=0,
+    forcing=0,
+)
 
 
 def fresh_state():

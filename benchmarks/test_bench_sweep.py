@@ -20,8 +20,14 @@ def test_default_sweep(benchmark, tmp_path, workers):
         numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
     spec = make_spec(grid, DEFAULT_FIXED, numerics)
     nm = spec.numerics
-    steps = reduce.total_steps(spec.points(0, spec.n_points), nm["dt"], nm["samples_per_period"],
-                               nm["M"], 0.0, nm["transient_periods"] + nm["record_periods"]).sum()  # fmt: skip
+    steps = reduce.total_steps(
+        spec.points(0, spec.n_points),
+        nm["dt"],
+        nm["samples_per_period"],
+        nm["M"],
+        0.0,
+        nm["transient_periods"] + nm["record_periods"],
+    ).sum()
     warm_kernels()
     runs = iter(range(100))
 
@@ -29,11 +35,20 @@ def test_default_sweep(benchmark, tmp_path, workers):
         store = tmp_path / f"maps{next(runs)}.nc"
         sweep.run(grid, DEFAULT_FIXED, numerics, store=store, scheduler=client).close()
 
-    with LocalCluster(n_workers=1, threads_per_worker=workers, processes=False,
-                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
-        benchmark.pedantic(one_sweep, args=(client,), rounds=2 if not benchmark.disabled else 1,
-                           iterations=1)  # fmt: skip
-    record(benchmark, f"default sweep, {workers} worker{'s' * (workers > 1)} (points/s)",
-           spec.n_points, "points/s")  # fmt: skip
+    with (
+        LocalCluster(
+            n_workers=1, threads_per_worker=workers, processes=False, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        benchmark.pedantic(
+            one_sweep, args=(client,), rounds=2 if not benchmark.disabled else 1, iterations=1
+        )
+    record(
+        benchmark,
+        f"default sweep, {workers} worker{'s' * (workers > 1)} (points/s)",
+        spec.n_points,
+        "points/s",
+    )
     if workers == 1:
         record(benchmark, "default sweep, 1 worker (point-steps/s)", steps, "point-steps/s")

@@ -11,9 +11,8 @@ block may mix any (ω, m, κ, d). The arithmetic of every lane is, operation for
 that of :func:`kernels.hht.advance` (no fastmath, no reassociation), so a lane's results are
 bitwise those of the single-run kernel; ``tests/test_batch.py`` checks it.
 
-Lanes of a block run different numbers of steps (Δt_p depends on ω): a lane that has
-finished keeps being stepped, and ignored, until the longest lane of the block ends, so
-callers group points of similar step counts (:func:`kernels.reduce.run_chunk_batched`).
+Points need different numbers of steps (Δt_p depends on ω), so the lanes form a pool: a
+lane whose point is done is reduced and refilled with the next point at once.
 """
 
 import math
@@ -22,24 +21,9 @@ import numpy as np
 from numba import njit
 
 from kernels import hht, status
+from kernels.window import finish_point, point_time_step, total_steps
 
 LANES = 8  # one AVX-512 vector of float64; a block's state (~20 KiB) stays in L1
-
-
-@njit(nogil=True, cache=True)
-def point_time_step(omega, dt, samples_per_period, kappa, m, M, max_resolution):
-    """(Δt_p, steps per period) for one point: whole steps and samples in 2π/ω.
-
-    With ``max_resolution`` > 0 the step is also small enough that Δt_p·√(κ(2/h + 1/m))
-    stays below it (NOTES §8: under-resolved impacts are inaccurate).
-    """
-    period = 2.0 * math.pi / omega
-    limit = dt
-    if max_resolution > 0.0:
-        limit = min(limit, max_resolution / math.sqrt(kappa * (2.0 * M + 1.0 / m)))
-    per_sample = math.ceil(period / (limit * samples_per_period) * (1.0 - 1e-12))
-    steps = samples_per_period * max(per_sample, 1)
-    return period / steps, steps
 
 
 # --- the block buffer: header rows (one value per lane), then NV rows per beam node -------
@@ -48,7 +32,8 @@ H_K = 0
 H_X = hht.N_K
 H_XD, H_XA, H_FC, H_XPREV = H_X + 1, H_X + 2, H_X + 3, H_X + 4
 H_COS, H_SIN, H_GOLD, H_P2OLD = H_X + 5, H_X + 6, H_X + 7, H_X + 8
-H_GW, H_P2W, H_GNEW, H_PHIDD, H_FCNEW, H_BAD = H_X + 9, H_X + 10, H_X + 11, H_X + 12, H_X + 13, H_X + 14
+H_GW, H_P2W, H_GNEW, H_PHIDD = H_X + 9, H_X + 10, H_X + 11, H_X + 12
+H_FCNEW, H_BAD = H_X + 13, H_X + 14
 H_CFC = H_X + 15  # cf·fc_{n+1}, the factor of w in the new acceleration
 H_STATS = H_X + 16
 N_HEADER = H_STATS + hht.N_STATS
@@ -59,77 +44,113 @@ V_FA, V_FB = 11, 12
 NV = 13
 
 
-@njit(nogil=True, cache=True)
-def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, record_periods,
-              S, max_resolution, samples, stats_out, x_start, x_end, codes, dtp_out):  # fmt: skip
-    """Run each lane's transient, then its recorded window, like ``reduce.run_chunk``.
+# error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
+# Δt; IEEE inf/NaN there is harmless and ignored, and no per-division check is compiled in.
+@njit(nogil=True, cache=True, error_model="numpy")
+def run_chunk_batched(
+    points,
+    fixed,
+    M,
+    scheme,
+    forcing,
+    alpha,
+    dt,
+    transient_periods,
+    record_periods,
+    S,
+    period_max,
+    period_tol,
+    max_resolution,
+    tips,
+    summary,
+    strobe,
+    periods,
+    codes,
+):
+    """``reduce.run_chunk`` with LANES points advanced in lockstep, bitwise the same.
 
-    points: (LANES, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2). Writes,
-    per lane: samples (LANES, record_periods·S + 1, 3) of (tip, tip velocity, slider) at the
-    window's start and every period/S after; the window's stats (LANES, N_STATS); the
-    slider at the window's start and end; the status code; the lane's Δt_p.
+    A pool of LANES lanes: each takes the next point (longest first), and when its point's
+    window ends the lane is reduced (``window.finish_point``) and refilled, so lanes never
+    wait for each other; only the last points of a chunk leave lanes idle.
+    points: (n, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2); outputs as
+    ``reduce.run_chunk``.
     """
     L = LANES  # a compile-time constant: each lane loop below is one vector
-    E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
+    E, g1, g2, a2 = fixed[0], fixed[1], fixed[2], fixed[5]
     staggered = scheme == hht.SCHEME_STAGGERED
+    n_samples = record_periods * S
     B = np.zeros((N_HEADER + NV * M) * L)
     NB = N_HEADER * L  # offset of node 0
-
-    n1 = np.empty(L, dtype=np.int64)
-    total = np.empty(L, dtype=np.int64)
-    every = np.empty(L, dtype=np.int64)
-    countdown = np.empty(L, dtype=np.int64)
+    order = np.argsort(
+        -total_steps(points, dt, S, M, max_resolution, transient_periods + record_periods),
+        kind="mergesort",
+    )
+    lane_point = np.full(L, -1, dtype=np.int64)
+    n_lane = np.zeros(L, dtype=np.int64)
+    n1 = np.zeros(L, dtype=np.int64)
+    total = np.zeros(L, dtype=np.int64)
+    every = np.ones(L, dtype=np.int64)
+    countdown = np.ones(L, dtype=np.int64)
     written = np.zeros(L, dtype=np.int64)
-    active = np.ones(L, dtype=np.bool_)
-    n_max = 0
+    lane_code = np.zeros(L, dtype=np.int8)
+    lane_dt = np.zeros(L)
+    x_start = np.zeros(L)
+    samples = np.zeros((L, n_samples + 1, 3))
+    stats = np.empty(hht.N_STATS)
+    next_point = 0
+    busy = 0
     for l in range(L):
-        omega, m, kappa, d = points[l, 0], points[l, 1], points[l, 2], points[l, 3]
-        dtp, steps = point_time_step(omega, dt, S, kappa, m, M, max_resolution)
-        dtp_out[l] = dtp
-        k, lu, w, fa, fb, st, u, v, a = hht.prepare(
-            M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dtp, scheme, forcing
+        next_point, started = _fill_lane(
+            B,
+            NB,
+            l,
+            points,
+            order,
+            next_point,
+            fixed,
+            M,
+            scheme,
+            forcing,
+            alpha,
+            dt,
+            transient_periods,
+            record_periods,
+            S,
+            max_resolution,
+            lane_point,
+            n_lane,
+            n1,
+            total,
+            every,
+            countdown,
+            written,
+            lane_code,
+            lane_dt,
+            samples,
+            x_start,
+            tips,
+            summary,
+            strobe,
+            periods,
+            codes,
         )
-        for c in range(hht.N_K):
-            B[(H_K + c) * L + l] = k[c]
-        for i in range(M):
-            o = NB + i * NV * L + l
-            B[o + V_U * L], B[o + V_V * L], B[o + V_A * L], B[o + V_W * L] = u[i], v[i], a[i], w[i]
-            for c in range(5):
-                B[o + (V_LU + c) * L] = lu[c, i]
-            B[o + V_FA * L], B[o + V_FB * L] = fa[i], fb[i]
-        B[H_X * L + l], B[H_XD * L + l] = st[hht.S_X], st[hht.S_XD]
-        B[H_XA * L + l], B[H_FC * L + l] = st[hht.S_XA], st[hht.S_FC]
-        B[H_XPREV * L + l] = st[hht.S_XPREV]
-        B[H_COS * L + l], B[H_SIN * L + l] = st[hht.S_COS], st[hht.S_SIN]
-        B[H_GOLD * L + l], B[H_P2OLD * L + l] = st[hht.S_GOLD], st[hht.S_P2OLD]
-        _reset_stats(B, l)
-        n1[l] = transient_periods * steps
-        total[l] = n1[l] + record_periods * steps
-        every[l] = steps // S
-        countdown[l] = every[l]
-        codes[l] = status.OK
-        if staggered and dtp >= 2.0 * math.sqrt(m / kappa):
-            codes[l] = status.STAGGERED_UNSTABLE  # as hht.advance: refused, nothing run
-            active[l] = False
-            continue
-        if n1[l] == 0:
-            _start_window(B, NB, l, samples, x_start, written)
-        n_max = max(n_max, total[l])
+        busy += started
 
     f_lo = M - 2 if forcing == hht.FORCING_CONSISTENT else 0
-    for n in range(1, n_max + 1):
-        # drive phase at t_{n+1} (hht.advance: rotation, exact resync every PHASE_RESYNC)
-        if n % hht.PHASE_RESYNC == 0:
-            for l in range(L):
-                arg = B[(H_K + hht.K_OMEGA) * L + l] * n * B[(H_K + hht.K_DT) * L + l]
+    while busy > 0:
+        # drive phase at t_{n+1} (hht.advance): a rotation for every lane, then the exact
+        # values for the lanes whose own step count reaches a multiple of PHASE_RESYNC
+        for l in range(L):
+            cs, sn = B[H_COS * L + l], B[H_SIN * L + l]
+            cdt, sdt = B[(H_K + hht.K_COS_DT) * L + l], B[(H_K + hht.K_SIN_DT) * L + l]
+            B[H_COS * L + l] = cs * cdt - sn * sdt
+            B[H_SIN * L + l] = sn * cdt + cs * sdt
+        for l in range(L):
+            n_lane[l] += 1
+            if n_lane[l] % hht.PHASE_RESYNC == 0:
+                arg = B[(H_K + hht.K_OMEGA) * L + l] * n_lane[l] * B[(H_K + hht.K_DT) * L + l]
                 B[H_COS * L + l] = math.cos(arg)
                 B[H_SIN * L + l] = math.sin(arg)
-        else:
-            for l in range(L):
-                cs, sn = B[H_COS * L + l], B[H_SIN * L + l]
-                cdt, sdt = B[(H_K + hht.K_COS_DT) * L + l], B[(H_K + hht.K_SIN_DT) * L + l]
-                B[H_COS * L + l] = cs * cdt - sn * sdt
-                B[H_SIN * L + l] = sn * cdt + cs * sdt
         for l in range(L):
             omega = B[(H_K + hht.K_OMEGA) * L + l]
             sn = B[H_SIN * L + l]
@@ -147,36 +168,49 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
         for i in range(M):
             o = NB + i * NV * L
             for l in range(L):
-                B[o + V_Z * L + l] = (B[(H_K + hht.K_ZU) * L + l] * B[o + V_U * L + l]
-                                      + B[(H_K + hht.K_ZV) * L + l] * B[o + V_V * L + l]
-                                      + B[(H_K + hht.K_ZA) * L + l] * B[o + V_A * L + l])  # fmt: skip
+                B[o + V_Z * L + l] = (
+                    B[(H_K + hht.K_ZU) * L + l] * B[o + V_U * L + l]
+                    + B[(H_K + hht.K_ZV) * L + l] * B[o + V_V * L + l]
+                    + B[(H_K + hht.K_ZA) * L + l] * B[o + V_A * L + l]
+                )
         S_ = NV * L  # distance between nodes i and i+1
         zr = NB + V_Z * L
         rr = NB + V_R * L
         for l in range(L):
             B[rr + l] = 1.0 * (-2.0 * B[zr + l] + 4.0 * B[zr + S_ + l] - 2.0 * B[zr + 2 * S_ + l])
-            B[rr + S_ + l] = 1.0 * (2.0 * B[zr + l] - 5.0 * B[zr + S_ + l]
-                                    + 4.0 * B[zr + 2 * S_ + l] - B[zr + 3 * S_ + l])  # fmt: skip
+            B[rr + S_ + l] = 1.0 * (
+                2.0 * B[zr + l]
+                - 5.0 * B[zr + S_ + l]
+                + 4.0 * B[zr + 2 * S_ + l]
+                - B[zr + 3 * S_ + l]
+            )
         for i in range(2, M - 2):
             z = zr + i * S_
             for l in range(L):
-                B[rr + i * S_ + l] = 1.0 * (-B[z - 2 * S_ + l] + 4.0 * B[z - S_ + l]
-                                            - 6.0 * B[z + l] + 4.0 * B[z + S_ + l]
-                                            - B[z + 2 * S_ + l])  # fmt: skip
+                B[rr + i * S_ + l] = 1.0 * (
+                    -B[z - 2 * S_ + l]
+                    + 4.0 * B[z - S_ + l]
+                    - 6.0 * B[z + l]
+                    + 4.0 * B[z + S_ + l]
+                    - B[z + 2 * S_ + l]
+                )
         # the last two rows, written as loops whose index is provably ≥ 2 (M ≥ 5): an offset
         # LLVM cannot prove non-negative gets Numba's wraparound select and stays scalar
         for i in range(max(M - 2, 2), M - 1):
             z = zr + i * S_
             for l in range(L):
-                B[rr + i * S_ + l] = 1.0 * (-B[z - 2 * S_ + l] + 4.0 * B[z - S_ + l]
-                                            - 6.0 * B[z + l] + 4.0 * B[z + S_ + l])  # fmt: skip
-                B[rr + (i + 1) * S_ + l] = 1.0 * (-B[z - S_ + l] + 4.0 * B[z + l]
-                                                  - 7.0 * B[z + S_ + l])  # fmt: skip
+                B[rr + i * S_ + l] = 1.0 * (
+                    -B[z - 2 * S_ + l] + 4.0 * B[z - S_ + l] - 6.0 * B[z + l] + 4.0 * B[z + S_ + l]
+                )
+                B[rr + (i + 1) * S_ + l] = 1.0 * (
+                    -B[z - S_ + l] + 4.0 * B[z + l] - 7.0 * B[z + S_ + l]
+                )
         for i in range(max(f_lo, 0), M):
             o = NB + i * NV * L
             for l in range(L):
-                B[o + V_R * L + l] += (B[o + V_FA * L + l] * B[H_P2W * L + l]
-                                       + B[o + V_FB * L + l] * B[H_GW * L + l])  # fmt: skip
+                B[o + V_R * L + l] += (
+                    B[o + V_FA * L + l] * B[H_P2W * L + l] + B[o + V_FB * L + l] * B[H_GW * L + l]
+                )
         if not staggered:
             for l in range(L):
                 B[rr + l] += alpha * B[(H_K + hht.K_TWO_H) * L + l] * B[H_FC * L + l]
@@ -187,20 +221,24 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
         for i in range(2, M):
             o = i * S_
             for l in range(L):
-                B[rr + o + l] = ((B[rr + o + l] - B[lur + o + l] * B[rr + o - 2 * S_ + l])
-                                 - B[lur + o + L + l] * B[rr + o - S_ + l])  # fmt: skip
+                B[rr + o + l] = (B[rr + o + l] - B[lur + o + l] * B[rr + o - 2 * S_ + l]) - B[
+                    lur + o + L + l
+                ] * B[rr + o - S_ + l]
         for i in range(max(M - 1, 2), M):
             o = i * S_
             for l in range(L):
                 B[zr + o + l] = B[rr + o + l] * B[lur + o + 2 * L + l]
-                B[zr + o - S_ + l] = (B[rr + o - S_ + l] * B[lur + o - S_ + 2 * L + l]
-                                      - B[lur + o - S_ + 3 * L + l] * B[zr + o + l])  # fmt: skip
+                B[zr + o - S_ + l] = (
+                    B[rr + o - S_ + l] * B[lur + o - S_ + 2 * L + l]
+                    - B[lur + o - S_ + 3 * L + l] * B[zr + o + l]
+                )
         for i in range(M - 3, -1, -1):
             o = i * S_
             for l in range(L):
-                B[zr + o + l] = ((B[rr + o + l] * B[lur + o + 2 * L + l]
-                                  - B[lur + o + 4 * L + l] * B[zr + o + 2 * S_ + l])
-                                 - B[lur + o + 3 * L + l] * B[zr + o + S_ + l])  # fmt: skip
+                B[zr + o + l] = (
+                    B[rr + o + l] * B[lur + o + 2 * L + l]
+                    - B[lur + o + 4 * L + l] * B[zr + o + 2 * S_ + l]
+                ) - B[lur + o + 3 * L + l] * B[zr + o + S_ + l]
 
         # contact: hht.solve_gap without branches (the same arithmetic on each path)
         ur = NB + V_U * L
@@ -210,8 +248,9 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
             bdt2 = B[(H_K + hht.K_BDT2) * L + l]
             fc = B[H_FC * L + l]
             x = B[H_X * L + l]
-            u0_pred = (B[ur + l] + dt_l * B[NB + V_V * L + l] + c1 * B[NB + V_A * L + l]
-                       + bdt2 * B[zr + l])  # fmt: skip
+            u0_pred = (
+                B[ur + l] + dt_l * B[NB + V_V * L + l] + c1 * B[NB + V_A * L + l] + bdt2 * B[zr + l]
+            )
             # staggered: the slider frozen at x_n (x_pred = x, no α-term); a select, not a
             # branch, so that the loop stays one basic block and vectorises
             x_pred = x + dt_l * B[H_XD * L + l] + c1 * B[H_XA * L + l]
@@ -237,11 +276,15 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
             o = NB + i * NV * L
             for l in range(L):
                 an = B[o + V_Z * L + l] - B[H_CFC * L + l] * B[o + V_W * L + l]
-                B[o + V_U * L + l] += (B[(H_K + hht.K_DT) * L + l] * B[o + V_V * L + l]
-                                       + B[(H_K + hht.K_C1) * L + l] * B[o + V_A * L + l]
-                                       + B[(H_K + hht.K_BDT2) * L + l] * an)  # fmt: skip
-                B[o + V_V * L + l] += (B[(H_K + hht.K_C2) * L + l] * B[o + V_A * L + l]
-                                       + B[(H_K + hht.K_GDT) * L + l] * an)  # fmt: skip
+                B[o + V_U * L + l] += (
+                    B[(H_K + hht.K_DT) * L + l] * B[o + V_V * L + l]
+                    + B[(H_K + hht.K_C1) * L + l] * B[o + V_A * L + l]
+                    + B[(H_K + hht.K_BDT2) * L + l] * an
+                )
+                B[o + V_V * L + l] += (
+                    B[(H_K + hht.K_C2) * L + l] * B[o + V_A * L + l]
+                    + B[(H_K + hht.K_GDT) * L + l] * an
+                )
                 B[o + V_A * L + l] = an
         # slider
         if staggered:
@@ -263,10 +306,14 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
                 xa = B[H_XA * L + l]
                 opa = B[(H_K + hht.K_OPA) * L + l]
                 xa_new = opa * fc_new * inv_m - B[(H_K + hht.K_ALPHA_M) * L + l] * B[H_FC * L + l]
-                B[H_X * L + l] = x + (dt_l * B[H_XD * L + l] + B[(H_K + hht.K_C1) * L + l] * xa
-                                      + B[(H_K + hht.K_BDT2) * L + l] * xa_new)  # fmt: skip
-                B[H_XD * L + l] += (B[(H_K + hht.K_C2) * L + l] * xa
-                                    + B[(H_K + hht.K_GDT) * L + l] * xa_new)  # fmt: skip
+                B[H_X * L + l] = x + (
+                    dt_l * B[H_XD * L + l]
+                    + B[(H_K + hht.K_C1) * L + l] * xa
+                    + B[(H_K + hht.K_BDT2) * L + l] * xa_new
+                )
+                B[H_XD * L + l] += (
+                    B[(H_K + hht.K_C2) * L + l] * xa + B[(H_K + hht.K_GDT) * L + l] * xa_new
+                )
                 B[H_XA * L + l] = xa_new
 
         # statistics (hht.advance), then this step's values become the old ones
@@ -292,34 +339,196 @@ def run_block(points, fixed, M, scheme, forcing, alpha, dt, transient_periods, r
             B[H_GOLD * L + l] = B[H_GNEW * L + l]
             B[H_P2OLD * L + l] = B[H_PHIDD * L + l]
 
-        # per-lane bookkeeping: end of transient, samples, end of window
+        # per-lane bookkeeping: end of transient, samples, end of the window
         for l in range(L):
-            if not active[l]:
+            if lane_point[l] < 0:
                 continue
+            n = n_lane[l]
+            done = False
             if B[H_BAD * L + l] != 0.0:
-                codes[l] = status.NONFINITE
-                active[l] = False
-                continue
-            if n == n1[l]:
-                if _too_deep(B, l, g1, g2):
-                    codes[l] = status.DEEP_PENETRATION
-                _start_window(B, NB, l, samples, x_start, written)
-            elif n > n1[l]:
-                countdown[l] -= 1
-                if countdown[l] == 0:
-                    countdown[l] = every[l]
-                    j = written[l]
-                    samples[l, j, 0] = B[NB + V_U * L + l]
-                    samples[l, j, 1] = B[NB + V_V * L + l]
-                    samples[l, j, 2] = B[H_X * L + l]
-                    written[l] = j + 1
-            if n == total[l]:
-                if _too_deep(B, l, g1, g2):
-                    codes[l] = status.DEEP_PENETRATION  # the window's own verdict
+                lane_code[l] = status.NONFINITE
+                done = True
+            else:
+                if n == n1[l]:
+                    if _too_deep(B, l, g1, g2):
+                        lane_code[l] = status.DEEP_PENETRATION
+                    _start_window(B, NB, l, samples, x_start, written)
+                elif n > n1[l]:
+                    countdown[l] -= 1
+                    if countdown[l] == 0:
+                        countdown[l] = every[l]
+                        j = written[l]
+                        samples[l, j, 0] = B[NB + V_U * L + l]
+                        samples[l, j, 1] = B[NB + V_V * L + l]
+                        samples[l, j, 2] = B[H_X * L + l]
+                        written[l] = j + 1
+                if n == total[l]:
+                    if _too_deep(B, l, g1, g2):
+                        lane_code[l] = status.DEEP_PENETRATION  # the window's own verdict
+                    done = True
+            if done:
+                p = lane_point[l]
                 for c in range(hht.N_STATS):
-                    stats_out[l, c] = B[(H_STATS + c) * L + l]
-                x_end[l] = B[H_X * L + l]
-                active[l] = False
+                    stats[c] = B[(H_STATS + c) * L + l]
+                finish_point(
+                    p,
+                    points[p],
+                    M,
+                    lane_dt[l],
+                    lane_code[l],
+                    stats,
+                    x_start[l],
+                    B[H_X * L + l],
+                    samples[l],
+                    record_periods,
+                    S,
+                    period_max,
+                    period_tol,
+                    tips,
+                    summary,
+                    strobe,
+                    periods,
+                    codes,
+                )
+                busy -= 1
+                next_point, started = _fill_lane(
+                    B,
+                    NB,
+                    l,
+                    points,
+                    order,
+                    next_point,
+                    fixed,
+                    M,
+                    scheme,
+                    forcing,
+                    alpha,
+                    dt,
+                    transient_periods,
+                    record_periods,
+                    S,
+                    max_resolution,
+                    lane_point,
+                    n_lane,
+                    n1,
+                    total,
+                    every,
+                    countdown,
+                    written,
+                    lane_code,
+                    lane_dt,
+                    samples,
+                    x_start,
+                    tips,
+                    summary,
+                    strobe,
+                    periods,
+                    codes,
+                )
+                busy += started
+
+
+@njit(nogil=True, cache=True)
+def _fill_lane(
+    B,
+    NB,
+    l,
+    points,
+    order,
+    next_point,
+    fixed,
+    M,
+    scheme,
+    forcing,
+    alpha,
+    dt,
+    transient_periods,
+    record_periods,
+    S,
+    max_resolution,
+    lane_point,
+    n_lane,
+    n1,
+    total,
+    every,
+    countdown,
+    written,
+    lane_code,
+    lane_dt,
+    samples,
+    x_start,
+    tips,
+    summary,
+    strobe,
+    periods,
+    codes,
+):
+    """Load the next point into lane ``l`` (NOTES §3 initial state, as hht.prepare).
+
+    Points the staggered scheme refuses are reduced at once and skipped. Returns
+    (next_point, 1 if the lane now runs a point else 0).
+    """
+    L = LANES
+    E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
+    while next_point < points.shape[0]:
+        p = order[next_point]
+        next_point += 1
+        omega, m, kappa, d = points[p, 0], points[p, 1], points[p, 2], points[p, 3]
+        dtp, steps = point_time_step(omega, dt, S, kappa, m, M, max_resolution)
+        if scheme == hht.SCHEME_STAGGERED and dtp >= 2.0 * math.sqrt(m / kappa):
+            # as hht.advance: refused, nothing run
+            finish_point(
+                p,
+                points[p],
+                M,
+                dtp,
+                status.STAGGERED_UNSTABLE,
+                hht.new_stats(),
+                0.0,
+                0.0,
+                samples[l],
+                record_periods,
+                S,
+                1,
+                1e-3,
+                tips,
+                summary,
+                strobe,
+                periods,
+                codes,
+            )
+            continue
+        k, lu, w, fa, fb, st, u, v, a = hht.prepare(
+            M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dtp, scheme, forcing
+        )
+        for c in range(hht.N_K):
+            B[(H_K + c) * L + l] = k[c]
+        for i in range(M):
+            o = NB + i * NV * L + l
+            B[o + V_U * L], B[o + V_V * L], B[o + V_A * L], B[o + V_W * L] = u[i], v[i], a[i], w[i]
+            for c in range(5):
+                B[o + (V_LU + c) * L] = lu[c, i]
+            B[o + V_FA * L], B[o + V_FB * L] = fa[i], fb[i]
+        B[H_X * L + l], B[H_XD * L + l] = st[hht.S_X], st[hht.S_XD]
+        B[H_XA * L + l], B[H_FC * L + l] = st[hht.S_XA], st[hht.S_FC]
+        B[H_XPREV * L + l] = st[hht.S_XPREV]
+        B[H_COS * L + l], B[H_SIN * L + l] = st[hht.S_COS], st[hht.S_SIN]
+        B[H_GOLD * L + l], B[H_P2OLD * L + l] = st[hht.S_GOLD], st[hht.S_P2OLD]
+        B[H_BAD * L + l] = 0.0
+        _reset_stats(B, l)
+        lane_point[l] = p
+        n_lane[l] = 0
+        n1[l] = transient_periods * steps
+        total[l] = n1[l] + record_periods * steps
+        every[l] = steps // S
+        countdown[l] = every[l]
+        lane_code[l] = status.OK
+        lane_dt[l] = dtp
+        if n1[l] == 0:
+            _start_window(B, NB, l, samples, x_start, written)
+        return next_point, 1
+    lane_point[l] = -1
+    return next_point, 0
 
 
 @njit(nogil=True, cache=True)

@@ -26,8 +26,12 @@ GRID = {
     "d": [0.0, 0.001, 0.01],
 }
 FIXED = {"E": 0.2, "g1": 0.1, "g2": 0.1}
-NUMERICS = {"dt": 1e-4, "transient_periods": 20, "record_periods": 40,
-            "max_contact_resolution": 0.5}  # fmt: skip
+NUMERICS = {
+    "dt": 1e-4,
+    "transient_periods": 20,
+    "record_periods": 40,
+    "max_contact_resolution": 0.5,
+}
 
 
 def main(argv=None):

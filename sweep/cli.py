@@ -44,8 +44,12 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
     for name, default in params.NUMERICS_DEFAULTS.items():
         if name in ("scheme", "forcing"):
             choices = params.SCHEMES if name == "scheme" else params.FORCINGS
-            p.add_argument(f"--{name}", choices=sorted(choices), default=default,
-                           help=f"{_HELP[name]} [{default}]")  # fmt: skip
+            p.add_argument(
+                f"--{name}",
+                choices=sorted(choices),
+                default=default,
+                help=f"{_HELP[name]} [{default}]",
+            )
         else:
             kind = int if name == "M" else float
             p.add_argument(
@@ -71,8 +75,10 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
     write_netcdf(ds, out)
-    print(f"wrote {out} ({ds.attrs['steps']} steps in {elapsed:.2f} s, "
-          f"{int(ds['n_impacts'])} impacts)")  # fmt: skip
+    print(
+        f"wrote {out} ({ds.attrs['steps']} steps in {elapsed:.2f} s, "
+        f"{int(ds['n_impacts'])} impacts)"
+    )
     if plot:
         run_figure(ds, plot)
         print(f"wrote {plot}")
@@ -93,9 +99,11 @@ DEFAULT_NUMERICS = {"dt": 1e-4, "transient_periods": 20, "record_periods": 40}
 def add_run(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="a sweep over an (omega, m, kappa, d) grid into netCDF maps")
     p.add_argument(
-        "grid", nargs="?", default=None,
+        "grid",
+        nargs="?",
+        default=None,
         help="TOML file: [grid], [fixed], [numerics]; default: the built-in grid",
-    )  # fmt: skip
+    )
     p.add_argument("--out", default="maps.nc", help="netCDF4 store [maps.nc]")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
     p.add_argument("--chunk-size", type=int, default=64, help="grid points per task [64]")
@@ -120,9 +128,17 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
         grid, fixed, numerics = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS
     else:
         grid, fixed, numerics = load_toml(args.grid)
-    ds = run(grid, fixed, numerics, store=args.out, chunk_size=args.chunk_size,
-             scheduler=args.scheduler, progress=not args.no_progress,
-             overwrite=args.overwrite, argv=argv)  # fmt: skip
+    ds = run(
+        grid,
+        fixed,
+        numerics,
+        store=args.out,
+        chunk_size=args.chunk_size,
+        scheduler=args.scheduler,
+        progress=not args.no_progress,
+        overwrite=args.overwrite,
+        argv=argv,
+    )
     print(f"wrote {args.out} ({int(ds['status'].size)} grid points)")
     if not args.no_figures:
         from sweep.maps_plot import default_figures
@@ -153,12 +169,22 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("plot", help="draw the maps of a sweep's netCDF file")
     p.add_argument("store", help="netCDF file written by `python -m sweep run`")
     p.add_argument("--out", default=None, help="folder for the figures [next to the store]")
-    p.add_argument("--kind", nargs="+", default=list(PLOTS), choices=sorted(PLOTS),
-                   help="which plots [all]")  # fmt: skip
-    p.add_argument("--sel", nargs="+", default=[], metavar="NAME=VALUE",
-                   help="grid values to select, e.g. --sel m=0.1 d=0")  # fmt: skip
-    p.add_argument("--y", default=None, choices=["m", "kappa", "d"],
-                   help="second axis of the 2-D maps and lines of the response curves")  # fmt: skip
+    p.add_argument(
+        "--kind", nargs="+", default=list(PLOTS), choices=sorted(PLOTS), help="which plots [all]"
+    )
+    p.add_argument(
+        "--sel",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help="grid values to select, e.g. --sel m=0.1 d=0",
+    )
+    p.add_argument(
+        "--y",
+        default=None,
+        choices=["m", "kappa", "d"],
+        help="second axis of the 2-D maps and lines of the response curves",
+    )
     p.add_argument("--svg", action="store_true", help="write SVG instead of PNG")
 
 

@@ -8,21 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernels import reduce
+from kernels import reduce, window
 from sweep import params
 from sweep.grid import SweepSpec, make_spec
 
 SUMMARY_COLUMNS = {
-    "tip_amplitude": reduce.R_TIP_AMPLITUDE,
-    "tip_rms": reduce.R_TIP_RMS,
-    "slider_range": reduce.R_SLIDER_RANGE,
-    "slider_drift": reduce.R_SLIDER_DRIFT,
-    "impacts_per_period": reduce.R_IMPACTS_PER_PERIOD,
-    "contact_fraction": reduce.R_CONTACT_FRACTION,
-    "max_penetration": reduce.R_MAX_PENETRATION,
-    "max_contact_force": reduce.R_MAX_CONTACT_FORCE,
-    "time_step": reduce.R_TIME_STEP,
-    "contact_resolution": reduce.R_CONTACT_RESOLUTION,
+    "tip_amplitude": window.R_TIP_AMPLITUDE,
+    "tip_rms": window.R_TIP_RMS,
+    "slider_range": window.R_SLIDER_RANGE,
+    "slider_drift": window.R_SLIDER_DRIFT,
+    "impacts_per_period": window.R_IMPACTS_PER_PERIOD,
+    "contact_fraction": window.R_CONTACT_FRACTION,
+    "max_penetration": window.R_MAX_PENETRATION,
+    "max_contact_force": window.R_MAX_CONTACT_FORCE,
+    "time_step": window.R_TIME_STEP,
+    "contact_resolution": window.R_CONTACT_RESOLUTION,
 }
 
 
@@ -62,16 +62,30 @@ def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
     n = points.shape[0]
     fixed = np.array([spec.fixed[k] for k in ("E", "g1", "g2", "x0", "xdot0", "a2")])
     tips = np.empty((n, R * S))
-    summary = np.empty((n, reduce.N_SUMMARY))
-    strobe = np.empty((n, R + 1, reduce.N_STROBE_COMPONENTS))
+    summary = np.empty((n, window.N_SUMMARY))
+    strobe = np.empty((n, R + 1, window.N_STROBE_COMPONENTS))
     periods = np.empty(n, dtype=np.int32)
     codes = np.empty(n, dtype=np.int8)
     reduce.run_chunk_batched(
-        np.ascontiguousarray(points, dtype=float), fixed, nm["M"],
-        params.SCHEMES[nm["scheme"]], params.FORCINGS[nm["forcing"]], nm["alpha"], nm["dt"],
-        nm["transient_periods"], R, S, nm["period_max"], nm["period_tol"],
-        nm["max_contact_resolution"], tips, summary, strobe, periods, codes,
-    )  # fmt: skip
+        np.ascontiguousarray(points, dtype=float),
+        fixed,
+        nm["M"],
+        params.SCHEMES[nm["scheme"]],
+        params.FORCINGS[nm["forcing"]],
+        nm["alpha"],
+        nm["dt"],
+        nm["transient_periods"],
+        R,
+        S,
+        nm["period_max"],
+        nm["period_tol"],
+        nm["max_contact_resolution"],
+        tips,
+        summary,
+        strobe,
+        periods,
+        codes,
+    )
     out = {name: summary[:, col].copy() for name, col in SUMMARY_COLUMNS.items()}
     spectral = spectral_reductions(tips, R, nm["max_order"])
     out["spectrum"] = spectral["spectrum"]
@@ -92,8 +106,11 @@ def warm_kernels() -> tuple[float, bool]:
     import time
 
     start = time.perf_counter()
-    spec = make_spec({"omega": [100.0]}, {}, {"transient_periods": 0, "record_periods": 2,
-                                            "samples_per_period": 8, "max_order": 2})  # fmt: skip
+    spec = make_spec(
+        {"omega": [100.0]},
+        {},
+        {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2},
+    )
     compute_points(spec, spec.points(0, 1))
     hits = sum(reduce.run_chunk_batched.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0

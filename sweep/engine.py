@@ -71,9 +71,11 @@ def dask_client(scheduler):
 
     if scheduler is None:
         cluster = LocalCluster(
-            n_workers=1, threads_per_worker=os.cpu_count() or 1, processes=False,
+            n_workers=1,
+            threads_per_worker=os.cpu_count() or 1,
+            processes=False,
             dashboard_address=None,
-        )  # fmt: skip
+        )
         with cluster, Client(cluster) as client:
             yield client
     elif isinstance(scheduler, Client):
@@ -90,8 +92,15 @@ def dask_client(scheduler):
 def _progress_bar(total: int, initial: int, enabled: bool):
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, initial=initial, unit="pt", desc="sweep", disable=not enabled,
-                smoothing=0.1, mininterval=0.5 if sys.stderr.isatty() else 10.0)  # fmt: skip
+    return tqdm(
+        total=total,
+        initial=initial,
+        unit="pt",
+        desc="sweep",
+        disable=not enabled,
+        smoothing=0.1,
+        mininterval=0.5 if sys.stderr.isatty() else 10.0,
+    )
 
 
 def _history(argv: list[str] | None) -> str:
@@ -164,8 +173,13 @@ def run(
         from sweep.compute import warm_kernels
 
         seconds, cached = warm_kernels()
-        log.info("kernels %s in %.1f s", "loaded from Numba's on-disk cache" if cached else
-                 "compiled (cached on disk for the next run)", seconds)  # fmt: skip
+        log.info(
+            "kernels %s in %.1f s",
+            "loaded from Numba's on-disk cache"
+            if cached
+            else "compiled (cached on disk for the next run)",
+            seconds,
+        )
         start_time = time.perf_counter()
         spec_json = spec.to_json()
         with (
@@ -175,8 +189,9 @@ def run(
             futures = {}
             for i in todo:
                 lo, hi = chunks.chunk_range(i)
-                fut = client.submit(compute_chunk, spec_json, lo, hi, pure=False,
-                                    key=f"sweep-{spec.hash}-chunk-{i}")  # fmt: skip
+                fut = client.submit(
+                    compute_chunk, spec_json, lo, hi, pure=False, key=f"sweep-{spec.hash}-chunk-{i}"
+                )
                 futures[fut] = i
             for fut in as_completed(futures):
                 i = futures[fut]

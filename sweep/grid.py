@@ -82,9 +82,14 @@ class SweepSpec:
         idx = np.arange(start, stop)
         i_omega, i_m, i_kappa, i_d = self.unravel(idx)
         return np.stack(
-            [self.axes["omega"][i_omega], self.axes["m"][i_m], self.axes["kappa"][i_kappa],
-             self.axes["d"][i_d]], axis=1,
-        )  # fmt: skip
+            [
+                self.axes["omega"][i_omega],
+                self.axes["m"][i_m],
+                self.axes["kappa"][i_kappa],
+                self.axes["d"][i_d],
+            ],
+            axis=1,
+        )
 
     def unravel(self, flat: np.ndarray) -> tuple[np.ndarray, ...]:
         """Axis indices (i_omega, i_m, i_kappa, i_d) of flat point numbers (ω fastest)."""

@@ -46,6 +46,7 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
         for name, var in ds.variables.items()
         if var.dtype.kind in "fiu" and var.ndim > 0
     }
-    atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4",
-                                                encoding=encoding))  # fmt: skip
+    atomic_write(
+        path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    )
     return path

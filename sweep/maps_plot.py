@@ -97,8 +97,9 @@ def _panels(ds: xr.Dataset, own: tuple[str, ...]):
 def _figure(n: int, width: float = 5.2, height: float = 3.8):
     cols = min(n, 3)
     rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(width * cols, height * rows),
-                             squeeze=False, constrained_layout=True)  # fmt: skip
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(width * cols, height * rows), squeeze=False, constrained_layout=True
+    )
     for ax in axes.ravel()[n:]:
         ax.set_visible(False)
     return fig, axes.ravel()
@@ -120,8 +121,20 @@ def _second_axis(ds: xr.Dataset, y: str | None) -> str:
     return y
 
 
-def _map(ds, variable, y, sel, path, *, norm=None, cmap="viridis", label=None, peaks=False,
-         title=None, categorical=None):  # fmt: skip
+def _map(
+    ds,
+    variable,
+    y,
+    sel,
+    path,
+    *,
+    norm=None,
+    cmap="viridis",
+    label=None,
+    peaks=False,
+    title=None,
+    categorical=None,
+):
     ds = select(ds, sel)
     y = _second_axis(ds, y)
     panels = list(_panels(ds, ("omega", y)))
@@ -131,8 +144,14 @@ def _map(ds, variable, y, sel, path, *, norm=None, cmap="viridis", label=None, p
         yv = sub[y].values
         log_y = is_log_axis(yv)
         z = sub[variable].transpose(y, "omega").values.astype(float)
-        mesh = ax.pcolormesh(edges(omega, False), edges(yv, log_y), np.ma.masked_invalid(z),
-                             shading="flat", norm=norm, cmap=cmap)  # fmt: skip
+        mesh = ax.pcolormesh(
+            edges(omega, False),
+            edges(yv, log_y),
+            np.ma.masked_invalid(z),
+            shading="flat",
+            norm=norm,
+            cmap=cmap,
+        )
         if categorical is not None:
             cbar = fig.colorbar(mesh, ax=ax, ticks=categorical[0])
             cbar.ax.set_yticklabels(categorical[1], fontsize=7)
@@ -144,8 +163,15 @@ def _map(ds, variable, y, sel, path, *, norm=None, cmap="viridis", label=None, p
             res = sub["resonance_omega"].transpose(y, "peak").values
             for j, yy in enumerate(yv):
                 found = res[j][np.isfinite(res[j])]
-                ax.plot(found, np.full(found.size, yy), "x", color="red", ms=6, mew=1.5,
-                        label="resonance peaks" if j == 0 else None)  # fmt: skip
+                ax.plot(
+                    found,
+                    np.full(found.size, yy),
+                    "x",
+                    color="red",
+                    ms=6,
+                    mew=1.5,
+                    label="resonance peaks" if j == 0 else None,
+                )
             if np.isfinite(res).any():
                 ax.legend(loc="upper right", fontsize=7)
         ax.set(xlabel=_label("omega"), ylabel=_label(y), title=text)
@@ -155,8 +181,17 @@ def _map(ds, variable, y, sel, path, *, norm=None, cmap="viridis", label=None, p
 
 def resonance_map(ds, y=None, sel=None, path=None):
     """tip_amplitude over ω against m, κ or d, resonance peaks marked."""
-    return _map(ds, "tip_amplitude", y, sel, path, peaks=True, cmap="magma",
-                label="tip amplitude [1]", title="resonance map: tip amplitude")  # fmt: skip
+    return _map(
+        ds,
+        "tip_amplitude",
+        y,
+        sel,
+        path,
+        peaks=True,
+        cmap="magma",
+        label="tip amplitude [1]",
+        title="resonance map: tip amplitude",
+    )
 
 
 def period_map(ds, y=None, sel=None, path=None):
@@ -165,19 +200,43 @@ def period_map(ds, y=None, sel=None, path=None):
     cmap = plt.get_cmap("tab10", len(bounds) - 1)
     ticks = list(range(-1, vmax + 1))
     names = ["n/a", "none"] + [str(t) for t in ticks[2:]]
-    return _map(ds, "period", y, sel, path, norm=BoundaryNorm(bounds, cmap.N), cmap=cmap,
-                categorical=(ticks, names),
-                title="period (drive periods; none: quasi-periodic or chaotic)")  # fmt: skip
+    return _map(
+        ds,
+        "period",
+        y,
+        sel,
+        path,
+        norm=BoundaryNorm(bounds, cmap.N),
+        cmap=cmap,
+        categorical=(ticks, names),
+        title="period (drive periods; none: quasi-periodic or chaotic)",
+    )
 
 
 def noise_map(ds, y=None, sel=None, path=None):
-    return _map(ds, "noise_fraction", y, sel, path, cmap="cividis",
-                label="broadband fraction [1]", title="noise fraction")  # fmt: skip
+    return _map(
+        ds,
+        "noise_fraction",
+        y,
+        sel,
+        path,
+        cmap="cividis",
+        label="broadband fraction [1]",
+        title="noise fraction",
+    )
 
 
 def impacts_map(ds, y=None, sel=None, path=None):
-    return _map(ds, "impacts_per_period", y, sel, path, cmap="viridis",
-                label="impacts per period [1]", title="impacts per drive period")  # fmt: skip
+    return _map(
+        ds,
+        "impacts_per_period",
+        y,
+        sel,
+        path,
+        cmap="viridis",
+        label="impacts per period [1]",
+        title="impacts per drive period",
+    )
 
 
 def status_map(ds, y=None, sel=None, path=None):
@@ -186,8 +245,17 @@ def status_map(ds, y=None, sel=None, path=None):
     bounds = np.arange(min(codes) - 0.5, max(codes) + 1.5)
     cmap = ListedColormap(colours)
     names = [status_codes.MEANINGS[c].replace("_", " ") for c in codes]
-    return _map(ds, "status", y, sel, path, norm=BoundaryNorm(bounds, cmap.N), cmap=cmap,
-                categorical=(codes, names), title="status of each grid point")  # fmt: skip
+    return _map(
+        ds,
+        "status",
+        y,
+        sel,
+        path,
+        norm=BoundaryNorm(bounds, cmap.N),
+        cmap=cmap,
+        categorical=(codes, names),
+        title="status of each grid point",
+    )
 
 
 def spectral_map(ds, sel=None, path=None):
@@ -210,8 +278,14 @@ def spectral_map(ds, sel=None, path=None):
             vmax = float(positive.max())
             norm = LogNorm(vmin=max(vmax * 1e-6, float(positive.min())), vmax=vmax)
             data = np.ma.masked_invalid(np.where(spec > 0, spec, np.nan))
-            mesh = ax.pcolormesh(edges(omega, False), edges(order, False), data, shading="flat",
-                                 norm=norm, cmap="inferno")  # fmt: skip
+            mesh = ax.pcolormesh(
+                edges(omega, False),
+                edges(order, False),
+                data,
+                shading="flat",
+                norm=norm,
+                cmap="inferno",
+            )
             fig.colorbar(mesh, ax=ax, label="|FFT(tip)| [1]")
         for k in range(1, int(top) + 1):
             ax.axhline(k, color="white", lw=0.5, alpha=0.3)

@@ -67,8 +67,12 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
     ax.semilogy(order[keep], np.maximum(amp[keep], 1e-12), lw=0.8)
     for k in range(1, int(top) + 1):  # odd harmonics solid, even dashed
         ax.axvline(k, color="C3" if k % 2 else "0.5", lw=0.6, alpha=0.45, ls="-" if k % 2 else "--")
-    ax.set(xlim=(0, top), xlabel="frequency / ω [1]", ylabel="|FFT(tip)| [1]",
-           title="tip spectrum, steady window (red: odd orders)")  # fmt: skip
+    ax.set(
+        xlim=(0, top),
+        xlabel="frequency / ω [1]",
+        ylabel="|FFT(tip)| [1]",
+        title="tip spectrum, steady window (red: odd orders)",
+    )
 
     ax = axes[1, 0]
     fc = ds["contact_force"].values

@@ -14,8 +14,9 @@ from sweep.simulate import simulate
 def run_scenario(name: str, description: str, parameters: dict, argv: list[str] | None) -> Path:
     """Simulate ``parameters`` (``sweep.simulate``'s arguments) and write NAME.nc, NAME.png."""
     parser = argparse.ArgumentParser(description=description)
-    parser.add_argument("--T", type=float, default=parameters["T"],
-                        help=f"simulated time [{parameters['T']:g}]")  # fmt: skip
+    parser.add_argument(
+        "--T", type=float, default=parameters["T"], help=f"simulated time [{parameters['T']:g}]"
+    )
     parser.add_argument("--out", default=".", help="folder for the .nc and .png [.]")
     args = parser.parse_args(argv)
     out = Path(args.out)

@@ -105,18 +105,32 @@ def simulate(
         )
 
     k, lu, w, fa, fb, st, u, v, a = hht.prepare(
-        M, model["a2"], model["d"], model["m"], model["kappa"], model["g1"], model["g2"],
-        model["E"], model["omega"], model["x0"], model["xdot0"], alpha, dt, scheme_code,
+        M,
+        model["a2"],
+        model["d"],
+        model["m"],
+        model["kappa"],
+        model["g1"],
+        model["g2"],
+        model["E"],
+        model["omega"],
+        model["x0"],
+        model["xdot0"],
+        alpha,
+        dt,
+        scheme_code,
         forcing_code,
-    )  # fmt: skip
+    )
     samples = np.empty((n_rec + 1, hht.N_FIELDS))
     snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
     scratch = np.empty(M), np.empty(M)
-    hht.sample_state(k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else
-                     np.empty(0), *scratch)  # fmt: skip
+    hht.sample_state(
+        k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else np.empty(0), *scratch
+    )
     stats = hht.new_stats()
-    code = hht.advance(k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:],
-                       snaps[1:], stats, energy)  # fmt: skip
+    code = hht.advance(
+        k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:], snaps[1:], stats, energy
+    )
     raise_for_status(code, f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})")
 
     time = np.arange(n_rec + 1) * output_dt
@@ -131,8 +145,18 @@ def simulate(
         ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])
     ds.attrs.update(provenance())
     ds.attrs.update(model)
-    ds.attrs.update(M=M, T=T, dt=dt, alpha=alpha, scheme=scheme, forcing=forcing,
-                    output_dt=output_dt, steps=n_steps, contact_resolution=resolution, status=code,
-                    status_meaning=status.MEANINGS[code])  # fmt: skip
+    ds.attrs.update(
+        M=M,
+        T=T,
+        dt=dt,
+        alpha=alpha,
+        scheme=scheme,
+        forcing=forcing,
+        output_dt=output_dt,
+        steps=n_steps,
+        contact_resolution=resolution,
+        status=code,
+        status_meaning=status.MEANINGS[code],
+    )
     ds.attrs["title"] = "beam with a slider: one run (Dumont, Kuttler, Shillor 2003)"
     return ds

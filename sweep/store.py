@@ -123,8 +123,13 @@ def omega_runs(spec: SweepSpec, start: int, stop: int):
         run_stop = min(stop, (p // n_omega + 1) * n_omega)
         i_o, i_m, i_k, i_d = spec.unravel(np.array([p]))
         o0 = int(i_o[0])
-        yield (slice(o0, o0 + run_stop - p), int(i_m[0]), int(i_k[0]), int(i_d[0]),
-               slice(p - start, run_stop - start))  # fmt: skip
+        yield (
+            slice(o0, o0 + run_stop - p),
+            int(i_m[0]),
+            int(i_k[0]),
+            int(i_d[0]),
+            slice(p - start, run_stop - start),
+        )
         p = run_stop
 
 
@@ -157,15 +162,24 @@ def write_maps(path: Path, spec: SweepSpec, chunks, attrs: dict, resonances) -> 
                 dims = (*GRID_DIMS, *extra)
                 chunksizes = (spec.shape[0], 1, 1, 1, *(sizes[e] for e in extra))
                 fill = np.nan if dtype == "f8" else None
-                var = nc.createVariable(name, dtype, dims, zlib=True, complevel=4,
-                                        chunksizes=chunksizes, fill_value=fill)  # fmt: skip
+                var = nc.createVariable(
+                    name,
+                    dtype,
+                    dims,
+                    zlib=True,
+                    complevel=4,
+                    chunksizes=chunksizes,
+                    fill_value=fill,
+                )
                 var.setncatts({"units": units, "long_name": long_name})
                 if name == "status":
                     codes = sorted(status.MEANINGS)
-                    var.setncatts({
-                        "flag_values": np.array(codes, dtype=np.int8),
-                        "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
-                    })  # fmt: skip
+                    var.setncatts(
+                        {
+                            "flag_values": np.array(codes, dtype=np.int8),
+                            "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
+                        }
+                    )
                 variables[name] = var
             amplitude = np.full(spec.shape, np.nan)
             for start, stop, result in chunks:
@@ -175,8 +189,9 @@ def write_maps(path: Path, spec: SweepSpec, chunks, attrs: dict, resonances) -> 
                     amplitude[o_slice, i_m, i_k, i_d] = result["tip_amplitude"][rows]
             res_omega, res_amp = resonances(amplitude)
             for name, values in (("resonance_omega", res_omega), ("resonance_amplitude", res_amp)):
-                var = nc.createVariable(name, "f8", ("m", "kappa", "d", "peak"), zlib=True,
-                                        fill_value=np.nan)  # fmt: skip
+                var = nc.createVariable(
+                    name, "f8", ("m", "kappa", "d", "peak"), zlib=True, fill_value=np.nan
+                )
                 var[:] = values
                 units, long_name = RESONANCE_VARIABLES[name]
                 var.setncatts({"units": units, "long_name": long_name})

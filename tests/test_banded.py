@@ -27,8 +27,9 @@ def test_stencil_matvec_matches_dense(M):
     banded.h_matvec(z, 2.5, out)
     h4 = (1.0 / M) ** 4
     np.testing.assert_allclose(out, 2.5 * h4 * dense_H(M) @ z, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(banded.band_matvec(banded.h_band(M), z), h4 * dense_H(M) @ z,
-                               rtol=1e-12, atol=1e-12)  # fmt: skip
+    np.testing.assert_allclose(
+        banded.band_matvec(banded.h_band(M), z), h4 * dense_H(M) @ z, rtol=1e-12, atol=1e-12
+    )
 
 
 @pytest.mark.parametrize("M,c", [(5, 0.3), (25, 1e-3), (25, 12.0), (100, 0.05)])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kernels import reduce, status
+from kernels import reduce, status, window
 
 FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])  # E, g1, g2, x0, xdot0, a2
 S = 32
@@ -11,18 +11,44 @@ S = 32
 
 def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=1e-4):
     n = len(points)
-    out = (np.empty((n, record * S)), np.empty((n, reduce.N_SUMMARY)),
-           np.empty((n, record + 1, 3)), np.empty(n, np.int32), np.empty(n, np.int8))  # fmt: skip
-    fn(np.ascontiguousarray(points), fixed, 25, scheme, forcing, -0.01, dt, transient, record,
-       S, 2, 1e-3, 0.0, *out)  # fmt: skip
+    out = (
+        np.empty((n, record * S)),
+        np.empty((n, window.N_SUMMARY)),
+        np.empty((n, record + 1, 3)),
+        np.empty(n, np.int32),
+        np.empty(n, np.int8),
+    )
+    fn(
+        np.ascontiguousarray(points),
+        fixed,
+        25,
+        scheme,
+        forcing,
+        -0.01,
+        dt,
+        transient,
+        record,
+        S,
+        2,
+        1e-3,
+        0.0,
+        *out,
+    )
     return out
 
 
 def mixed_points(n, seed=0):
     """Points that differ in every parameter, so lanes of a block share nothing."""
     rng = np.random.default_rng(seed)
-    return np.stack([rng.uniform(20.0, 120.0, n), 10 ** rng.uniform(-1, 1, n),
-                     10 ** rng.uniform(4, 6, n), rng.choice([0.0, 0.001, 0.01], n)], axis=1)  # fmt: skip
+    return np.stack(
+        [
+            rng.uniform(20.0, 120.0, n),
+            10 ** rng.uniform(-1, 1, n),
+            10 ** rng.uniform(4, 6, n),
+            rng.choice([0.0, 0.001, 0.01], n),
+        ],
+        axis=1,
+    )
 
 
 def assert_same(a, b):
@@ -38,8 +64,10 @@ def test_bitwise_identical_to_single_run(n):
 
 def test_paper_forcing_and_no_transient():
     points = mixed_points(9, seed=1)
-    assert_same(run(reduce.run_chunk_batched, points, forcing=1, transient=0),
-                run(reduce.run_chunk, points, forcing=1, transient=0))  # fmt: skip
+    assert_same(
+        run(reduce.run_chunk_batched, points, forcing=1, transient=0),
+        run(reduce.run_chunk, points, forcing=1, transient=0),
+    )
 
 
 def test_staggered_with_an_unstable_lane():

@@ -27,8 +27,9 @@ def test_simulate_command_writes_netcdf_and_figure(tmp_path, warm_simulate):
 def test_bad_input_exits_2_with_the_parameter_named(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "sweep", "simulate", "--kappa", "-3", "--out", tmp_path / "x.nc"],
-        capture_output=True, text=True,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert "kappa must be > 0, got -3.0" in proc.stderr
     assert not (tmp_path / "x.nc").exists()
@@ -37,7 +38,8 @@ def test_bad_input_exits_2_with_the_parameter_named(tmp_path):
 def test_unwritable_out_is_refused_before_running(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "sweep", "simulate", "--out", str(tmp_path / "no" / "x.nc")],
-        capture_output=True, text=True,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 2
     assert "--out must be in an existing folder" in proc.stderr

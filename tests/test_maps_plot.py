@@ -28,10 +28,15 @@ def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
     assert axes, "every plot has ω on its x axis"
     ylabels = {ax.get_ylabel() for ax in axes}
     expected = {
-        "resonance": "m [1]", "period": "m [1]", "noise": "m [1]", "impacts": "m [1]",
-        "status": "m [1]", "spectral": "frequency / ω [1]",
-        "orbit": "tip u(0, t_start + nT) [1]", "response": "tip amplitude [1]",
-    }  # fmt: skip
+        "resonance": "m [1]",
+        "period": "m [1]",
+        "noise": "m [1]",
+        "impacts": "m [1]",
+        "status": "m [1]",
+        "spectral": "frequency / ω [1]",
+        "orbit": "tip u(0, t_start + nT) [1]",
+        "response": "tip amplitude [1]",
+    }
     assert ylabels == {expected[kind]}
     assert "E = 0.2" in fig._suptitle.get_text()
     maps_plot._save(fig, path)
@@ -61,8 +66,11 @@ def test_selection(maps):
 def test_plot_cli(maps, tmp_path):
     store, _ = maps
     cmd = [sys.executable, "-m", "sweep", "plot", str(store), "--out", str(tmp_path)]
-    proc = subprocess.run([*cmd, "--sel", "d=0.01", "--kind", "resonance", "orbit", "--svg"],
-                          capture_output=True, text=True)  # fmt: skip
+    proc = subprocess.run(
+        [*cmd, "--sel", "d=0.01", "--kind", "resonance", "orbit", "--svg"],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stderr
     for kind in ("resonance", "orbit"):
         text = (tmp_path / f"maps_{kind}.svg").read_text()

@@ -18,8 +18,16 @@ def gain(simulate, omega, forcing="consistent", periods=24, window=12, dt=1e-4):
     """|tip| / |support| at the drive frequency over the last ``window`` whole periods."""
     steps_per_period = round(2 * math.pi / omega / dt)
     dt = 2 * math.pi / omega / steps_per_period  # whole periods on the time grid
-    ds = simulate(omega=omega, E=0.01, **NO_CONTACT, T=periods * steps_per_period * dt, dt=dt,
-                  output_dt=dt, forcing=forcing, energy=False)  # fmt: skip
+    ds = simulate(
+        omega=omega,
+        E=0.01,
+        **NO_CONTACT,
+        T=periods * steps_per_period * dt,
+        dt=dt,
+        output_dt=dt,
+        forcing=forcing,
+        energy=False,
+    )
     n = window * steps_per_period
     t = ds.time.values[-n:]
     return abs(harmonic(t, ds.tip.values[-n:], omega)) / abs(
@@ -30,9 +38,22 @@ def gain(simulate, omega, forcing="consistent", periods=24, window=12, dt=1e-4):
 def test_dataset_layout(warm_simulate):
     ds = warm_simulate(T=0.1, dt=1e-4, output_dt=1e-3, snapshots=True)
     np.testing.assert_allclose(ds.time.values, np.arange(101) * 1e-3, atol=1e-15)
-    for name in ("tip", "slider", "contact_force", "support", "kinetic_energy", "elastic_energy",
-                 "contact_energy", "slider_energy", "support_work", "viscous_dissipation", "beam",
-                 "n_impacts", "contact_fraction", "max_penetration"):  # fmt: skip
+    for name in (
+        "tip",
+        "slider",
+        "contact_force",
+        "support",
+        "kinetic_energy",
+        "elastic_energy",
+        "contact_energy",
+        "slider_energy",
+        "support_work",
+        "viscous_dissipation",
+        "beam",
+        "n_impacts",
+        "contact_fraction",
+        "max_penetration",
+    ):
         assert name in ds, name
     for name, var in ds.variables.items():
         assert var.attrs.get("units") and var.attrs.get("long_name"), name
@@ -45,8 +66,9 @@ def test_dataset_layout(warm_simulate):
 
 def test_free_vibration_gives_omega1(warm_simulate):
     # the start-up excites the free first mode; no contact, no damping
-    ds = warm_simulate(omega=10.0, E=0.01, **NO_CONTACT, T=20.0, dt=1e-4, output_dt=1e-3,
-                       energy=False)  # fmt: skip
+    ds = warm_simulate(
+        omega=10.0, E=0.01, **NO_CONTACT, T=20.0, dt=1e-4, output_dt=1e-3, energy=False
+    )
     y = ds.tip.values - ds.tip.values.mean()
     nfft = 2**20
     spec = np.abs(np.fft.rfft(y * np.hanning(y.size), nfft))
@@ -144,8 +166,19 @@ def symmetric_run(simulate, g1, g2):
     omega = 10.0
     per_period = 6000
     dt = 2 * math.pi / omega / per_period
-    ds = simulate(omega=omega, E=0.2, m=1e3, kappa=1e5, d=0.002, g1=g1, g2=g2,
-                  T=30 * per_period * dt, dt=dt, output_dt=10 * dt, energy=False)  # fmt: skip
+    ds = simulate(
+        omega=omega,
+        E=0.2,
+        m=1e3,
+        kappa=1e5,
+        d=0.002,
+        g1=g1,
+        g2=g2,
+        T=30 * per_period * dt,
+        dt=dt,
+        output_dt=10 * dt,
+        energy=False,
+    )
     n = 10 * per_period // 10
     t, tip = ds.time.values[-n:], ds.tip.values[-n:]
     amps = np.array([abs(harmonic(t, tip, k * omega)) for k in range(1, 7)])
@@ -175,8 +208,9 @@ def test_asymmetric_gaps_set_the_contact_thresholds(warm_simulate):
 
 
 def test_drive_phase_recurrence_matches_direct_evaluation(warm_simulate):
-    ds = warm_simulate(omega=37.0, E=0.3, T=20.0, dt=2e-5, output_dt=2e-5, energy=False,
-                       kappa=1e6, m=1e3)  # fmt: skip
+    ds = warm_simulate(
+        omega=37.0, E=0.3, T=20.0, dt=2e-5, output_dt=2e-5, energy=False, kappa=1e6, m=1e3
+    )
     t = ds.time.values
     assert abs(ds.support.values - 0.3 * np.sin(37.0 * t)).max() < 1e-12
 

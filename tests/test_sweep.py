@@ -20,8 +20,14 @@ from sweep.grid import make_spec
 
 SMALL_GRID = {"omega": [40.0, 60.0, 80.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
 SMALL_FIXED = {"E": 0.2}
-SMALL_NUMERICS = {"dt": 1e-4, "transient_periods": 4, "record_periods": 4,
-                  "samples_per_period": 32, "max_order": 8, "strobe_count": 5}  # fmt: skip
+SMALL_NUMERICS = {
+    "dt": 1e-4,
+    "transient_periods": 4,
+    "record_periods": 4,
+    "samples_per_period": 32,
+    "max_order": 8,
+    "strobe_count": 5,
+}
 
 
 def small_run(tmp_path, name="maps.nc", **kw):
@@ -45,8 +51,15 @@ def reference(tmp_path_factory):
 
 def test_dataset_is_complete_and_cf(reference):
     ds = reference
-    assert dict(ds.sizes) == {"omega": 3, "m": 2, "kappa": 2, "d": 2, "order": 33, "strobe": 5,
-                              "peak": 1}  # fmt: skip
+    assert dict(ds.sizes) == {
+        "omega": 3,
+        "m": 2,
+        "kappa": 2,
+        "d": 2,
+        "order": 33,
+        "strobe": 5,
+        "peak": 1,
+    }
     for name, var in ds.variables.items():
         assert var.attrs.get("units") and var.attrs.get("long_name"), name
     assert ds.attrs["Conventions"] == "CF-1.11"
@@ -70,8 +83,17 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     dt = float(point.time_step)
     per_period = round(2 * math.pi / 60.0 / dt)
     n_trans, n_rec = nm["transient_periods"] * per_period, nm["record_periods"] * per_period
-    ds = sweep.simulate(omega=60.0, m=0.1, kappa=1e5, d=0.01, E=0.2, T=(n_trans + n_rec) * dt,
-                        dt=dt, output_dt=dt, energy=False)  # fmt: skip
+    ds = sweep.simulate(
+        omega=60.0,
+        m=0.1,
+        kappa=1e5,
+        d=0.01,
+        E=0.2,
+        T=(n_trans + n_rec) * dt,
+        dt=dt,
+        output_dt=dt,
+        energy=False,
+    )
     window = slice(n_trans + 1, None)  # the steps of the window (its start state excluded)
     tip = ds.tip.values
     assert float(point.tip_amplitude) == 0.5 * (tip[window].max() - tip[window].min())
@@ -104,8 +126,12 @@ def test_chunk_size_does_not_change_a_bit(tmp_path, reference, chunk_size):
 def test_two_process_local_cluster_gives_the_same_maps(tmp_path, reference):
     from distributed import Client, LocalCluster
 
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                      dashboard_address=None) as cluster, Client(cluster) as client:  # fmt: skip
+    with (
+        LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        Client(cluster) as client,
+    ):
         ds = without_history(small_run(tmp_path, scheduler=client, chunk_size=3))
         assert len(client.scheduler_info()["workers"]) == 2
     xr.testing.assert_identical(ds, reference)
@@ -148,10 +174,22 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     toml = tmp_path / "slow.toml"
     toml.write_text(SLOW_TOML)
     out = tmp_path / "killed.nc"
-    cmd = [sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out), "--chunk-size",
-           "1", "--no-progress", "--no-figures"]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True)  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "sweep",
+        "run",
+        str(toml),
+        "--out",
+        str(out),
+        "--chunk-size",
+        "1",
+        "--no-progress",
+        "--no-figures",
+    ]
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True
+    )
     parts = tmp_path / "killed.nc.parts"
     deadline = time.time() + 120
     while time.time() < deadline and len(list(parts.glob("chunk-*.npz"))) < 3:
@@ -208,8 +246,11 @@ def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
 
 
 def test_period_one_at_low_forcing():
-    spec = make_spec({"omega": [10.0, 30.0], "d": [0.01]}, {"E": 0.01},
-                     {"transient_periods": 20, "record_periods": 20})  # fmt: skip
+    spec = make_spec(
+        {"omega": [10.0, 30.0], "d": [0.01]},
+        {"E": 0.01},
+        {"transient_periods": 20, "record_periods": 20},
+    )
     out = compute_points(spec, spec.points(0, 2))
     assert list(out["period"]) == [1, 1]
     assert (out["impacts_per_period"] == 0).all()

@@ -46,7 +46,7 @@ QUICK = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, 
         (GRID, {}, {"period_tol": 0.0}, r"period_tol must be a number in \(0, 1\)"),
         (GRID, {}, {"max_contact_resolution": -1}, r"max_contact_resolution must be"),
     ],
-)  # fmt: skip
+)
 def test_bad_spec_is_refused(tmp_path, grid, fixed, numerics, match):
     with pytest.raises(ValueError, match=match):
         sweep.run(grid, fixed, numerics, store=tmp_path / "x.nc")

@@ -7,12 +7,31 @@ import pytest
 import sweep
 
 BAD = [
-    ("m", 0.0), ("m", -1.0), ("kappa", 0.0), ("kappa", -3.0), ("g1", 0.0), ("g2", -0.1),
-    ("d", -0.01), ("a2", 0.0), ("omega", 0.0), ("E", -0.2), ("alpha", 0.1), ("alpha", -0.5),
-    ("dt", 0.0), ("dt", -1e-5), ("T", 0.0), ("output_dt", 0.0),
-    ("m", math.nan), ("kappa", math.inf), ("omega", -math.inf), ("x0", math.nan),
-    ("xdot0", math.inf), ("E", "0.2"), ("d", None), ("m", True),
-]  # fmt: skip
+    ("m", 0.0),
+    ("m", -1.0),
+    ("kappa", 0.0),
+    ("kappa", -3.0),
+    ("g1", 0.0),
+    ("g2", -0.1),
+    ("d", -0.01),
+    ("a2", 0.0),
+    ("omega", 0.0),
+    ("E", -0.2),
+    ("alpha", 0.1),
+    ("alpha", -0.5),
+    ("dt", 0.0),
+    ("dt", -1e-5),
+    ("T", 0.0),
+    ("output_dt", 0.0),
+    ("m", math.nan),
+    ("kappa", math.inf),
+    ("omega", -math.inf),
+    ("x0", math.nan),
+    ("xdot0", math.inf),
+    ("E", "0.2"),
+    ("d", None),
+    ("m", True),
+]
 
 
 @pytest.mark.parametrize("name,value", BAD)
