@@ -98,46 +98,102 @@ def run_chunk_batched(
     samples = np.zeros((L, n_samples + 1, 3))
     stats = np.empty(hht.N_STATS)
     next_point = 0
-    busy = 0
-    for l in range(L):
-        next_point, started = _fill_lane(
-            B,
-            NB,
-            l,
-            points,
-            order,
-            next_point,
-            fixed,
-            M,
-            scheme,
-            forcing,
-            alpha,
-            dt,
-            transient_periods,
-            record_periods,
-            S,
-            max_resolution,
-            lane_point,
-            n_lane,
-            n1,
-            total,
-            every,
-            countdown,
-            written,
-            lane_code,
-            lane_dt,
-            samples,
-            x_start,
-            tips,
-            summary,
-            strobe,
-            periods,
-            codes,
-        )
-        busy += started
-
     f_lo = M - 2 if forcing == hht.FORCING_CONSISTENT else 0
-    while busy > 0:
+    while True:
+        # per-lane bookkeeping after the last step: end of transient, samples, end of the
+        # window; a lane that is done (or has never run) is reduced and takes the next point
+        busy = 0
+        for l in range(L):
+            n = n_lane[l]
+            done = False
+            if lane_point[l] < 0:
+                pass
+            elif B[H_BAD * L + l] != 0.0:
+                lane_code[l] = status.NONFINITE
+                done = True
+            else:
+                if n == n1[l]:
+                    if _too_deep(B, l, g1, g2):
+                        lane_code[l] = status.DEEP_PENETRATION
+                    _start_window(B, NB, l, samples, x_start, written)
+                elif n > n1[l]:
+                    countdown[l] -= 1
+                    if countdown[l] == 0:
+                        countdown[l] = every[l]
+                        j = written[l]
+                        samples[l, j, 0] = B[NB + V_U * L + l]
+                        samples[l, j, 1] = B[NB + V_V * L + l]
+                        samples[l, j, 2] = B[H_X * L + l]
+                        written[l] = j + 1
+                if n == total[l]:
+                    if _too_deep(B, l, g1, g2):
+                        lane_code[l] = status.DEEP_PENETRATION  # the window's own verdict
+                    done = True
+            if done:
+                p = lane_point[l]
+                for c in range(hht.N_STATS):
+                    stats[c] = B[(H_STATS + c) * L + l]
+                finish_point(
+                    p,
+                    points[p],
+                    M,
+                    lane_dt[l],
+                    lane_code[l],
+                    stats,
+                    x_start[l],
+                    B[H_X * L + l],
+                    samples[l],
+                    record_periods,
+                    S,
+                    period_max,
+                    period_tol,
+                    tips,
+                    summary,
+                    strobe,
+                    periods,
+                    codes,
+                )
+            if done or lane_point[l] < 0:
+                next_point, started = _fill_lane(
+                    B,
+                    NB,
+                    l,
+                    points,
+                    order,
+                    next_point,
+                    fixed,
+                    M,
+                    scheme,
+                    forcing,
+                    alpha,
+                    dt,
+                    transient_periods,
+                    record_periods,
+                    S,
+                    max_resolution,
+                    lane_point,
+                    n_lane,
+                    n1,
+                    total,
+                    every,
+                    countdown,
+                    written,
+                    lane_code,
+                    lane_dt,
+                    samples,
+                    x_start,
+                    tips,
+                    summary,
+                    strobe,
+                    periods,
+                    codes,
+                )
+                busy += started
+            else:
+                busy += 1
+        if busy == 0:
+            break
+
         # drive phase at t_{n+1} (hht.advance): a rotation for every lane, then the exact
         # values for the lanes whose own step count reaches a multiple of PHASE_RESYNC
         for l in range(L):
@@ -338,94 +394,6 @@ def run_chunk_batched(
             B[H_FC * L + l] = fc_new
             B[H_GOLD * L + l] = B[H_GNEW * L + l]
             B[H_P2OLD * L + l] = B[H_PHIDD * L + l]
-
-        # per-lane bookkeeping: end of transient, samples, end of the window
-        for l in range(L):
-            if lane_point[l] < 0:
-                continue
-            n = n_lane[l]
-            done = False
-            if B[H_BAD * L + l] != 0.0:
-                lane_code[l] = status.NONFINITE
-                done = True
-            else:
-                if n == n1[l]:
-                    if _too_deep(B, l, g1, g2):
-                        lane_code[l] = status.DEEP_PENETRATION
-                    _start_window(B, NB, l, samples, x_start, written)
-                elif n > n1[l]:
-                    countdown[l] -= 1
-                    if countdown[l] == 0:
-                        countdown[l] = every[l]
-                        j = written[l]
-                        samples[l, j, 0] = B[NB + V_U * L + l]
-                        samples[l, j, 1] = B[NB + V_V * L + l]
-                        samples[l, j, 2] = B[H_X * L + l]
-                        written[l] = j + 1
-                if n == total[l]:
-                    if _too_deep(B, l, g1, g2):
-                        lane_code[l] = status.DEEP_PENETRATION  # the window's own verdict
-                    done = True
-            if done:
-                p = lane_point[l]
-                for c in range(hht.N_STATS):
-                    stats[c] = B[(H_STATS + c) * L + l]
-                finish_point(
-                    p,
-                    points[p],
-                    M,
-                    lane_dt[l],
-                    lane_code[l],
-                    stats,
-                    x_start[l],
-                    B[H_X * L + l],
-                    samples[l],
-                    record_periods,
-                    S,
-                    period_max,
-                    period_tol,
-                    tips,
-                    summary,
-                    strobe,
-                    periods,
-                    codes,
-                )
-                busy -= 1
-                next_point, started = _fill_lane(
-                    B,
-                    NB,
-                    l,
-                    points,
-                    order,
-                    next_point,
-                    fixed,
-                    M,
-                    scheme,
-                    forcing,
-                    alpha,
-                    dt,
-                    transient_periods,
-                    record_periods,
-                    S,
-                    max_resolution,
-                    lane_point,
-                    n_lane,
-                    n1,
-                    total,
-                    every,
-                    countdown,
-                    written,
-                    lane_code,
-                    lane_dt,
-                    samples,
-                    x_start,
-                    tips,
-                    summary,
-                    strobe,
-                    periods,
-                    codes,
-                )
-                busy += started
 
 
 @njit(nogil=True, cache=True)
