@@ -30,3 +30,12 @@ def test_scenario_runs(path, tmp_path):
         assert ds.attrs["T"] == 0.05
         for name in ("omega", "E", "m", "kappa", "d", "xdot0"):
             assert ds.attrs[name] == module.PARAMETERS.get(name, ds.attrs[name])
+
+
+def test_example_sweep_is_a_valid_spec():
+    from sweep.grid import make_spec
+
+    module = load(Path(__file__).parents[1] / "scripts" / "example_sweep.py")
+    spec = make_spec(module.GRID, module.FIXED, module.NUMERICS)
+    assert spec.shape == (116, 4, 5, 3) and spec.n_points == 6960
+    assert spec.numerics["max_contact_resolution"] == 0.5
