@@ -1,10 +1,9 @@
-"""One chunk of sweep points in one Numba call: transient, recorded window, reductions.
+"""A chunk of sweep points in one Numba call, one point after the other (the reference).
 
-Each point runs ``transient_periods`` drive periods, then records ``record_periods`` more
-(a whole number, so the drive harmonics fall on FFT bins: NOTES §8). Its step is the
-largest Δt_p ≤ dt that puts ``samples_per_period`` tip samples, and whole steps, in one
-period 2π/ω, so stroboscopic samples are exact. Nothing of the trajectory is kept but the
-tip samples of the window (the caller turns them into a spectrum) and the summaries below.
+Each point: ``hht.advance`` over its transient, then over its recorded window, then the
+reductions of ``kernels.window``. ``kernels.batch.run_chunk_batched`` computes the same bits
+with eight points in lockstep and is what sweeps run; this module re-exports it and the
+window helpers, so callers need one import.
 """
 
 import numpy as np
