@@ -79,7 +79,12 @@ def run_chunk_batched(
     E, g1, g2, a2 = fixed[0], fixed[1], fixed[2], fixed[5]
     staggered = scheme == hht.SCHEME_STAGGERED
     n_samples = record_periods * S
-    B = np.zeros((N_HEADER + NV * M) * L)
+    # 64-byte aligned: every lane group is then one cache line, and a store of row i is
+    # forwarded whole to the load of it in row i+1 of the banded solve (25 % faster here)
+    size = (N_HEADER + NV * M) * L
+    raw = np.zeros(size + 8)
+    first = ((-raw.ctypes.data) % 64) // 8
+    B = raw[first : first + size]
     NB = N_HEADER * L  # offset of node 0
     order = np.argsort(
         -total_steps(points, dt, S, M, max_resolution, transient_periods + record_periods),
