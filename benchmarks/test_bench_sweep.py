@@ -5,7 +5,7 @@ import pytest
 import sweep
 from benchmarks.conftest import record
 from kernels import reduce
-from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
 from sweep.grid import make_spec
 
@@ -33,7 +33,7 @@ def test_default_sweep(benchmark, tmp_path, workers):
 
     def one_sweep(client):
         store = tmp_path / f"maps{next(runs)}.nc"
-        sweep.run(grid, DEFAULT_FIXED, numerics, store=store, scheduler=client).close()
+        sweep.run(grid, DEFAULT_FIXED, numerics, store, DEFAULT_CHUNK_SIZE, client).close()
 
     with (
         LocalCluster(

@@ -94,6 +94,9 @@ DEFAULT_GRID = {
 }
 DEFAULT_FIXED = {"E": 0.2}
 DEFAULT_NUMERICS = {"dt": 1e-4, "transient_periods": 20, "record_periods": 40}
+# Two whole ω-lines per task: six tasks of equal cost (three per worker on two cores), each
+# with enough short points beside its two longest (ω = 5) to keep the kernel's lanes busy
+DEFAULT_CHUNK_SIZE = 2 * 47
 
 
 def add_run(sub: argparse._SubParsersAction) -> None:
@@ -106,7 +109,12 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="maps.nc", help="netCDF4 store [maps.nc]")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
-    p.add_argument("--chunk-size", type=int, default=64, help="grid points per task [64]")
+    p.add_argument(
+        "--chunk-size",
+        type=int,
+        default=None,
+        help=f"grid points per task [64; {DEFAULT_CHUNK_SIZE} for the built-in grid]",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="do not draw the maps")
     p.add_argument("--overwrite", action="store_true", help="replace a store of another sweep")
@@ -126,14 +134,16 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
             logging.getLogger(name).setLevel(logging.WARNING)
     if args.grid is None:
         grid, fixed, numerics = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS
+        chunk_size = args.chunk_size or DEFAULT_CHUNK_SIZE
     else:
         grid, fixed, numerics = load_toml(args.grid)
+        chunk_size = args.chunk_size or 64
     ds = run(
         grid,
         fixed,
         numerics,
         store=args.out,
-        chunk_size=args.chunk_size,
+        chunk_size=chunk_size,
         scheduler=args.scheduler,
         progress=not args.no_progress,
         overwrite=args.overwrite,
