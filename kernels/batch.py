@@ -42,6 +42,11 @@ V_U, V_V, V_A, V_Z, V_R, V_W = 0, 1, 2, 3, 4, 5
 V_LU = 6  # five rows: lu[0 … 4, i]
 V_FA, V_FB = 11, 12
 NV = 13
+# per-lane bookkeeping of the pool: integer rows, then float rows
+LN_POINT, LN_N, LN_N1, LN_TOTAL, LN_EVERY, LN_COUNTDOWN, LN_WRITTEN, LN_CODE = range(8)
+N_LANE_INT = 8
+LF_DT, LF_XSTART = 0, 1
+N_LANE_FLOAT = 2
 
 
 # error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
@@ -90,16 +95,15 @@ def run_chunk_batched(
         -total_steps(points, dt, S, M, max_resolution, transient_periods + record_periods),
         kind="mergesort",
     )
-    lane_point = np.full(L, -1, dtype=np.int64)
-    n_lane = np.zeros(L, dtype=np.int64)
-    n1 = np.zeros(L, dtype=np.int64)
-    total = np.zeros(L, dtype=np.int64)
-    every = np.ones(L, dtype=np.int64)
-    countdown = np.ones(L, dtype=np.int64)
-    written = np.zeros(L, dtype=np.int64)
-    lane_code = np.zeros(L, dtype=np.int8)
-    lane_dt = np.zeros(L)
-    x_start = np.zeros(L)
+    lanes = np.zeros((N_LANE_INT, L), dtype=np.int64)  # per-lane counters, rows LN_*
+    lanes[LN_POINT] = -1
+    lane_f = np.zeros((N_LANE_FLOAT, L))  # per-lane Δt_p and slider at the window's start
+    lane_point, n_lane, n1, total = lanes[LN_POINT], lanes[LN_N], lanes[LN_N1], lanes[LN_TOTAL]
+    every, countdown, written = lanes[LN_EVERY], lanes[LN_COUNTDOWN], lanes[LN_WRITTEN]
+    lane_code = lanes[LN_CODE]
+    lane_dt, x_start = lane_f[LF_DT], lane_f[LF_XSTART]
+    config = (M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution)
+    out = (tips, summary, strobe, periods, codes)
     samples = np.zeros((L, n_samples + 1, 3))
     stats = np.empty(hht.N_STATS)
     next_point = 0
@@ -160,38 +164,7 @@ def run_chunk_batched(
                 )
             if done or lane_point[l] < 0:
                 next_point, started = _fill_lane(
-                    B,
-                    NB,
-                    l,
-                    points,
-                    order,
-                    next_point,
-                    fixed,
-                    M,
-                    scheme,
-                    forcing,
-                    alpha,
-                    dt,
-                    transient_periods,
-                    record_periods,
-                    S,
-                    max_resolution,
-                    lane_point,
-                    n_lane,
-                    n1,
-                    total,
-                    every,
-                    countdown,
-                    written,
-                    lane_code,
-                    lane_dt,
-                    samples,
-                    x_start,
-                    tips,
-                    summary,
-                    strobe,
-                    periods,
-                    codes,
+                    B, NB, l, points, order, next_point, fixed, config, lanes, lane_f, samples, out
                 )
                 busy += started
             else:
@@ -402,40 +375,7 @@ def run_chunk_batched(
 
 
 @njit(nogil=True, cache=True)
-def _fill_lane(
-    B,
-    NB,
-    l,
-    points,
-    order,
-    next_point,
-    fixed,
-    M,
-    scheme,
-    forcing,
-    alpha,
-    dt,
-    transient_periods,
-    record_periods,
-    S,
-    max_resolution,
-    lane_point,
-    n_lane,
-    n1,
-    total,
-    every,
-    countdown,
-    written,
-    lane_code,
-    lane_dt,
-    samples,
-    x_start,
-    tips,
-    summary,
-    strobe,
-    periods,
-    codes,
-):
+def _fill_lane(B, NB, l, points, order, next_point, fixed, config, lanes, lane_f, samples, out):
     """Load the next point into lane ``l`` (NOTES §3 initial state, as hht.prepare).
 
     Points the staggered scheme refuses are reduced at once and skipped. Returns
@@ -443,6 +383,11 @@ def _fill_lane(
     """
     L = LANES
     E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
+    M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution = config
+    tips, summary, strobe, periods, codes = out
+    lane_point, n_lane, n1, total = lanes[LN_POINT], lanes[LN_N], lanes[LN_N1], lanes[LN_TOTAL]
+    every, countdown, written = lanes[LN_EVERY], lanes[LN_COUNTDOWN], lanes[LN_WRITTEN]
+    lane_code, lane_dt, x_start = lanes[LN_CODE], lane_f[LF_DT], lane_f[LF_XSTART]
     while next_point < points.shape[0]:
         p = order[next_point]
         next_point += 1
