@@ -24,13 +24,7 @@ FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])
 def chunk_args(points, nm):
     R, S = nm["record_periods"], nm["samples_per_period"]
     n = len(points)
-    out = (
-        np.empty((n, R * S)),
-        np.empty((n, window.N_SUMMARY)),
-        np.empty((n, R + 1, 3)),
-        np.empty(n, np.int32),
-        np.empty(n, np.int8),
-    )
+    out = window.chunk_outputs(n, R, S)
     return (
         points,
         FIXED,

@@ -143,6 +143,17 @@ def finish_point(
     periods[p] = detect_period(strobe[p], scale, period_max, period_tol)
 
 
+def chunk_outputs(n: int, record_periods: int, samples_per_period: int) -> tuple:
+    """(tips, summary, strobe, periods, codes) for n points: what the chunk kernels fill."""
+    return (
+        np.empty((n, record_periods * samples_per_period)),
+        np.empty((n, N_SUMMARY)),
+        np.empty((n, record_periods + 1, N_STROBE_COMPONENTS)),
+        np.empty(n, dtype=np.int32),
+        np.empty(n, dtype=np.int8),
+    )
+
+
 @njit(nogil=True, cache=True)
 def total_steps(points, dt, S, M, max_resolution, periods):
     """Steps each point needs (its Δt_p and whole periods), to group similar lanes."""

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from datetime import datetime, timezone
 
 from sweep import params
 
@@ -28,11 +27,6 @@ _HELP = {
     "forcing": "support-motion variant (NOTES §3)",
     "output_dt": "recording interval (a multiple of dt)",
 }
-
-
-def history_line(argv: list[str]) -> str:
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-    return f"{stamp}: python -m sweep {' '.join(argv)}"
 
 
 def add_simulate(sub: argparse._SubParsersAction) -> None:
@@ -61,7 +55,7 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
 
 
 def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
-    from sweep.io import check_writable, write_netcdf
+    from sweep.io import check_writable, history_line, write_netcdf
     from sweep.plot import run_figure
     from sweep.simulate import simulate
 

@@ -61,11 +61,7 @@ def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
     R, S = nm["record_periods"], nm["samples_per_period"]
     n = points.shape[0]
     fixed = np.array([spec.fixed[k] for k in ("E", "g1", "g2", "x0", "xdot0", "a2")])
-    tips = np.empty((n, R * S))
-    summary = np.empty((n, window.N_SUMMARY))
-    strobe = np.empty((n, R + 1, window.N_STROBE_COMPONENTS))
-    periods = np.empty(n, dtype=np.int32)
-    codes = np.empty(n, dtype=np.int8)
+    tips, summary, strobe, periods, codes = window.chunk_outputs(n, R, S)
     reduce.run_chunk_batched(
         np.ascontiguousarray(points, dtype=float),
         fixed,

@@ -7,7 +7,6 @@ import os
 import sys
 import time
 from contextlib import contextmanager
-from datetime import datetime, timezone
 from numbers import Integral
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from scipy.signal import find_peaks
 
 from sweep.compute import compute_chunk
 from sweep.grid import AXES, SweepSpec, make_spec
-from sweep.io import check_writable
+from sweep.io import check_writable, history_line
 from sweep.store import ChunkStore, failed_chunk, resonance_peak_count, write_maps
 
 log = logging.getLogger("sweep")
@@ -103,12 +102,6 @@ def _progress_bar(total: int, initial: int, enabled: bool):
     )
 
 
-def _history(argv: list[str] | None) -> str:
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
-    command = "python -m sweep " + " ".join(argv) if argv is not None else "sweep.run(...)"
-    return f"{stamp}: {command}"
-
-
 def run(
     grid: dict,
     fixed: dict | None = None,
@@ -159,7 +152,7 @@ def run(
                 + "; choose another store or pass overwrite=True (--overwrite)"
             )
 
-    chunks = ChunkStore.open(store, spec, int(chunk_size), _history(argv))
+    chunks = ChunkStore.open(store, spec, int(chunk_size), history_line(argv))
     done = chunks.done()
     todo = [i for i in range(chunks.n_chunks) if i not in done]
     done_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in done)
@@ -212,13 +205,12 @@ def run(
             lo, hi = chunks.chunk_range(i)
             yield lo, hi, failed_chunk(spec, lo, hi) if i in failed else chunks.read_chunk(i)
 
-    from sweep import __version__
+    from sweep.simulate import provenance
 
     attrs = {
-        "Conventions": "CF-1.11",
+        **provenance(),
         "title": "beam with a slider: (omega, m, kappa, d) sweep (Dumont, Kuttler, Shillor 2003)",
         "history": chunks.history,
-        "source": f"beam-slider-sweep {__version__}",
         "spec": spec.to_json(),
         "spec_hash": spec.hash,
         "grid_axes": " ".join(AXES),

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+from datetime import datetime, timezone
 from pathlib import Path
 
 import xarray as xr
@@ -23,6 +24,13 @@ def atomic_write(path: Path, write) -> None:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+def history_line(argv: list[str] | None, api: str = "sweep.run(...)") -> str:
+    """A CF ``history`` entry: UTC time and the command (``api`` when called from Python)."""
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    command = "python -m sweep " + " ".join(argv) if argv is not None else api
+    return f"{stamp}: {command}"
 
 
 def check_writable(path: str | Path, name: str = "out") -> Path:

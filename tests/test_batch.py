@@ -11,13 +11,7 @@ S = 32
 
 def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=1e-4):
     n = len(points)
-    out = (
-        np.empty((n, record * S)),
-        np.empty((n, window.N_SUMMARY)),
-        np.empty((n, record + 1, 3)),
-        np.empty(n, np.int32),
-        np.empty(n, np.int8),
-    )
+    out = window.chunk_outputs(n, record, S)
     fn(
         np.ascontiguousarray(points),
         fixed,
