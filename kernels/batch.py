@@ -5,11 +5,15 @@ lanes and vectorises (AVX-512: eight float64 lanes per instruction). All of a bl
 constants and factors live in ONE flat buffer at offsets that are compile-time multiples of
 LANES: LLVM then proves that no two lane groups overlap and SLP-vectorises each lane loop
 (``kernels/__init__.py`` turns Numba's SLP vectoriser on). Separate arrays defeat this:
-Numba cannot tell LLVM they do not alias. Each
-lane has its own constants and its own LU factors of S (points differ in Δt_p and d), so a
-block may mix any (ω, m, κ, d). The arithmetic of every lane is, operation for operation,
-that of :func:`kernels.hht.advance` (no fastmath, no reassociation), so a lane's results are
-bitwise those of the single-run kernel; ``tests/test_batch.py`` checks it.
+Numba cannot tell LLVM they do not alias. The step reads and writes the buffer through
+``kernels.lanes.get``/``put``/``add``, which skip Numba's negative-index wraparound: its
+per-element select kept the stencil scalar. The banded solve carries its previous rows in
+registers (``kernels.lanes``), so its recurrences are not paced by store-to-load trips.
+
+Each lane has its own constants and its own LU factors of S (points differ in Δt_p and d),
+so a block may mix any (ω, m, κ, d). The arithmetic of every lane is, operation for
+operation, that of :func:`kernels.hht.advance` (no fastmath, no reassociation), so a lane's
+results are bitwise those of the single-run kernel; ``tests/test_batch.py`` checks it.
 
 Points need different numbers of steps (Δt_p depends on ω), so the lanes form a pool: a
 lane whose point is done is reduced and refilled with the next point at once.
@@ -20,10 +24,11 @@ import math
 import numpy as np
 from numba import njit
 
-from kernels import hht, status
+from kernels import hht, lanes, status
+from kernels.lanes import add, get, put
 from kernels.window import finish_point, point_time_step, total_steps
 
-LANES = 8  # one AVX-512 vector of float64; a block's state (~20 KiB) stays in L1
+LANES = lanes.WIDTH  # 8: one AVX-512 vector of float64; a block's state (~20 KiB) stays in L1
 
 
 # --- the block buffer: header rows (one value per lane), then NV rows per beam node -------
@@ -95,12 +100,17 @@ def run_chunk_batched(
         -total_steps(points, dt, S, M, max_resolution, transient_periods + record_periods),
         kind="mergesort",
     )
-    lanes = np.zeros((N_LANE_INT, L), dtype=np.int64)  # per-lane counters, rows LN_*
-    lanes[LN_POINT] = -1
+    counters = np.zeros((N_LANE_INT, L), dtype=np.int64)  # per-lane counters, rows LN_*
+    counters[LN_POINT] = -1
     lane_f = np.zeros((N_LANE_FLOAT, L))  # per-lane Δt_p and slider at the window's start
-    lane_point, n_lane, n1, total = lanes[LN_POINT], lanes[LN_N], lanes[LN_N1], lanes[LN_TOTAL]
-    every, countdown, written = lanes[LN_EVERY], lanes[LN_COUNTDOWN], lanes[LN_WRITTEN]
-    lane_code = lanes[LN_CODE]
+    lane_point, n_lane, n1, total = (
+        counters[LN_POINT],
+        counters[LN_N],
+        counters[LN_N1],
+        counters[LN_TOTAL],
+    )
+    every, countdown, written = counters[LN_EVERY], counters[LN_COUNTDOWN], counters[LN_WRITTEN]
+    lane_code = counters[LN_CODE]
     lane_dt, x_start = lane_f[LF_DT], lane_f[LF_XSTART]
     config = (M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution)
     out = (tips, summary, strobe, periods, codes)
@@ -164,7 +174,18 @@ def run_chunk_batched(
                 )
             if done or lane_point[l] < 0:
                 next_point, started = _fill_lane(
-                    B, NB, l, points, order, next_point, fixed, config, lanes, lane_f, samples, out
+                    B,
+                    NB,
+                    l,
+                    points,
+                    order,
+                    next_point,
+                    fixed,
+                    config,
+                    counters,
+                    lane_f,
+                    samples,
+                    out,
                 )
                 busy += started
             else:
@@ -175,207 +196,277 @@ def run_chunk_batched(
         # drive phase at t_{n+1} (hht.advance): a rotation for every lane, then the exact
         # values for the lanes whose own step count reaches a multiple of PHASE_RESYNC
         for l in range(L):
-            cs, sn = B[H_COS * L + l], B[H_SIN * L + l]
-            cdt, sdt = B[(H_K + hht.K_COS_DT) * L + l], B[(H_K + hht.K_SIN_DT) * L + l]
-            B[H_COS * L + l] = cs * cdt - sn * sdt
-            B[H_SIN * L + l] = sn * cdt + cs * sdt
+            cs, sn = get(B, H_COS * L + l), get(B, H_SIN * L + l)
+            cdt, sdt = get(B, (H_K + hht.K_COS_DT) * L + l), get(B, (H_K + hht.K_SIN_DT) * L + l)
+            put(B, H_COS * L + l, cs * cdt - sn * sdt)
+            put(B, H_SIN * L + l, sn * cdt + cs * sdt)
         for l in range(L):
             n_lane[l] += 1
             if n_lane[l] % hht.PHASE_RESYNC == 0:
-                arg = B[(H_K + hht.K_OMEGA) * L + l] * n_lane[l] * B[(H_K + hht.K_DT) * L + l]
-                B[H_COS * L + l] = math.cos(arg)
-                B[H_SIN * L + l] = math.sin(arg)
+                arg = (
+                    get(B, (H_K + hht.K_OMEGA) * L + l)
+                    * n_lane[l]
+                    * get(B, (H_K + hht.K_DT) * L + l)
+                )
+                put(B, H_COS * L + l, math.cos(arg))
+                put(B, H_SIN * L + l, math.sin(arg))
         for l in range(L):
-            omega = B[(H_K + hht.K_OMEGA) * L + l]
-            sn = B[H_SIN * L + l]
-            opa = B[(H_K + hht.K_OPA) * L + l]
+            omega = get(B, (H_K + hht.K_OMEGA) * L + l)
+            sn = get(B, H_SIN * L + l)
+            opa = get(B, (H_K + hht.K_OPA) * L + l)
             phi = E * sn
-            phi_dot = E * omega * B[H_COS * L + l]
+            phi_dot = E * omega * get(B, H_COS * L + l)
             phi_dd = -E * omega * omega * sn
-            g_new = a2 * phi + B[(H_K + hht.K_DBAR) * L + l] * phi_dot
-            B[H_PHIDD * L + l] = phi_dd
-            B[H_GNEW * L + l] = g_new
-            B[H_GW * L + l] = opa * g_new - alpha * B[H_GOLD * L + l]
-            B[H_P2W * L + l] = opa * phi_dd - alpha * B[H_P2OLD * L + l]
+            g_new = a2 * phi + get(B, (H_K + hht.K_DBAR) * L + l) * phi_dot
+            put(B, H_PHIDD * L + l, phi_dd)
+            put(B, H_GNEW * L + l, g_new)
+            put(B, H_GW * L + l, opa * g_new - alpha * get(B, H_GOLD * L + l))
+            put(B, H_P2W * L + l, opa * phi_dd - alpha * get(B, H_P2OLD * L + l))
 
         # r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + forcing (hht.advance, banded.h_matvec)
         for i in range(M):
             o = NB + i * NV * L
             for l in range(L):
-                B[o + V_Z * L + l] = (
-                    B[(H_K + hht.K_ZU) * L + l] * B[o + V_U * L + l]
-                    + B[(H_K + hht.K_ZV) * L + l] * B[o + V_V * L + l]
-                    + B[(H_K + hht.K_ZA) * L + l] * B[o + V_A * L + l]
+                put(
+                    B,
+                    o + V_Z * L + l,
+                    (
+                        get(B, (H_K + hht.K_ZU) * L + l) * get(B, o + V_U * L + l)
+                        + get(B, (H_K + hht.K_ZV) * L + l) * get(B, o + V_V * L + l)
+                        + get(B, (H_K + hht.K_ZA) * L + l) * get(B, o + V_A * L + l)
+                    ),
                 )
         S_ = NV * L  # distance between nodes i and i+1
         zr = NB + V_Z * L
         rr = NB + V_R * L
         for l in range(L):
-            B[rr + l] = 1.0 * (-2.0 * B[zr + l] + 4.0 * B[zr + S_ + l] - 2.0 * B[zr + 2 * S_ + l])
-            B[rr + S_ + l] = 1.0 * (
-                2.0 * B[zr + l]
-                - 5.0 * B[zr + S_ + l]
-                + 4.0 * B[zr + 2 * S_ + l]
-                - B[zr + 3 * S_ + l]
+            put(
+                B,
+                rr + l,
+                1.0
+                * (
+                    -2.0 * get(B, zr + l)
+                    + 4.0 * get(B, zr + S_ + l)
+                    - 2.0 * get(B, zr + 2 * S_ + l)
+                ),
+            )
+            put(
+                B,
+                rr + S_ + l,
+                1.0
+                * (
+                    2.0 * get(B, zr + l)
+                    - 5.0 * get(B, zr + S_ + l)
+                    + 4.0 * get(B, zr + 2 * S_ + l)
+                    - get(B, zr + 3 * S_ + l)
+                ),
             )
         for i in range(2, M - 2):
             z = zr + i * S_
             for l in range(L):
-                B[rr + i * S_ + l] = 1.0 * (
-                    -B[z - 2 * S_ + l]
-                    + 4.0 * B[z - S_ + l]
-                    - 6.0 * B[z + l]
-                    + 4.0 * B[z + S_ + l]
-                    - B[z + 2 * S_ + l]
+                put(
+                    B,
+                    rr + i * S_ + l,
+                    1.0
+                    * (
+                        -get(B, z - 2 * S_ + l)
+                        + 4.0 * get(B, z - S_ + l)
+                        - 6.0 * get(B, z + l)
+                        + 4.0 * get(B, z + S_ + l)
+                        - get(B, z + 2 * S_ + l)
+                    ),
                 )
-        # the last two rows, written as loops whose index is provably ≥ 2 (M ≥ 5): an offset
-        # LLVM cannot prove non-negative gets Numba's wraparound select and stays scalar
-        for i in range(max(M - 2, 2), M - 1):
-            z = zr + i * S_
-            for l in range(L):
-                B[rr + i * S_ + l] = 1.0 * (
-                    -B[z - 2 * S_ + l] + 4.0 * B[z - S_ + l] - 6.0 * B[z + l] + 4.0 * B[z + S_ + l]
-                )
-                B[rr + (i + 1) * S_ + l] = 1.0 * (
-                    -B[z - S_ + l] + 4.0 * B[z + l] - 7.0 * B[z + S_ + l]
-                )
-        for i in range(max(f_lo, 0), M):
+        # rows M−2 (its clamp column is in the forcing) and M−1 (ghost node), as h_matvec
+        z = zr + (M - 2) * S_
+        for l in range(L):
+            put(
+                B,
+                rr + (M - 2) * S_ + l,
+                1.0
+                * (
+                    -get(B, z - 2 * S_ + l)
+                    + 4.0 * get(B, z - S_ + l)
+                    - 6.0 * get(B, z + l)
+                    + 4.0 * get(B, z + S_ + l)
+                ),
+            )
+            put(
+                B,
+                rr + (M - 1) * S_ + l,
+                1.0 * (-get(B, z - S_ + l) + 4.0 * get(B, z + l) - 7.0 * get(B, z + S_ + l)),
+            )
+        for i in range(f_lo, M):
             o = NB + i * NV * L
             for l in range(L):
-                B[o + V_R * L + l] += (
-                    B[o + V_FA * L + l] * B[H_P2W * L + l] + B[o + V_FB * L + l] * B[H_GW * L + l]
+                add(
+                    B,
+                    o + V_R * L + l,
+                    (
+                        get(B, o + V_FA * L + l) * get(B, H_P2W * L + l)
+                        + get(B, o + V_FB * L + l) * get(B, H_GW * L + l)
+                    ),
                 )
         if not staggered:
             for l in range(L):
-                B[rr + l] += alpha * B[(H_K + hht.K_TWO_H) * L + l] * B[H_FC * L + l]
-        # ẑ = S⁻¹r (banded.lu_solve): forward, then back substitution, into the Z rows
+                add(B, rr + l, alpha * get(B, (H_K + hht.K_TWO_H) * L + l) * get(B, H_FC * L + l))
+        # ẑ = S⁻¹r (banded.lu_solve): forward, then back substitution, into the Z rows, with
+        # the two previous rows carried in registers (kernels.lanes)
         lur = NB + V_LU * L
-        for l in range(L):
-            B[rr + S_ + l] -= B[lur + S_ + L + l] * B[rr + l]
-        for i in range(2, M):
-            o = i * S_
-            for l in range(L):
-                B[rr + o + l] = (B[rr + o + l] - B[lur + o + l] * B[rr + o - 2 * S_ + l]) - B[
-                    lur + o + L + l
-                ] * B[rr + o - S_ + l]
-        for i in range(max(M - 1, 2), M):
-            o = i * S_
-            for l in range(L):
-                B[zr + o + l] = B[rr + o + l] * B[lur + o + 2 * L + l]
-                B[zr + o - S_ + l] = (
-                    B[rr + o - S_ + l] * B[lur + o - S_ + 2 * L + l]
-                    - B[lur + o - S_ + 3 * L + l] * B[zr + o + l]
-                )
-        for i in range(M - 3, -1, -1):
-            o = i * S_
-            for l in range(L):
-                B[zr + o + l] = (
-                    B[rr + o + l] * B[lur + o + 2 * L + l]
-                    - B[lur + o + 4 * L + l] * B[zr + o + 2 * S_ + l]
-                ) - B[lur + o + 3 * L + l] * B[zr + o + S_ + l]
+        p2 = lanes.load(B, rr)
+        p1 = lanes.sub_mul(lanes.load(B, rr + S_), lanes.load(B, lur + S_ + L), p2)
+        lanes.store(B, rr + S_, p1)
+        for j in range(M - 2):
+            o = (j + 2) * S_
+            x = lanes.sub_mul2(
+                lanes.load(B, rr + o), lanes.load(B, lur + o), p2, lanes.load(B, lur + o + L), p1
+            )
+            lanes.store(B, rr + o, x)
+            p2, p1 = p1, x
+        o = (M - 1) * S_
+        q2 = lanes.mul(p1, lanes.load(B, lur + o + 2 * L))
+        lanes.store(B, zr + o, q2)
+        o -= S_
+        q1 = lanes.sub_mul(
+            lanes.mul(p2, lanes.load(B, lur + o + 2 * L)), lanes.load(B, lur + o + 3 * L), q2
+        )
+        lanes.store(B, zr + o, q1)
+        for j in range(M - 2):
+            o = (M - 3 - j) * S_
+            x = lanes.sub_mul2(
+                lanes.mul(lanes.load(B, rr + o), lanes.load(B, lur + o + 2 * L)),
+                lanes.load(B, lur + o + 4 * L),
+                q2,
+                lanes.load(B, lur + o + 3 * L),
+                q1,
+            )
+            lanes.store(B, zr + o, x)
+            q2, q1 = q1, x
 
         # contact: hht.solve_gap without branches (the same arithmetic on each path)
         ur = NB + V_U * L
         for l in range(L):
-            dt_l = B[(H_K + hht.K_DT) * L + l]
-            c1 = B[(H_K + hht.K_C1) * L + l]
-            bdt2 = B[(H_K + hht.K_BDT2) * L + l]
-            fc = B[H_FC * L + l]
-            x = B[H_X * L + l]
+            dt_l = get(B, (H_K + hht.K_DT) * L + l)
+            c1 = get(B, (H_K + hht.K_C1) * L + l)
+            bdt2 = get(B, (H_K + hht.K_BDT2) * L + l)
+            fc = get(B, H_FC * L + l)
+            x = get(B, H_X * L + l)
             u0_pred = (
-                B[ur + l] + dt_l * B[NB + V_V * L + l] + c1 * B[NB + V_A * L + l] + bdt2 * B[zr + l]
+                get(B, ur + l)
+                + dt_l * get(B, NB + V_V * L + l)
+                + c1 * get(B, NB + V_A * L + l)
+                + bdt2 * get(B, zr + l)
             )
             # staggered: the slider frozen at x_n (x_pred = x, no α-term); a select, not a
             # branch, so that the loop stays one basic block and vectorises
-            x_pred = x + dt_l * B[H_XD * L + l] + c1 * B[H_XA * L + l]
-            p_mono = u0_pred - x_pred + bdt2 * B[(H_K + hht.K_ALPHA_M) * L + l] * fc
+            x_pred = x + dt_l * get(B, H_XD * L + l) + c1 * get(B, H_XA * L + l)
+            p_mono = u0_pred - x_pred + bdt2 * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
             p_stag = u0_pred - x
             p = p_stag if staggered else p_mono
-            qk = B[(H_K + hht.K_QK) * L + l]
-            inv = B[(H_K + hht.K_INV_1PQK) * L + l]
-            kappa = B[(H_K + hht.K_KAPPA) * L + l]
+            qk = get(B, (H_K + hht.K_QK) * L + l)
+            inv = get(B, (H_K + hht.K_INV_1PQK) * L + l)
+            kappa = get(B, (H_K + hht.K_KAPPA) * L + l)
             s_hi = (p + qk * g2) * inv
             s_lo = (p - qk * g1) * inv
             s = s_hi if p > g2 else (s_lo if p < -g1 else p)
             fc_hi = kappa * (s - g2)
             fc_lo = kappa * (s + g1)
-            B[H_FCNEW * L + l] = fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0)
+            put(B, H_FCNEW * L + l, fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0))
             finite = abs(s) < 1e300
-            B[H_BAD * L + l] = max(B[H_BAD * L + l], 0.0 if finite else 1.0)
+            put(B, H_BAD * L + l, max(get(B, H_BAD * L + l), 0.0 if finite else 1.0))
 
         # beam: a_{n+1} = ẑ − cf·fc·w, Newmark updates (hht.advance)
         for l in range(L):
-            B[H_CFC * L + l] = B[(H_K + hht.K_CF) * L + l] * B[H_FCNEW * L + l]
+            put(B, H_CFC * L + l, get(B, (H_K + hht.K_CF) * L + l) * get(B, H_FCNEW * L + l))
         for i in range(M):
             o = NB + i * NV * L
             for l in range(L):
-                an = B[o + V_Z * L + l] - B[H_CFC * L + l] * B[o + V_W * L + l]
-                B[o + V_U * L + l] += (
-                    B[(H_K + hht.K_DT) * L + l] * B[o + V_V * L + l]
-                    + B[(H_K + hht.K_C1) * L + l] * B[o + V_A * L + l]
-                    + B[(H_K + hht.K_BDT2) * L + l] * an
+                an = get(B, o + V_Z * L + l) - get(B, H_CFC * L + l) * get(B, o + V_W * L + l)
+                add(
+                    B,
+                    o + V_U * L + l,
+                    (
+                        get(B, (H_K + hht.K_DT) * L + l) * get(B, o + V_V * L + l)
+                        + get(B, (H_K + hht.K_C1) * L + l) * get(B, o + V_A * L + l)
+                        + get(B, (H_K + hht.K_BDT2) * L + l) * an
+                    ),
                 )
-                B[o + V_V * L + l] += (
-                    B[(H_K + hht.K_C2) * L + l] * B[o + V_A * L + l]
-                    + B[(H_K + hht.K_GDT) * L + l] * an
+                add(
+                    B,
+                    o + V_V * L + l,
+                    (
+                        get(B, (H_K + hht.K_C2) * L + l) * get(B, o + V_A * L + l)
+                        + get(B, (H_K + hht.K_GDT) * L + l) * an
+                    ),
                 )
-                B[o + V_A * L + l] = an
+                put(B, o + V_A * L + l, an)
         # slider
         if staggered:
             for l in range(L):
-                dt_l = B[(H_K + hht.K_DT) * L + l]
-                xa_new = B[H_FCNEW * L + l] * B[(H_K + hht.K_INV_M) * L + l]
-                x = B[H_X * L + l]
-                x_new = 2.0 * x - B[H_XPREV * L + l] + dt_l * dt_l * xa_new
-                B[H_XD * L + l] = (x_new - x) / dt_l + 0.5 * dt_l * xa_new
-                B[H_XPREV * L + l] = x
-                B[H_X * L + l] = x_new
-                B[H_XA * L + l] = xa_new
+                dt_l = get(B, (H_K + hht.K_DT) * L + l)
+                xa_new = get(B, H_FCNEW * L + l) * get(B, (H_K + hht.K_INV_M) * L + l)
+                x = get(B, H_X * L + l)
+                x_new = 2.0 * x - get(B, H_XPREV * L + l) + dt_l * dt_l * xa_new
+                put(B, H_XD * L + l, (x_new - x) / dt_l + 0.5 * dt_l * xa_new)
+                put(B, H_XPREV * L + l, x)
+                put(B, H_X * L + l, x_new)
+                put(B, H_XA * L + l, xa_new)
         else:
             for l in range(L):
-                dt_l = B[(H_K + hht.K_DT) * L + l]
-                inv_m = B[(H_K + hht.K_INV_M) * L + l]
-                fc_new = B[H_FCNEW * L + l]
-                x = B[H_X * L + l]
-                xa = B[H_XA * L + l]
-                opa = B[(H_K + hht.K_OPA) * L + l]
-                xa_new = opa * fc_new * inv_m - B[(H_K + hht.K_ALPHA_M) * L + l] * B[H_FC * L + l]
-                B[H_X * L + l] = x + (
-                    dt_l * B[H_XD * L + l]
-                    + B[(H_K + hht.K_C1) * L + l] * xa
-                    + B[(H_K + hht.K_BDT2) * L + l] * xa_new
+                dt_l = get(B, (H_K + hht.K_DT) * L + l)
+                inv_m = get(B, (H_K + hht.K_INV_M) * L + l)
+                fc_new = get(B, H_FCNEW * L + l)
+                x = get(B, H_X * L + l)
+                xa = get(B, H_XA * L + l)
+                opa = get(B, (H_K + hht.K_OPA) * L + l)
+                xa_new = opa * fc_new * inv_m - get(B, (H_K + hht.K_ALPHA_M) * L + l) * get(
+                    B, H_FC * L + l
                 )
-                B[H_XD * L + l] += (
-                    B[(H_K + hht.K_C2) * L + l] * xa + B[(H_K + hht.K_GDT) * L + l] * xa_new
+                put(
+                    B,
+                    H_X * L + l,
+                    x
+                    + (
+                        dt_l * get(B, H_XD * L + l)
+                        + get(B, (H_K + hht.K_C1) * L + l) * xa
+                        + get(B, (H_K + hht.K_BDT2) * L + l) * xa_new
+                    ),
                 )
-                B[H_XA * L + l] = xa_new
+                add(
+                    B,
+                    H_XD * L + l,
+                    (
+                        get(B, (H_K + hht.K_C2) * L + l) * xa
+                        + get(B, (H_K + hht.K_GDT) * L + l) * xa_new
+                    ),
+                )
+                put(B, H_XA * L + l, xa_new)
 
         # statistics (hht.advance), then this step's values become the old ones
         T = H_STATS * L
         for l in range(L):
-            tip = B[ur + l]
-            x = B[H_X * L + l]
-            fc_new = B[H_FCNEW * L + l]
-            fc = B[H_FC * L + l]
-            B[T + hht.T_STEPS * L + l] += 1.0
-            B[T + hht.T_TIP_SQ * L + l] += tip * tip
-            B[T + hht.T_TIP_MIN * L + l] = min(B[T + hht.T_TIP_MIN * L + l], tip)
-            B[T + hht.T_TIP_MAX * L + l] = max(B[T + hht.T_TIP_MAX * L + l], tip)
-            B[T + hht.T_X_MIN * L + l] = min(B[T + hht.T_X_MIN * L + l], x)
-            B[T + hht.T_X_MAX * L + l] = max(B[T + hht.T_X_MAX * L + l], x)
+            tip = get(B, ur + l)
+            x = get(B, H_X * L + l)
+            fc_new = get(B, H_FCNEW * L + l)
+            fc = get(B, H_FC * L + l)
+            add(B, T + hht.T_STEPS * L + l, 1.0)
+            add(B, T + hht.T_TIP_SQ * L + l, tip * tip)
+            put(B, T + hht.T_TIP_MIN * L + l, min(get(B, T + hht.T_TIP_MIN * L + l), tip))
+            put(B, T + hht.T_TIP_MAX * L + l, max(get(B, T + hht.T_TIP_MAX * L + l), tip))
+            put(B, T + hht.T_X_MIN * L + l, min(get(B, T + hht.T_X_MIN * L + l), x))
+            put(B, T + hht.T_X_MAX * L + l, max(get(B, T + hht.T_X_MAX * L + l), x))
             touching = 1.0 if fc_new != 0.0 else 0.0
             was_free = 1.0 if fc == 0.0 else 0.0
-            B[T + hht.T_CONTACT_STEPS * L + l] += touching
-            B[T + hht.T_IMPACTS * L + l] += touching * was_free
-            B[T + hht.T_FC_POS_MAX * L + l] = max(B[T + hht.T_FC_POS_MAX * L + l], fc_new)
-            B[T + hht.T_FC_NEG_MAX * L + l] = max(B[T + hht.T_FC_NEG_MAX * L + l], -fc_new)
-            B[H_FC * L + l] = fc_new
-            B[H_GOLD * L + l] = B[H_GNEW * L + l]
-            B[H_P2OLD * L + l] = B[H_PHIDD * L + l]
+            add(B, T + hht.T_CONTACT_STEPS * L + l, touching)
+            add(B, T + hht.T_IMPACTS * L + l, touching * was_free)
+            put(B, T + hht.T_FC_POS_MAX * L + l, max(get(B, T + hht.T_FC_POS_MAX * L + l), fc_new))
+            put(B, T + hht.T_FC_NEG_MAX * L + l, max(get(B, T + hht.T_FC_NEG_MAX * L + l), -fc_new))
+            put(B, H_FC * L + l, fc_new)
+            put(B, H_GOLD * L + l, get(B, H_GNEW * L + l))
+            put(B, H_P2OLD * L + l, get(B, H_PHIDD * L + l))
 
 
 @njit(nogil=True, cache=True)
-def _fill_lane(B, NB, l, points, order, next_point, fixed, config, lanes, lane_f, samples, out):
+def _fill_lane(B, NB, l, points, order, next_point, fixed, config, counters, lane_f, samples, out):
     """Load the next point into lane ``l`` (NOTES §3 initial state, as hht.prepare).
 
     Points the staggered scheme refuses are reduced at once and skipped. Returns
@@ -385,9 +476,14 @@ def _fill_lane(B, NB, l, points, order, next_point, fixed, config, lanes, lane_f
     E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
     M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution = config
     tips, summary, strobe, periods, codes = out
-    lane_point, n_lane, n1, total = lanes[LN_POINT], lanes[LN_N], lanes[LN_N1], lanes[LN_TOTAL]
-    every, countdown, written = lanes[LN_EVERY], lanes[LN_COUNTDOWN], lanes[LN_WRITTEN]
-    lane_code, lane_dt, x_start = lanes[LN_CODE], lane_f[LF_DT], lane_f[LF_XSTART]
+    lane_point, n_lane, n1, total = (
+        counters[LN_POINT],
+        counters[LN_N],
+        counters[LN_N1],
+        counters[LN_TOTAL],
+    )
+    every, countdown, written = counters[LN_EVERY], counters[LN_COUNTDOWN], counters[LN_WRITTEN]
+    lane_code, lane_dt, x_start = counters[LN_CODE], lane_f[LF_DT], lane_f[LF_XSTART]
     while next_point < points.shape[0]:
         p = order[next_point]
         next_point += 1
