@@ -172,7 +172,7 @@ def run_chunk_batched(
                     periods,
                     codes,
                 )
-            if done or lane_point[l] < 0:
+            if done or (lane_point[l] < 0 and next_point < points.shape[0]):
                 next_point, started = _fill_lane(
                     B,
                     NB,
@@ -188,7 +188,7 @@ def run_chunk_batched(
                     out,
                 )
                 busy += started
-            else:
+            elif lane_point[l] >= 0:
                 busy += 1
         if busy == 0:
             break
