@@ -1,9 +1,11 @@
-"""The banded operator ℍ of NOTES §2 and a pivot-free banded LU for the HHT matrix of NOTES §4.
+"""The banded operator ℍ of NOTES §2 and a pivot-free banded UL for the HHT matrix of NOTES §4.
 
 Band storage follows LAPACK / ``scipy.linalg.solve_banded`` with two sub- and two
 super-diagonals: ``ab[2 + i - j, j] = A[i, j]``. Everything here is setup work except
-:func:`h_matvec` and :func:`lu_solve`, which run at every time step.
-"""
+:func:`h_matvec` and :func:`ul_solve`, which run at every time step. Their rows are the
+small scalar functions ``row_*`` and ``sweep_row``/``back_row``, which the batched kernel
+maps over its lanes (``kernels.lanes.lanewise``): both kernels then do the same arithmetic
+by construction."""
 
 import numpy as np
 from numba import njit
@@ -36,17 +38,47 @@ def h_band(M: int) -> np.ndarray:
     return ab
 
 
+# --- the rows of h⁴ℍz (h_band): free end, interior, clamp ---------------------------------
+@njit(nogil=True, cache=True, inline="always")
+def row_free0(z0, z1, z2):
+    """Row 0: zero moment and shear at the free end (seed (3.3)-(3.4))."""
+    return -2.0 * z0 + 4.0 * z1 - 2.0 * z2
+
+
+@njit(nogil=True, cache=True, inline="always")
+def row_free1(z0, z1, z2, z3):
+    """Row 1 (ghost point of the free end eliminated)."""
+    return 2.0 * z0 - 5.0 * z1 + 4.0 * z2 - z3
+
+
+@njit(nogil=True, cache=True, inline="always")
+def row_interior(z0, z1, z2, z3, z4):
+    """Rows 2 … M−3: the fourth difference of z_{i−2} … z_{i+2}."""
+    return -z0 + 4.0 * z1 - 6.0 * z2 + 4.0 * z3 - z4
+
+
+@njit(nogil=True, cache=True, inline="always")
+def row_clamp(z0, z1, z2, z3):
+    """Row M−2 of z_{M−4} … z_{M−1}: its u_M = φ column is in the forcing (NOTES §3)."""
+    return -z0 + 4.0 * z1 - 6.0 * z2 + 4.0 * z3
+
+
+@njit(nogil=True, cache=True, inline="always")
+def row_last(z0, z1, z2):
+    """Row M−1 of z_{M−3} … z_{M−1}: the ghost u_{M+1} = u_{M−1} adds −1 to the diagonal."""
+    return -z0 + 4.0 * z1 - 7.0 * z2
+
+
 @njit(nogil=True, cache=True, inline="always")
 def h_matvec(z: np.ndarray, scale: float, out: np.ndarray) -> None:
     """out = scale·h⁴·ℍ z with the stencil rows of :func:`h_band` written out (hot path)."""
     M = z.shape[0]
-    out[0] = scale * (-2.0 * z[0] + 4.0 * z[1] - 2.0 * z[2])
-    out[1] = scale * (2.0 * z[0] - 5.0 * z[1] + 4.0 * z[2] - z[3])
+    out[0] = scale * row_free0(z[0], z[1], z[2])
+    out[1] = scale * row_free1(z[0], z[1], z[2], z[3])
     for i in range(2, M - 2):
-        out[i] = scale * (-z[i - 2] + 4.0 * z[i - 1] - 6.0 * z[i] + 4.0 * z[i + 1] - z[i + 2])
-    # row M−2: its u_M (clamp) column is carried by the support forcing (NOTES §3)
-    out[M - 2] = scale * (-z[M - 4] + 4.0 * z[M - 3] - 6.0 * z[M - 2] + 4.0 * z[M - 1])
-    out[M - 1] = scale * (-z[M - 3] + 4.0 * z[M - 2] - 7.0 * z[M - 1])
+        out[i] = scale * row_interior(z[i - 2], z[i - 1], z[i], z[i + 1], z[i + 2])
+    out[M - 2] = scale * row_clamp(z[M - 4], z[M - 3], z[M - 2], z[M - 1])
+    out[M - 1] = scale * row_last(z[M - 3], z[M - 2], z[M - 1])
 
 
 @njit(nogil=True, cache=True)
@@ -67,10 +99,10 @@ def lu_factor(ab: np.ndarray) -> np.ndarray:
     """Doolittle LU of a (5, n) band matrix without pivoting.
 
     Safe for S = I − c·ℍ with c > 0 because W·S is symmetric positive definite
-    (NOTES §4). Returns ``lu`` of shape (5, n), laid out for :func:`lu_solve`:
-    ``lu[0, i]``, ``lu[1, i]``: the multipliers of y_{i−2}, y_{i−1} in the forward sweep;
-    ``lu[2, i]`` = 1/U_ii; ``lu[3, i]``, ``lu[4, i]`` = U_{i,i+1}/U_ii, U_{i,i+2}/U_ii, so
-    the back sweep needs no division.
+    (NOTES §4). Returns ``lu`` of shape (5, n): ``lu[0, i]``, ``lu[1, i]``: the
+    multipliers of y_{i−2}, y_{i−1} in the forward sweep; ``lu[2, i]`` = 1/U_ii;
+    ``lu[3, i]``, ``lu[4, i]`` = U_{i,i+1}/U_ii, U_{i,i+2}/U_ii, so the back sweep needs no
+    division. The kernels use it through :func:`ul_factor`.
     """
     n = ab.shape[1]
     a = ab.copy()
@@ -90,21 +122,67 @@ def lu_factor(ab: np.ndarray) -> np.ndarray:
     return lu
 
 
+@njit(nogil=True, cache=True)
+def ul_factor(ab: np.ndarray) -> np.ndarray:
+    """S = U·L (U unit upper, L lower, both with two off-diagonals), without pivoting.
+
+    The LU of :func:`lu_factor` taken from the last row up: the Doolittle LU of the
+    reversed matrix, its columns put back in node order. Safe for the same reason (W·S is
+    symmetric positive definite, NOTES §4, and so is its reversal). The point of the order
+    is the solve: its second sweep runs from the tip (node 0) to the clamp, so the tip's
+    acceleration, which the contact needs, comes first and the rest of the step can follow
+    the sweep row by row. Returns ``f`` (5, n) for :func:`ul_solve`: ``f[0, i]``,
+    ``f[1, i]``: multipliers of y_{i+2}, y_{i+1} in the first sweep; ``f[2, i]`` = 1/L_ii;
+    ``f[3, i]``, ``f[4, i]`` = L_{i,i−1}/L_ii, L_{i,i−2}/L_ii.
+    """
+    lu = lu_factor(ab[::-1, ::-1].copy())
+    return lu[:, ::-1].copy()
+
+
 @njit(nogil=True, cache=True, inline="always")
-def lu_solve(lu: np.ndarray, r: np.ndarray, x: np.ndarray) -> None:
-    """Solve A x = r with the factors of :func:`lu_factor`; r is overwritten (hot path)."""
+def sweep_row(r, f_far, y_far, f_near, y_near):
+    """One row of the first sweep: the far neighbour first, so the chain from the near one
+    is one multiply and one subtract long (the solve is latency-bound)."""
+    return (r - f_far * y_far) - f_near * y_near
+
+
+@njit(nogil=True, cache=True, inline="always")
+def sweep_row_end(r, f_near, y_near):
+    """Row n−2 of the first sweep (row n−1 is y = r)."""
+    return r - f_near * y_near
+
+
+@njit(nogil=True, cache=True, inline="always")
+def back_row(y, inv, f_far, x_far, f_near, x_near):
+    """One row of the second sweep, with the row pre-scaled by 1/L_ii (no division)."""
+    return (y * inv - f_far * x_far) - f_near * x_near
+
+
+@njit(nogil=True, cache=True, inline="always")
+def back_row_tip(y, inv):
+    """Row 0 of the second sweep."""
+    return y * inv
+
+
+@njit(nogil=True, cache=True, inline="always")
+def back_row_next(y, inv, f_near, x_near):
+    """Row 1 of the second sweep."""
+    return y * inv - f_near * x_near
+
+
+@njit(nogil=True, cache=True, inline="always")
+def ul_solve(f: np.ndarray, r: np.ndarray, x: np.ndarray) -> None:
+    """Solve A x = r with the factors of :func:`ul_factor`; r is overwritten (hot path)."""
     n = r.shape[0]
-    # forward: L y = r, L unit lower with two sub-diagonals
-    # Each row subtracts its far neighbour first: the chain from the nearest row is then one
-    # multiply and one subtract long (the solve is latency-bound, NOTES §4's hot path).
-    r[1] -= lu[1, 1] * r[0]
-    for i in range(2, n):
-        r[i] = (r[i] - lu[0, i] * r[i - 2]) - lu[1, i] * r[i - 1]
-    # back: U x = y, rows pre-scaled by 1/U_ii
-    x[n - 1] = r[n - 1] * lu[2, n - 1]
-    x[n - 2] = r[n - 2] * lu[2, n - 2] - lu[3, n - 2] * x[n - 1]
+    # first sweep, clamp to tip: U y = r
+    r[n - 2] = sweep_row_end(r[n - 2], f[1, n - 2], r[n - 1])
     for i in range(n - 3, -1, -1):
-        x[i] = (r[i] * lu[2, i] - lu[4, i] * x[i + 2]) - lu[3, i] * x[i + 1]
+        r[i] = sweep_row(r[i], f[0, i], r[i + 2], f[1, i], r[i + 1])
+    # second sweep, tip to clamp: L x = y
+    x[0] = back_row_tip(r[0], f[2, 0])
+    x[1] = back_row_next(r[1], f[2, 1], f[3, 1], x[0])
+    for i in range(2, n):
+        x[i] = back_row(r[i], f[2, i], f[4, i], x[i - 2], f[3, i], x[i - 1])
 
 
 @njit(nogil=True, cache=True)

@@ -24,8 +24,8 @@ import math
 import numpy as np
 from numba import njit
 
-from kernels import hht, lanes, status
-from kernels.lanes import add, get, put
+from kernels import banded, hht, lanes, status
+from kernels.lanes import add, get, lanewise, load, put, store
 from kernels.window import finish_point, point_time_step, total_steps
 
 LANES = lanes.WIDTH  # 8: one AVX-512 vector of float64; a block's state (~20 KiB) stays in L1
@@ -40,18 +40,67 @@ H_COS, H_SIN, H_GOLD, H_P2OLD = H_X + 5, H_X + 6, H_X + 7, H_X + 8
 H_GW, H_P2W, H_GNEW, H_PHIDD = H_X + 9, H_X + 10, H_X + 11, H_X + 12
 H_FCNEW, H_BAD = H_X + 13, H_X + 14
 H_CFC = H_X + 15  # cf·fc_{n+1}, the factor of w in the new acceleration
-H_STATS = H_X + 16
+H_FCALPHA = H_X + 16  # α(2/h)fc_n, added to row 0 of r in the monolithic scheme
+H_Z0 = H_X + 17  # ẑ₀, the tip's row of S⁻¹r, for the contact
+H_STATS = H_X + 18
 N_HEADER = H_STATS + hht.N_STATS
-# per node i: displacement, velocity, acceleration, two work rows, w = S⁻¹e₀, LU, forcing
-V_U, V_V, V_A, V_Z, V_R, V_W = 0, 1, 2, 3, 4, 5
-V_LU = 6  # five rows: lu[0 … 4, i]
-V_FA, V_FB = 11, 12
-NV = 13
+# per node i: displacement, velocity, acceleration, the first sweep's y, w = S⁻¹e₀, the
+# five UL factors f[0 … 4, i], forcing shapes
+V_U, V_V, V_A, V_Y, V_W = 0, 1, 2, 3, 4
+V_F = 5  # five rows: f[0 … 4, i] of banded.ul_factor
+V_FA, V_FB = 10, 11
+NV = 12
 # per-lane bookkeeping of the pool: integer rows, then float rows
 LN_POINT, LN_N, LN_N1, LN_TOTAL, LN_EVERY, LN_COUNTDOWN, LN_WRITTEN, LN_CODE = range(8)
 N_LANE_INT = 8
 LF_DT, LF_XSTART = 0, 1
 N_LANE_FLOAT = 2
+
+
+# the step's scalar arithmetic (kernels.banded, kernels.hht) on eight lanes
+row_free0, row_free1, row_interior, row_clamp, row_last = (
+    lanewise(f)
+    for f in (
+        banded.row_free0,
+        banded.row_free1,
+        banded.row_interior,
+        banded.row_clamp,
+        banded.row_last,
+    )
+)
+sweep_row, sweep_row_end = lanewise(banded.sweep_row), lanewise(banded.sweep_row_end)
+back_row, back_row_tip = lanewise(banded.back_row), lanewise(banded.back_row_tip)
+back_row_next = lanewise(banded.back_row_next)
+bracket, add_forcing = lanewise(hht.bracket), lanewise(hht.add_forcing)
+new_acceleration = lanewise(hht.new_acceleration)
+newmark_u, newmark_v = lanewise(hht.newmark_u), lanewise(hht.newmark_v)
+plus = lanewise(lanes.plus)
+
+
+@njit(inline="always")
+def _bracket(B, o, zu, zv, za):
+    """The bracket of hht.advance at the node whose rows start at ``o``."""
+    return bracket(
+        zu, load(B, o + V_U * LANES), zv, load(B, o + V_V * LANES), za, load(B, o + V_A * LANES)
+    )
+
+
+@njit(inline="always")
+def _forced(r, B, o, p2_w, g_w):
+    """Row r of the node at ``o`` plus its support forcing (hht.add_forcing)."""
+    return add_forcing(r, load(B, o + V_FA * LANES), p2_w, load(B, o + V_FB * LANES), g_w)
+
+
+@njit(inline="always")
+def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
+    """The new acceleration and the Newmark updates of the node at ``o`` (hht.advance)."""
+    L = LANES
+    a = load(B, o + V_A * L)
+    an = new_acceleration(z, cfc, load(B, o + V_W * L))
+    v = load(B, o + V_V * L)
+    store(B, o + V_U * L, newmark_u(load(B, o + V_U * L), dt, v, c1, a, bdt2, an))
+    store(B, o + V_V * L, newmark_v(v, c2, a, gdt, an))
+    store(B, o + V_A * L, an)
 
 
 # error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
@@ -86,6 +135,7 @@ def run_chunk_batched(
     ``reduce.run_chunk``.
     """
     L = LANES  # a compile-time constant: each lane loop below is one vector
+    S_ = NV * L  # distance between nodes i and i+1
     E, g1, g2, a2 = fixed[0], fixed[1], fixed[2], fixed[5]
     staggered = scheme == hht.SCHEME_STAGGERED
     n_samples = record_periods * S
@@ -223,143 +273,77 @@ def run_chunk_batched(
             put(B, H_GW * L + l, opa * g_new - alpha * get(B, H_GOLD * L + l))
             put(B, H_P2W * L + l, opa * phi_dd - alpha * get(B, H_P2OLD * L + l))
 
-        # r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + forcing (hht.advance, banded.h_matvec)
-        for i in range(M):
-            o = NB + i * NV * L
-            for l in range(L):
-                put(
-                    B,
-                    o + V_Z * L + l,
-                    (
-                        get(B, (H_K + hht.K_ZU) * L + l) * get(B, o + V_U * L + l)
-                        + get(B, (H_K + hht.K_ZV) * L + l) * get(B, o + V_V * L + l)
-                        + get(B, (H_K + hht.K_ZA) * L + l) * get(B, o + V_A * L + l)
-                    ),
-                )
-        S_ = NV * L  # distance between nodes i and i+1
-        zr = NB + V_Z * L
-        rr = NB + V_R * L
-        for l in range(L):
-            put(
-                B,
-                rr + l,
-                1.0
-                * (
-                    -2.0 * get(B, zr + l)
-                    + 4.0 * get(B, zr + S_ + l)
-                    - 2.0 * get(B, zr + 2 * S_ + l)
-                ),
-            )
-            put(
-                B,
-                rr + S_ + l,
-                1.0
-                * (
-                    2.0 * get(B, zr + l)
-                    - 5.0 * get(B, zr + S_ + l)
-                    + 4.0 * get(B, zr + 2 * S_ + l)
-                    - get(B, zr + 3 * S_ + l)
-                ),
-            )
-        for i in range(2, M - 2):
-            z = zr + i * S_
-            for l in range(L):
-                put(
-                    B,
-                    rr + i * S_ + l,
-                    1.0
-                    * (
-                        -get(B, z - 2 * S_ + l)
-                        + 4.0 * get(B, z - S_ + l)
-                        - 6.0 * get(B, z + l)
-                        + 4.0 * get(B, z + S_ + l)
-                        - get(B, z + 2 * S_ + l)
-                    ),
-                )
-        # rows M−2 (its clamp column is in the forcing) and M−1 (ghost node), as h_matvec
-        z = zr + (M - 2) * S_
-        for l in range(L):
-            put(
-                B,
-                rr + (M - 2) * S_ + l,
-                1.0
-                * (
-                    -get(B, z - 2 * S_ + l)
-                    + 4.0 * get(B, z - S_ + l)
-                    - 6.0 * get(B, z + l)
-                    + 4.0 * get(B, z + S_ + l)
-                ),
-            )
-            put(
-                B,
-                rr + (M - 1) * S_ + l,
-                1.0 * (-get(B, z - S_ + l) + 4.0 * get(B, z + l) - 7.0 * get(B, z + S_ + l)),
-            )
-        for i in range(f_lo, M):
-            o = NB + i * NV * L
-            for l in range(L):
-                add(
-                    B,
-                    o + V_R * L + l,
-                    (
-                        get(B, o + V_FA * L + l) * get(B, H_P2W * L + l)
-                        + get(B, o + V_FB * L + l) * get(B, H_GW * L + l)
-                    ),
-                )
+        # r = ℍ·bracket + forcing (hht.advance), and at once the first sweep of ẑ = S⁻¹r
+        # (banded.ul_solve), clamp to tip: row i needs the brackets of nodes i−2 … i+2 and
+        # y_{i+1}, y_{i+2}, all carried in registers; only y is stored
         if not staggered:
             for l in range(L):
-                add(B, rr + l, alpha * get(B, (H_K + hht.K_TWO_H) * L + l) * get(B, H_FC * L + l))
-        # ẑ = S⁻¹r (banded.lu_solve): forward, then back substitution, into the Z rows, with
-        # the two previous rows carried in registers (kernels.lanes)
-        lur = NB + V_LU * L
-        p2 = lanes.load(B, rr)
-        p1 = lanes.sub_mul(lanes.load(B, rr + S_), lanes.load(B, lur + S_ + L), p2)
-        lanes.store(B, rr + S_, p1)
-        for j in range(M - 2):
-            o = (j + 2) * S_
-            x = lanes.sub_mul2(
-                lanes.load(B, rr + o), lanes.load(B, lur + o), p2, lanes.load(B, lur + o + L), p1
-            )
-            lanes.store(B, rr + o, x)
-            p2, p1 = p1, x
-        o = (M - 1) * S_
-        q2 = lanes.mul(p1, lanes.load(B, lur + o + 2 * L))
-        lanes.store(B, zr + o, q2)
+                alpha_two_h = alpha * get(B, (H_K + hht.K_TWO_H) * L + l)
+                put(B, H_FCALPHA * L + l, alpha_two_h * get(B, H_FC * L + l))
+        zu = load(B, (H_K + hht.K_ZU) * L)
+        zv = load(B, (H_K + hht.K_ZV) * L)
+        za = load(B, (H_K + hht.K_ZA) * L)
+        p2_w = load(B, H_P2W * L)
+        g_w = load(B, H_GW * L)
+        z4 = _bracket(B, NB + (M - 1) * S_, zu, zv, za)  # z4 … z0: nodes i+2 … i−2
+        z3 = _bracket(B, NB + (M - 2) * S_, zu, zv, za)
+        z2 = _bracket(B, NB + (M - 3) * S_, zu, zv, za)
+        z1 = _bracket(B, NB + (M - 4) * S_, zu, zv, za)
+        o = NB + (M - 1) * S_  # row M−1, then M−2 (f_lo ≤ M−2: both carry the forcing)
+        r = _forced(row_last(z2, z3, z4), B, o, p2_w, g_w)
+        y4 = r
+        store(B, o + V_Y * L, y4)
         o -= S_
-        q1 = lanes.sub_mul(
-            lanes.mul(p2, lanes.load(B, lur + o + 2 * L)), lanes.load(B, lur + o + 3 * L), q2
-        )
-        lanes.store(B, zr + o, q1)
-        for j in range(M - 2):
-            o = (M - 3 - j) * S_
-            x = lanes.sub_mul2(
-                lanes.mul(lanes.load(B, rr + o), lanes.load(B, lur + o + 2 * L)),
-                lanes.load(B, lur + o + 4 * L),
-                q2,
-                lanes.load(B, lur + o + 3 * L),
-                q1,
-            )
-            lanes.store(B, zr + o, x)
-            q2, q1 = q1, x
+        r = _forced(row_clamp(z1, z2, z3, z4), B, o, p2_w, g_w)
+        y3 = sweep_row_end(r, load(B, o + (V_F + 1) * L), y4)
+        store(B, o + V_Y * L, y3)
+        for j in range(M - 4):  # rows i = M−3 … 2
+            i = M - 3 - j
+            o = NB + i * S_
+            z0 = _bracket(B, o - 2 * S_, zu, zv, za)
+            r = row_interior(z0, z1, z2, z3, z4)
+            if i >= f_lo:
+                r = _forced(r, B, o, p2_w, g_w)
+            y2 = sweep_row(r, load(B, o + V_F * L), y4, load(B, o + (V_F + 1) * L), y3)
+            store(B, o + V_Y * L, y2)
+            z4, z3, z2, z1 = z3, z2, z1, z0
+            y4, y3 = y3, y2
+        # rows 1 and 0: z1 … z4 now hold the brackets of nodes 0 … 3, y3 and y4 rows 2, 3
+        o = NB + S_
+        r = row_free1(z1, z2, z3, z4)
+        if f_lo <= 1:
+            r = _forced(r, B, o, p2_w, g_w)
+        y2 = sweep_row(r, load(B, o + V_F * L), y4, load(B, o + (V_F + 1) * L), y3)
+        store(B, o + V_Y * L, y2)
+        o = NB
+        r = row_free0(z1, z2, z3)
+        if f_lo <= 0:
+            r = _forced(r, B, o, p2_w, g_w)
+        if not staggered:
+            r = plus(r, load(B, H_FCALPHA * L))
+        y1 = sweep_row(r, load(B, o + V_F * L), y3, load(B, o + (V_F + 1) * L), y2)
+        # the second sweep starts at the tip: ẑ₀ first, for the contact
+        x0 = back_row_tip(y1, load(B, o + (V_F + 2) * L))
+        store(B, H_Z0 * L, x0)
 
         # contact: hht.solve_gap without branches (the same arithmetic on each path)
         ur = NB + V_U * L
         for l in range(L):
             dt_l = get(B, (H_K + hht.K_DT) * L + l)
-            c1 = get(B, (H_K + hht.K_C1) * L + l)
-            bdt2 = get(B, (H_K + hht.K_BDT2) * L + l)
+            c1_l = get(B, (H_K + hht.K_C1) * L + l)
+            bdt2_l = get(B, (H_K + hht.K_BDT2) * L + l)
             fc = get(B, H_FC * L + l)
             x = get(B, H_X * L + l)
             u0_pred = (
                 get(B, ur + l)
                 + dt_l * get(B, NB + V_V * L + l)
-                + c1 * get(B, NB + V_A * L + l)
-                + bdt2 * get(B, zr + l)
+                + c1_l * get(B, NB + V_A * L + l)
+                + bdt2_l * get(B, H_Z0 * L + l)
             )
             # staggered: the slider frozen at x_n (x_pred = x, no α-term); a select, not a
             # branch, so that the loop stays one basic block and vectorises
-            x_pred = x + dt_l * get(B, H_XD * L + l) + c1 * get(B, H_XA * L + l)
-            p_mono = u0_pred - x_pred + bdt2 * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
+            x_pred = x + dt_l * get(B, H_XD * L + l) + c1_l * get(B, H_XA * L + l)
+            p_mono = u0_pred - x_pred + bdt2_l * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
             p_stag = u0_pred - x
             p = p_stag if staggered else p_mono
             qk = get(B, (H_K + hht.K_QK) * L + l)
@@ -374,31 +358,34 @@ def run_chunk_batched(
             finite = abs(s) < 1e300
             put(B, H_BAD * L + l, max(get(B, H_BAD * L + l), 0.0 if finite else 1.0))
 
-        # beam: a_{n+1} = ẑ − cf·fc·w, Newmark updates (hht.advance)
+        # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
+        # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (hht.advance)
         for l in range(L):
             put(B, H_CFC * L + l, get(B, (H_K + hht.K_CF) * L + l) * get(B, H_FCNEW * L + l))
-        for i in range(M):
-            o = NB + i * NV * L
-            for l in range(L):
-                an = get(B, o + V_Z * L + l) - get(B, H_CFC * L + l) * get(B, o + V_W * L + l)
-                add(
-                    B,
-                    o + V_U * L + l,
-                    (
-                        get(B, (H_K + hht.K_DT) * L + l) * get(B, o + V_V * L + l)
-                        + get(B, (H_K + hht.K_C1) * L + l) * get(B, o + V_A * L + l)
-                        + get(B, (H_K + hht.K_BDT2) * L + l) * an
-                    ),
-                )
-                add(
-                    B,
-                    o + V_V * L + l,
-                    (
-                        get(B, (H_K + hht.K_C2) * L + l) * get(B, o + V_A * L + l)
-                        + get(B, (H_K + hht.K_GDT) * L + l) * an
-                    ),
-                )
-                put(B, o + V_A * L + l, an)
+        cfc = load(B, H_CFC * L)  # k_*: per-lane constants of hht, one tuple each
+        k_dt = load(B, (H_K + hht.K_DT) * L)
+        k_c1 = load(B, (H_K + hht.K_C1) * L)
+        k_c2 = load(B, (H_K + hht.K_C2) * L)
+        k_bdt2 = load(B, (H_K + hht.K_BDT2) * L)
+        k_gdt = load(B, (H_K + hht.K_GDT) * L)
+        _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+        o = NB + S_
+        x1 = back_row_next(
+            load(B, o + V_Y * L), load(B, o + (V_F + 2) * L), load(B, o + (V_F + 3) * L), x0
+        )
+        _update(B, o, x1, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+        for i in range(2, M):
+            o = NB + i * S_
+            x2 = back_row(
+                load(B, o + V_Y * L),
+                load(B, o + (V_F + 2) * L),
+                load(B, o + (V_F + 4) * L),
+                x0,
+                load(B, o + (V_F + 3) * L),
+                x1,
+            )
+            _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+            x0, x1 = x1, x2
         # slider
         if staggered:
             for l in range(L):
@@ -521,7 +508,7 @@ def _fill_lane(B, NB, l, points, order, next_point, fixed, config, counters, lan
             o = NB + i * NV * L + l
             B[o + V_U * L], B[o + V_V * L], B[o + V_A * L], B[o + V_W * L] = u[i], v[i], a[i], w[i]
             for c in range(5):
-                B[o + (V_LU + c) * L] = lu[c, i]
+                B[o + (V_F + c) * L] = lu[c, i]
             B[o + V_FA * L], B[o + V_FB * L] = fa[i], fb[i]
         B[H_X * L + l], B[H_XD * L + l] = st[hht.S_X], st[hht.S_XD]
         B[H_XA * L + l], B[H_FC * L + l] = st[hht.S_XA], st[hht.S_FC]

@@ -11,7 +11,7 @@ HHT-α (seed (3.6)) with *every* force α-weighted (NOTES §4): the new accelera
     ũ = u + Δt v + Δt²(½−β) a,    ṽ = v + Δt(1−γ) a,
 
 the linear part gives S a_{n+1} = r − (1+α)(2/h) fc_{n+1} e₀ with the constant matrix
-S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ (factored once, ``kernels.banded.lu_factor``) and
+S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ (factored once, ``kernels.banded.ul_factor``) and
 
     r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + (1+α)f_{n+1} − αf_n + α(2/h) fc_n e₀.
 
@@ -29,7 +29,7 @@ import numpy as np
 from numba import njit
 
 from kernels import status
-from kernels.banded import h_matvec, hht_matrix_band, lu_factor, lu_solve
+from kernels.banded import h_matvec, hht_matrix_band, ul_factor, ul_solve
 
 SCHEME_MONOLITHIC = 0
 SCHEME_STAGGERED = 1
@@ -121,11 +121,11 @@ def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, 
     c2 = dt * (1.0 - gamma)
     opa = 1.0 + alpha
 
-    lu = lu_factor(hht_matrix_band(M, opa * (beta * dt * dt * a2 + gamma * dt * dbar) / h4))
+    lu = ul_factor(hht_matrix_band(M, opa * (beta * dt * dt * a2 + gamma * dt * dbar) / h4))
     e0 = np.zeros(M)
     e0[0] = 1.0
     w = np.zeros(M)
-    lu_solve(lu, e0, w)  # w = S⁻¹e₀ (NOTES §4): the tip's response to a unit contact force
+    ul_solve(lu, e0, w)  # w = S⁻¹e₀ (NOTES §4): the tip's response to a unit contact force
 
     fa = np.zeros(M)
     fb = np.zeros(M)
@@ -181,6 +181,37 @@ def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, 
     st[S_COS], st[S_SIN] = 1.0, 0.0
     st[S_GOLD], st[S_P2OLD] = g0, 0.0
     return k, lu, w, fa, fb, st, u, v, a
+
+
+# --- the step's per-node arithmetic, shared with kernels.batch (through lanes.lanewise) ---
+@njit(nogil=True, cache=True, inline="always")
+def bracket(zu, u, zv, v, za, a):
+    """(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v), over h⁴: the vector ℍ acts on (module docstring)."""
+    return zu * u + zv * v + za * a
+
+
+@njit(nogil=True, cache=True, inline="always")
+def add_forcing(r, fa, p2_w, fb, g_w):
+    """r plus the α-weighted support forcing fa·Φ'' + fb·G of one row (prepare)."""
+    return r + (fa * p2_w + fb * g_w)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def new_acceleration(z, cfc, w):
+    """a_{n+1} = ẑ − cf·fc_{n+1}·w (NOTES §4–5)."""
+    return z - cfc * w
+
+
+@njit(nogil=True, cache=True, inline="always")
+def newmark_u(u, dt, v, c1, a, bdt2, a_new):
+    """u_{n+1} = u + Δt v + Δt²(½−β) a + βΔt² a_{n+1}."""
+    return u + (dt * v + c1 * a + bdt2 * a_new)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def newmark_v(v, c2, a, gdt, a_new):
+    """v_{n+1} = v + Δt(1−γ) a + γΔt a_{n+1}."""
+    return v + (c2 * a + gdt * a_new)
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -376,15 +407,15 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
 
         # r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + α-weighted forcing (module docstring)
         for i in range(M):
-            z[i] = zu * u[i] + zv * v[i] + za * a[i]
+            z[i] = bracket(zu, u[i], zv, v[i], za, a[i])
         h_matvec(z, 1.0, r)
         g_w = opa * g_new - alpha * g_old
         p2_w = opa * phi_dd - alpha * p2_old
         for i in range(f_lo, M):
-            r[i] += fa[i] * p2_w + fb[i] * g_w
+            r[i] = add_forcing(r[i], fa[i], p2_w, fb[i], g_w)
         if not staggered:
             r[0] += alpha * two_h * fc  # −α·F_n holds +α(2/h)fc_n (NOTES §5)
-        lu_solve(lu, r, z)  # z ← ẑ = S⁻¹r
+        ul_solve(lu, r, z)  # z ← ẑ = S⁻¹r
 
         # contact: one scalar equation for the new gap s = u₀ − x (NOTES §5)
         u0_pred = u[0] + dt * v[0] + c1 * a[0] + bdt2 * z[0]
@@ -401,9 +432,9 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
         # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
         cfc = cf * fc_new
         for i in range(M):
-            an = z[i] - cfc * w[i]
-            u[i] += dt * v[i] + c1 * a[i] + bdt2 * an
-            v[i] += c2 * a[i] + gdt * an
+            an = new_acceleration(z[i], cfc, w[i])
+            u[i] = newmark_u(u[i], dt, v[i], c1, a[i], bdt2, an)
+            v[i] = newmark_v(v[i], c2, a[i], gdt, an)
             a[i] = an
         # slider
         if staggered:
@@ -415,8 +446,8 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
             x = x_new
         else:
             xa_new = opa * fc_new * inv_m - alpha_m * fc
-            x += dt * xd + c1 * xa + bdt2 * xa_new
-            xd += c2 * xa + gdt * xa_new
+            x = newmark_u(x, dt, xd, c1, xa, bdt2, xa_new)
+            xd = newmark_v(xd, c2, xa, gdt, xa_new)
         xa = xa_new
 
         # impact and motion statistics (locals, written back once at the end)

@@ -1,31 +1,33 @@
-"""Eight float64 lanes held in registers: the carried rows of the batched banded solve.
+"""Eight float64 lanes as a value: the batched kernel's loads, stores and row arithmetic.
 
-The forward and back sweeps of ``banded.lu_solve`` are recurrences: row i needs rows i−1
-and i−2. Written as lane loops over the block buffer, each row reloads its neighbours from
-memory just after storing them, and the store-to-load round trip (not the arithmetic) sets
-the pace. A Numba tuple of eight floats is a value, not memory: carried from one row to the
-next it stays in a vector register, and each row costs one multiply and one subtract of
-latency. The operations are written element by element, in the order of ``lu_solve``, so the
-results are bitwise those of the single-run kernel (no fastmath, no reassociation).
+A Numba tuple of eight floats is a value, not memory: carried from one loop iteration to
+the next it stays in a vector register, where a lane loop over the block buffer would store
+a row and load it back (the store-to-load round trip, not the arithmetic, then sets the pace
+of the banded solve's recurrences). :func:`lanewise` turns a scalar ``inline`` function of
+the step (``kernels.banded``, ``kernels.hht``) into the same function of eight lanes, so
+the batched kernel does, element by element, the arithmetic of the single-run kernel.
+
+:func:`get` and :func:`put` read and write the buffer without Numba's negative-index
+wraparound: where LLVM cannot prove an offset non-negative that select stays in the loop,
+per element, and nothing around it vectorises. The batched kernel's offsets are sums of
+non-negative terms.
 """
 
 from numba import njit, types
 from numba.extending import intrinsic
 
-WIDTH = 8  # kernels.batch.LANES; each function below spells out its eight elements
+WIDTH = 8  # one AVX-512 vector of float64
+
+
+def _flat_float_array(B, o):
+    return isinstance(B, types.Array) and B.ndim == 1 and isinstance(o, types.Integer)
 
 
 @intrinsic
 def get(typingctx, B, o):
-    """B[o] for a 1-d float64 array and an index known to be ≥ 0.
-
-    Numba wraps a signed index that might be negative (o < 0 → o + n); where LLVM cannot
-    prove o ≥ 0 that select stays in the loop, per element, and no loop around it can
-    vectorise. The batched kernel's offsets are sums of non-negative terms, so it reads
-    and writes through these two accessors instead (no wraparound, and, as everywhere in
-    Numba by default, no bounds check).
-    """
-    if not (isinstance(B, types.Array) and B.ndim == 1 and isinstance(o, types.Integer)):
+    """B[o] for a 1-d array and an index known to be ≥ 0 (no wraparound, no bounds check,
+    as everywhere in Numba by default)."""
+    if not _flat_float_array(B, o):
         return None
 
     def codegen(context, builder, sig, args):
@@ -38,7 +40,7 @@ def get(typingctx, B, o):
 @intrinsic
 def put(typingctx, B, o, x):
     """B[o] = x, as :func:`get`."""
-    if not (isinstance(B, types.Array) and B.ndim == 1 and isinstance(o, types.Integer)):
+    if not _flat_float_array(B, o):
         return None
 
     def codegen(context, builder, sig, args):
@@ -79,45 +81,25 @@ def store(B, o, x):
 
 
 @njit(inline="always")
-def mul(a, b):
-    """a·b."""
-    return (
-        a[0] * b[0],
-        a[1] * b[1],
-        a[2] * b[2],
-        a[3] * b[3],
-        a[4] * b[4],
-        a[5] * b[5],
-        a[6] * b[6],
-        a[7] * b[7],
+def plus(a, b):
+    """a + b (a scalar step for :func:`lanewise`)."""
+    return a + b
+
+
+def lanewise(scalar):
+    """``scalar(a, b, …)`` of floats → the same of 8-tuples, lane by lane.
+
+    The generated body is ``(scalar(a[0], b[0], …), …, scalar(a[7], b[7], …))``: each lane
+    runs ``scalar`` unchanged, so its result is bitwise the scalar one.
+    """
+    n = scalar.py_func.__code__.co_argcount
+    names = [f"x{j}" for j in range(n)]
+    lanes = ", ".join(
+        "scalar(" + ", ".join(f"{x}[{lane}]" for x in names) + ")" for lane in range(WIDTH)
     )
-
-
-@njit(inline="always")
-def sub_mul(a, b, c):
-    """a − b·c."""
-    return (
-        a[0] - b[0] * c[0],
-        a[1] - b[1] * c[1],
-        a[2] - b[2] * c[2],
-        a[3] - b[3] * c[3],
-        a[4] - b[4] * c[4],
-        a[5] - b[5] * c[5],
-        a[6] - b[6] * c[6],
-        a[7] - b[7] * c[7],
-    )
-
-
-@njit(inline="always")
-def sub_mul2(a, b, c, e, f):
-    """(a − b·c) − e·f: one row of either sweep, the far neighbour c subtracted first."""
-    return (
-        (a[0] - b[0] * c[0]) - e[0] * f[0],
-        (a[1] - b[1] * c[1]) - e[1] * f[1],
-        (a[2] - b[2] * c[2]) - e[2] * f[2],
-        (a[3] - b[3] * c[3]) - e[3] * f[3],
-        (a[4] - b[4] * c[4]) - e[4] * f[4],
-        (a[5] - b[5] * c[5]) - e[5] * f[5],
-        (a[6] - b[6] * c[6]) - e[6] * f[6],
-        (a[7] - b[7] * c[7]) - e[7] * f[7],
-    )
+    namespace = {"scalar": scalar}
+    exec(f"def vector({', '.join(names)}):\n    return ({lanes},)\n", namespace)  # noqa: S102
+    vector = namespace["vector"]
+    vector.__name__ = vector.__qualname__ = f"{scalar.__name__}_lanes"
+    vector.__doc__ = f"{scalar.__name__} on {WIDTH} lanes (kernels.lanes.lanewise)."
+    return njit(inline="always")(vector)

@@ -33,17 +33,39 @@ def test_stencil_matvec_matches_dense(M):
 
 
 @pytest.mark.parametrize("M,c", [(5, 0.3), (25, 1e-3), (25, 12.0), (100, 0.05)])
-def test_lu_solve_matches_solve_banded(M, c):
+def test_ul_solve_matches_solve_banded(M, c):
     ab = banded.hht_matrix_band(M, c)
     rng = np.random.default_rng(7)
     rhs = rng.standard_normal(M)
-    lu = banded.lu_factor(ab)
+    f = banded.ul_factor(ab)
     x = np.empty(M)
-    banded.lu_solve(lu, rhs.copy(), x)
+    banded.ul_solve(f, rhs.copy(), x)
     expected = scipy.linalg.solve_banded((2, 2), ab, rhs)
     np.testing.assert_allclose(x, expected, rtol=1e-11, atol=1e-13)
     S = np.eye(M) - c * dense_H(M) * (1.0 / M) ** 4
     np.testing.assert_allclose(S @ x, rhs, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("M", [5, 25])
+def test_ul_factors_are_a_lower_times_an_upper_triangle(M):
+    """S = U·L: U unit upper from the first sweep's multipliers, L lower from the second's."""
+    ab = banded.hht_matrix_band(M, 0.8)
+    f = banded.ul_factor(ab)
+    U = np.eye(M)
+    L = np.zeros((M, M))
+    for i in range(M):
+        if i + 1 < M:
+            U[i, i + 1] = f[1, i]
+        if i + 2 < M:
+            U[i, i + 2] = f[0, i]
+        d = 1.0 / f[2, i]
+        L[i, i] = d
+        if i >= 1:
+            L[i, i - 1] = f[3, i] * d
+        if i >= 2:
+            L[i, i - 2] = f[4, i] * d
+    S = np.eye(M) - 0.8 * dense_H(M) * (1.0 / M) ** 4
+    np.testing.assert_allclose(U @ L, S, rtol=0, atol=1e-12)
 
 
 def test_weighted_H_is_symmetric_negative_definite():
@@ -59,12 +81,13 @@ def test_python_bodies_agree_with_compiled():
     """The kernels' pure-Python bodies (GUIDE practice 8) give the compiled results."""
     M = 9
     ab = banded.hht_matrix_band(M, 0.7)
-    lu = banded.lu_factor(ab)
-    np.testing.assert_allclose(banded.lu_factor.py_func(ab), lu, rtol=1e-14)
+    f = banded.ul_factor(ab)
+    np.testing.assert_allclose(banded.lu_factor.py_func(ab), banded.lu_factor(ab), rtol=1e-14)
+    np.testing.assert_allclose(banded.ul_factor.py_func(ab), f, rtol=1e-14)
     rhs = np.linspace(-1.0, 2.0, M)
     x_jit, x_py = np.empty(M), np.empty(M)
-    banded.lu_solve(lu, rhs.copy(), x_jit)
-    banded.lu_solve.py_func(lu, rhs.copy(), x_py)
+    banded.ul_solve(f, rhs.copy(), x_jit)
+    banded.ul_solve.py_func(f, rhs.copy(), x_py)
     np.testing.assert_allclose(x_py, x_jit, rtol=1e-14)
     out_jit, out_py = np.empty(M), np.empty(M)
     banded.h_matvec(rhs, 1.0, out_jit)

@@ -1,0 +1,47 @@
+"""kernels.lanes: the batched kernel's accessors and its eight-lane arithmetic."""
+
+import numpy as np
+from numba import njit
+
+from kernels import banded, hht, lanes
+
+
+@njit
+def _round_trip(B, o):
+    x = lanes.load(B, o)
+    lanes.store(B, o + 8, x)
+    lanes.add(B, 0, lanes.get(B, 1))
+    lanes.put(B, 1, 7.5)
+
+
+def test_accessors_read_and_write_the_elements_they_name():
+    B = np.arange(24.0)
+    _round_trip(B, 3)
+    expected = np.arange(24.0)
+    expected[11:19] = np.arange(3.0, 11.0)
+    expected[0] = 0.0 + 1.0
+    expected[1] = 7.5
+    np.testing.assert_array_equal(B, expected)
+
+
+interior = lanes.lanewise(banded.row_interior)
+update = lanes.lanewise(hht.newmark_u)
+
+
+@njit
+def _lanes_of(args):
+    return interior(args[0], args[1], args[2], args[3], args[4]), update(
+        args[0], args[1], args[2], args[3], args[4], args[5], args[6]
+    )
+
+
+def test_lanewise_is_bitwise_the_scalar_function_on_each_lane():
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((7, 8)) * 10.0 ** rng.integers(-8, 8, (7, 8))
+    got_interior, got_update = _lanes_of(tuple(tuple(row) for row in x))
+    for lane in range(8):
+        a = x[:, lane]
+        assert got_interior[lane] == banded.row_interior(*a[:5])
+        assert got_update[lane] == hht.newmark_u(*a)
+    # and the element order is kept: lane 3 is not lane 4
+    assert got_interior[3] != got_interior[4]
