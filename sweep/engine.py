@@ -17,8 +17,8 @@ from scipy.signal import find_peaks
 
 from sweep.compute import compute_chunk
 from sweep.grid import AXES, SweepSpec, make_spec
-from sweep.io import check_writable, history_line
-from sweep.store import ChunkStore, failed_chunk, resonance_peak_count, write_maps
+from sweep.io import atomic_path, check_writable, history_line
+from sweep.store import ChunkStore, MapsWriter, failed_chunk, resonance_peak_count
 
 log = logging.getLogger("sweep")
 
@@ -102,6 +102,51 @@ def _progress_bar(total: int, initial: int, enabled: bool):
     )
 
 
+def _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed) -> float:
+    """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
+    time the computing started (after the kernels are warm)."""
+    from distributed import as_completed
+
+    from sweep.compute import warm_kernels
+
+    seconds, cached = warm_kernels()
+    log.info(
+        "kernels %s in %.1f s",
+        "loaded from Numba's on-disk cache"
+        if cached
+        else "compiled (cached on disk for the next run)",
+        seconds,
+    )
+    start_time = time.perf_counter()
+    spec_json = spec.to_json()
+    with (
+        dask_client(scheduler) as client,
+        _progress_bar(spec.n_points, int(done_points), progress) as bar,
+    ):
+        futures = {}
+        for i in todo:
+            lo, hi = chunks.chunk_range(i)
+            fut = client.submit(
+                compute_chunk, spec_json, lo, hi, pure=False, key=f"sweep-{spec.hash}-chunk-{i}"
+            )
+            futures[fut] = i
+        for fut in as_completed(futures):
+            i = futures[fut]
+            lo, hi = chunks.chunk_range(i)
+            try:
+                result = fut.result()
+            except Exception as err:  # a failed task must not lose the others
+                failed[i] = f"{type(err).__name__}: {err}"
+                log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
+                result = failed_chunk(spec, lo, hi)
+            else:
+                chunks.write_chunk(i, result)
+            maps.add(lo, hi, result)
+            bar.update(hi - lo)
+            fut.release()
+    return start_time
+
+
 def run(
     grid: dict,
     fixed: dict | None = None,
@@ -159,52 +204,6 @@ def run(
     if done:
         log.info("resuming %s: %d of %d chunks already done", store, len(done), chunks.n_chunks)
     failed: dict[int, str] = {}
-    start_time = time.perf_counter()
-    if todo:
-        from distributed import as_completed
-
-        from sweep.compute import warm_kernels
-
-        seconds, cached = warm_kernels()
-        log.info(
-            "kernels %s in %.1f s",
-            "loaded from Numba's on-disk cache"
-            if cached
-            else "compiled (cached on disk for the next run)",
-            seconds,
-        )
-        start_time = time.perf_counter()
-        spec_json = spec.to_json()
-        with (
-            dask_client(scheduler) as client,
-            _progress_bar(spec.n_points, int(done_points), progress) as bar,
-        ):
-            futures = {}
-            for i in todo:
-                lo, hi = chunks.chunk_range(i)
-                fut = client.submit(
-                    compute_chunk, spec_json, lo, hi, pure=False, key=f"sweep-{spec.hash}-chunk-{i}"
-                )
-                futures[fut] = i
-            for fut in as_completed(futures):
-                i = futures[fut]
-                lo, hi = chunks.chunk_range(i)
-                try:
-                    result = fut.result()
-                except Exception as err:  # a failed task must not lose the others
-                    failed[i] = f"{type(err).__name__}: {err}"
-                    log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
-                else:
-                    chunks.write_chunk(i, result)
-                bar.update(hi - lo)
-                fut.release()
-    elapsed = time.perf_counter() - start_time
-
-    def results():
-        for i in range(chunks.n_chunks):
-            lo, hi = chunks.chunk_range(i)
-            yield lo, hi, failed_chunk(spec, lo, hi) if i in failed else chunks.read_chunk(i)
-
     from sweep.simulate import provenance
 
     attrs = {
@@ -214,11 +213,20 @@ def run(
         "spec": spec.to_json(),
         "spec_hash": spec.hash,
         "grid_axes": " ".join(AXES),
-        "failed_chunks": len(failed),
     }
     for name, value in {**spec.fixed, **spec.numerics}.items():
         attrs[name] = value
-    write_maps(store, spec, results(), attrs, lambda amp: resonance_maps(spec, amp))
+    start_time = time.perf_counter()
+    # the file being filled lives in the parts folder: a killed sweep leaves nothing beside it
+    with atomic_path(store, chunks.parts) as tmp, MapsWriter(tmp, spec) as maps:
+        for i in sorted(done):
+            maps.add(*chunks.chunk_range(i), chunks.read_chunk(i))
+        if todo:
+            start_time = _compute(
+                spec, chunks, todo, scheduler, done_points, progress, maps, failed
+            )
+        elapsed = time.perf_counter() - start_time
+        maps.finish({**attrs, "failed_chunks": len(failed)}, lambda a: resonance_maps(spec, a))
     if failed:
         log.warning("%d chunk(s) failed; rerun the same sweep to retry them", len(failed))
     else:

@@ -4,18 +4,22 @@ from __future__ import annotations
 
 import os
 import tempfile
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
 import xarray as xr
 
 
-def atomic_write(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` then rename onto ``path``: readers never see half a file."""
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
+@contextmanager
+def atomic_path(path: Path, folder: Path | None = None):
+    """A temporary path in ``folder`` (default: beside ``path``; the same file system),
+    renamed onto ``path`` when the block ends without error and removed when it raises:
+    readers never see half a file."""
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=folder or path.parent)
     os.close(fd)
     try:
-        write(tmp)
+        yield tmp
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would hide the file from others
@@ -24,6 +28,12 @@ def atomic_write(path: Path, write) -> None:
         if os.path.exists(tmp):
             os.remove(tmp)
         raise
+
+
+def atomic_write(path: Path, write) -> None:
+    """Call ``write(tmp_path)`` then rename onto ``path`` (:func:`atomic_path`)."""
+    with atomic_path(path) as tmp:
+        write(tmp)
 
 
 def history_line(argv: list[str] | None, api: str = "sweep.run(...)") -> str:

@@ -4,8 +4,9 @@ While a sweep runs, each finished chunk is written as ``<store>.parts/chunk-NNNN
 by one writer (the process that schedules), through a temporary file and an atomic rename,
 so a chunk file is either whole or absent. ``<store>.parts/manifest.json`` holds the spec,
 its hash and the chunking: a rerun with the same spec skips the chunks present; a rerun
-with another spec is refused. At the end the chunks are consolidated, one at a time, into a
-single CF netCDF4 file (written to a temporary name, then renamed), and the parts removed.
+with another spec is refused. The chunks also go, one at a time and as they arrive, into
+the single CF netCDF4 file (``MapsWriter``, on a temporary name renamed once it is complete);
+the parts are removed after that.
 """
 
 from __future__ import annotations
@@ -133,71 +134,84 @@ def omega_runs(spec: SweepSpec, start: int, stop: int):
         p = run_stop
 
 
-def write_maps(path: Path, spec: SweepSpec, chunks, attrs: dict, resonances) -> None:
-    """Write the consolidated CF netCDF4 file from ``chunks`` (an iterable of (start, stop,
-    results)), one chunk in memory at a time; ``resonances(tip_amplitude)`` gives the
-    resonance maps from the whole (ω, m, κ, d) amplitude array (small)."""
-    nm = spec.numerics
+class MapsWriter:
+    """The consolidated CF netCDF4 file at ``path``, filled chunk by chunk as results arrive.
 
-    def write(tmp):
-        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
-            sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
-            sizes["order"] = _extra_size(spec, "order")
-            sizes["strobe"] = _extra_size(spec, "strobe")
-            n_peaks = resonance_peak_count(spec)
-            sizes["peak"] = n_peaks
-            for dim, size in sizes.items():
-                nc.createDimension(dim, size)
-            coords = {a: spec.axes[a] for a in GRID_DIMS}
-            coords["order"] = np.arange(sizes["order"]) / nm["record_periods"]
-            coords["strobe"] = np.arange(-sizes["strobe"], 0)
-            coords["peak"] = np.arange(n_peaks)
-            for name, values in coords.items():
-                var = nc.createVariable(name, values.dtype, (name,))
-                var[:] = values
-                units, long_name = MAP_COORDINATES[name]
-                var.setncatts({"units": units, "long_name": long_name})
-            variables = {}
-            for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
-                dims = (*GRID_DIMS, *extra)
-                chunksizes = (spec.shape[0], 1, 1, 1, *(sizes[e] for e in extra))
-                fill = np.nan if dtype == "f8" else None
-                var = nc.createVariable(
-                    name,
-                    dtype,
-                    dims,
-                    zlib=True,
-                    complevel=4,
-                    chunksizes=chunksizes,
-                    fill_value=fill,
-                )
-                var.setncatts({"units": units, "long_name": long_name})
-                if name == "status":
-                    codes = sorted(status.MEANINGS)
-                    var.setncatts(
-                        {
-                            "flag_values": np.array(codes, dtype=np.int8),
-                            "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
-                        }
-                    )
-                variables[name] = var
-            amplitude = np.full(spec.shape, np.nan)
-            for start, stop, result in chunks:
-                for o_slice, i_m, i_k, i_d, rows in omega_runs(spec, start, stop):
-                    for name, var in variables.items():
-                        var[o_slice, i_m, i_k, i_d] = result[name][rows]
-                    amplitude[o_slice, i_m, i_k, i_d] = result["tip_amplitude"][rows]
-            res_omega, res_amp = resonances(amplitude)
-            for name, values in (("resonance_omega", res_omega), ("resonance_amplitude", res_amp)):
-                var = nc.createVariable(
-                    name, "f8", ("m", "kappa", "d", "peak"), zlib=True, fill_value=np.nan
-                )
-                var[:] = values
-                units, long_name = RESONANCE_VARIABLES[name]
-                var.setncatts({"units": units, "long_name": long_name})
-            nc.setncatts(attrs)
+    The sweep writes each chunk as its task finishes, so the writing overlaps the computing
+    and only the last chunks and the resonance maps are left for the end; one chunk is in
+    memory at a time. ``spectrum`` is stored without zlib: its full-precision amplitudes over
+    many decades compress by 13 % and cost more time than every other variable together.
+    """
 
-    atomic_write(path, write)
+    def __init__(self, path, spec: SweepSpec):
+        self.spec = spec
+        self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
+        nc, nm = self.nc, spec.numerics
+        sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
+        sizes["order"] = _extra_size(spec, "order")
+        sizes["strobe"] = _extra_size(spec, "strobe")
+        sizes["peak"] = resonance_peak_count(spec)
+        for dim, size in sizes.items():
+            nc.createDimension(dim, size)
+        coords = {a: spec.axes[a] for a in GRID_DIMS}
+        coords["order"] = np.arange(sizes["order"]) / nm["record_periods"]
+        coords["strobe"] = np.arange(-sizes["strobe"], 0)
+        coords["peak"] = np.arange(sizes["peak"])
+        for name, values in coords.items():
+            var = nc.createVariable(name, values.dtype, (name,))
+            var[:] = values
+            units, long_name = MAP_COORDINATES[name]
+            var.setncatts({"units": units, "long_name": long_name})
+        self.variables = {}
+        for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
+            var = nc.createVariable(
+                name,
+                dtype,
+                (*GRID_DIMS, *extra),
+                zlib=name != "spectrum",
+                complevel=4,
+                chunksizes=(spec.shape[0], 1, 1, 1, *(sizes[e] for e in extra)),
+                fill_value=np.nan if dtype == "f8" else None,
+            )
+            var.setncatts({"units": units, "long_name": long_name})
+            if name == "status":
+                codes = sorted(status.MEANINGS)
+                var.setncatts(
+                    {
+                        "flag_values": np.array(codes, dtype=np.int8),
+                        "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
+                    }
+                )
+            self.variables[name] = var
+        self.amplitude = np.full(spec.shape, np.nan)  # for the resonance maps (small)
+
+    def add(self, start: int, stop: int, result: dict) -> None:
+        """Write the results of flat points start … stop−1."""
+        for o_slice, i_m, i_k, i_d, rows in omega_runs(self.spec, start, stop):
+            for name, var in self.variables.items():
+                var[o_slice, i_m, i_k, i_d] = result[name][rows]
+            self.amplitude[o_slice, i_m, i_k, i_d] = result["tip_amplitude"][rows]
+
+    def finish(self, attrs: dict, resonances) -> None:
+        """Add the resonance maps (``resonances(tip_amplitude)``) and the global attributes,
+        and close the file."""
+        res_omega, res_amp = resonances(self.amplitude)
+        for name, values in (("resonance_omega", res_omega), ("resonance_amplitude", res_amp)):
+            var = self.nc.createVariable(
+                name, "f8", ("m", "kappa", "d", "peak"), zlib=True, fill_value=np.nan
+            )
+            var[:] = values
+            units, long_name = RESONANCE_VARIABLES[name]
+            var.setncatts({"units": units, "long_name": long_name})
+        self.nc.setncatts(attrs)
+        self.nc.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.nc.isopen():
+            self.nc.close()
 
 
 def resonance_peak_count(spec: SweepSpec) -> int:
