@@ -7,13 +7,12 @@ from benchmarks.conftest import record
 from kernels import reduce
 from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
+from sweep.engine import local_client
 from sweep.grid import make_spec
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_default_sweep(benchmark, tmp_path, workers):
-    from distributed import Client, LocalCluster
-
     grid, numerics = DEFAULT_GRID, DEFAULT_NUMERICS
     if benchmark.disabled:  # a quick pass through the same code
         grid = dict(DEFAULT_GRID, omega=[60.0, 90.0, 120.0])
@@ -35,14 +34,15 @@ def test_default_sweep(benchmark, tmp_path, workers):
         store = tmp_path / f"maps{next(runs)}.nc"
         sweep.run(grid, DEFAULT_FIXED, numerics, store, DEFAULT_CHUNK_SIZE, client).close()
 
-    with (
-        LocalCluster(
-            n_workers=1, threads_per_worker=workers, processes=False, dashboard_address=None
-        ) as cluster,
-        Client(cluster) as client,
-    ):
+    with local_client(workers) as client:  # the sweep's own local cluster, `workers` threads
+        # the workers' first task pays for thread-local allocations: one warm-up round; the
+        # second core of this VM is noisy, so the best of several rounds
         benchmark.pedantic(
-            one_sweep, args=(client,), rounds=2 if not benchmark.disabled else 1, iterations=1
+            one_sweep,
+            args=(client,),
+            rounds=1 if benchmark.disabled else 5,
+            warmup_rounds=0 if benchmark.disabled else 1,
+            iterations=1,
         )
     record(
         benchmark,

@@ -59,23 +59,41 @@ def _spec_hash_of(path: Path) -> str | None:
         return None
 
 
-@contextmanager
-def dask_client(scheduler):
-    """A dask.distributed Client: the one given, one at an address, or a local one.
+# The in-process cluster has no dashboard; its worker's statistical profiler (a stack sample
+# every 10 ms) and its monitors only cost CPU that the kernels would use: on 2 cores they
+# took 5 % of one, and a 2-worker sweep shares that with its kernels.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.system-monitor.interval": "10s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
-    The local default runs in this process with one thread per core (the kernels release
-    the GIL), so it needs no setup and compiles the kernels once.
-    """
+
+@contextmanager
+def local_client(threads: int | None = None):
+    """A Client of an in-process cluster: one worker with ``threads`` threads (default: one
+    per core; the kernels release the GIL), so it needs no setup and compiles once."""
+    import dask
     from distributed import Client, LocalCluster
 
-    if scheduler is None:
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(
             n_workers=1,
-            threads_per_worker=os.cpu_count() or 1,
+            threads_per_worker=threads or os.cpu_count() or 1,
             processes=False,
             dashboard_address=None,
         )
         with cluster, Client(cluster) as client:
+            yield client
+
+
+@contextmanager
+def dask_client(scheduler):
+    """A dask.distributed Client: the one given, one at an address, or :func:`local_client`."""
+    from distributed import Client
+
+    if scheduler is None:
+        with local_client() as client:
             yield client
     elif isinstance(scheduler, Client):
         yield scheduler

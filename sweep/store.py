@@ -113,24 +113,36 @@ def _extra_size(spec: SweepSpec, dim: str) -> int:
     raise KeyError(dim)
 
 
-def omega_runs(spec: SweepSpec, start: int, stop: int):
-    """Split flat points start … stop−1 (ω fastest) into runs along ω at fixed (m, κ, d).
+def omega_slabs(spec: SweepSpec, start: int, stop: int):
+    """Split flat points start … stop−1 (ω fastest, then d, κ, m) into boxes of the file.
 
-    Yields (omega slice, i_m, i_kappa, i_d, slice into the chunk's rows).
+    Each box is a run along ω at one (m, κ, d), or whole ω-lines at one (m, κ) and
+    consecutive d, which one write covers. Yields (omega slice, i_m, i_kappa, d slice,
+    slice into the chunk's rows).
     """
-    n_omega = spec.shape[0]
+    n_omega, n_d = spec.shape[0], spec.shape[3]
     p = start
     while p < stop:
-        run_stop = min(stop, (p // n_omega + 1) * n_omega)
-        i_o, i_m, i_k, i_d = spec.unravel(np.array([p]))
-        o0 = int(i_o[0])
-        yield (
-            slice(o0, o0 + run_stop - p),
-            int(i_m[0]),
-            int(i_k[0]),
-            int(i_d[0]),
-            slice(p - start, run_stop - start),
-        )
+        i_o, i_m, i_k, i_d = (int(i[0]) for i in spec.unravel(np.array([p])))
+        if i_o == 0 and stop - p >= n_omega:
+            lines = min((stop - p) // n_omega, n_d - i_d)  # whole lines, same (m, κ)
+            run_stop = p + lines * n_omega
+            yield (
+                slice(0, n_omega),
+                i_m,
+                i_k,
+                slice(i_d, i_d + lines),
+                slice(p - start, run_stop - start),
+            )
+        else:
+            run_stop = min(stop, (p // n_omega + 1) * n_omega)
+            yield (
+                slice(i_o, i_o + run_stop - p),
+                i_m,
+                i_k,
+                slice(i_d, i_d + 1),
+                slice(p - start, run_stop - start),
+            )
         p = run_stop
 
 
@@ -187,10 +199,13 @@ class MapsWriter:
 
     def add(self, start: int, stop: int, result: dict) -> None:
         """Write the results of flat points start … stop−1."""
-        for o_slice, i_m, i_k, i_d, rows in omega_runs(self.spec, start, stop):
+        for o_slice, i_m, i_k, d_slice, rows in omega_slabs(self.spec, start, stop):
+            box = (o_slice, i_m, i_k, d_slice)
+            shape = (d_slice.stop - d_slice.start, o_slice.stop - o_slice.start)
             for name, var in self.variables.items():
-                var[o_slice, i_m, i_k, i_d] = result[name][rows]
-            self.amplitude[o_slice, i_m, i_k, i_d] = result["tip_amplitude"][rows]
+                values = result[name][rows]  # rows run d-major, ω-minor: to (ω, d, …)
+                var[box] = values.reshape(*shape, *values.shape[1:]).swapaxes(0, 1)
+            self.amplitude[box] = result["tip_amplitude"][rows].reshape(shape).T
 
     def finish(self, attrs: dict, resonances) -> None:
         """Add the resonance maps (``resonances(tip_amplitude)``) and the global attributes,
