@@ -16,7 +16,9 @@ operation, that of :func:`kernels.hht.advance` (no fastmath, no reassociation), 
 results are bitwise those of the single-run kernel; ``tests/test_batch.py`` checks it.
 
 Points need different numbers of steps (Δt_p depends on ω), so the lanes form a pool: a
-lane whose point is done is reduced and refilled with the next point at once.
+lane whose point is done is reduced and refilled with the next point at once. That
+bookkeeping (window starts, samples, ends, refills) runs between blocks of steps inside
+which no lane needs it, and the step itself (:func:`_step`) is a function of its own.
 """
 
 import math
@@ -135,7 +137,6 @@ def run_chunk_batched(
     ``reduce.run_chunk``.
     """
     L = LANES  # a compile-time constant: each lane loop below is one vector
-    S_ = NV * L  # distance between nodes i and i+1
     E, g1, g2, a2 = fixed[0], fixed[1], fixed[2], fixed[5]
     staggered = scheme == hht.SCHEME_STAGGERED
     n_samples = record_periods * S
@@ -243,213 +244,238 @@ def run_chunk_batched(
         if busy == 0:
             break
 
-        # drive phase at t_{n+1} (hht.advance): a rotation for every lane, then the exact
-        # values for the lanes whose own step count reaches a multiple of PHASE_RESYNC
+        # steps every lane can take before it next needs the bookkeeping above: to its
+        # window's start, its next sample (the window's end is one) or its next resync
+        k = hht.PHASE_RESYNC
         for l in range(L):
-            cs, sn = get(B, H_COS * L + l), get(B, H_SIN * L + l)
-            cdt, sdt = get(B, (H_K + hht.K_COS_DT) * L + l), get(B, (H_K + hht.K_SIN_DT) * L + l)
-            put(B, H_COS * L + l, cs * cdt - sn * sdt)
-            put(B, H_SIN * L + l, sn * cdt + cs * sdt)
+            if lane_point[l] >= 0:
+                n = n_lane[l]
+                ahead = n1[l] - n if n < n1[l] else countdown[l]
+                k = min(k, ahead, hht.PHASE_RESYNC - n % hht.PHASE_RESYNC)
         for l in range(L):
-            n_lane[l] += 1
-            if n_lane[l] % hht.PHASE_RESYNC == 0:
-                arg = (
-                    get(B, (H_K + hht.K_OMEGA) * L + l)
-                    * n_lane[l]
-                    * get(B, (H_K + hht.K_DT) * L + l)
-                )
+            if lane_point[l] >= 0 and n_lane[l] >= n1[l]:
+                countdown[l] -= k - 1  # the bookkeeping takes the last one
+        for s in range(k):
+            _step(B, M, E, a2, alpha, g1, g2, staggered, f_lo, n_lane, k if s == k - 1 else 0)
+        for l in range(L):
+            n_lane[l] += k
+
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def _step(B, M, E, a2, alpha, g1, g2, staggered, f_lo, n_lane, resync_at):
+    """One HHT step of every lane (hht.advance, operation for operation).
+
+    ``n_lane`` holds each lane's step count before the block this step belongs to; the
+    exact drive phase replaces the rotation where n_lane + ``resync_at`` is a multiple of
+    PHASE_RESYNC (``resync_at`` > 0 only on a block's last step, the only one that can be).
+    """
+    L = LANES
+    S_ = NV * L
+    NB = N_HEADER * L
+    # drive phase at t_{n+1} (hht.advance): a rotation for every lane, then the exact
+    # values for the lanes whose own step count reaches a multiple of PHASE_RESYNC
+    for l in range(L):
+        cs, sn = get(B, H_COS * L + l), get(B, H_SIN * L + l)
+        cdt, sdt = get(B, (H_K + hht.K_COS_DT) * L + l), get(B, (H_K + hht.K_SIN_DT) * L + l)
+        put(B, H_COS * L + l, cs * cdt - sn * sdt)
+        put(B, H_SIN * L + l, sn * cdt + cs * sdt)
+    if resync_at > 0:  # the last step of a block (run_chunk_batched): n + resync_at
+        for l in range(L):
+            n = n_lane[l] + resync_at
+            if n % hht.PHASE_RESYNC == 0:
+                arg = get(B, (H_K + hht.K_OMEGA) * L + l) * n * get(B, (H_K + hht.K_DT) * L + l)
                 put(B, H_COS * L + l, math.cos(arg))
                 put(B, H_SIN * L + l, math.sin(arg))
-        for l in range(L):
-            omega = get(B, (H_K + hht.K_OMEGA) * L + l)
-            sn = get(B, H_SIN * L + l)
-            opa = get(B, (H_K + hht.K_OPA) * L + l)
-            phi = E * sn
-            phi_dot = E * omega * get(B, H_COS * L + l)
-            phi_dd = -E * omega * omega * sn
-            g_new = a2 * phi + get(B, (H_K + hht.K_DBAR) * L + l) * phi_dot
-            put(B, H_PHIDD * L + l, phi_dd)
-            put(B, H_GNEW * L + l, g_new)
-            put(B, H_GW * L + l, opa * g_new - alpha * get(B, H_GOLD * L + l))
-            put(B, H_P2W * L + l, opa * phi_dd - alpha * get(B, H_P2OLD * L + l))
+    for l in range(L):
+        omega = get(B, (H_K + hht.K_OMEGA) * L + l)
+        sn = get(B, H_SIN * L + l)
+        opa = get(B, (H_K + hht.K_OPA) * L + l)
+        phi = E * sn
+        phi_dot = E * omega * get(B, H_COS * L + l)
+        phi_dd = -E * omega * omega * sn
+        g_new = a2 * phi + get(B, (H_K + hht.K_DBAR) * L + l) * phi_dot
+        put(B, H_PHIDD * L + l, phi_dd)
+        put(B, H_GNEW * L + l, g_new)
+        put(B, H_GW * L + l, opa * g_new - alpha * get(B, H_GOLD * L + l))
+        put(B, H_P2W * L + l, opa * phi_dd - alpha * get(B, H_P2OLD * L + l))
 
-        # r = ℍ·bracket + forcing (hht.advance), and at once the first sweep of ẑ = S⁻¹r
-        # (banded.ul_solve), clamp to tip: row i needs the brackets of nodes i−2 … i+2 and
-        # y_{i+1}, y_{i+2}, all carried in registers; only y is stored
-        if not staggered:
-            for l in range(L):
-                alpha_two_h = alpha * get(B, (H_K + hht.K_TWO_H) * L + l)
-                put(B, H_FCALPHA * L + l, alpha_two_h * get(B, H_FC * L + l))
-        zu = load(B, (H_K + hht.K_ZU) * L)
-        zv = load(B, (H_K + hht.K_ZV) * L)
-        za = load(B, (H_K + hht.K_ZA) * L)
-        p2_w = load(B, H_P2W * L)
-        g_w = load(B, H_GW * L)
-        z4 = _bracket(B, NB + (M - 1) * S_, zu, zv, za)  # z4 … z0: nodes i+2 … i−2
-        z3 = _bracket(B, NB + (M - 2) * S_, zu, zv, za)
-        z2 = _bracket(B, NB + (M - 3) * S_, zu, zv, za)
-        z1 = _bracket(B, NB + (M - 4) * S_, zu, zv, za)
-        o = NB + (M - 1) * S_  # row M−1, then M−2 (f_lo ≤ M−2: both carry the forcing)
-        r = _forced(row_last(z2, z3, z4), B, o, p2_w, g_w)
-        y4 = r
-        store(B, o + V_Y * L, y4)
-        o -= S_
-        r = _forced(row_clamp(z1, z2, z3, z4), B, o, p2_w, g_w)
-        y3 = sweep_row_end(r, load(B, o + (V_F + 1) * L), y4)
-        store(B, o + V_Y * L, y3)
-        for j in range(M - 4):  # rows i = M−3 … 2
-            i = M - 3 - j
-            o = NB + i * S_
-            z0 = _bracket(B, o - 2 * S_, zu, zv, za)
-            r = row_interior(z0, z1, z2, z3, z4)
-            if i >= f_lo:
-                r = _forced(r, B, o, p2_w, g_w)
-            y2 = sweep_row(r, load(B, o + V_F * L), y4, load(B, o + (V_F + 1) * L), y3)
-            store(B, o + V_Y * L, y2)
-            z4, z3, z2, z1 = z3, z2, z1, z0
-            y4, y3 = y3, y2
-        # rows 1 and 0: z1 … z4 now hold the brackets of nodes 0 … 3, y3 and y4 rows 2, 3
-        o = NB + S_
-        r = row_free1(z1, z2, z3, z4)
-        if f_lo <= 1:
+    # r = ℍ·bracket + forcing (hht.advance), and at once the first sweep of ẑ = S⁻¹r
+    # (banded.ul_solve), clamp to tip: row i needs the brackets of nodes i−2 … i+2 and
+    # y_{i+1}, y_{i+2}, all carried in registers; only y is stored
+    if not staggered:
+        for l in range(L):
+            alpha_two_h = alpha * get(B, (H_K + hht.K_TWO_H) * L + l)
+            put(B, H_FCALPHA * L + l, alpha_two_h * get(B, H_FC * L + l))
+    zu = load(B, (H_K + hht.K_ZU) * L)
+    zv = load(B, (H_K + hht.K_ZV) * L)
+    za = load(B, (H_K + hht.K_ZA) * L)
+    p2_w = load(B, H_P2W * L)
+    g_w = load(B, H_GW * L)
+    z4 = _bracket(B, NB + (M - 1) * S_, zu, zv, za)  # z4 … z0: nodes i+2 … i−2
+    z3 = _bracket(B, NB + (M - 2) * S_, zu, zv, za)
+    z2 = _bracket(B, NB + (M - 3) * S_, zu, zv, za)
+    z1 = _bracket(B, NB + (M - 4) * S_, zu, zv, za)
+    o = NB + (M - 1) * S_  # row M−1, then M−2 (f_lo ≤ M−2: both carry the forcing)
+    r = _forced(row_last(z2, z3, z4), B, o, p2_w, g_w)
+    y4 = r
+    store(B, o + V_Y * L, y4)
+    o -= S_
+    r = _forced(row_clamp(z1, z2, z3, z4), B, o, p2_w, g_w)
+    y3 = sweep_row_end(r, load(B, o + (V_F + 1) * L), y4)
+    store(B, o + V_Y * L, y3)
+    for j in range(M - 4):  # rows i = M−3 … 2
+        i = M - 3 - j
+        o = NB + i * S_
+        z0 = _bracket(B, o - 2 * S_, zu, zv, za)
+        r = row_interior(z0, z1, z2, z3, z4)
+        if i >= f_lo:
             r = _forced(r, B, o, p2_w, g_w)
         y2 = sweep_row(r, load(B, o + V_F * L), y4, load(B, o + (V_F + 1) * L), y3)
         store(B, o + V_Y * L, y2)
-        o = NB
-        r = row_free0(z1, z2, z3)
-        if f_lo <= 0:
-            r = _forced(r, B, o, p2_w, g_w)
-        if not staggered:
-            r = plus(r, load(B, H_FCALPHA * L))
-        y1 = sweep_row(r, load(B, o + V_F * L), y3, load(B, o + (V_F + 1) * L), y2)
-        # the second sweep starts at the tip: ẑ₀ first, for the contact
-        x0 = back_row_tip(y1, load(B, o + (V_F + 2) * L))
-        store(B, H_Z0 * L, x0)
+        z4, z3, z2, z1 = z3, z2, z1, z0
+        y4, y3 = y3, y2
+    # rows 1 and 0: z1 … z4 now hold the brackets of nodes 0 … 3, y3 and y4 rows 2, 3
+    o = NB + S_
+    r = row_free1(z1, z2, z3, z4)
+    if f_lo <= 1:
+        r = _forced(r, B, o, p2_w, g_w)
+    y2 = sweep_row(r, load(B, o + V_F * L), y4, load(B, o + (V_F + 1) * L), y3)
+    store(B, o + V_Y * L, y2)
+    o = NB
+    r = row_free0(z1, z2, z3)
+    if f_lo <= 0:
+        r = _forced(r, B, o, p2_w, g_w)
+    if not staggered:
+        r = plus(r, load(B, H_FCALPHA * L))
+    y1 = sweep_row(r, load(B, o + V_F * L), y3, load(B, o + (V_F + 1) * L), y2)
+    # the second sweep starts at the tip: ẑ₀ first, for the contact
+    x0 = back_row_tip(y1, load(B, o + (V_F + 2) * L))
+    store(B, H_Z0 * L, x0)
 
-        # contact: hht.solve_gap without branches (the same arithmetic on each path)
-        ur = NB + V_U * L
+    # contact: hht.solve_gap without branches (the same arithmetic on each path)
+    ur = NB + V_U * L
+    for l in range(L):
+        dt_l = get(B, (H_K + hht.K_DT) * L + l)
+        c1_l = get(B, (H_K + hht.K_C1) * L + l)
+        bdt2_l = get(B, (H_K + hht.K_BDT2) * L + l)
+        fc = get(B, H_FC * L + l)
+        x = get(B, H_X * L + l)
+        u0_pred = (
+            get(B, ur + l)
+            + dt_l * get(B, NB + V_V * L + l)
+            + c1_l * get(B, NB + V_A * L + l)
+            + bdt2_l * get(B, H_Z0 * L + l)
+        )
+        # staggered: the slider frozen at x_n (x_pred = x, no α-term); a select, not a
+        # branch, so that the loop stays one basic block and vectorises
+        x_pred = x + dt_l * get(B, H_XD * L + l) + c1_l * get(B, H_XA * L + l)
+        p_mono = u0_pred - x_pred + bdt2_l * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
+        p_stag = u0_pred - x
+        p = p_stag if staggered else p_mono
+        qk = get(B, (H_K + hht.K_QK) * L + l)
+        inv = get(B, (H_K + hht.K_INV_1PQK) * L + l)
+        kappa = get(B, (H_K + hht.K_KAPPA) * L + l)
+        s_hi = (p + qk * g2) * inv
+        s_lo = (p - qk * g1) * inv
+        s = s_hi if p > g2 else (s_lo if p < -g1 else p)
+        fc_hi = kappa * (s - g2)
+        fc_lo = kappa * (s + g1)
+        put(B, H_FCNEW * L + l, fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0))
+        finite = abs(s) < 1e300
+        put(B, H_BAD * L + l, max(get(B, H_BAD * L + l), 0.0 if finite else 1.0))
+
+    # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
+    # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (hht.advance)
+    for l in range(L):
+        put(B, H_CFC * L + l, get(B, (H_K + hht.K_CF) * L + l) * get(B, H_FCNEW * L + l))
+    cfc = load(B, H_CFC * L)  # k_*: per-lane constants of hht, one tuple each
+    k_dt = load(B, (H_K + hht.K_DT) * L)
+    k_c1 = load(B, (H_K + hht.K_C1) * L)
+    k_c2 = load(B, (H_K + hht.K_C2) * L)
+    k_bdt2 = load(B, (H_K + hht.K_BDT2) * L)
+    k_gdt = load(B, (H_K + hht.K_GDT) * L)
+    _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+    o = NB + S_
+    x1 = back_row_next(
+        load(B, o + V_Y * L), load(B, o + (V_F + 2) * L), load(B, o + (V_F + 3) * L), x0
+    )
+    _update(B, o, x1, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+    for i in range(2, M):
+        o = NB + i * S_
+        x2 = back_row(
+            load(B, o + V_Y * L),
+            load(B, o + (V_F + 2) * L),
+            load(B, o + (V_F + 4) * L),
+            x0,
+            load(B, o + (V_F + 3) * L),
+            x1,
+        )
+        _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+        x0, x1 = x1, x2
+    # slider
+    if staggered:
         for l in range(L):
             dt_l = get(B, (H_K + hht.K_DT) * L + l)
-            c1_l = get(B, (H_K + hht.K_C1) * L + l)
-            bdt2_l = get(B, (H_K + hht.K_BDT2) * L + l)
-            fc = get(B, H_FC * L + l)
+            xa_new = get(B, H_FCNEW * L + l) * get(B, (H_K + hht.K_INV_M) * L + l)
             x = get(B, H_X * L + l)
-            u0_pred = (
-                get(B, ur + l)
-                + dt_l * get(B, NB + V_V * L + l)
-                + c1_l * get(B, NB + V_A * L + l)
-                + bdt2_l * get(B, H_Z0 * L + l)
-            )
-            # staggered: the slider frozen at x_n (x_pred = x, no α-term); a select, not a
-            # branch, so that the loop stays one basic block and vectorises
-            x_pred = x + dt_l * get(B, H_XD * L + l) + c1_l * get(B, H_XA * L + l)
-            p_mono = u0_pred - x_pred + bdt2_l * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
-            p_stag = u0_pred - x
-            p = p_stag if staggered else p_mono
-            qk = get(B, (H_K + hht.K_QK) * L + l)
-            inv = get(B, (H_K + hht.K_INV_1PQK) * L + l)
-            kappa = get(B, (H_K + hht.K_KAPPA) * L + l)
-            s_hi = (p + qk * g2) * inv
-            s_lo = (p - qk * g1) * inv
-            s = s_hi if p > g2 else (s_lo if p < -g1 else p)
-            fc_hi = kappa * (s - g2)
-            fc_lo = kappa * (s + g1)
-            put(B, H_FCNEW * L + l, fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0))
-            finite = abs(s) < 1e300
-            put(B, H_BAD * L + l, max(get(B, H_BAD * L + l), 0.0 if finite else 1.0))
-
-        # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
-        # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (hht.advance)
+            x_new = 2.0 * x - get(B, H_XPREV * L + l) + dt_l * dt_l * xa_new
+            put(B, H_XD * L + l, (x_new - x) / dt_l + 0.5 * dt_l * xa_new)
+            put(B, H_XPREV * L + l, x)
+            put(B, H_X * L + l, x_new)
+            put(B, H_XA * L + l, xa_new)
+    else:
         for l in range(L):
-            put(B, H_CFC * L + l, get(B, (H_K + hht.K_CF) * L + l) * get(B, H_FCNEW * L + l))
-        cfc = load(B, H_CFC * L)  # k_*: per-lane constants of hht, one tuple each
-        k_dt = load(B, (H_K + hht.K_DT) * L)
-        k_c1 = load(B, (H_K + hht.K_C1) * L)
-        k_c2 = load(B, (H_K + hht.K_C2) * L)
-        k_bdt2 = load(B, (H_K + hht.K_BDT2) * L)
-        k_gdt = load(B, (H_K + hht.K_GDT) * L)
-        _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
-        o = NB + S_
-        x1 = back_row_next(
-            load(B, o + V_Y * L), load(B, o + (V_F + 2) * L), load(B, o + (V_F + 3) * L), x0
-        )
-        _update(B, o, x1, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
-        for i in range(2, M):
-            o = NB + i * S_
-            x2 = back_row(
-                load(B, o + V_Y * L),
-                load(B, o + (V_F + 2) * L),
-                load(B, o + (V_F + 4) * L),
-                x0,
-                load(B, o + (V_F + 3) * L),
-                x1,
-            )
-            _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
-            x0, x1 = x1, x2
-        # slider
-        if staggered:
-            for l in range(L):
-                dt_l = get(B, (H_K + hht.K_DT) * L + l)
-                xa_new = get(B, H_FCNEW * L + l) * get(B, (H_K + hht.K_INV_M) * L + l)
-                x = get(B, H_X * L + l)
-                x_new = 2.0 * x - get(B, H_XPREV * L + l) + dt_l * dt_l * xa_new
-                put(B, H_XD * L + l, (x_new - x) / dt_l + 0.5 * dt_l * xa_new)
-                put(B, H_XPREV * L + l, x)
-                put(B, H_X * L + l, x_new)
-                put(B, H_XA * L + l, xa_new)
-        else:
-            for l in range(L):
-                dt_l = get(B, (H_K + hht.K_DT) * L + l)
-                inv_m = get(B, (H_K + hht.K_INV_M) * L + l)
-                fc_new = get(B, H_FCNEW * L + l)
-                x = get(B, H_X * L + l)
-                xa = get(B, H_XA * L + l)
-                opa = get(B, (H_K + hht.K_OPA) * L + l)
-                xa_new = opa * fc_new * inv_m - get(B, (H_K + hht.K_ALPHA_M) * L + l) * get(
-                    B, H_FC * L + l
-                )
-                put(
-                    B,
-                    H_X * L + l,
-                    x
-                    + (
-                        dt_l * get(B, H_XD * L + l)
-                        + get(B, (H_K + hht.K_C1) * L + l) * xa
-                        + get(B, (H_K + hht.K_BDT2) * L + l) * xa_new
-                    ),
-                )
-                add(
-                    B,
-                    H_XD * L + l,
-                    (
-                        get(B, (H_K + hht.K_C2) * L + l) * xa
-                        + get(B, (H_K + hht.K_GDT) * L + l) * xa_new
-                    ),
-                )
-                put(B, H_XA * L + l, xa_new)
-
-        # statistics (hht.advance), then this step's values become the old ones
-        T = H_STATS * L
-        for l in range(L):
-            tip = get(B, ur + l)
-            x = get(B, H_X * L + l)
+            dt_l = get(B, (H_K + hht.K_DT) * L + l)
+            inv_m = get(B, (H_K + hht.K_INV_M) * L + l)
             fc_new = get(B, H_FCNEW * L + l)
-            fc = get(B, H_FC * L + l)
-            add(B, T + hht.T_STEPS * L + l, 1.0)
-            add(B, T + hht.T_TIP_SQ * L + l, tip * tip)
-            put(B, T + hht.T_TIP_MIN * L + l, min(get(B, T + hht.T_TIP_MIN * L + l), tip))
-            put(B, T + hht.T_TIP_MAX * L + l, max(get(B, T + hht.T_TIP_MAX * L + l), tip))
-            put(B, T + hht.T_X_MIN * L + l, min(get(B, T + hht.T_X_MIN * L + l), x))
-            put(B, T + hht.T_X_MAX * L + l, max(get(B, T + hht.T_X_MAX * L + l), x))
-            touching = 1.0 if fc_new != 0.0 else 0.0
-            was_free = 1.0 if fc == 0.0 else 0.0
-            add(B, T + hht.T_CONTACT_STEPS * L + l, touching)
-            add(B, T + hht.T_IMPACTS * L + l, touching * was_free)
-            put(B, T + hht.T_FC_POS_MAX * L + l, max(get(B, T + hht.T_FC_POS_MAX * L + l), fc_new))
-            put(B, T + hht.T_FC_NEG_MAX * L + l, max(get(B, T + hht.T_FC_NEG_MAX * L + l), -fc_new))
-            put(B, H_FC * L + l, fc_new)
-            put(B, H_GOLD * L + l, get(B, H_GNEW * L + l))
-            put(B, H_P2OLD * L + l, get(B, H_PHIDD * L + l))
+            x = get(B, H_X * L + l)
+            xa = get(B, H_XA * L + l)
+            opa = get(B, (H_K + hht.K_OPA) * L + l)
+            xa_new = opa * fc_new * inv_m - get(B, (H_K + hht.K_ALPHA_M) * L + l) * get(
+                B, H_FC * L + l
+            )
+            put(
+                B,
+                H_X * L + l,
+                x
+                + (
+                    dt_l * get(B, H_XD * L + l)
+                    + get(B, (H_K + hht.K_C1) * L + l) * xa
+                    + get(B, (H_K + hht.K_BDT2) * L + l) * xa_new
+                ),
+            )
+            add(
+                B,
+                H_XD * L + l,
+                (
+                    get(B, (H_K + hht.K_C2) * L + l) * xa
+                    + get(B, (H_K + hht.K_GDT) * L + l) * xa_new
+                ),
+            )
+            put(B, H_XA * L + l, xa_new)
+
+    # statistics (hht.advance), then this step's values become the old ones
+    T = H_STATS * L
+    for l in range(L):
+        tip = get(B, ur + l)
+        x = get(B, H_X * L + l)
+        fc_new = get(B, H_FCNEW * L + l)
+        fc = get(B, H_FC * L + l)
+        add(B, T + hht.T_STEPS * L + l, 1.0)
+        add(B, T + hht.T_TIP_SQ * L + l, tip * tip)
+        put(B, T + hht.T_TIP_MIN * L + l, min(get(B, T + hht.T_TIP_MIN * L + l), tip))
+        put(B, T + hht.T_TIP_MAX * L + l, max(get(B, T + hht.T_TIP_MAX * L + l), tip))
+        put(B, T + hht.T_X_MIN * L + l, min(get(B, T + hht.T_X_MIN * L + l), x))
+        put(B, T + hht.T_X_MAX * L + l, max(get(B, T + hht.T_X_MAX * L + l), x))
+        touching = 1.0 if fc_new != 0.0 else 0.0
+        was_free = 1.0 if fc == 0.0 else 0.0
+        add(B, T + hht.T_CONTACT_STEPS * L + l, touching)
+        add(B, T + hht.T_IMPACTS * L + l, touching * was_free)
+        put(B, T + hht.T_FC_POS_MAX * L + l, max(get(B, T + hht.T_FC_POS_MAX * L + l), fc_new))
+        put(B, T + hht.T_FC_NEG_MAX * L + l, max(get(B, T + hht.T_FC_NEG_MAX * L + l), -fc_new))
+        put(B, H_FC * L + l, fc_new)
+        put(B, H_GOLD * L + l, get(B, H_GNEW * L + l))
+        put(B, H_P2OLD * L + l, get(B, H_PHIDD * L + l))
 
 
 @njit(nogil=True, cache=True)
