@@ -6,6 +6,6 @@
 
 import numba as _numba
 
-# The batched kernel (kernels/batch.py) relies on LLVM's SLP vectoriser, which Numba leaves
+# The batched kernel (kernels/block.py) relies on LLVM's SLP vectoriser, which Numba leaves
 # off by default. It changes no result: without fastmath LLVM keeps every IEEE operation.
 _numba.config.SLP_VECTORIZE = 1

@@ -183,7 +183,7 @@ def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, 
     return k, lu, w, fa, fb, st, u, v, a
 
 
-# --- the step's per-node arithmetic, shared with kernels.batch (through lanes.lanewise) ---
+# --- the step's per-node arithmetic, shared with kernels.block (through lanes.lanewise) ---
 @njit(nogil=True, cache=True, inline="always")
 def bracket(zu, u, zv, v, za, a):
     """(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v), over h⁴: the vector ℍ acts on (module docstring)."""
