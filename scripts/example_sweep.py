@@ -1,7 +1,7 @@
 """An example sweep of the full (ω, m, κ, d) grid: the place to start your own.
 
 116 drive frequencies × 4 slider masses × 5 stop stiffnesses × 3 viscosities = 6960 points.
-On this project's 2-core machine it takes a few minutes; on a dask cluster pass its address:
+On this project's 2-core machine it takes about 70 s; on a dask cluster pass its address:
 
     python scripts/example_sweep.py --out maps_full.nc [--scheduler tcp://HOST:8786]
 
