@@ -133,7 +133,8 @@ def step(B, M, E, a2, alpha, g1, g2, staggered, f_lo, n_lane, resync_at):
 
     # r = ℍ·bracket + forcing (hht.advance), and at once the first sweep of ẑ = S⁻¹r
     # (banded.ul_solve), clamp to tip: row i needs the brackets of nodes i−2 … i+2 and
-    # y_{i+1}, y_{i+2}, all carried in registers; only y is stored
+    # y_{i+1}, y_{i+2}, all carried in registers; only y is stored. (hht.advance calls
+    # h_matvec with scale 1.0: an exact multiply, left out here.)
     if not staggered:
         for l in range(L):
             alpha_two_h = alpha * get(B, (H_K + hht.K_TWO_H) * L + l)
@@ -257,33 +258,31 @@ def step(B, M, E, a2, alpha, g1, g2, staggered, f_lo, n_lane, resync_at):
             put(B, H_XA * L + l, xa_new)
     else:
         for l in range(L):
-            dt_l = get(B, (H_K + hht.K_DT) * L + l)
-            inv_m = get(B, (H_K + hht.K_INV_M) * L + l)
             fc_new = get(B, H_FCNEW * L + l)
-            x = get(B, H_X * L + l)
             xa = get(B, H_XA * L + l)
             opa = get(B, (H_K + hht.K_OPA) * L + l)
+            inv_m = get(B, (H_K + hht.K_INV_M) * L + l)
             xa_new = opa * fc_new * inv_m - get(B, (H_K + hht.K_ALPHA_M) * L + l) * get(
                 B, H_FC * L + l
             )
-            put(
-                B,
-                H_X * L + l,
-                x
-                + (
-                    dt_l * get(B, H_XD * L + l)
-                    + get(B, (H_K + hht.K_C1) * L + l) * xa
-                    + get(B, (H_K + hht.K_BDT2) * L + l) * xa_new
-                ),
+            x = hht.newmark_u(
+                get(B, H_X * L + l),
+                get(B, (H_K + hht.K_DT) * L + l),
+                get(B, H_XD * L + l),
+                get(B, (H_K + hht.K_C1) * L + l),
+                xa,
+                get(B, (H_K + hht.K_BDT2) * L + l),
+                xa_new,
             )
-            add(
-                B,
-                H_XD * L + l,
-                (
-                    get(B, (H_K + hht.K_C2) * L + l) * xa
-                    + get(B, (H_K + hht.K_GDT) * L + l) * xa_new
-                ),
+            xd = hht.newmark_v(
+                get(B, H_XD * L + l),
+                get(B, (H_K + hht.K_C2) * L + l),
+                xa,
+                get(B, (H_K + hht.K_GDT) * L + l),
+                xa_new,
             )
+            put(B, H_X * L + l, x)
+            put(B, H_XD * L + l, xd)
             put(B, H_XA * L + l, xa_new)
 
     # statistics (hht.advance), then this step's values become the old ones

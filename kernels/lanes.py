@@ -19,7 +19,7 @@ from numba.extending import intrinsic
 WIDTH = 8  # one AVX-512 vector of float64
 
 
-def _flat_float_array(B, o):
+def _flat_array_and_index(B, o):
     return isinstance(B, types.Array) and B.ndim == 1 and isinstance(o, types.Integer)
 
 
@@ -27,7 +27,7 @@ def _flat_float_array(B, o):
 def get(typingctx, B, o):
     """B[o] for a 1-d array and an index known to be ≥ 0 (no wraparound, no bounds check,
     as everywhere in Numba by default)."""
-    if not _flat_float_array(B, o):
+    if not _flat_array_and_index(B, o):
         return None
 
     def codegen(context, builder, sig, args):
@@ -40,7 +40,7 @@ def get(typingctx, B, o):
 @intrinsic
 def put(typingctx, B, o, x):
     """B[o] = x, as :func:`get`."""
-    if not _flat_float_array(B, o):
+    if not _flat_array_and_index(B, o):
         return None
 
     def codegen(context, builder, sig, args):
