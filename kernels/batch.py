@@ -98,15 +98,9 @@ def run_chunk_batched(
     counters = np.zeros((N_LANE_INT, L), dtype=np.int64)  # per-lane counters, rows LN_*
     counters[LN_POINT] = -1
     lane_f = np.zeros((N_LANE_FLOAT, L))  # per-lane Δt_p and slider at the window's start
-    lane_point, n_lane, n1, total = (
-        counters[LN_POINT],
-        counters[LN_N],
-        counters[LN_N1],
-        counters[LN_TOTAL],
+    lane_point, n_lane, n1, total, every, countdown, written, lane_code, lane_dt, x_start = (
+        _lane_rows(counters, lane_f)
     )
-    every, countdown, written = counters[LN_EVERY], counters[LN_COUNTDOWN], counters[LN_WRITTEN]
-    lane_code = counters[LN_CODE]
-    lane_dt, x_start = lane_f[LF_DT], lane_f[LF_XSTART]
     config = (M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution)
     out = (tips, summary, strobe, periods, codes)
     samples = np.zeros((L, n_samples + 1, 3))
@@ -216,14 +210,9 @@ def _fill_lane(B, NB, l, points, order, next_point, fixed, config, counters, lan
     E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
     M, scheme, forcing, alpha, dt, transient_periods, record_periods, S, max_resolution = config
     tips, summary, strobe, periods, codes = out
-    lane_point, n_lane, n1, total = (
-        counters[LN_POINT],
-        counters[LN_N],
-        counters[LN_N1],
-        counters[LN_TOTAL],
+    lane_point, n_lane, n1, total, every, countdown, written, lane_code, lane_dt, x_start = (
+        _lane_rows(counters, lane_f)
     )
-    every, countdown, written = counters[LN_EVERY], counters[LN_COUNTDOWN], counters[LN_WRITTEN]
-    lane_code, lane_dt, x_start = counters[LN_CODE], lane_f[LF_DT], lane_f[LF_XSTART]
     while next_point < points.shape[0]:
         p = order[next_point]
         next_point += 1
@@ -283,6 +272,23 @@ def _fill_lane(B, NB, l, points, order, next_point, fixed, config, counters, lan
         return next_point, 1
     lane_point[l] = -1
     return next_point, 0
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _lane_rows(counters, lane_f):
+    """The pool's per-lane rows, views in the order of LN_* then LF_*."""
+    return (
+        counters[LN_POINT],
+        counters[LN_N],
+        counters[LN_N1],
+        counters[LN_TOTAL],
+        counters[LN_EVERY],
+        counters[LN_COUNTDOWN],
+        counters[LN_WRITTEN],
+        counters[LN_CODE],
+        lane_f[LF_DT],
+        lane_f[LF_XSTART],
+    )
 
 
 @njit(nogil=True, cache=True)
