@@ -122,7 +122,7 @@ def _progress_bar(total: int, initial: int, enabled: bool):
 
 def _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed) -> float:
     """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
-    time the computing started (after the kernels are warm)."""
+    seconds it took, from when the kernels were warm."""
     from distributed import as_completed
 
     from sweep.compute import warm_kernels
@@ -162,7 +162,7 @@ def _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed)
             maps.add(lo, hi, result)
             bar.update(hi - lo)
             fut.release()
-    return start_time
+    return time.perf_counter() - start_time
 
 
 def run(
@@ -234,16 +234,12 @@ def run(
     }
     for name, value in {**spec.fixed, **spec.numerics}.items():
         attrs[name] = value
-    start_time = time.perf_counter()
     # the file being filled lives in the parts folder: a killed sweep leaves nothing beside it
     with atomic_path(store, chunks.parts) as tmp, MapsWriter(tmp, spec) as maps:
         for i in sorted(done):
             maps.add(*chunks.chunk_range(i), chunks.read_chunk(i))
         if todo:
-            start_time = _compute(
-                spec, chunks, todo, scheduler, done_points, progress, maps, failed
-            )
-        elapsed = time.perf_counter() - start_time
+            elapsed = _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed)
         maps.finish({**attrs, "failed_chunks": len(failed)}, lambda a: resonance_maps(spec, a))
     if failed:
         log.warning("%d chunk(s) failed; rerun the same sweep to retry them", len(failed))

@@ -127,22 +127,17 @@ def omega_slabs(spec: SweepSpec, start: int, stop: int):
         if i_o == 0 and stop - p >= n_omega:
             lines = min((stop - p) // n_omega, n_d - i_d)  # whole lines, same (m, κ)
             run_stop = p + lines * n_omega
-            yield (
-                slice(0, n_omega),
-                i_m,
-                i_k,
-                slice(i_d, i_d + lines),
-                slice(p - start, run_stop - start),
-            )
         else:
+            lines = 1
             run_stop = min(stop, (p // n_omega + 1) * n_omega)
-            yield (
-                slice(i_o, i_o + run_stop - p),
-                i_m,
-                i_k,
-                slice(i_d, i_d + 1),
-                slice(p - start, run_stop - start),
-            )
+        o_stop = i_o + (run_stop - p) // lines
+        yield (
+            slice(i_o, o_stop),
+            i_m,
+            i_k,
+            slice(i_d, i_d + lines),
+            slice(p - start, run_stop - start),
+        )
         p = run_stop
 
 
