@@ -205,15 +205,13 @@ def step(B, M, E, a2, alpha, g1, g2, staggered, f_lo, n_lane, resync_at):
         p_mono = u0_pred - x_pred + bdt2_l * get(B, (H_K + hht.K_ALPHA_M) * L + l) * fc
         p_stag = u0_pred - x
         p = p_stag if staggered else p_mono
-        qk = get(B, (H_K + hht.K_QK) * L + l)
-        inv = get(B, (H_K + hht.K_INV_1PQK) * L + l)
-        kappa = get(B, (H_K + hht.K_KAPPA) * L + l)
-        s_hi = (p + qk * g2) * inv
-        s_lo = (p - qk * g1) * inv
-        s = s_hi if p > g2 else (s_lo if p < -g1 else p)
-        fc_hi = kappa * (s - g2)
-        fc_lo = kappa * (s + g1)
-        put(B, H_FCNEW * L + l, fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0))
+        q = get(B, (H_K + hht.K_Q) * L + l)
+        inv = get(B, (H_K + hht.K_INV_Q_KAPPA) * L + l)
+        fc_hi = (p - g2) * inv
+        fc_lo = (p + g1) * inv
+        fc_new = fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0)
+        s = p - q * fc_new  # p − q·0 = p when free, as hht.solve_gap returns
+        put(B, H_FCNEW * L + l, fc_new)
         finite = abs(s) < 1e300
         put(B, H_BAD * L + l, max(get(B, H_BAD * L + l), 0.0 if finite else 1.0))
 

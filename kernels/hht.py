@@ -46,7 +46,7 @@ K_ZU, K_ZV, K_ZA = 5, 6, 7  # bracket of r = zu·u + zv·v + za·a, with 1/h⁴ 
 K_ALPHA, K_OPA, K_TWO_H = 8, 9, 10  # α, 1+α, 2/h
 K_A2, K_DBAR, K_E, K_OMEGA = 11, 12, 13, 14
 K_KAPPA, K_G1, K_G2, K_INV_M, K_ALPHA_M = 15, 16, 17, 18, 19  # …, 1/m, α/m
-K_QK, K_INV_1PQK, K_CF = 20, 21, 22  # qκ, 1/(1+qκ), factor of fc in the new acceleration
+K_Q, K_INV_Q_KAPPA, K_CF = 20, 21, 22  # q, 1/(q + 1/κ), factor of fc in the new acceleration
 K_COS_DT, K_SIN_DT = 23, 24  # rotation by ωΔt
 K_SCHEME, K_FORCING, K_F_LO, K_H = 25, 26, 27, 28  # K_F_LO: first row the forcing touches
 K_M_SLIDER = 29
@@ -159,7 +159,8 @@ def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, 
     k[K_A2], k[K_DBAR], k[K_E], k[K_OMEGA] = a2, dbar, E, omega
     k[K_KAPPA], k[K_G1], k[K_G2] = kappa, g1, g2
     k[K_INV_M], k[K_ALPHA_M], k[K_M_SLIDER] = 1.0 / m, alpha / m, m
-    k[K_QK], k[K_INV_1PQK], k[K_CF] = q * kappa, 1.0 / (1.0 + q * kappa), cf
+    # 1/(q + 1/κ), not 1/(1 + qκ): NOTES §5's stable form, exact up to κ = ∞ (solve_gap)
+    k[K_Q], k[K_INV_Q_KAPPA], k[K_CF] = q, 1.0 / (q + 1.0 / kappa), cf
     k[K_COS_DT], k[K_SIN_DT] = math.cos(omega * dt), math.sin(omega * dt)
     k[K_SCHEME], k[K_FORCING], k[K_F_LO], k[K_H] = scheme, forcing, f_lo, h
 
@@ -225,14 +226,20 @@ def contact_force(s, kappa, g1, g2):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def solve_gap(p, qk, inv_1pqk, kappa, g1, g2):
-    """Root of s = p − q·fc(s) (NOTES §5): unique since fc is nondecreasing and q > 0."""
+def solve_gap(p, q, inv_q_kappa, g1, g2):
+    """Root of s = p − q·fc(s) (NOTES §5): unique since fc is nondecreasing and q > 0.
+
+    The force comes first, fc = (p − g2)/(q + 1/κ), then s = p − q·fc: the textbook
+    s = (p + qκ·g2)/(1 + qκ), fc = κ(s − g2) cancels catastrophically once qκ ≳ 1e16 (at
+    κ = 1e25 it gave fc = 0, the stops ignored). This form tends to the Signorini limit
+    fc = (p − g2)/q as κ → ∞. Returns (s, fc).
+    """
     if p > g2:
-        s = (p + qk * g2) * inv_1pqk
-        return s, kappa * (s - g2)
+        fc = (p - g2) * inv_q_kappa
+        return p - q * fc, fc
     if p < -g1:
-        s = (p - qk * g1) * inv_1pqk
-        return s, kappa * (s + g1)
+        fc = (p + g1) * inv_q_kappa
+        return p - q * fc, fc
     return p, 0.0
 
 
@@ -299,7 +306,7 @@ def sample_state(k, st, u, v, a, fa, fb, energy, row, snap, rel, hrel):
 
     Recorded displacements are true ones: u = ū + ηφ in the paper variant (η(0) = 0, so
     the tip is ū₀ either way). Energies (NOTES §2) are those whose balance the run keeps:
-    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²], slider ½mẋ²;
+    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ, slider ½mẋ²;
     w = u − φ (consistent) or ū (paper). Without ``energy`` those columns are NaN.
     """
     M = u.shape[0]
@@ -330,11 +337,12 @@ def sample_state(k, st, u, v, a, fa, fb, energy, row, snap, rel, hrel):
         ela = 0.0
         for i in range(M):
             ela -= 0.5 * k[K_A2] * weight(i, h) * rel[i] * hrel[i]
-        s = u[0] - x
-        pen2 = max(s - k[K_G2], 0.0) ** 2 + max(-s - k[K_G1], 0.0) ** 2
+        # ½κ·pen² written as ½fc²/κ (pen = |fc|/κ): exact at any κ, where ½κ(s − g)² would
+        # multiply the rounding of s − g by κ (κ = 1e300: 1e267 of energy from nothing)
+        fc = st[S_FC]
         row[F_KIN] = kin
         row[F_ELA] = ela
-        row[F_CON] = 0.5 * k[K_KAPPA] * pen2
+        row[F_CON] = 0.5 * fc * (fc / k[K_KAPPA])
         row[F_SLK] = 0.5 * k[K_M_SLIDER] * st[S_XD] ** 2
         row[F_WSUP] = st[S_WSUP]
         row[F_WVIS] = st[S_WVIS]
@@ -358,7 +366,7 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
     alpha, opa, two_h = k[K_ALPHA], k[K_OPA], k[K_TWO_H]
     a2, dbar, E, omega = k[K_A2], k[K_DBAR], k[K_E], k[K_OMEGA]
     kappa, g1, g2, inv_m, alpha_m = k[K_KAPPA], k[K_G1], k[K_G2], k[K_INV_M], k[K_ALPHA_M]
-    qk, inv_1pqk, cf = k[K_QK], k[K_INV_1PQK], k[K_CF]
+    q, inv_q_kappa, cf = k[K_Q], k[K_INV_Q_KAPPA], k[K_CF]
     cos_dt, sin_dt = k[K_COS_DT], k[K_SIN_DT]
     staggered = k[K_SCHEME] == SCHEME_STAGGERED
     f_lo = int(k[K_F_LO])
@@ -424,7 +432,7 @@ def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps
         else:
             x_pred = x + dt * xd + c1 * xa
             p = u0_pred - x_pred + bdt2 * alpha_m * fc
-        s, fc_new = solve_gap(p, qk, inv_1pqk, kappa, g1, g2)
+        s, fc_new = solve_gap(p, q, inv_q_kappa, g1, g2)
         if not (abs(s) < 1e300):
             code = status.NONFINITE
             break
