@@ -13,7 +13,7 @@ import pytest
 import sweep
 from benchmarks.baselines import CASE, numpy_hht, radau
 from benchmarks.conftest import record
-from kernels import reduce, window
+from kernels import cancel, reduce, window
 from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
 from sweep.grid import make_spec
@@ -40,6 +40,7 @@ def chunk_args(points, nm):
         nm["period_tol"],
         0.0,
         *out,
+        cancel.new_flag(),
     )
 
 
@@ -86,7 +87,7 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
     all_chunks()
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
     record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
-    assert all(np.isfinite(args[-4][:, 0]).all() for args in chunks)
+    assert all(np.isfinite(args[-5][:, 0]).all() for args in chunks)
 
 
 def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from kernels import hht, status
+from kernels import cancel, hht, status
 from kernels.block import (
     H_BAD,
     H_COS,
@@ -71,6 +71,7 @@ def run_chunk_batched(
     strobe,
     periods,
     codes,
+    stop,
 ):
     """``reduce.run_chunk`` with LANES points advanced in lockstep, bitwise the same.
 
@@ -78,7 +79,9 @@ def run_chunk_batched(
     window ends the lane is reduced (``window.finish_point``) and refilled, so lanes never
     wait for each other; only the last points of a chunk leave lanes idle.
     points: (n, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2); outputs as
-    ``reduce.run_chunk``.
+    ``reduce.run_chunk``. ``stop`` is a ``kernels.cancel`` flag, read between blocks of
+    steps: returns 1 if it stopped the chunk part-way (the outputs are then incomplete), 0
+    when every point is done.
     """
     L = LANES  # a compile-time constant: each lane loop below is one vector
     E, g1, g2, a2 = fixed[0], fixed[1], fixed[2], fixed[5]
@@ -108,6 +111,8 @@ def run_chunk_batched(
     next_point = 0
     f_lo = M - 2 if forcing == hht.FORCING_CONSISTENT else 0
     while True:
+        if cancel.raised(stop):
+            return 1
         # per-lane bookkeeping after the last step: end of transient, samples, end of the
         # window; a lane that is done (or has never run) is reduced and takes the next point
         busy = 0
@@ -180,7 +185,7 @@ def run_chunk_batched(
             elif lane_point[l] >= 0:
                 busy += 1
         if busy == 0:
-            break
+            return 0
 
         # steps every lane can take before it next needs the bookkeeping above: to its
         # window's start, its next sample (the window's end is one) or its next resync

@@ -9,7 +9,7 @@ window helpers, so callers need one import.
 import numpy as np
 from numba import njit
 
-from kernels import hht, status
+from kernels import cancel, hht, status
 from kernels.batch import run_chunk_batched
 from kernels.window import (
     N_STROBE_COMPONENTS,
@@ -41,12 +41,15 @@ def run_chunk(
     strobe,
     periods,
     codes,
+    stop,
 ):
     """Run every point of a chunk one after the other with the single-run kernel.
 
     points: (n, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2).
     Outputs: tips (n, record_periods·samples_per_period) tip samples of the window;
     summary (n, N_SUMMARY); strobe (n, record_periods + 1, 3); periods (n,); codes (n,).
+    ``stop``: a ``kernels.cancel`` flag, read before each point; returns 1 if it stopped
+    the chunk part-way, 0 when every point is done.
     The reference for :func:`run_chunk_batched`, which gives the same bits faster.
     """
     E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
@@ -61,6 +64,8 @@ def run_chunk(
     scratch_a = np.empty(M)
     scratch_b = np.empty(M)
     for p in range(points.shape[0]):
+        if cancel.raised(stop):
+            return 1
         omega, m, kappa, d = points[p, 0], points[p, 1], points[p, 2], points[p, 3]
         dtp, steps = point_time_step(omega, dt, S, kappa, m, M, max_resolution)
         k, lu, w, fa, fb, st, u, v, a = hht.prepare(
@@ -133,6 +138,7 @@ def run_chunk(
             periods,
             codes,
         )
+    return 0
 
 
 __all__ = [

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kernels import reduce, status, window
+from kernels import cancel, reduce, status, window
 
 FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])  # E, g1, g2, x0, xdot0, a2
 S = 32
@@ -27,6 +27,7 @@ def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=
         1e-3,
         0.0,
         *out,
+        cancel.new_flag(),
     )
     return out
 
