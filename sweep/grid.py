@@ -10,13 +10,14 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from numbers import Integral, Real
 from pathlib import Path
 
 import numpy as np
 
-from sweep import params
+from sweep import limits, params
+from sweep.limits import SweepEstimate, check_limits, check_sweep, sweep_estimate
 
 AXES = ("omega", "m", "kappa", "d")
 FIXED_NAMES = tuple(n for n in params.MODEL_NAMES if n not in AXES)
@@ -53,6 +54,8 @@ class SweepSpec:
     axes: dict[str, np.ndarray]  # the four axes, each strictly increasing, length ≥ 1
     fixed: dict[str, float]  # E, g1, g2, x0, xdot0, a2
     numerics: dict[str, object]
+    # what it costs (sweep.limits), known before the axes were built; not part of its identity
+    estimate: SweepEstimate | None = field(default=None, compare=False)
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -98,7 +101,31 @@ class SweepSpec:
         return i_o, i_m, i_k, i_d
 
 
-def _axis_values(name: str, value: object) -> np.ndarray:
+@dataclass(frozen=True)
+class AxisPlan:
+    """A validated grid axis before its values exist: a long ``{start, stop, num}`` axis is
+    only built once the limits (``sweep.limits``) have seen its length."""
+
+    name: str
+    length: int
+    values: np.ndarray | None  # a list (or scalar) axis: its values
+    table: tuple[float, float, bool] | None  # a table axis: (start, stop, log)
+
+    def build(self, num: int | None = None) -> np.ndarray:
+        """The axis' values (``num`` of them with the same rule, for a sample)."""
+        if self.values is not None:
+            return self.values
+        start, stop, log = self.table
+        num = self.length if num is None else num
+        return np.geomspace(start, stop, num) if log else np.linspace(start, stop, num)
+
+    def sample(self) -> np.ndarray:
+        return limits.axis_sample(self.values, self.length, self.build)
+
+
+def plan_axis(name: str, value: object) -> AxisPlan:
+    """Validate an axis given as a list, a scalar or {start, stop, num, log}, building
+    nothing: every value obeys the model's rule for ``name`` and the axis increases."""
     if isinstance(value, dict):
         allowed = {"start", "stop", "num", "log"}
         unknown = set(value) - allowed
@@ -115,30 +142,39 @@ def _axis_values(name: str, value: object) -> np.ndarray:
         log = value.get("log", False)
         if not isinstance(log, bool):
             raise ValueError(f"grid axis {name}: log must be true or false, got {log!r}")
-        if log:
-            if start <= 0 or stop <= 0:
-                raise ValueError(
-                    f"grid axis {name}: a log axis needs start, stop > 0, got {start!r}, {stop!r}"
-                )
-            return np.geomspace(start, stop, int(num))
-        return np.linspace(start, stop, int(num))
+        if log and (start <= 0 or stop <= 0):
+            raise ValueError(
+                f"grid axis {name}: a log axis needs start, stop > 0, got {start!r}, {stop!r}"
+            )
+        if num > 1 and not start < stop:
+            raise ValueError(
+                f"grid axis {name} must be strictly increasing: a table with num > 1 needs "
+                f"start < stop, got start = {start!r}, stop = {stop!r}"
+            )
+        # the rules are intervals, so the ends obeying them (checked above) covers every value
+        return AxisPlan(name, int(num), None, (start, stop, log))
     if isinstance(value, (str, bytes)):
         raise ValueError(f"grid axis {name} must be a number, a list or a table, got {value!r}")
     values = np.atleast_1d(np.asarray(value, dtype=object))
     if values.ndim != 1:
         raise ValueError(f"grid axis {name} must be one-dimensional, got shape {values.shape}")
-    return np.array([params.check_real(name, v) for v in values], dtype=float)
+    if values.size == 0:
+        raise ValueError(f"grid axis {name} is empty; give at least one value")
+    values = np.array([params.check_real(name, v) for v in values], dtype=float)
+    _check_increasing(name, values)
+    return AxisPlan(name, values.size, values, None)
+
+
+def _check_increasing(name: str, values: np.ndarray) -> None:
+    if values.size > 1 and not np.all(np.diff(values) > 0):
+        shown = values.tolist() if values.size <= 20 else f"{values.size} values"
+        raise ValueError(f"grid axis {name} must be strictly increasing, got {shown!r}")
 
 
 def make_axis(name: str, value: object) -> np.ndarray:
     """A validated, strictly increasing axis from a list, a scalar or {start, stop, num, log}."""
-    values = _axis_values(name, value)
-    if values.size == 0:
-        raise ValueError(f"grid axis {name} is empty; give at least one value")
-    for v in values:
-        params.check_real(name, float(v))  # the model's rule for every value
-    if values.size > 1 and not np.all(np.diff(values) > 0):
-        raise ValueError(f"grid axis {name} must be strictly increasing, got {values.tolist()!r}")
+    values = plan_axis(name, value).build()
+    _check_increasing(name, values)  # a table's values can round onto each other
     return values
 
 
@@ -202,12 +238,33 @@ def _check_numerics(numerics: dict) -> dict:
     return out
 
 
-def make_spec(grid: dict, fixed: dict | None = None, numerics: dict | None = None) -> SweepSpec:
-    """Validate a grid description (the Python or TOML form) into a :class:`SweepSpec`."""
-    fixed = dict(fixed or {})
-    numerics = dict(numerics or {})
+def _mapping(name: str, value: object) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ValueError(
+            f"{name} must be a mapping of names to values (a TOML table), got {value!r}"
+        )
+    return dict(value)
+
+
+def make_spec(
+    grid: dict,
+    fixed: dict | None = None,
+    numerics: dict | None = None,
+    limits: dict | None = None,
+) -> SweepSpec:
+    """Validate a grid description (the Python or TOML form) into a :class:`SweepSpec`.
+
+    Before any axis is built, the sweep's cost is estimated from the axes' lengths and
+    refused beyond ``limits`` (``sweep.limits``; None: the defaults, ``limits.NO_LIMITS``:
+    none but the kernels' own bound).
+    """
     if not isinstance(grid, dict):
         raise ValueError(f"grid must be a mapping of axis names to values, got {grid!r}")
+    fixed = _mapping("fixed", fixed)
+    numerics = _mapping("numerics", numerics)
+    bounds = check_limits(limits)
     unknown = set(grid) - set(AXES)
     if unknown:
         raise ValueError(f"unknown grid axis name(s) {sorted(unknown)}; allowed: {list(AXES)}")
@@ -220,19 +277,28 @@ def make_spec(grid: dict, fixed: dict | None = None, numerics: dict | None = Non
     both = set(grid) & set(fixed)
     if both:
         raise ValueError(f"parameter(s) {sorted(both)} given both as a grid axis and as fixed")
-    axes = {}
+    plans = {}
     for name in AXES:
         value = grid[name] if name in grid else fixed.get(name, params.MODEL_DEFAULTS[name])
-        axes[name] = make_axis(name, value)
+        plans[name] = plan_axis(name, value)
     fixed_values = {}
     for name in FIXED_NAMES:
         fixed_values[name] = params.check_real(name, fixed.get(name, params.MODEL_DEFAULTS[name]))
     params.check_initial_tip(fixed_values["x0"], fixed_values["g1"], fixed_values["g2"])
-    return SweepSpec(axes=axes, fixed=fixed_values, numerics=_check_numerics(numerics))
+    checked = _check_numerics(numerics)
+    estimate = sweep_estimate(
+        {a: p.length for a, p in plans.items()}, {a: p.sample() for a, p in plans.items()}, checked
+    )
+    check_sweep(estimate, bounds)
+    axes = {}
+    for name, plan in plans.items():
+        axes[name] = plan.build()
+        _check_increasing(name, axes[name])
+    return SweepSpec(axes=axes, fixed=fixed_values, numerics=checked, estimate=estimate)
 
 
-def load_toml(path: str | Path) -> tuple[dict, dict, dict]:
-    """(grid, fixed, numerics) tables of a sweep's TOML file."""
+def load_sweep_file(path: str | Path) -> dict[str, dict]:
+    """The tables of a sweep's TOML file: grid, fixed, numerics and limits (each a dict)."""
     try:
         import tomllib
     except ModuleNotFoundError:  # Python < 3.11
@@ -242,14 +308,29 @@ def load_toml(path: str | Path) -> tuple[dict, dict, dict]:
         raise ValueError(f"grid file must be an existing TOML file, got {str(path)!r}")
     try:
         data = tomllib.loads(path.read_text())
+    except (OSError, UnicodeDecodeError) as err:
+        raise ValueError(f"grid file {str(path)!r} cannot be read: {err}") from None
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"grid file {str(path)!r} is not valid TOML: {err}") from None
-    unknown = set(data) - {"grid", "fixed", "numerics"}
+    tables = ("grid", "fixed", "numerics", "limits")
+    unknown = set(data) - set(tables)
     if unknown:
         raise ValueError(
             f"grid file {str(path)!r}: unknown table(s) {sorted(unknown)}; "
-            "allowed: [grid], [fixed], [numerics]"
+            "allowed: [grid], [fixed], [numerics], [limits]"
         )
     if "grid" not in data:
         raise ValueError(f"grid file {str(path)!r} has no [grid] table")
-    return data["grid"], data.get("fixed", {}), data.get("numerics", {})
+    for name in tables:
+        if not isinstance(data.get(name, {}), dict):
+            raise ValueError(
+                f"grid file {str(path)!r}: {name} must be a table ([{name}] with name = value "
+                f"lines), got {data[name]!r}"
+            )
+    return {name: data.get(name, {}) for name in tables}
+
+
+def load_toml(path: str | Path) -> tuple[dict, dict, dict]:
+    """(grid, fixed, numerics) tables of a sweep's TOML file, for ``sweep.run(*…)``."""
+    tables = load_sweep_file(path)
+    return tables["grid"], tables["fixed"], tables["numerics"]

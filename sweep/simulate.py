@@ -10,6 +10,7 @@ import xarray as xr
 
 from kernels import hht, status
 from sweep import params
+from sweep.limits import check_limits, check_run
 from sweep.variables import RUN_SUMMARIES, run_dataset, with_attrs
 
 
@@ -28,10 +29,22 @@ def provenance() -> dict:
     return {"Conventions": "CF-1.11", "source": f"beam-slider-sweep {__version__}"}
 
 
+# what to change, for each fatal status (diffrax's messages that say the fix)
+_ADVICE = {
+    status.NONFINITE: "the state became NaN or infinite: the drive (E), the initial slider "
+    "velocity (xdot0) or a2 is too large for float64, or the run diverged",
+    status.STAGGERED_UNSTABLE: "the staggered slider step is unstable for dt >= 2*sqrt(m/kappa) "
+    "(NOTES §5): lower dt, or use scheme='monolithic' (unconditionally stable)",
+}
+
+
 def raise_for_status(code: int, where: str) -> None:
     """Turn a kernel status into an exception (fatal) or a warning (flag)."""
     if code in status.FATAL:
-        raise SimulationError(code, f"{where}: {status.MEANINGS[code]} (status {code})")
+        advice = _ADVICE.get(code, "")
+        raise SimulationError(
+            code, f"{where}: {status.MEANINGS[code]} (status {code}): {advice}".rstrip(": ")
+        )
     if code == status.DEEP_PENETRATION:
         warnings.warn(
             f"{where}: the tip went deeper into a stop than that stop's gap; "
@@ -44,6 +57,41 @@ def raise_for_status(code: int, where: str) -> None:
 def contact_resolution(kappa: float, m: float, M: int, dt: float) -> float:
     """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≲ 0.1 resolves impacts."""
     return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
+
+
+# Steps per kernel call (about 40 ms): Python sees Ctrl-C only between calls, since the
+# kernel runs without the GIL. The state the kernel carries makes the slices bitwise one run.
+SLICE_STEPS = 1 << 18
+
+
+def advance_in_slices(k, st, u, v, a, lu, w, fa, fb, n_steps, every, samples, snaps, stats, energy):
+    """``hht.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
+    same as one call: each slice ends on a sample (or, for samples further apart than a
+    slice, runs unrecorded up to the step before one). Returns the kernel's status."""
+    no_samples = samples[:0]
+    no_snaps = snaps[:0]
+    done = 0
+    row = 0
+    code = status.OK
+    while done < n_steps:
+        if every <= SLICE_STEPS:
+            rows = min(SLICE_STEPS // every, (n_steps - done) // every)
+            count, step_every = rows * every, every
+        else:  # one sample: unrecorded slices, then the one that ends on it
+            to_sample = every - done % every
+            rows = 1 if to_sample <= SLICE_STEPS else 0
+            count = to_sample if rows else min(SLICE_STEPS, to_sample - 1)
+            step_every = count if rows else every
+        recorded = samples[row : row + rows] if rows else no_samples
+        snapped = snaps[row : row + rows] if rows and snaps.shape[0] else no_snaps
+        code = hht.advance(
+            k, st, u, v, a, lu, w, fa, fb, count, step_every, recorded, snapped, stats, energy
+        )
+        done += count
+        row += rows
+        if code in status.FATAL:
+            break
+    return code
 
 
 def simulate(
@@ -66,6 +114,7 @@ def simulate(
     output_dt: float = params.NUMERICS_DEFAULTS["output_dt"],
     snapshots: bool = False,
     energy: bool = True,
+    limits: dict | None = None,
 ) -> xr.Dataset:
     """Simulate the beam with a slider from rest and return the recorded signals.
 
@@ -73,9 +122,12 @@ def simulate(
     ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
     terms of NOTES §2 with the work of the support and of viscosity (if ``energy``), the
     beam shape ``beam(time, y)`` (if ``snapshots``) and the impact statistics; parameters
-    and numerics are attributes. Raises ``ValueError`` for bad input and
-    ``SimulationError`` for a run the kernel stopped (non-finite state) or refused
-    (staggered step beyond 2√(m/κ), NOTES §5).
+    and numerics are attributes. Raises ``ValueError`` for bad input, ``LimitError`` (a
+    ValueError) for a run beyond ``limits`` (``max_steps_per_point``, ``max_memory`` of
+    ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
+    the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), NOTES
+    §5), and KeyboardInterrupt promptly on Ctrl-C (the kernel runs in slices of
+    ``SLICE_STEPS``).
     """
     model = params.validate_model(
         dict(omega=omega, E=E, m=m, kappa=kappa, d=d, g1=g1, g2=g2, x0=x0, xdot0=xdot0, a2=a2)
@@ -87,8 +139,14 @@ def simulate(
     output_dt = params.check_real("output_dt", output_dt)
     scheme_code = params.check_choice("scheme", scheme, params.SCHEMES)
     forcing_code = params.check_choice("forcing", forcing, params.FORCINGS)
+    bounds = check_limits(limits)
     if dt > T:
         raise ValueError(f"dt must be <= T = {T!r}, got {dt!r}")
+    if output_dt > T:
+        raise ValueError(f"output_dt must be <= T = {T!r}, got {output_dt!r}")
+    # the cost first, in floating point: T/dt can exceed any integer the kernel counts in
+    columns = hht.N_FIELDS + (M + 1 if snapshots else 0)
+    check_run(T / dt, T / output_dt + 1, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})")
     n_steps = params.steps_of("T", T, dt)
     record_every = params.steps_of("output_dt", output_dt, dt)
     if n_steps % record_every:
@@ -128,7 +186,7 @@ def simulate(
         k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else np.empty(0), *scratch
     )
     stats = hht.new_stats()
-    code = hht.advance(
+    code = advance_in_slices(
         k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:], snaps[1:], stats, energy
     )
     raise_for_status(code, f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})")

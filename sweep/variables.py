@@ -151,6 +151,30 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     ),
     "status": ((), "i1", "1", "kernel status of the grid point"),
 }
+# the size of each dimension a map variable adds beyond the grid's, from the numerics
+# (flox's new_dims_func): the file, failed chunks and the size limits all use these
+EXTRA_DIM_SIZES = {
+    "order": lambda nm: nm["max_order"] * nm["record_periods"] + 1,  # FFT bins kept
+    "strobe": lambda nm: nm["strobe_count"],
+}
+
+
+def extra_size(numerics: dict, dim: str) -> int:
+    """Length of a map variable's extra dimension ``dim`` (EXTRA_DIM_SIZES)."""
+    return int(EXTRA_DIM_SIZES[dim](numerics))
+
+
+def map_bytes_per_point(numerics: dict) -> int:
+    """Bytes one grid point takes in the map variables, uncompressed."""
+    total = 0
+    for extra, dtype, _, _ in MAP_VARIABLES.values():
+        count = 1
+        for dim in extra:
+            count *= extra_size(numerics, dim)
+        total += count * np.dtype(dtype).itemsize
+    return total
+
+
 MAP_COORDINATES: dict[str, tuple[str, str]] = {
     "omega": ("1", "drive angular frequency omega of phi(t) = E sin(omega t)"),
     "m": ("1", "slider mass m"),

@@ -1,0 +1,242 @@
+"""What a sweep or a run will cost, estimated from its spec before any work, and the limits.
+
+A grid of 1e9 points, ``omega = 1e-4`` (2e9 steps for one point), ``dt = 1e-300`` or
+``simulate(T=1e9)`` would otherwise run for years, exhaust memory or overflow the step count
+in the middle of the work. Every estimate here is computed from the axes' lengths and at most
+``SAMPLE`` values of each axis (O(axes), whatever the grid's size), and is refused beyond a
+documented limit, with the estimate, unless the user raises that limit explicitly
+(``limits={"max_points": 2e9}``, ``--limit max_points=2e9`` or a TOML ``[limits]`` table).
+Limits are not part of a sweep's spec: raising one does not change the store's hash.
+
+The step counts are those of ``kernels.window.point_time_step`` (whole steps and samples per
+drive period), in floating point so that nothing overflows; they are exact for grids whose
+axes have at most ``SAMPLE`` values and a sample-based average beyond.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from numbers import Real
+
+import numpy as np
+
+from kernels import batch, block
+from sweep.variables import map_bytes_per_point
+
+LIMITS_DEFAULTS: dict[str, float] = {
+    "max_points": 1e7,  # grid points of one sweep
+    "max_point_steps": 1e12,  # time steps summed over the grid (≈ 7 h on one core)
+    "max_steps_per_point": 1e9,  # time steps of the longest point, or of one simulate run
+    "max_memory": 8 * 2.0**30,  # bytes this process holds for the maps and kernels
+    "max_file_size": 32 * 2.0**30,  # bytes of the netCDF file, uncompressed
+}
+# Not raisable: the kernels count steps in 64-bit integers and time as n·Δt in float64,
+# which is exact only below 2^53.
+HARD_MAX_STEPS = 2.0**53
+NO_LIMITS = {name: math.inf for name in LIMITS_DEFAULTS}
+# The batched kernel's measured rate on one core at M = 25 (README, Performance), for the
+# time estimates; the single-run kernel's for simulate.
+POINT_STEPS_PER_SECOND = 4e7
+STEPS_PER_SECOND = 6e6
+SAMPLE = 257  # axis values the estimates look at (all of them for a shorter axis)
+
+
+class LimitError(ValueError):
+    """A sweep or run refused before any work because an estimate exceeds a limit."""
+
+
+def check_limits(limits: dict | None) -> dict[str, float]:
+    """The full set of limits: the defaults with ``limits`` (a mapping of name → number >
+    0, ``inf`` for none) applied."""
+    if limits is None:
+        return dict(LIMITS_DEFAULTS)
+    if not isinstance(limits, dict):
+        raise ValueError(f"limits must be a mapping of limit names to numbers, got {limits!r}")
+    unknown = set(limits) - set(LIMITS_DEFAULTS)
+    if unknown:
+        raise ValueError(
+            f"unknown limit name(s) {sorted(unknown)}; allowed: {sorted(LIMITS_DEFAULTS)}"
+        )
+    out = dict(LIMITS_DEFAULTS)
+    for name, value in limits.items():
+        if isinstance(value, bool) or not isinstance(value, Real) or not float(value) > 0:
+            raise ValueError(f"limit {name} must be a number > 0 (inf for none), got {value!r}")
+        out[name] = float(value)
+    return out
+
+
+def axis_sample(values: np.ndarray | None, length: int, build) -> np.ndarray:
+    """At most SAMPLE values of an axis, its ends included: all of ``values`` if given and
+    short, else ``build(k)``, the same rule with k points (linspace/geomspace)."""
+    if values is not None:
+        if values.size <= SAMPLE:
+            return values
+        return values[np.linspace(0, values.size - 1, SAMPLE).round().astype(int)]
+    return build(min(length, SAMPLE))
+
+
+def steps_per_period(omega, m, kappa, numerics: dict) -> np.ndarray:
+    """``kernels.window.point_time_step``'s steps per drive period, in float64, broadcast."""
+    dt, S, M = numerics["dt"], numerics["samples_per_period"], numerics["M"]
+    res = numerics["max_contact_resolution"]
+    with np.errstate(over="ignore", divide="ignore"):  # beyond float64: inf, refused
+        period = 2.0 * math.pi / np.asarray(omega, dtype=float)
+        limit = np.full(np.broadcast(omega, m, kappa).shape, dt)
+        if res > 0.0:
+            limit = np.minimum(limit, res / np.sqrt(kappa * (2.0 * M + 1.0 / m)))
+        per_sample = np.ceil(period / (limit * S) * (1.0 - 1e-12))
+    return S * np.maximum(per_sample, 1.0)
+
+
+@dataclass(frozen=True)
+class SweepEstimate:
+    """What a sweep will cost (bytes, steps, seconds on one core)."""
+
+    n_points: int
+    file_bytes: float  # the netCDF file, uncompressed (the parts take as much again)
+    maps_bytes: float  # what the process holds for the whole grid (tip amplitudes, chunks)
+    point_steps: float  # time steps summed over the grid
+    longest_steps: float  # time steps of the longest point
+    M: int
+
+    @property
+    def seconds(self) -> float:
+        return self.point_steps * (self.M / 25.0) / POINT_STEPS_PER_SECOND
+
+    def describe(self) -> str:
+        return (
+            f"{format_number(self.n_points)} points, {format_bytes(self.file_bytes)} of file, "
+            f"{format_bytes(self.maps_bytes)} of maps in memory, "
+            f"{format_number(self.point_steps)} point-steps ≈ {format_seconds(self.seconds)} on "
+            f"one core at {format_number(POINT_STEPS_PER_SECOND)} point-steps/s, longest point "
+            f"{format_number(self.longest_steps)} steps"
+        )
+
+
+def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimate:
+    """The cost of a grid with axes of ``lengths`` whose values ``samples`` represent."""
+    n_points = math.prod(lengths.values())
+    periods = numerics["transient_periods"] + numerics["record_periods"]
+    om = samples["omega"][:, None, None]
+    m = samples["m"][None, :, None]
+    kappa = samples["kappa"][None, None, :]
+    steps = periods * steps_per_period(om, m, kappa, numerics)  # over (ω, m, κ) samples
+    point_steps = float(steps.mean()) * n_points
+    n_extra = lengths["m"] * lengths["kappa"] * lengths["d"]
+    file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances
+    # the tip amplitudes kept for the resonance maps, and the axes
+    maps_bytes = 8.0 * n_points + 16.0 * sum(lengths.values())
+    return SweepEstimate(
+        n_points=n_points,
+        file_bytes=float(file_bytes),
+        maps_bytes=maps_bytes,
+        point_steps=point_steps,
+        longest_steps=float(steps.max()),
+        M=numerics["M"],
+    )
+
+
+def chunk_bytes(numerics: dict, chunk_size: int) -> float:
+    """Memory of one chunk in a task: the kernel's outputs and buffers, its summaries."""
+    R, S, M = numerics["record_periods"], numerics["samples_per_period"], numerics["M"]
+    per_point = 8.0 * (2 * R * S + 3 * (R + 1) + 32) + 2.0 * map_bytes_per_point(numerics)
+    lanes = 8.0 * block.LANES * (3 * (R * S + 1) + block.N_HEADER + block.NV * M)
+    return chunk_size * per_point + lanes + 8.0 * batch.N_LANE_INT * block.LANES
+
+
+def refuse(what: str, exceeded: list[tuple[str, float, float]], limits: dict) -> None:
+    """Raise :class:`LimitError` for the (limit name, estimate, limit) triples exceeded."""
+    if not exceeded:
+        return
+    over = "; ".join(
+        f"{name} = {_format(name, limit)} (estimated {_format(name, value)})"
+        for name, value, limit in exceeded
+    )
+    example = ", ".join(f"'{name}': {_suggest(value)}" for name, value, _ in exceeded)
+    cli = " ".join(f"--limit {name}={_suggest(value)}" for name, value, _ in exceeded)
+    raise LimitError(
+        f"refused before any work: {what} exceeds {over}. Raise a limit only if you mean "
+        f"it: limits={{{example}}} in Python, {cli} on the command line, or a [limits] "
+        "table in TOML"
+    )
+
+
+def check_sweep(estimate: SweepEstimate, limits: dict) -> None:
+    """Refuse a sweep whose estimate exceeds a limit (:func:`refuse`)."""
+    if estimate.longest_steps > HARD_MAX_STEPS:
+        raise LimitError(
+            f"refused: the longest point needs {format_number(estimate.longest_steps)} time "
+            f"steps, more than the kernels can count exactly (2^53 = "
+            f"{format_number(HARD_MAX_STEPS)}); raise dt "
+            "(or max_contact_resolution), shorten the windows or raise omega"
+        )
+    checks = [
+        ("max_points", estimate.n_points),
+        ("max_file_size", estimate.file_bytes),
+        ("max_memory", estimate.maps_bytes),
+        ("max_point_steps", estimate.point_steps),
+        ("max_steps_per_point", estimate.longest_steps),
+    ]
+    exceeded = [(n, v, limits[n]) for n, v in checks if v > limits[n]]
+    refuse(f"this sweep ({estimate.describe()})", exceeded, limits)
+
+
+def check_run(
+    n_steps: float, n_samples: float, columns: int, M: int, limits: dict, what: str
+) -> None:
+    """Refuse one run of ``n_steps`` of an M-node beam recording ``n_samples`` rows of
+    ``columns`` floats."""
+    if n_steps > HARD_MAX_STEPS:
+        raise LimitError(
+            f"refused: {what} needs {format_number(n_steps)} time steps, more than the kernel "
+            f"can count exactly (2^53 = {format_number(HARD_MAX_STEPS)}); shorten T or raise dt"
+        )
+    # the samples and the Dataset built on them, and the kernel's ~20 vectors of M
+    memory = 2.0 * 8.0 * n_samples * columns + 8.0 * 20 * M
+    seconds = n_steps * (M / 25.0) / STEPS_PER_SECOND
+    exceeded = [
+        (n, v, limits[n])
+        for n, v in (("max_steps_per_point", n_steps), ("max_memory", memory))
+        if v > limits[n]
+    ]
+    refuse(
+        f"{what} ({format_number(n_steps)} steps ≈ {format_seconds(seconds)} at "
+        f"{format_number(STEPS_PER_SECOND)} steps/s, {format_bytes(memory)} of memory)",
+        exceeded,
+        limits,
+    )
+
+
+def format_number(x: float) -> str:
+    """3 significant digits, exponents without padding: 9.22e18, 1e-05 → 1e-5."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m[1] == "-" else "") + m[2], f"{x:.3g}")
+
+
+def format_bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024.0 or unit == "PiB":
+            return f"{n:.3g} {unit}" if unit != "B" else f"{n:.0f} B"
+        n /= 1024.0
+    return f"{n:.3g} PiB"
+
+
+def format_seconds(s: float) -> str:
+    for unit, size in (("years", 365.25 * 86400), ("days", 86400), ("h", 3600), ("min", 60)):
+        if s >= size:
+            return f"{format_number(s / size)} {unit}"
+    return f"{s:.2g} s"
+
+
+def _format(name: str, value: float) -> str:
+    if name in ("max_memory", "max_file_size") and math.isfinite(value):
+        return format_bytes(value)
+    return format_number(value)
+
+
+def _suggest(value: float) -> str:
+    """A limit just above ``value``, as a short number."""
+    if not math.isfinite(value):
+        return "inf"
+    return format_number(float(f"{value * 1.05:.2g}"))
