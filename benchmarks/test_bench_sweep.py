@@ -7,8 +7,8 @@ from benchmarks.conftest import record
 from kernels import reduce
 from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
-from sweep.engine import local_client
 from sweep.grid import make_spec
+from sweep.scheduler import local_client
 
 
 @pytest.mark.parametrize("workers", [1, 2])

@@ -13,5 +13,7 @@ from sweep.simulate import SimulationError, simulate  # noqa: E402
 __all__ = ["SimulationError", "simulate", "__version__"]
 
 from sweep.engine import run  # noqa: E402
+from sweep.errors import SweepError  # noqa: E402
+from sweep.limits import LIMITS_DEFAULTS, LimitError  # noqa: E402
 
-__all__ += ["run"]
+__all__ += ["run", "SweepError", "LimitError", "LIMITS_DEFAULTS"]

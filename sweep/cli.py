@@ -5,8 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from contextlib import contextmanager
 
 from sweep import params
+from sweep.errors import SweepError
 
 _HELP = {
     "omega": "drive frequency ω of φ(t) = E sin ωt",
@@ -52,6 +54,34 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--snapshots", action="store_true", help="also record the whole beam u(y,t)")
     p.add_argument("--out", default="run.nc", help="netCDF4 file to write [run.nc]")
     p.add_argument("--plot", default=None, help="PNG/SVG of the four panels (optional)")
+    add_limit_option(p)
+
+
+def add_limit_option(p: argparse.ArgumentParser) -> None:
+    from sweep.limits import LIMITS_DEFAULTS
+
+    p.add_argument(
+        "--limit",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="raise a limit checked before any work (repeatable; inf for none): "
+        + ", ".join(f"{k} [{v:.3g}]" for k, v in LIMITS_DEFAULTS.items()),
+    )
+
+
+def parse_limits(items: list[str]) -> dict:
+    """``["max_points=2e9"]`` → {"max_points": 2e9} (sweep.limits validates the values)."""
+    limits = {}
+    for item in items:
+        name, eq, value = item.partition("=")
+        if not eq:
+            raise ValueError(f"--limit takes name=value (e.g. max_points=2e7), got {item!r}")
+        try:
+            limits[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--limit {name.strip()} must be a number, got {value!r}") from None
+    return limits
 
 
 def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
@@ -65,18 +95,29 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
         name: getattr(args, name) for name in (*params.MODEL_DEFAULTS, *params.NUMERICS_DEFAULTS)
     }
     start = time.perf_counter()
-    ds = simulate(**kwargs, snapshots=args.snapshots)
+    ds = simulate(**kwargs, snapshots=args.snapshots, limits=parse_limits(args.limit))
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
-    write_netcdf(ds, out)
+    with writing(out):
+        write_netcdf(ds, out)
     print(
         f"wrote {out} ({ds.attrs['steps']} steps in {elapsed:.2f} s, "
         f"{int(ds['n_impacts'])} impacts)"
     )
     if plot:
-        run_figure(ds, plot)
+        with writing(plot):
+            run_figure(ds, plot)
         print(f"wrote {plot}")
     return 0
+
+
+@contextmanager
+def writing(path):
+    """An output that cannot be written (disk full, permissions) as a SweepError naming it."""
+    try:
+        yield
+    except OSError as err:
+        raise SweepError(f"cannot write {str(path)!r}: {err.strerror or err}") from None
 
 
 # The main job: a few hundred points over the paper's ranges, under two minutes on 2 cores.
@@ -104,6 +145,12 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="maps.nc", help="netCDF4 store [maps.nc]")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
     p.add_argument(
+        "--timeout",
+        type=float,
+        default=10.0,
+        help="seconds to wait for the scheduler to answer and for its first worker [10]",
+    )
+    p.add_argument(
         "--chunk-size",
         type=int,
         default=None,
@@ -112,6 +159,7 @@ def add_run(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="do not draw the maps")
     p.add_argument("--overwrite", action="store_true", help="replace a store of another sweep")
+    add_limit_option(p)
 
 
 def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
@@ -120,36 +168,49 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
     import distributed  # noqa: F401  (its import sets its loggers' levels: quiet them after)
 
     from sweep.engine import run
-    from sweep.grid import load_toml
+    from sweep.grid import load_sweep_file
 
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     for name in list(logging.root.manager.loggerDict):
         if name.startswith("distributed"):
             logging.getLogger(name).setLevel(logging.WARNING)
     if args.grid is None:
-        grid, fixed, numerics = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS
-        chunk_size = args.chunk_size or DEFAULT_CHUNK_SIZE
+        grid, fixed, numerics, limits = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS, {}
+        default_chunk = DEFAULT_CHUNK_SIZE
     else:
-        grid, fixed, numerics = load_toml(args.grid)
-        chunk_size = args.chunk_size or 64
+        tables = load_sweep_file(args.grid)
+        grid, fixed, numerics, limits = (tables[k] for k in ("grid", "fixed", "numerics", "limits"))
+        default_chunk = 64
+    limits = {**limits, **parse_limits(args.limit)}  # the command line over the file
     ds = run(
         grid,
         fixed,
         numerics,
         store=args.out,
-        chunk_size=chunk_size,
+        chunk_size=default_chunk if args.chunk_size is None else args.chunk_size,
         scheduler=args.scheduler,
         progress=not args.no_progress,
         overwrite=args.overwrite,
         argv=argv,
+        limits=limits,
+        timeout=args.timeout,
     )
+    failed = int(ds.attrs.get("failed_chunks", 0))
     print(f"wrote {args.out} ({int(ds['status'].size)} grid points)")
     if not args.no_figures:
         from sweep.maps_plot import default_figures
 
-        for path in default_figures(ds, args.out):
-            print(f"wrote {path}")
+        with writing(args.out):
+            for path in default_figures(ds, args.out):
+                print(f"wrote {path}")
     ds.close()
+    if failed:
+        print(
+            f"error: {failed} chunk(s) failed (status task_failed in {args.out}); run the same "
+            "command again to retry them",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED_CHUNKS
     return 0
 
 
@@ -203,10 +264,19 @@ def run_plot(args: argparse.Namespace) -> int:
     if not store.is_file():
         raise ValueError(f"store must be an existing netCDF file, got {str(store)!r}")
     out_dir = Path(args.out) if args.out else store.parent
-    out_dir.mkdir(parents=True, exist_ok=True)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise ValueError(f"--out must be a folder for the figures, got the file {str(out_dir)!r}")
+    with writing(out_dir):
+        out_dir.mkdir(parents=True, exist_ok=True)
     sel = parse_sel(args.sel)
     fmt = "svg" if args.svg else "png"
-    with xr.open_dataset(store) as ds:
+    try:
+        ds = xr.open_dataset(store)
+    except Exception as err:  # noqa: BLE001 (a truncated or foreign file raises many types)
+        raise ValueError(
+            f"store {str(store)!r} is not a readable netCDF file ({type(err).__name__}: {err})"
+        ) from None
+    with ds, writing(out_dir):
         if "tip_amplitude" not in ds:
             raise ValueError(f"store {str(store)!r} is not a sweep's maps (no tip_amplitude)")
         select(ds, sel)  # refuse a bad selection before drawing anything
@@ -220,6 +290,38 @@ def run_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+# exit statuses: 0 done; 1 could not go on (store, scheduler, a run the kernel stopped);
+# 2 input refused; 3 a sweep finished with failed chunks (rerun to retry); 130 Ctrl-C
+EXIT_FAILED, EXIT_REFUSED, EXIT_FAILED_CHUNKS, EXIT_INTERRUPTED = 1, 2, 3, 130
+
+
+def _number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def join_negative_values(argv: list[str]) -> list[str]:
+    """``--alpha -1e-2`` → ``--alpha=-1e-2``: argparse takes a token that starts with '-' and
+    is not a plain ``-1`` or ``-.5`` for an option, so ``-1e-2`` and ``-inf`` would be refused
+    as unknown options instead of reaching the parameter's own check."""
+    out: list[str] = []
+    for token in argv:
+        previous = out[-1] if out else ""
+        if (
+            token.startswith("-")
+            and _number(token)
+            and previous.startswith("--")
+            and "=" not in previous
+        ):
+            out[-1] = f"{previous}={token}"
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
@@ -227,7 +329,9 @@ def main(argv: list[str] | None = None) -> int:
     add_run(sub)
     add_simulate(sub)
     add_plot(sub)
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_values(argv))
+    from sweep.simulate import SimulationError
+
     try:
         if args.command == "simulate":
             return run_simulate(args, argv)
@@ -236,5 +340,14 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "plot":
             return run_plot(args)
     except ValueError as err:
-        parser.exit(2, f"error: {err}\n")
+        parser.exit(EXIT_REFUSED, f"error: {err}\n")
+    except (SweepError, SimulationError) as err:
+        parser.exit(EXIT_FAILED, f"error: {err}\n")
+    except KeyboardInterrupt:
+        what = (
+            "the finished chunks are kept; run the same command to resume"
+            if (args.command == "run")
+            else "nothing was written"
+        )
+        parser.exit(EXIT_INTERRUPTED, f"interrupted: {what}\n")
     return 1

@@ -8,9 +8,21 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernels import reduce, window
+from kernels import cancel, reduce, window
 from sweep import params
 from sweep.grid import SweepSpec, make_spec
+from sweep.limits import NO_LIMITS
+
+
+class Cancelled(Exception):
+    """A chunk stopped part-way because its sweep was interrupted; nothing of it is kept."""
+
+
+# Stop flags of the sweeps running in this process, by run token (``engine.run`` makes one
+# per sweep). A task in a thread of the in-process cluster finds its sweep's flag here and
+# its kernel returns within a block of steps of Ctrl-C; a task in another process finds
+# none and runs to the end (its client no longer waits for it).
+STOP_FLAGS: dict[str, np.ndarray] = {}
 
 SUMMARY_COLUMNS = {
     "tip_amplitude": window.R_TIP_AMPLITUDE,
@@ -55,14 +67,18 @@ def spectral_reductions(tips: np.ndarray, record_periods: int, max_order: int) -
     return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
 
 
-def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
-    """Every map variable for the given (omega, m, kappa, d) rows."""
+def compute_points(spec: SweepSpec, points: np.ndarray, stop: np.ndarray | None = None) -> dict:
+    """Every map variable for the given (omega, m, kappa, d) rows.
+
+    ``stop`` (a ``kernels.cancel`` flag) raised while the kernel runs makes it return early
+    and this raise :class:`Cancelled`.
+    """
     nm = spec.numerics
     R, S = nm["record_periods"], nm["samples_per_period"]
     n = points.shape[0]
     fixed = np.array([spec.fixed[k] for k in ("E", "g1", "g2", "x0", "xdot0", "a2")])
     tips, summary, strobe, periods, codes = window.chunk_outputs(n, R, S)
-    reduce.run_chunk_batched(
+    stopped = reduce.run_chunk_batched(
         np.ascontiguousarray(points, dtype=float),
         fixed,
         nm["M"],
@@ -81,7 +97,10 @@ def compute_points(spec: SweepSpec, points: np.ndarray) -> dict:
         strobe,
         periods,
         codes,
+        cancel.new_flag() if stop is None else stop,
     )
+    if stopped:
+        raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     out = {name: summary[:, col].copy() for name, col in SUMMARY_COLUMNS.items()}
     spectral = spectral_reductions(tips, R, nm["max_order"])
     out["spectrum"] = spectral["spectrum"]
@@ -112,13 +131,17 @@ def warm_kernels() -> tuple[float, bool]:
     return time.perf_counter() - start, hits > 0
 
 
-def compute_chunk(spec_json: str, start: int, stop: int) -> dict:
-    """Task body: rebuild the spec from its JSON, compute points start … stop−1."""
+def compute_chunk(spec_json: str, start: int, stop: int, run_token: str = "") -> dict:
+    """Task body: rebuild the spec from its JSON, compute points start … stop−1.
+
+    ``run_token`` names the sweep's stop flag in :data:`STOP_FLAGS` (if this task runs in
+    the sweep's own process).
+    """
     import json
 
     import numba
 
     numba.set_num_threads(1)  # one core per task: dask already runs tasks in parallel
     data = json.loads(spec_json)
-    spec = make_spec(data["grid"], data["fixed"], data["numerics"])
-    return compute_points(spec, spec.points(start, stop))
+    spec = make_spec(data["grid"], data["fixed"], data["numerics"], NO_LIMITS)  # checked
+    return compute_points(spec, spec.points(start, stop), STOP_FLAGS.get(run_token))

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import logging
+import math
 import os
+import shutil
 import sys
 import time
+import uuid
+import warnings
 from contextlib import contextmanager
-from numbers import Integral
+from numbers import Integral, Real
 from pathlib import Path
 
 import netCDF4
@@ -15,10 +19,16 @@ import numpy as np
 import xarray as xr
 from scipy.signal import find_peaks
 
+from kernels import cancel
+from sweep import limits as limits_mod
 from sweep.compute import compute_chunk
+from sweep.errors import SweepError
 from sweep.grid import AXES, SweepSpec, make_spec
 from sweep.io import atomic_path, check_writable, history_line
-from sweep.store import ChunkStore, MapsWriter, failed_chunk, resonance_peak_count
+from sweep.limits import check_limits
+from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts, store_lock
+from sweep.scheduler import dask_client, total_threads
+from sweep.store import MapsWriter, failed_chunk, resonance_peak_count
 
 log = logging.getLogger("sweep")
 
@@ -51,59 +61,13 @@ def resonance_maps(spec: SweepSpec, amplitude: np.ndarray) -> tuple[np.ndarray, 
     return res_omega, res_amp
 
 
-def _spec_hash_of(path: Path) -> str | None:
+def _finished_store(path: Path) -> tuple[str | None, int]:
+    """(spec_hash, failed_chunks) of a finished sweep file; (None, 0) if it is not one."""
     try:
         with netCDF4.Dataset(path) as nc:
-            return getattr(nc, "spec_hash", None)
-    except OSError:
-        return None
-
-
-# The in-process cluster has no dashboard; its worker's statistical profiler (a stack sample
-# every 10 ms) and its monitors only cost CPU that the kernels would use: on 2 cores they
-# took 5 % of one, and a 2-worker sweep shares that with its kernels.
-LOCAL_CLUSTER_CONFIG = {
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.system-monitor.interval": "10s",
-    "distributed.worker.memory.monitor-interval": "1s",
-}
-
-
-@contextmanager
-def local_client(threads: int | None = None):
-    """A Client of an in-process cluster: one worker with ``threads`` threads (default: one
-    per core; the kernels release the GIL), so it needs no setup and compiles once."""
-    import dask
-    from distributed import Client, LocalCluster
-
-    with dask.config.set(LOCAL_CLUSTER_CONFIG):
-        cluster = LocalCluster(
-            n_workers=1,
-            threads_per_worker=threads or os.cpu_count() or 1,
-            processes=False,
-            dashboard_address=None,
-        )
-        with cluster, Client(cluster) as client:
-            yield client
-
-
-@contextmanager
-def dask_client(scheduler):
-    """A dask.distributed Client: the one given, one at an address, or :func:`local_client`."""
-    from distributed import Client
-
-    if scheduler is None:
-        with local_client() as client:
-            yield client
-    elif isinstance(scheduler, Client):
-        yield scheduler
-    elif isinstance(scheduler, str):
-        with Client(scheduler) as client:
-            yield client
-    else:
-        raise ValueError(
-            f"scheduler must be None, a dask.distributed address or Client, got {scheduler!r}"
-        )
+            return getattr(nc, "spec_hash", None), int(getattr(nc, "failed_chunks", 0))
+    except (OSError, RuntimeError, ValueError):
+        return None, 0
 
 
 def _progress_bar(total: int, initial: int, enabled: bool):
@@ -120,12 +84,53 @@ def _progress_bar(total: int, initial: int, enabled: bool):
     )
 
 
-def _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed) -> float:
+class _Progress:
+    """Chunks of this sweep kept in its parts folder so far, for the messages that say what
+    an interruption or a write failure keeps."""
+
+    def __init__(self, chunks: ChunkStore):
+        self.chunks = chunks
+        self.kept = 0
+
+    def kept_message(self) -> str:
+        return (
+            f"The {self.kept} of {self.chunks.n_chunks} chunks finished so far are kept in "
+            f"{str(self.chunks.parts)!r}"
+        )
+
+
+@contextmanager
+def _writing(progress: _Progress, what: Path):
+    """Turn an I/O failure while writing the store into a SweepError that names the path
+    and says what is kept (disk full, permission denied, read-only file system)."""
+    try:
+        yield
+    except OSError as err:
+        where = err.filename or what
+        reason = err.strerror or str(err)
+        raise SweepError(
+            f"cannot write {str(where)!r}: {reason}. {progress.kept_message()}; free some "
+            "space or fix the permissions, then rerun the same sweep to resume"
+        ) from None
+    except RuntimeError as err:  # netCDF4/HDF5 report a failed write as RuntimeError
+        raise SweepError(
+            f"cannot write {str(what)!r}: {err}. {progress.kept_message()}; check the disk "
+            "(space, permissions), then rerun the same sweep to resume"
+        ) from None
+
+
+def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -> float:
     """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
-    seconds it took, from when the kernels were warm."""
+    seconds it took, from when the kernels were warm.
+
+    Tasks are submitted a few per worker thread at a time, so a grid of a million chunks
+    costs the scheduler no more than one of a hundred. On any exit that is not the end
+    (Ctrl-C, a write failure), the sweep's stop flag makes the kernels still running in this
+    process return within a block of steps, and the outstanding tasks are cancelled.
+    """
     from distributed import as_completed
 
-    from sweep.compute import warm_kernels
+    from sweep.compute import STOP_FLAGS, warm_kernels
 
     seconds, cached = warm_kernels()
     log.info(
@@ -135,34 +140,56 @@ def _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed)
         else "compiled (cached on disk for the next run)",
         seconds,
     )
-    start_time = time.perf_counter()
     spec_json = spec.to_json()
-    with (
-        dask_client(scheduler) as client,
-        _progress_bar(spec.n_points, int(done_points), progress) as bar,
-    ):
-        futures = {}
-        for i in todo:
-            lo, hi = chunks.chunk_range(i)
-            fut = client.submit(
-                compute_chunk, spec_json, lo, hi, pure=False, key=f"sweep-{spec.hash}-chunk-{i}"
-            )
-            futures[fut] = i
-        for fut in as_completed(futures):
-            i = futures[fut]
-            lo, hi = chunks.chunk_range(i)
+    token = uuid.uuid4().hex[:12]
+    STOP_FLAGS[token] = stop = cancel.new_flag()
+    futures: dict = {}
+    try:
+        with dask_client(scheduler, timeout) as client:
+            start_time = time.perf_counter()
+            queue = iter(todo)
+            running = as_completed()
+
+            def submit_next() -> None:
+                i = next(queue, None)
+                if i is not None:
+                    lo, hi = chunks.chunk_range(i)
+                    key = f"sweep-{spec.hash}-{token}-chunk-{i}"
+                    fut = client.submit(
+                        compute_chunk, spec_json, lo, hi, token, pure=False, key=key
+                    )
+                    futures[fut] = i
+                    running.add(fut)
+
+            for _ in range(4 * total_threads(client) + 4):
+                submit_next()
             try:
-                result = fut.result()
-            except Exception as err:  # a failed task must not lose the others
-                failed[i] = f"{type(err).__name__}: {err}"
-                log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
-                result = failed_chunk(spec, lo, hi)
-            else:
-                chunks.write_chunk(i, result)
-            maps.add(lo, hi, result)
-            bar.update(hi - lo)
-            fut.release()
-    return time.perf_counter() - start_time
+                for fut in running:
+                    i = futures.pop(fut)
+                    lo, hi = chunks.chunk_range(i)
+                    try:
+                        result = fut.result()
+                    except Exception as err:  # a failed task must not lose the others
+                        failed[i] = f"{type(err).__name__}: {err}"
+                        log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
+                        result = failed_chunk(spec, lo, hi)
+                    else:
+                        with _writing(state, chunks.chunk_path(i)):
+                            chunks.write_chunk(i, result)
+                        state.kept += 1
+                    with _writing(state, chunks.parts):
+                        maps.add(lo, hi, result)
+                    bar.update(hi - lo)
+                    fut.release()
+                    submit_next()
+            except BaseException:
+                stop[0] = 1
+                client.cancel(list(futures))
+                raise
+            return time.perf_counter() - start_time
+    finally:
+        stop[0] = 1
+        STOP_FLAGS.pop(token, None)
 
 
 def run(
@@ -175,6 +202,8 @@ def run(
     progress: bool | None = None,
     overwrite: bool = False,
     argv: list[str] | None = None,
+    limits: dict | None = None,
+    timeout: float = 10.0,
 ) -> xr.Dataset:
     """Run a sweep over an (ω, m, κ, d) grid and return its maps (also written to ``store``).
 
@@ -182,17 +211,92 @@ def run(
     ``{"start", "stop", "num", "log"}``; an axis not given is one value from ``fixed`` or
     the defaults. ``fixed`` sets the other model parameters (E, g1, g2, x0, xdot0, a2);
     ``numerics`` the time step, windows and reductions (``sweep.grid.NUMERICS_DEFAULTS``).
+    Before any work the sweep's size, memory, file and steps are estimated and refused
+    beyond ``limits`` (``sweep.limits.LIMITS_DEFAULTS``; raise one explicitly to go on).
     Chunks of ``chunk_size`` points run as dask tasks on ``scheduler`` (None: local, all
-    cores; or a dask.distributed address or Client). Finished chunks are persisted as they
-    arrive: rerunning the same call after an interruption resumes. A chunk whose task
-    raises is marked ``status = task_failed`` and the sweep goes on. A finished store of
-    the same spec is returned as it is; one of another spec is only replaced with
-    ``overwrite=True``.
+    cores; or a dask.distributed address or Client, which must answer and have a worker
+    within ``timeout`` seconds). Finished chunks are persisted as they arrive, checksummed
+    (``sweep.parts``): rerunning the same call after an interruption resumes. A chunk whose
+    task raises is marked ``status = task_failed`` (attribute ``failed_chunks``) and the
+    sweep goes on; rerunning retries it. A finished store of the same spec is returned as it
+    is; one of another spec is only replaced with ``overwrite=True``. Two sweeps cannot
+    write one store at once. Raises ValueError for bad input or a store that would mix
+    results, ``sweep.SweepError`` when the store cannot be written or the scheduler does not
+    answer, and KeyboardInterrupt (within a second or two) on Ctrl-C; the finished chunks
+    are kept in every case.
     """
-    spec = make_spec(grid, fixed, numerics)
+    bounds = check_limits(limits)
+    spec = make_spec(grid, fixed, numerics, bounds)
+    chunk_size = _check_run_arguments(chunk_size, timeout, scheduler)
+    store = check_writable(store, "store")
+    check_store_path(store)
+    _check_chunk_memory(spec, chunk_size, scheduler, bounds)
+    if progress is None:
+        progress = sys.stderr.isatty()
+    log.info("sweep %s: %s", spec.hash, spec.estimate.describe())
+    _warn_if_disk_short(store, spec.estimate.file_bytes)
+
+    with store_lock(store):
+        if _finished(store, spec, overwrite):
+            return xr.open_dataset(store)
+        chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
+        state = _Progress(chunks)
+        failed: dict[int, str] = {}
+        try:
+            # the file being filled lives in the parts folder: a killed sweep leaves nothing
+            # beside the store
+            with _writing(state, store), atomic_path(store, chunks.parts) as tmp:
+                with MapsWriter(tmp, spec) as maps:
+                    done = set()
+                    for i, result in chunks.verified():
+                        maps.add(*chunks.chunk_range(i), result)
+                        done.add(i)
+                    state.kept = len(done)
+                    todo = [i for i in range(chunks.n_chunks) if i not in done]
+                    new_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in todo)
+                    if done:
+                        log.info(
+                            "resuming %s: %d of %d chunks already done",
+                            store,
+                            len(done),
+                            chunks.n_chunks,
+                        )
+                    if todo:
+                        initial = spec.n_points - int(new_points)
+                        with _progress_bar(spec.n_points, initial, progress) as bar:
+                            elapsed = _compute(
+                                spec, chunks, todo, scheduler, timeout, state, bar, maps, failed
+                            )
+                        rate = new_points / max(elapsed, 1e-9)
+                        log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
+                    attrs = _file_attributes(spec, chunks.history)
+                    maps.finish(
+                        {**attrs, "failed_chunks": len(failed)},
+                        lambda a: resonance_maps(spec, a),
+                    )
+        except KeyboardInterrupt:
+            log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
+            raise
+        if failed:
+            first = failed[min(failed)]
+            message = (
+                f"{len(failed)} of {chunks.n_chunks} chunk(s) failed (first: {first}); their "
+                f"points have status task_failed in {str(store)!r} and their parts are kept: "
+                "rerun the same sweep to retry them"
+            )
+            log.warning("%s", message)
+            warnings.warn(message, RuntimeWarning, stacklevel=2)
+        else:
+            chunks.remove()
+    return xr.open_dataset(store)
+
+
+def _check_run_arguments(chunk_size, timeout, scheduler) -> int:
+    """Refuse a bad chunk size, timeout or scheduler; returns the chunk size as an int."""
     if isinstance(chunk_size, bool) or not isinstance(chunk_size, Integral) or chunk_size < 1:
         raise ValueError(f"chunk_size must be an integer >= 1, got {chunk_size!r}")
-    store = check_writable(store, "store")
+    if isinstance(timeout, bool) or not isinstance(timeout, Real) or not 0 < timeout < math.inf:
+        raise ValueError(f"timeout must be a number of seconds > 0, got {timeout!r}")
     if scheduler is not None and not isinstance(scheduler, str):
         from distributed import Client
 
@@ -200,52 +304,67 @@ def run(
             raise ValueError(
                 f"scheduler must be None, a dask.distributed address or Client, got {scheduler!r}"
             )
-    if progress is None:
-        progress = sys.stderr.isatty()
-    parts = store.with_name(store.name + ".parts")
-    if store.exists() and not parts.exists():
-        previous = _spec_hash_of(store)
-        if previous == spec.hash:
-            log.info("%s already holds this sweep (spec %s): nothing to compute", store, spec.hash)
-            return xr.open_dataset(store)
-        if not overwrite:
-            raise ValueError(
-                f"store {str(store)!r} exists and holds "
-                + (f"another sweep (spec {previous})" if previous else "something else")
-                + "; choose another store or pass overwrite=True (--overwrite)"
-            )
+    return int(chunk_size)
 
-    chunks = ChunkStore.open(store, spec, int(chunk_size), history_line(argv))
-    done = chunks.done()
-    todo = [i for i in range(chunks.n_chunks) if i not in done]
-    done_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in done)
-    if done:
-        log.info("resuming %s: %d of %d chunks already done", store, len(done), chunks.n_chunks)
-    failed: dict[int, str] = {}
+
+def _check_chunk_memory(spec: SweepSpec, chunk_size: int, scheduler, bounds: dict) -> None:
+    """Refuse chunks whose kernels and results, with the maps, exceed max_memory here."""
+    threads = (os.cpu_count() or 1) if scheduler is None else 1  # local tasks run here
+    in_flight = limits_mod.chunk_bytes(spec.numerics, chunk_size) * 2 * threads
+    total = spec.estimate.maps_bytes + in_flight
+    if total > bounds["max_memory"]:
+        limits_mod.refuse(
+            f"this sweep's chunks of {chunk_size} points ({threads} at a time, "
+            f"{limits_mod.format_bytes(in_flight)} in flight)",
+            [("max_memory", total, bounds["max_memory"])],
+            bounds,
+        )
+
+
+def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
+    """True if ``store`` already holds this sweep complete (leftover parts are removed);
+    refuse a store of anything else unless ``overwrite``."""
+    if not store.exists():
+        return False
+    previous, previous_failed = _finished_store(store)
+    if previous == spec.hash and previous_failed == 0:
+        remove_parts(parts_of(store))
+        log.info("%s already holds this sweep (spec %s): nothing to compute", store, spec.hash)
+        return True
+    if previous != spec.hash and not overwrite:
+        raise ValueError(
+            f"store {str(store)!r} exists and holds "
+            + (f"another sweep (spec {previous})" if previous else "something else")
+            + "; choose another store or pass overwrite=True (--overwrite)"
+        )
+    return False  # the same sweep with failed chunks (retried), or overwrite
+
+
+def _file_attributes(spec: SweepSpec, history: str) -> dict:
     from sweep.simulate import provenance
 
     attrs = {
         **provenance(),
         "title": "beam with a slider: (omega, m, kappa, d) sweep (Dumont, Kuttler, Shillor 2003)",
-        "history": chunks.history,
+        "history": history,
         "spec": spec.to_json(),
         "spec_hash": spec.hash,
         "grid_axes": " ".join(AXES),
     }
-    for name, value in {**spec.fixed, **spec.numerics}.items():
-        attrs[name] = value
-    # the file being filled lives in the parts folder: a killed sweep leaves nothing beside it
-    with atomic_path(store, chunks.parts) as tmp, MapsWriter(tmp, spec) as maps:
-        for i in sorted(done):
-            maps.add(*chunks.chunk_range(i), chunks.read_chunk(i))
-        if todo:
-            elapsed = _compute(spec, chunks, todo, scheduler, done_points, progress, maps, failed)
-        maps.finish({**attrs, "failed_chunks": len(failed)}, lambda a: resonance_maps(spec, a))
-    if failed:
-        log.warning("%d chunk(s) failed; rerun the same sweep to retry them", len(failed))
-    else:
-        chunks.remove()
-    if todo:
-        rate = (spec.n_points - done_points) / max(elapsed, 1e-9)
-        log.info("%d points in %.1f s (%.1f points/s)", spec.n_points - done_points, elapsed, rate)
-    return xr.open_dataset(store)
+    return {**attrs, **spec.fixed, **spec.numerics}
+
+
+def _warn_if_disk_short(store: Path, file_bytes: float) -> None:
+    """The parts and the file each take up to the estimate: say so if the disk has less."""
+    try:
+        free = shutil.disk_usage(store.parent if str(store.parent) else ".").free
+    except OSError:
+        return
+    if 2 * file_bytes > free:
+        log.warning(
+            "%s may not fit: the sweep's parts and file take up to %s (uncompressed), the disk "
+            "has %s free; a full disk stops the sweep with its finished chunks kept",
+            store,
+            limits_mod.format_bytes(2 * file_bytes),
+            limits_mod.format_bytes(free),
+        )

@@ -1,96 +1,29 @@
-"""Resumable storage of a sweep (GUIDE practice 6).
+"""The sweep's netCDF4 file, filled chunk by chunk (GUIDE practice 6).
 
-While a sweep runs, each finished chunk is written as ``<store>.parts/chunk-NNNNNN.npz``
-by one writer (the process that schedules), through a temporary file and an atomic rename,
-so a chunk file is either whole or absent. ``<store>.parts/manifest.json`` holds the spec,
-its hash and the chunking: a rerun with the same spec skips the chunks present; a rerun
-with another spec is refused. The chunks also go, one at a time and as they arrive, into
-the single CF netCDF4 file (``MapsWriter``, on a temporary name renamed once it is complete);
-the parts are removed after that.
+Each finished chunk is first kept in the parts folder (``sweep.parts``: checksummed,
+resumable), then written, as it arrives, into the single CF netCDF4 file (``MapsWriter``, on
+a temporary name in the parts folder, renamed onto the store once it is complete); the parts
+are removed after that.
 """
 
 from __future__ import annotations
-
-import json
-import shutil
-from pathlib import Path
 
 import netCDF4
 import numpy as np
 
 from kernels import status
 from sweep.grid import SweepSpec
-from sweep.io import atomic_write
-from sweep.variables import GRID_DIMS, MAP_COORDINATES, MAP_VARIABLES, RESONANCE_VARIABLES
+from sweep.variables import (
+    GRID_DIMS,
+    MAP_COORDINATES,
+    MAP_VARIABLES,
+    RESONANCE_VARIABLES,
+    extra_size,
+)
 
-MANIFEST = "manifest.json"
-
-
-class ChunkStore:
-    """The parts folder of one sweep store."""
-
-    def __init__(self, store: Path, spec: SweepSpec, chunk_size: int):
-        self.store = store
-        self.parts = store.with_name(store.name + ".parts")
-        self.spec = spec
-        self.chunk_size = chunk_size
-
-    @property
-    def n_chunks(self) -> int:
-        return -(-self.spec.n_points // self.chunk_size)
-
-    def chunk_range(self, i: int) -> tuple[int, int]:
-        start = i * self.chunk_size
-        return start, min(start + self.chunk_size, self.spec.n_points)
-
-    def chunk_path(self, i: int) -> Path:
-        return self.parts / f"chunk-{i:06d}.npz"
-
-    @classmethod
-    def open(cls, store: Path, spec: SweepSpec, chunk_size: int, history: str) -> ChunkStore:
-        """Create the parts folder, or reopen one made from the same spec (resume)."""
-        parts = store.with_name(store.name + ".parts")
-        manifest_path = parts / MANIFEST
-        if manifest_path.exists():
-            manifest = json.loads(manifest_path.read_text())
-            if manifest["spec_hash"] != spec.hash or manifest["spec"] != spec.canonical():
-                raise ValueError(
-                    f"store {str(store)!r} holds an unfinished sweep of a different spec "
-                    f"(hash {manifest['spec_hash']}, this spec {spec.hash}); refusing to mix "
-                    f"results: remove {str(parts)!r} or choose another store"
-                )
-            self = cls(store, spec, int(manifest["chunk_size"]))
-            self.history = manifest["history"]
-            return self
-        parts.mkdir(exist_ok=True)
-        manifest = {
-            "spec": spec.canonical(),
-            "spec_hash": spec.hash,
-            "chunk_size": chunk_size,
-            "n_points": spec.n_points,
-            "history": history,
-        }
-        atomic_write(manifest_path, lambda tmp: Path(tmp).write_text(json.dumps(manifest)))
-        self = cls(store, spec, chunk_size)
-        self.history = history
-        return self
-
-    def done(self) -> set[int]:
-        return {int(p.stem.split("-")[1]) for p in self.parts.glob("chunk-*.npz")}
-
-    def write_chunk(self, i: int, result: dict) -> None:
-        def write(tmp):
-            with open(tmp, "wb") as fh:
-                np.savez(fh, **result)
-
-        atomic_write(self.chunk_path(i), write)
-
-    def read_chunk(self, i: int) -> dict:
-        with np.load(self.chunk_path(i)) as data:
-            return {k: data[k] for k in data.files}
-
-    def remove(self) -> None:
-        shutil.rmtree(self.parts, ignore_errors=True)
+# HDF5 refuses chunks over 4 GiB and reads best around a MiB: the ω-extent of a variable's
+# chunk is cut so that one chunk stays under this many bytes
+MAX_CHUNK_BYTES = 8 * 2**20
 
 
 def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
@@ -98,19 +31,10 @@ def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     n = stop - start
     out = {}
     for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
-        shape = (n, *(_extra_size(spec, e) for e in extra))
+        shape = (n, *(extra_size(spec.numerics, e) for e in extra))
         out[name] = np.full(shape, np.nan) if dtype == "f8" else np.full(shape, -1, dtype=dtype)
     out["status"] = np.full(n, status.TASK_FAILED, dtype=np.int8)
     return out
-
-
-def _extra_size(spec: SweepSpec, dim: str) -> int:
-    nm = spec.numerics
-    if dim == "order":
-        return nm["max_order"] * nm["record_periods"] + 1
-    if dim == "strobe":
-        return nm["strobe_count"]
-    raise KeyError(dim)
 
 
 def omega_slabs(spec: SweepSpec, start: int, stop: int):
@@ -155,8 +79,8 @@ class MapsWriter:
         self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
         nc, nm = self.nc, spec.numerics
         sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
-        sizes["order"] = _extra_size(spec, "order")
-        sizes["strobe"] = _extra_size(spec, "strobe")
+        sizes["order"] = extra_size(nm, "order")
+        sizes["strobe"] = extra_size(nm, "strobe")
         sizes["peak"] = resonance_peak_count(spec)
         for dim, size in sizes.items():
             nc.createDimension(dim, size)
@@ -171,13 +95,15 @@ class MapsWriter:
             var.setncatts({"units": units, "long_name": long_name})
         self.variables = {}
         for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
+            extra_sizes = tuple(sizes[e] for e in extra)
+            extra_bytes = np.dtype(dtype).itemsize * int(np.prod(extra_sizes, dtype=float))
             var = nc.createVariable(
                 name,
                 dtype,
                 (*GRID_DIMS, *extra),
                 zlib=name != "spectrum",
                 complevel=4,
-                chunksizes=(spec.shape[0], 1, 1, 1, *(sizes[e] for e in extra)),
+                chunksizes=(omega_chunk(spec.shape[0], extra_bytes), 1, 1, 1, *extra_sizes),
                 fill_value=np.nan if dtype == "f8" else None,
             )
             var.setncatts({"units": units, "long_name": long_name})
@@ -222,6 +148,11 @@ class MapsWriter:
     def __exit__(self, *exc):
         if self.nc.isopen():
             self.nc.close()
+
+
+def omega_chunk(n_omega: int, bytes_per_omega: int) -> int:
+    """Values of ω in one HDF5 chunk: the whole axis, or as many as MAX_CHUNK_BYTES holds."""
+    return max(1, min(n_omega, MAX_CHUNK_BYTES // max(bytes_per_omega, 1)))
 
 
 def resonance_peak_count(spec: SweepSpec) -> int:

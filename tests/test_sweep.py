@@ -213,13 +213,14 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
 def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkeypatch):
     real = engine.compute_chunk
 
-    def flaky(spec_json, start, stop):
+    def flaky(spec_json, start, stop, token):
         if start == 0:
             raise RuntimeError("simulated worker crash")
-        return real(spec_json, start, stop)
+        return real(spec_json, start, stop, token)
 
     monkeypatch.setattr(engine, "compute_chunk", flaky)
-    ds = small_run(tmp_path, chunk_size=5).load()
+    with pytest.warns(RuntimeWarning, match=r"1 of 5 chunk\(s\) failed .*rerun the same sweep"):
+        ds = small_run(tmp_path, chunk_size=5).load()
     flat = ds.status.transpose("m", "kappa", "d", "omega").values.ravel()  # ω fastest
     assert (flat[:5] == status.TASK_FAILED).all() and (flat[5:] != status.TASK_FAILED).all()
     assert ds.attrs["failed_chunks"] == 1

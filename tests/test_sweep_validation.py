@@ -7,7 +7,7 @@ import pytest
 
 import sweep
 from sweep.grid import make_spec
-from sweep.store import ChunkStore
+from sweep.parts import ChunkStore
 
 GRID = {"omega": [20.0, 30.0], "m": [1.0]}
 QUICK = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}

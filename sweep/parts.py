@@ -1,0 +1,376 @@
+"""The parts folder of a sweep: finished chunks, kept until the netCDF file is complete.
+
+``<store>.parts/`` holds, for one spec:
+
+- ``manifest.json``: the spec, its hash, the chunking and the history, with a SHA-256 of
+  all of that (``checksum``), written once through an atomic rename;
+- ``chunk-NNNNNN.npz``: chunk N's results, with the spec hash and the chunk's (index,
+  first point, end point) inside (``__spec_hash__``, ``__range__``), written to a temporary
+  name and renamed, so a chunk file is either whole or absent;
+- ``checksums.sha256``: one line per chunk file, its SHA-256 (``sha256sum -c`` reads it),
+  appended before the file is renamed into place.
+
+A resume reuses a chunk file only if its checksum is the one recorded, its header names
+this spec and this chunk, and its arrays have the expected names, shapes and types; any
+other chunk file is recomputed with a warning that names it. A manifest that is missing is
+a fresh start (with a warning naming the files that will not be reused); one that is
+damaged, edited or of another spec is refused with what to remove (``overwrite`` discards
+it instead). Files this sweep did not write are never reused and never removed.
+
+``<store>.lock`` is an OS-level lock (``filelock``): two sweeps cannot write one store at
+once, and a killed sweep's lock is released with its process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import logging
+import os
+import re
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from sweep.errors import SweepError
+from sweep.grid import SweepSpec
+from sweep.io import atomic_path
+from sweep.variables import MAP_VARIABLES, extra_size
+
+log = logging.getLogger("sweep")
+
+MANIFEST = "manifest.json"
+JOURNAL = "checksums.sha256"
+MANIFEST_FORMAT = 2
+_MANIFEST_KEYS = {"format", "spec", "spec_hash", "chunk_size", "n_points", "n_chunks", "history"}
+_CHUNK_NAME = re.compile(r"chunk-(\d{6,})\.npz")
+_JOURNAL_LINE = re.compile(r"([0-9a-f]{64})  (\S+)")
+SHOWN = 8  # file names a warning lists before "and N more"
+
+
+def parts_of(store: Path) -> Path:
+    return store.with_name(store.name + ".parts")
+
+
+def lock_of(store: Path) -> Path:
+    return store.with_name(store.name + ".lock")
+
+
+@contextmanager
+def store_lock(store: Path):
+    """Hold ``<store>.lock`` for the block, or refuse at once if another process holds it."""
+    from filelock import FileLock, Timeout
+
+    path = lock_of(store)
+    lock = FileLock(str(path), timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise SweepError(
+            f"store {str(store)!r} is in use by another sweep (its lock {str(path)!r} is held "
+            "by a running process); wait for that sweep to end, or choose another store"
+        ) from None
+    except OSError as err:
+        raise SweepError(f"cannot create the lock file {str(path)!r}: {err.strerror}") from None
+    try:
+        yield
+    finally:
+        lock.release()
+
+
+def _listing(names: list[str]) -> str:
+    shown = ", ".join(names[:SHOWN])
+    return shown + (f" and {len(names) - SHOWN} more" if len(names) > SHOWN else "")
+
+
+def _digest(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _manifest_checksum(body: dict) -> str:
+    return _digest(json.dumps(body, sort_keys=True).encode())
+
+
+def read_manifest(parts: Path) -> dict | None:
+    """The manifest of ``parts`` (None if it has none); ValueError if it cannot be trusted."""
+    path = parts / MANIFEST
+    if not path.exists():
+        return None
+
+    def damaged(reason: str) -> ValueError:
+        return ValueError(
+            f"{str(path)!r} is damaged or was edited ({reason}); the chunks beside it cannot be "
+            f"trusted: remove the folder {str(parts)!r} to start this sweep again (or pass "
+            "overwrite=True, --overwrite)"
+        )
+
+    try:
+        manifest = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise damaged(f"not readable as JSON: {err}") from None
+    if not isinstance(manifest, dict):
+        raise damaged("not a JSON object")
+    missing = (_MANIFEST_KEYS | {"checksum"}) - set(manifest)
+    if missing:
+        raise damaged(f"missing {sorted(missing)}; written by an older version?")
+    body = {k: v for k, v in manifest.items() if k != "checksum"}
+    if manifest["checksum"] != _manifest_checksum(body):
+        raise damaged("its checksum does not match its contents")
+    if manifest["format"] != MANIFEST_FORMAT:
+        raise damaged(f"format {manifest['format']!r}, this version reads {MANIFEST_FORMAT}")
+    return manifest
+
+
+class ChunkStore:
+    """The parts folder of one sweep (module docstring)."""
+
+    def __init__(self, store: Path, spec: SweepSpec, chunk_size: int, history: str):
+        self.store = store
+        self.parts = parts_of(store)
+        self.spec = spec
+        self.chunk_size = chunk_size
+        self.history = history
+
+    @property
+    def n_chunks(self) -> int:
+        return -(-self.spec.n_points // self.chunk_size)
+
+    def chunk_range(self, i: int) -> tuple[int, int]:
+        start = i * self.chunk_size
+        return start, min(start + self.chunk_size, self.spec.n_points)
+
+    def chunk_path(self, i: int) -> Path:
+        return self.parts / f"chunk-{i:06d}.npz"
+
+    @property
+    def journal(self) -> Path:
+        return self.parts / JOURNAL
+
+    @classmethod
+    def open(
+        cls, store: Path, spec: SweepSpec, chunk_size: int, history: str, overwrite: bool = False
+    ) -> ChunkStore:
+        """Reopen the parts folder of this spec (resume) or start a fresh one.
+
+        Refuses (ValueError) a folder of another spec or with a damaged manifest unless
+        ``overwrite``, which discards it.
+        """
+        parts = parts_of(store)
+        if parts.exists() and not parts.is_dir():
+            raise ValueError(
+                f"{str(parts)!r} exists and is not a folder; this sweep keeps its finished "
+                "chunks there: move or remove it"
+            )
+        try:
+            manifest = read_manifest(parts)
+        except ValueError:
+            if not overwrite:
+                raise
+            log.warning("overwrite: discarding %s (its manifest is damaged)", parts)
+            manifest = None
+        if manifest is not None:
+            if manifest["spec_hash"] == spec.hash and manifest["spec"] == spec.canonical():
+                self = cls(store, spec, int(manifest["chunk_size"]), manifest["history"])
+                if self.chunk_size != chunk_size:
+                    log.info(
+                        "resuming %s with its chunk size %d (asked %d)",
+                        store,
+                        self.chunk_size,
+                        chunk_size,
+                    )
+                self._remove_leftovers()
+                return self
+            if not overwrite:
+                raise ValueError(
+                    f"store {str(store)!r} holds an unfinished sweep of a different spec "
+                    f"(hash {manifest['spec_hash']}, this spec {spec.hash}); refusing to mix "
+                    f"results: remove {str(parts)!r}, choose another store or pass "
+                    "overwrite=True (--overwrite)"
+                )
+            log.warning(
+                "overwrite: discarding the unfinished sweep %s in %s", manifest["spec_hash"], parts
+            )
+        self = cls(store, spec, chunk_size, history)
+        self._start_fresh(had_manifest=manifest is not None)
+        return self
+
+    def _start_fresh(self, had_manifest: bool) -> None:
+        """A new manifest and an empty journal; chunk files already there are removed."""
+        old = sorted(p.name for p in self.parts.glob("chunk-*.npz") if _is_ours(p))
+        if old:
+            why = "discarded by overwrite" if had_manifest else "the folder has no manifest"
+            log.warning(
+                "%s: %d chunk file(s) that cannot be verified (%s) will be recomputed: %s",
+                self.parts,
+                len(old),
+                why,
+                _listing(old),
+            )
+        self.parts.mkdir(exist_ok=True)
+        for name in old:
+            (self.parts / name).unlink()
+        self._remove_leftovers()
+        body = {
+            "format": MANIFEST_FORMAT,
+            "spec": self.spec.canonical(),
+            "spec_hash": self.spec.hash,
+            "chunk_size": self.chunk_size,
+            "n_points": self.spec.n_points,
+            "n_chunks": self.n_chunks,
+            "history": self.history,
+        }
+        text = json.dumps({**body, "checksum": _manifest_checksum(body)})
+        self.journal.write_text("")
+        with atomic_path(self.parts / MANIFEST) as tmp:
+            Path(tmp).write_text(text)
+
+    def _remove_leftovers(self) -> None:
+        """Temporary files of a killed write (ours: this process holds the lock)."""
+        for path in self.parts.glob("*.tmp"):
+            path.unlink()
+
+    def _read_journal(self) -> dict[str, str]:
+        """File name → recorded SHA-256; unreadable lines are skipped with a warning."""
+        if not self.journal.exists():
+            return {}
+        recorded, bad = {}, []
+        for number, line in enumerate(self.journal.read_text(errors="replace").splitlines(), 1):
+            match = _JOURNAL_LINE.fullmatch(line)
+            if match:
+                recorded[match[2]] = match[1]  # a chunk recomputed later: its last line wins
+            elif line.strip():
+                bad.append(number)
+        if bad:
+            log.warning(
+                "%s: ignoring %d unreadable line(s): %s", self.journal, len(bad), bad[:SHOWN]
+            )
+        return recorded
+
+    def verified(self) -> Iterator[tuple[int, dict]]:
+        """(index, results) of every chunk file that passes all checks (module docstring).
+
+        The others are named in one warning and left to be recomputed; files this sweep
+        does not know are named in another and left alone.
+        """
+        recorded = self._read_journal()
+        rejected, foreign = [], []
+        for path in sorted(self.parts.iterdir()):
+            name = path.name
+            if name in (MANIFEST, JOURNAL):
+                continue
+            match = _CHUNK_NAME.fullmatch(name)
+            if not match or int(match[1]) >= self.n_chunks or not path.is_file():
+                foreign.append(name)
+                continue
+            i = int(match[1])
+            try:
+                data = path.read_bytes()
+            except OSError as err:
+                rejected.append(f"{name} (unreadable: {err.strerror})")
+                continue
+            if name not in recorded:
+                rejected.append(f"{name} (no checksum recorded in {JOURNAL})")
+                continue
+            if recorded[name] != _digest(data):
+                rejected.append(f"{name} (its SHA-256 differs from the one in {JOURNAL})")
+                continue
+            try:
+                result = self._decode(i, data)
+            except ValueError as err:
+                rejected.append(f"{name} ({err})")
+                continue
+            yield i, result
+        if rejected:
+            log.warning(
+                "%s: recomputing %d chunk file(s) that cannot be trusted: %s",
+                self.parts,
+                len(rejected),
+                _listing(rejected),
+            )
+        if foreign:
+            log.warning(
+                "%s holds %d file(s) this sweep did not write, left alone: %s",
+                self.parts,
+                len(foreign),
+                _listing(foreign),
+            )
+
+    def _decode(self, i: int, data: bytes) -> dict:
+        """The results in a chunk file's bytes, after checking its header and arrays."""
+        lo, hi = self.chunk_range(i)
+        try:
+            with np.load(io.BytesIO(data), allow_pickle=False) as npz:
+                arrays = {k: npz[k] for k in npz.files}
+        except Exception as err:  # a damaged zip raises any of several types
+            raise ValueError(f"not a readable .npz file: {type(err).__name__}: {err}") from None
+        header_hash = arrays.pop("__spec_hash__", None)
+        if header_hash is None or str(header_hash) != self.spec.hash:
+            raise ValueError(f"made by another spec ({header_hash}, this spec {self.spec.hash})")
+        span = arrays.pop("__range__", None)
+        if span is None or span.tolist() != [i, lo, hi]:
+            raise ValueError(f"holds points {span!r}, chunk {i} is points {lo}-{hi - 1}")
+        for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
+            shape = (hi - lo, *(extra_size(self.spec.numerics, e) for e in extra))
+            value = arrays.get(name)
+            if value is None or value.shape != shape or value.dtype != np.dtype(dtype):
+                got = None if value is None else f"{value.dtype}{list(value.shape)}"
+                raise ValueError(f"variable {name}: expected {dtype}{list(shape)}, got {got}")
+        return arrays
+
+    def write_chunk(self, i: int, result: dict) -> None:
+        """Chunk i's file: its checksum goes into the journal before the file is renamed into
+        place, so every chunk file in the folder has its line (module docstring)."""
+        lo, hi = self.chunk_range(i)
+        buffer = io.BytesIO()
+        header = {"__spec_hash__": np.array(self.spec.hash), "__range__": np.array([i, lo, hi])}
+        np.savez(buffer, **header, **result)
+        data = buffer.getvalue()
+        path = self.chunk_path(i)
+        with atomic_path(path) as tmp:
+            Path(tmp).write_bytes(data)
+            with open(self.journal, "a") as journal:
+                journal.write(f"{_digest(data)}  {path.name}\n")
+
+    def remove(self) -> None:
+        """Remove this sweep's files and the folder (:func:`remove_parts`)."""
+        remove_parts(self.parts)
+
+
+def _is_ours(path: Path) -> bool:
+    """A file a sweep writes into its parts folder (manifest, journal, chunk, temporary)."""
+    name = path.name
+    ours = name in (MANIFEST, JOURNAL) or _CHUNK_NAME.fullmatch(name) or name.endswith(".tmp")
+    return bool(ours) and path.is_file()
+
+
+def remove_parts(parts: Path) -> None:
+    """Remove a parts folder's own files, then the folder unless it holds files of others."""
+    if not parts.is_dir():
+        return
+    for path in parts.iterdir():
+        if _is_ours(path):
+            path.unlink()
+    try:
+        parts.rmdir()
+    except OSError:
+        left = sorted(p.name for p in parts.iterdir())
+        log.warning("left %s in place: it holds files no sweep wrote: %s", parts, _listing(left))
+
+
+def check_store_path(store: Path) -> None:
+    """Refuse a store path that exists but is no regular file (a FIFO would hang a read)."""
+    for path, what in ((store, "store"), (lock_of(store), "lock file")):
+        if path.exists() and not path.is_file():
+            kind = "a folder" if path.is_dir() else "not a regular file (a FIFO, socket or device)"
+            raise ValueError(f"{what} {str(path)!r} exists and is {kind}; choose another store")
+    parts = parts_of(store)
+    if parts.exists() and not parts.is_dir():
+        raise ValueError(
+            f"{str(parts)!r} exists and is not a folder; this sweep keeps its finished chunks "
+            "there: move or remove it"
+        )
+    if parts.is_dir() and not os.access(parts, os.W_OK | os.X_OK):
+        raise ValueError(f"{str(parts)!r} is not writable; fix its permissions or remove it")
