@@ -5,7 +5,8 @@
 ``window``: a sweep point's time step and the reductions of its recorded window;
 ``reduce``: a chunk of points one after the other (the reference chunk kernel);
 ``block``, ``lanes``: the same step for eight points at once, in vector registers;
-``batch``: the lane pool that runs a chunk through ``block``; ``status``: status codes.
+``batch``: the lane pool that runs a chunk through ``block``; ``cancel``: the stop flag the
+chunk kernels read between blocks of steps; ``status``: status codes.
 """
 
 import numba as _numba

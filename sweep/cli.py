@@ -322,8 +322,23 @@ def join_negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _warning_line(message, category, filename, lineno, line=None) -> str:
+    """A warning as one line for the shell (not the file and source line of the call)."""
+    return f"warning: {message}\n"
+
+
 def main(argv: list[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    import warnings
+
+    shown = warnings.formatwarning
+    warnings.formatwarning = _warning_line
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    finally:
+        warnings.formatwarning = shown
+
+
+def _main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     add_run(sub)
@@ -343,11 +358,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.exit(EXIT_REFUSED, f"error: {err}\n")
     except (SweepError, SimulationError) as err:
         parser.exit(EXIT_FAILED, f"error: {err}\n")
-    except KeyboardInterrupt:
-        what = (
-            "the finished chunks are kept; run the same command to resume"
-            if (args.command == "run")
-            else "nothing was written"
-        )
-        parser.exit(EXIT_INTERRUPTED, f"interrupted: {what}\n")
+    except KeyboardInterrupt:  # a sweep has said what it keeps; a run or a plot keeps nothing
+        done = "" if args.command == "run" else ": nothing was written"
+        parser.exit(EXIT_INTERRUPTED, f"interrupted{done}\n")
     return 1

@@ -27,7 +27,7 @@ from sweep.grid import AXES, SweepSpec, make_spec
 from sweep.io import atomic_path, check_writable, history_line
 from sweep.limits import check_limits
 from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts, store_lock
-from sweep.scheduler import dask_client, total_threads
+from sweep.scheduler import dask_client, identify, total_threads
 from sweep.store import MapsWriter, failed_chunk, resonance_peak_count
 
 log = logging.getLogger("sweep")
@@ -105,6 +105,8 @@ def _writing(progress: _Progress, what: Path):
     and says what is kept (disk full, permission denied, read-only file system)."""
     try:
         yield
+    except SweepError:
+        raise  # already says what failed (the scheduler, the lock)
     except OSError as err:
         where = err.filename or what
         reason = err.strerror or str(err)
@@ -231,6 +233,9 @@ def run(
     store = check_writable(store, "store")
     check_store_path(store)
     _check_chunk_memory(spec, chunk_size, scheduler, bounds)
+    if isinstance(scheduler, str):
+        identify(scheduler, timeout)  # before the store is touched: an address that does not
+        # answer leaves nothing behind
     if progress is None:
         progress = sys.stderr.isatty()
     log.info("sweep %s: %s", spec.hash, spec.estimate.describe())
@@ -274,8 +279,9 @@ def run(
                         {**attrs, "failed_chunks": len(failed)},
                         lambda a: resonance_maps(spec, a),
                     )
-        except KeyboardInterrupt:
-            log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
+        except BaseException as err:
+            if not chunks.remove_if_empty() and isinstance(err, KeyboardInterrupt):
+                log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
             raise
         if failed:
             first = failed[min(failed)]
@@ -310,7 +316,8 @@ def _check_run_arguments(chunk_size, timeout, scheduler) -> int:
 def _check_chunk_memory(spec: SweepSpec, chunk_size: int, scheduler, bounds: dict) -> None:
     """Refuse chunks whose kernels and results, with the maps, exceed max_memory here."""
     threads = (os.cpu_count() or 1) if scheduler is None else 1  # local tasks run here
-    in_flight = limits_mod.chunk_bytes(spec.numerics, chunk_size) * 2 * threads
+    points = min(chunk_size, spec.n_points)
+    in_flight = limits_mod.chunk_bytes(spec.numerics, points) * 2 * threads
     total = spec.estimate.maps_bytes + in_flight
     if total > bounds["max_memory"]:
         limits_mod.refuse(

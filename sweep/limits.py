@@ -120,9 +120,11 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
     n_points = math.prod(lengths.values())
     periods = numerics["transient_periods"] + numerics["record_periods"]
     om = samples["omega"][:, None, None]
-    m = samples["m"][None, :, None]
-    kappa = samples["kappa"][None, None, :]
-    steps = periods * steps_per_period(om, m, kappa, numerics)  # over (ω, m, κ) samples
+    if numerics["max_contact_resolution"] > 0.0:  # Δt_p depends on (ω, m, κ)
+        m, kappa = samples["m"][None, :, None], samples["kappa"][None, None, :]
+    else:  # on ω alone
+        m, kappa = np.ones((1, 1, 1)), np.ones((1, 1, 1))
+    steps = periods * steps_per_period(om, m, kappa, numerics)  # over the samples
     point_steps = float(steps.mean()) * n_points
     n_extra = lengths["m"] * lengths["kappa"] * lengths["d"]
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances

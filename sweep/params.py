@@ -66,7 +66,8 @@ def check_real(name: str, value: object) -> float:
     v = float(value)
     test, allowed = _RULES[name]
     if not math.isfinite(v):
-        raise ValueError(f"{name} must be finite and {allowed}, got {value!r}")
+        rule = "finite" if allowed == "finite" else f"finite and {allowed}"
+        raise ValueError(f"{name} must be {rule}, got {value!r}")
     if not test(v):
         raise ValueError(f"{name} must be {allowed}, got {value!r}")
     return v

@@ -15,7 +15,7 @@ this spec and this chunk, and its arrays have the expected names, shapes and typ
 other chunk file is recomputed with a warning that names it. A manifest that is missing is
 a fresh start (with a warning naming the files that will not be reused); one that is
 damaged, edited or of another spec is refused with what to remove (``overwrite`` discards
-it instead). Files this sweep did not write are never reused and never removed.
+it instead). Files whose names a sweep does not write are never read and never removed.
 
 ``<store>.lock`` is an OS-level lock (``filelock``): two sweeps cannot write one store at
 once, and a killed sweep's lock is released with its process.
@@ -121,6 +121,11 @@ def read_manifest(parts: Path) -> dict | None:
         raise damaged("its checksum does not match its contents")
     if manifest["format"] != MANIFEST_FORMAT:
         raise damaged(f"format {manifest['format']!r}, this version reads {MANIFEST_FORMAT}")
+    size, n_points, n_chunks = manifest["chunk_size"], manifest["n_points"], manifest["n_chunks"]
+    if not all(type(v) is int and v >= 1 for v in (size, n_points, n_chunks)) or (
+        n_chunks != -(-n_points // size)
+    ):
+        raise damaged(f"chunk_size {size!r}, n_points {n_points!r}, n_chunks {n_chunks!r}")
     return manifest
 
 
@@ -259,13 +264,16 @@ class ChunkStore:
         rejected, foreign = [], []
         for path in sorted(self.parts.iterdir()):
             name = path.name
-            if name in (MANIFEST, JOURNAL):
-                continue
+            if name in (MANIFEST, JOURNAL) or name.endswith(".tmp"):
+                continue  # a .tmp is the file being written now (older ones were removed)
             match = _CHUNK_NAME.fullmatch(name)
-            if not match or int(match[1]) >= self.n_chunks or not path.is_file():
+            if not match or not path.is_file():
                 foreign.append(name)
                 continue
             i = int(match[1])
+            if i >= self.n_chunks:
+                rejected.append(f"{name} (this sweep has chunks 0-{self.n_chunks - 1})")
+                continue
             try:
                 data = path.read_bytes()
             except OSError as err:
@@ -311,7 +319,8 @@ class ChunkStore:
             raise ValueError(f"made by another spec ({header_hash}, this spec {self.spec.hash})")
         span = arrays.pop("__range__", None)
         if span is None or span.tolist() != [i, lo, hi]:
-            raise ValueError(f"holds points {span!r}, chunk {i} is points {lo}-{hi - 1}")
+            got = None if span is None else span.tolist()
+            raise ValueError(f"holds points {got}, chunk {i} is points {lo}-{hi - 1}")
         for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
             shape = (hi - lo, *(extra_size(self.spec.numerics, e) for e in extra))
             value = arrays.get(name)
@@ -337,6 +346,17 @@ class ChunkStore:
     def remove(self) -> None:
         """Remove this sweep's files and the folder (:func:`remove_parts`)."""
         remove_parts(self.parts)
+
+    def remove_if_empty(self) -> bool:
+        """Remove the folder if it holds no chunk file (a sweep that stopped before its first
+        chunk leaves nothing behind); True if it did."""
+        try:
+            if any(self.parts.glob("chunk-*.npz")):
+                return False
+            remove_parts(self.parts)
+        except OSError:
+            return False
+        return not self.parts.exists()
 
 
 def _is_ours(path: Path) -> bool:

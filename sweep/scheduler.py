@@ -106,9 +106,16 @@ def identify(address: str, timeout: float) -> dict:
         )
     info = outcome.get("info")
     if error is not None or not isinstance(info, dict) or info.get("type") != "Scheduler":
-        detail = f"{type(error).__name__}: {error}" if error is not None else f"reply {info!r:.80}"
+        if error is None:
+            detail = f"it replied {info!r:.80}"
+        elif isinstance(error, (MemoryError, ValueError, TypeError)):
+            # a foreign reply read as dask's frames: lengths of exabytes, bad headers
+            detail = f"its reply is not dask's protocol: {type(error).__name__}: {error!s:.80}"
+        else:
+            detail = f"{type(error).__name__}: {error!s:.120}"
         raise SweepError(
-            f"{address} answered, but not as a dask scheduler ({detail}); check the address"
+            f"{address} answered, but not as a dask scheduler ({detail}); check the address "
+            "(an HTTP server or the dashboard's port?)"
         )
     return info
 
