@@ -443,7 +443,8 @@ def test_http_server_is_not_a_scheduler(tmp_path):
     try:
         with pytest.raises(
             sweep.SweepError,
-            match=rf"{address} (answered, but not as|accepted a connection but did not answer as) a dask scheduler",
+            match=rf"{address} (answered, but not as|accepted a connection but did not "
+            r"answer as) a dask scheduler",
         ):
             sweep.run(
                 GRID, numerics=NUMERICS, store=tmp_path / "x.nc", scheduler=address, timeout=1
@@ -473,7 +474,8 @@ def test_scheduler_without_workers(tmp_path):
 def test_bad_address_and_timeout_are_refused(tmp_path):
     with pytest.raises(
         ValueError,
-        match=r"scheduler must be a dask.distributed address such as tcp://host:8786, got 'localhost'",
+        match=r"scheduler must be a dask.distributed address such as tcp://host:8786, "
+        r"got 'localhost'",
     ):
         sweep.run(GRID, numerics=NUMERICS, store=tmp_path / "x.nc", scheduler="localhost")
     with pytest.raises(ValueError, match=r"timeout must be a number of seconds > 0, got 0"):
@@ -580,7 +582,8 @@ def test_the_estimate_is_the_kernels_step_count():
         (
             {"omega": [10.0]},
             {"dt": 1e-300},
-            r"longest point needs 3.77e301 time steps, more than the kernels can count exactly \(2\^53",
+            r"longest point needs 3.77e301 time steps, more than the kernels can count "
+            r"exactly \(2\^53",
         ),
         (
             {"omega": [10.0], "kappa": [1e300]},
@@ -754,7 +757,8 @@ def test_cli_user_errors_are_messages(tmp_path, capsys, warm_simulate):
     assert code == 2 and "unknown grid axis name(s) ['fixed']" in err
     toml.write_text("fixed = [1, 2]\n[grid]\nomega = [40.0]\n")  # a top-level key
     code, err = exits(["run", toml, "--out", tmp_path / "m.nc"], capsys)
-    assert code == 2 and "fixed must be a table ([fixed] with name = value lines), got [1, 2]" in err
+    assert code == 2
+    assert "fixed must be a table ([fixed] with name = value lines), got [1, 2]" in err
     code, err = exits(["run", "--chunk-size", "0", "--out", tmp_path / "m.nc"], capsys)
     assert code == 2 and "chunk_size must be an integer >= 1, got 0" in err
     code, err = exits(["run", "--limit", "max_points", "--out", tmp_path / "m.nc"], capsys)
