@@ -59,10 +59,11 @@ def spectral_reductions(tips: np.ndarray, record_periods: int, max_order: int) -
         if n_samples % 2 == 0:
             amp[-1] /= 2.0  # the Nyquist line is not doubled
         spectrum[p] = amp[:n_keep]
-        energy = amp[1:] ** 2
-        total = energy.sum()
-        j = np.arange(1, amp.size)
-        noise[p] = energy[j % half != 0].sum() / total if total > 0 else 0.0
+        with np.errstate(over="ignore", invalid="ignore"):  # a tip of 1e200: NaN, no warning
+            energy = amp[1:] ** 2
+            total = energy.sum()
+            j = np.arange(1, amp.size)
+            noise[p] = energy[j % half != 0].sum() / total if total > 0 else 0.0
         dominant[p] = (1 + int(np.argmax(energy))) / record_periods if total > 0 else 0.0
     return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
 

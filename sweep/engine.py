@@ -108,7 +108,7 @@ def _writing(progress: _Progress, what: Path):
     except SweepError:
         raise  # already says what failed (the scheduler, the lock)
     except OSError as err:
-        where = err.filename or what
+        where = getattr(err, "filename2", None) or err.filename or what  # a rename's target
         reason = err.strerror or str(err)
         raise SweepError(
             f"cannot write {str(where)!r}: {reason}. {progress.kept_message()}; free some "
@@ -246,6 +246,7 @@ def run(
             return xr.open_dataset(store)
         chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
         state = _Progress(chunks)
+        state.kept = chunks.recorded_count()  # until they are verified, what a rerun may reuse
         failed: dict[int, str] = {}
         try:
             # the file being filled lives in the parts folder: a killed sweep leaves nothing

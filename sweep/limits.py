@@ -238,7 +238,10 @@ def _format(name: str, value: float) -> str:
 
 
 def _suggest(value: float) -> str:
-    """A limit just above ``value``, as a short number."""
+    """A limit at or just above ``value``: two significant digits, rounded up."""
     if not math.isfinite(value):
         return "inf"
-    return format_number(float(f"{value * 1.05:.2g}"))
+    if value < 100:
+        return str(math.ceil(value))
+    scale = 10.0 ** (math.floor(math.log10(value)) - 1)
+    return format_number(math.ceil(value / scale) * scale)

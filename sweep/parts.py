@@ -237,7 +237,7 @@ class ChunkStore:
         for path in self.parts.glob("*.tmp"):
             path.unlink()
 
-    def _read_journal(self) -> dict[str, str]:
+    def _read_journal(self, quiet: bool = False) -> dict[str, str]:
         """File name → recorded SHA-256; unreadable lines are skipped with a warning."""
         if not self.journal.exists():
             return {}
@@ -248,11 +248,16 @@ class ChunkStore:
                 recorded[match[2]] = match[1]  # a chunk recomputed later: its last line wins
             elif line.strip():
                 bad.append(number)
-        if bad:
+        if bad and not quiet:
             log.warning(
                 "%s: ignoring %d unreadable line(s): %s", self.journal, len(bad), bad[:SHOWN]
             )
         return recorded
+
+    def recorded_count(self) -> int:
+        """Chunk files present with a line in the journal (not yet checked further)."""
+        names = self._read_journal(quiet=True)
+        return sum((self.parts / name).is_file() for name in names)
 
     def verified(self) -> Iterator[tuple[int, dict]]:
         """(index, results) of every chunk file that passes all checks (module docstring).

@@ -776,3 +776,20 @@ def test_cli_plot_errors_are_messages(tmp_path, capsys, client):
     existing.write_text("")
     code, err = exits(["plot", store, "--out", existing], capsys)
     assert code == 2 and f"--out must be a folder for the figures, got the file '{existing}'" in err
+
+
+def test_a_full_disk_at_resume_counts_the_chunks_kept(tmp_path, client, reference, monkeypatch):
+    """The disk fills before the kept chunks are read again (creating the netCDF file):
+    the message still counts them, and a later resume reuses them."""
+    store = tmp_path / "maps.nc"
+    write_parts(store, chunks=(0, 2))
+
+    def full(self, path, spec):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    real = MapsWriter.__init__
+    monkeypatch.setattr(MapsWriter, "__init__", full)
+    with pytest.raises(sweep.SweepError, match=r"No space left on device. The 2 of 3 chunks"):
+        run(store, client)
+    monkeypatch.setattr(MapsWriter, "__init__", real)
+    xr.testing.assert_identical(clean(run(store, client)), reference)
