@@ -72,16 +72,21 @@ def add_limit_option(p: argparse.ArgumentParser) -> None:
 
 def parse_limits(items: list[str]) -> dict:
     """``["max_points=2e9"]`` → {"max_points": 2e9} (sweep.limits validates the values)."""
-    limits = {}
+    return parse_pairs("--limit", items, "max_points=2e7")
+
+
+def parse_pairs(option: str, items: list[str], example: str) -> dict:
+    """``["m=0.1", "d=0"]`` → {"m": 0.1, "d": 0.0}, refusing anything else clearly."""
+    pairs = {}
     for item in items:
         name, eq, value = item.partition("=")
         if not eq:
-            raise ValueError(f"--limit takes name=value (e.g. max_points=2e7), got {item!r}")
+            raise ValueError(f"{option} takes name=value pairs (e.g. {example}), got {item!r}")
         try:
-            limits[name.strip()] = float(value)
+            pairs[name.strip()] = float(value)
         except ValueError:
-            raise ValueError(f"--limit {name.strip()} must be a number, got {value!r}") from None
-    return limits
+            raise ValueError(f"{option} {name.strip()} must be a number, got {value!r}") from None
+    return pairs
 
 
 def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
@@ -215,17 +220,8 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 def parse_sel(items: list[str]) -> dict:
-    """``["m=0.1", "d=0"]`` → {"m": 0.1, "d": 0.0}, refusing anything else clearly."""
-    sel = {}
-    for item in items:
-        name, eq, value = item.partition("=")
-        if not eq:
-            raise ValueError(f"--sel takes name=value pairs (e.g. m=0.1), got {item!r}")
-        try:
-            sel[name.strip()] = float(value)
-        except ValueError:
-            raise ValueError(f"--sel {name.strip()} must be a number, got {value!r}") from None
-    return sel
+    """``["m=0.1", "d=0"]`` → {"m": 0.1, "d": 0.0}."""
+    return parse_pairs("--sel", items, "m=0.1")
 
 
 def add_plot(sub: argparse._SubParsersAction) -> None:

@@ -84,7 +84,7 @@ def _progress_bar(total: int, initial: int, enabled: bool):
     )
 
 
-class _Progress:
+class _KeptChunks:
     """Chunks of this sweep kept in its parts folder so far, for the messages that say what
     an interruption or a write failure keeps."""
 
@@ -100,9 +100,10 @@ class _Progress:
 
 
 @contextmanager
-def _writing(progress: _Progress, what: Path):
+def _writing(what: Path, kept: _KeptChunks | None = None):
     """Turn an I/O failure while writing the store into a SweepError that names the path
     and says what is kept (disk full, permission denied, read-only file system)."""
+    so_far = f" {kept.kept_message()};" if kept is not None else ""
     try:
         yield
     except SweepError:
@@ -111,13 +112,13 @@ def _writing(progress: _Progress, what: Path):
         where = getattr(err, "filename2", None) or err.filename or what  # a rename's target
         reason = err.strerror or str(err)
         raise SweepError(
-            f"cannot write {str(where)!r}: {reason}. {progress.kept_message()}; free some "
-            "space or fix the permissions, then rerun the same sweep to resume"
+            f"cannot write {str(where)!r}: {reason}.{so_far} free some space or fix the "
+            "permissions, then rerun the same sweep to resume"
         ) from None
     except RuntimeError as err:  # netCDF4/HDF5 report a failed write as RuntimeError
         raise SweepError(
-            f"cannot write {str(what)!r}: {err}. {progress.kept_message()}; check the disk "
-            "(space, permissions), then rerun the same sweep to resume"
+            f"cannot write {str(what)!r}: {err}.{so_far} check the disk (space, permissions), "
+            "then rerun the same sweep to resume"
         ) from None
 
 
@@ -146,9 +147,9 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
     token = uuid.uuid4().hex[:12]
     STOP_FLAGS[token] = stop = cancel.new_flag()
     futures: dict = {}
+    start_time = time.perf_counter()  # the local cluster's start-up counts, as before
     try:
         with dask_client(scheduler, timeout) as client:
-            start_time = time.perf_counter()
             queue = iter(todo)
             running = as_completed()
 
@@ -176,10 +177,10 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
                         log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
                         result = failed_chunk(spec, lo, hi)
                     else:
-                        with _writing(state, chunks.chunk_path(i)):
+                        with _writing(chunks.chunk_path(i), state):
                             chunks.write_chunk(i, result)
                         state.kept += 1
-                    with _writing(state, chunks.parts):
+                    with _writing(chunks.parts, state):
                         maps.add(lo, hi, result)
                     bar.update(hi - lo)
                     fut.release()
@@ -242,16 +243,18 @@ def run(
     _warn_if_disk_short(store, spec.estimate.file_bytes)
 
     with store_lock(store):
-        if _finished(store, spec, overwrite):
-            return xr.open_dataset(store)
-        chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
-        state = _Progress(chunks)
+        with _writing(parts_of(store)):
+            if _finished(store, spec, overwrite):
+                return xr.open_dataset(store)
+        with _writing(parts_of(store)):
+            chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
+        state = _KeptChunks(chunks)
         state.kept = chunks.recorded_count()  # until they are verified, what a rerun may reuse
         failed: dict[int, str] = {}
         try:
             # the file being filled lives in the parts folder: a killed sweep leaves nothing
             # beside the store
-            with _writing(state, store), atomic_path(store, chunks.parts) as tmp:
+            with _writing(store, state), atomic_path(store, chunks.parts) as tmp:
                 with MapsWriter(tmp, spec) as maps:
                     done = set()
                     for i, result in chunks.verified():

@@ -235,14 +235,21 @@ class ChunkStore:
     def _remove_leftovers(self) -> None:
         """Temporary files of a killed write (ours: this process holds the lock)."""
         for path in self.parts.glob("*.tmp"):
-            path.unlink()
+            if path.is_file():
+                path.unlink()
 
     def _read_journal(self, quiet: bool = False) -> dict[str, str]:
         """File name → recorded SHA-256; unreadable lines are skipped with a warning."""
-        if not self.journal.exists():
+        try:
+            text = self.journal.read_text(errors="replace")
+        except FileNotFoundError:
+            return {}
+        except OSError as err:  # a folder of that name, say: then nothing is recorded
+            if not quiet:
+                log.warning("%s cannot be read (%s): no chunk is reused", self.journal, err)
             return {}
         recorded, bad = {}, []
-        for number, line in enumerate(self.journal.read_text(errors="replace").splitlines(), 1):
+        for number, line in enumerate(text.splitlines(), 1):
             match = _JOURNAL_LINE.fullmatch(line)
             if match:
                 recorded[match[2]] = match[1]  # a chunk recomputed later: its last line wins

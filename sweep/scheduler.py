@@ -47,10 +47,13 @@ def local_client(threads: int | None = None):
 
 
 def _tcp_host_port(address: str) -> tuple[str, int] | None:
-    """(host, port) of a ``tcp://host:port`` or ``host:port`` address, else None."""
+    """(host, port) of a ``tcp://host:port`` or ``host:port`` address, None for another
+    protocol dask knows; ValueError for one it does not."""
     from distributed.comm import parse_address, parse_host_port
+    from distributed.comm.registry import get_backend
 
     scheme, location = parse_address(address)
+    get_backend(scheme)  # ValueError: unknown address scheme
     if scheme != "tcp":
         return None
     return parse_host_port(location)

@@ -47,3 +47,14 @@ def warm_simulate():
 
     sweep.simulate(T=1e-3, dt=1e-4, output_dt=1e-4)
     return sweep.simulate
+
+
+def failing_first_chunk(real):
+    """``sweep.engine.compute_chunk`` whose task for the chunk starting at point 0 raises."""
+
+    def flaky(spec_json, start, stop, token):
+        if start == 0:
+            raise RuntimeError("simulated worker crash")
+        return real(spec_json, start, stop, token)
+
+    return flaky

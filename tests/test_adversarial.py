@@ -32,6 +32,7 @@ from sweep.grid import make_spec
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
+from tests.conftest import failing_first_chunk
 
 GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
 NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
@@ -512,13 +513,7 @@ def test_killed_workers_are_recovered(tmp_path, slow):
 
 def test_failed_chunks_make_the_cli_exit_3(tmp_path, monkeypatch, capsys):
     real = engine.compute_chunk
-
-    def flaky(spec_json, start, stop, token):
-        if start == 0:
-            raise RuntimeError("simulated worker crash")
-        return real(spec_json, start, stop, token)
-
-    monkeypatch.setattr(engine, "compute_chunk", flaky)
+    monkeypatch.setattr(engine, "compute_chunk", failing_first_chunk(real))
     toml = tmp_path / "g.toml"
     toml.write_text(
         "[grid]\nomega = [40.0, 60.0]\n[numerics]\ntransient_periods = 2\nrecord_periods = 2\n"

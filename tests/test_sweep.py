@@ -17,6 +17,7 @@ from kernels import reduce, status
 from sweep import engine
 from sweep.compute import compute_points, spectral_reductions
 from sweep.grid import make_spec
+from tests.conftest import failing_first_chunk
 
 SMALL_GRID = {"omega": [40.0, 60.0, 80.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
 SMALL_FIXED = {"E": 0.2}
@@ -212,13 +213,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
 
 def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkeypatch):
     real = engine.compute_chunk
-
-    def flaky(spec_json, start, stop, token):
-        if start == 0:
-            raise RuntimeError("simulated worker crash")
-        return real(spec_json, start, stop, token)
-
-    monkeypatch.setattr(engine, "compute_chunk", flaky)
+    monkeypatch.setattr(engine, "compute_chunk", failing_first_chunk(real))
     with pytest.warns(RuntimeWarning, match=r"1 of 5 chunk\(s\) failed .*rerun the same sweep"):
         ds = small_run(tmp_path, chunk_size=5).load()
     flat = ds.status.transpose("m", "kappa", "d", "omega").values.ravel()  # ω fastest
