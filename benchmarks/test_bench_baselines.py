@@ -14,47 +14,29 @@ import sweep
 from benchmarks.baselines import CASE, numpy_hht, radau
 from benchmarks.conftest import record
 from kernels import cancel, reduce, window
+from kernels.batch import run_chunk_batched
 from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
-from sweep.compute import warm_kernels
+from sweep.compute import chunk_config, warm_kernels
 from sweep.grid import make_spec
 
-FIXED = np.array([0.2, 0.1, 0.1, 0.0, 0.0, 300.0])
 
-
-def chunk_args(points, nm):
-    R, S = nm["record_periods"], nm["samples_per_period"]
-    n = len(points)
-    out = window.chunk_outputs(n, R, S)
-    return (
-        points,
-        FIXED,
-        nm["M"],
-        0,
-        0,
-        nm["alpha"],
-        nm["dt"],
-        nm["transient_periods"],
-        R,
-        S,
-        nm["period_max"],
-        nm["period_tol"],
-        0.0,
-        *out,
-        cancel.new_flag(),
-    )
+def chunk_args(points, spec):
+    nm = spec.numerics
+    out = window.chunk_outputs(len(points), nm["record_periods"], nm["samples_per_period"])
+    return points, chunk_config(spec), out, cancel.new_flag()
 
 
 @pytest.fixture(scope="module")
 def sweep_points(benchmark_disabled):
-    """The default grid's points in the sweep's chunks of 64 (ω fastest)."""
+    """The default grid's points in the sweep's chunks of 64 (ω fastest), and its spec."""
     spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS)
     pts = spec.points(0, spec.n_points)
-    nm = dict(spec.numerics)
     if benchmark_disabled:
         pts = pts[:: len(pts) // 16]
-        nm.update(transient_periods=1, record_periods=2, period_max=1)
+        quick = dict(transient_periods=1, record_periods=2, period_max=1)
+        spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**DEFAULT_NUMERICS, **quick})
     warm_kernels()
-    return np.ascontiguousarray(pts), nm
+    return np.ascontiguousarray(pts), spec
 
 
 @pytest.fixture(scope="module")
@@ -66,9 +48,10 @@ def benchmark_disabled(request):
 @pytest.mark.parametrize("kernel", ["single-run", "batched"])
 def test_chunk_kernels(benchmark, sweep_points, kernel):
     """The raw kernels over the default grid, one core, chunk by chunk as a sweep runs."""
-    points, nm = sweep_points
-    fn = reduce.run_chunk if kernel == "single-run" else reduce.run_chunk_batched
-    steps = reduce.total_steps(
+    points, spec = sweep_points
+    nm = spec.numerics
+    fn = reduce.run_chunk if kernel == "single-run" else run_chunk_batched
+    steps = window.total_steps(
         points,
         nm["dt"],
         nm["samples_per_period"],
@@ -77,7 +60,8 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
         nm["transient_periods"] + nm["record_periods"],
     ).sum()
     chunks = [
-        chunk_args(np.ascontiguousarray(points[i : i + 64]), nm) for i in range(0, len(points), 64)
+        chunk_args(np.ascontiguousarray(points[i : i + 64]), spec)
+        for i in range(0, len(points), 64)
     ]
 
     def all_chunks():
@@ -87,7 +71,7 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
     all_chunks()
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
     record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
-    assert all(np.isfinite(args[-5][:, 0]).all() for args in chunks)
+    assert all(np.isfinite(out.tip_amplitude).all() for _, _, out, _ in chunks)
 
 
 def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):

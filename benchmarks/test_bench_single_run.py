@@ -11,6 +11,8 @@ import pytest
 import sweep
 from benchmarks.conftest import record
 from kernels import hht
+from kernels.constants import prepare
+from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
 
 N_STEPS = 200_000
 # the paper's elastic beam, a slider of the beam's mass, contact every drive period
@@ -33,26 +35,28 @@ CASE = dict(
 )
 
 
-def fresh_state():
-    k, lu, w, fa, fb, st, u, v, a = hht.prepare(*CASE.values())
-    samples = np.empty((N_STEPS // 100, hht.N_FIELDS))
-    args = (k, st, u, v, a, lu, w, fa, fb, N_STEPS, 100, samples, np.empty((0, 26)))
-    return args
+MODEL = Model(**{name: CASE[name] for name in Model._fields})
+NUMERICS = Numerics(**{name: CASE[name] for name in Numerics._fields})
+
+
+def fresh_state(energy):
+    k, factors, state = prepare(MODEL, NUMERICS)
+    record = Record(100, np.empty((N_STEPS // 100, len(COLUMN))), np.empty((0, 26)), energy)
+    return k, factors, state, N_STEPS, record, new_stats()
 
 
 @pytest.fixture(scope="module", autouse=True)
 def warm():
-    args = fresh_state()
-    hht.advance(*args, hht.new_stats(), True)
-    hht.advance(*args, hht.new_stats(), False)
+    hht.advance(*fresh_state(True))
+    hht.advance(*fresh_state(False))
 
 
 @pytest.mark.parametrize("energy", [False, True], ids=["no-energy", "energy"])
 def test_kernel_steps_per_second(benchmark, energy):
     def setup():
-        return (*fresh_state(), hht.new_stats(), energy), {}
+        return fresh_state(energy), {}
 
-    code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
+    _, _, code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
     assert code == 0
     name = "single-run kernel, one run" + (" with energy terms" if energy else "")
     record(benchmark, f"{name} (steps/s)", N_STEPS, "steps/s")

@@ -4,7 +4,7 @@ import pytest
 
 import sweep
 from benchmarks.conftest import record
-from kernels import reduce
+from kernels import window
 from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
 from sweep.grid import make_spec
@@ -19,7 +19,7 @@ def test_default_sweep(benchmark, tmp_path, workers):
         numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
     spec = make_spec(grid, DEFAULT_FIXED, numerics)
     nm = spec.numerics
-    steps = reduce.total_steps(
+    steps = window.total_steps(
         spec.points(0, spec.n_points),
         nm["dt"],
         nm["samples_per_period"],

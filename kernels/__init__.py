@@ -1,12 +1,17 @@
 """Numba kernels of the beam–slider model: arrays in, arrays out, integer status codes.
 
+``containers``: the named tuples the kernels take and return (model, numerics, constants,
+factors, state, statistics, chunk configuration and outputs);
+``constants``: a run's constants, factors and initial state (``prepare``);
+``hht``: the HHT-α step, written once as small functions, and the single-run loop
+``advance`` (NOTES §4–5); ``record``: a single run's samples and energy account;
 ``banded``: the operator ℍ and the pivot-free banded UL (NOTES §2, §4);
-``hht``: the HHT-α step with the monolithic or staggered contact and slider (NOTES §4–5);
 ``window``: a sweep point's time step and the reductions of its recorded window;
 ``reduce``: a chunk of points one after the other (the reference chunk kernel);
-``block``, ``lanes``: the same step for eight points at once, in vector registers;
-``batch``: the lane pool that runs a chunk through ``block``; ``cancel``: the stop flag the
-chunk kernels read between blocks of steps; ``status``: status codes.
+``block``, ``layout``, ``lanes``: the same step for eight points at once, in one flat buffer
+and in vector registers; ``batch``: the lane pool that runs a chunk through ``block``;
+``cancel``: the stop flag the chunk kernels read between blocks of steps; ``status``: status
+codes, with what each means and what to change.
 """
 
 import numba as _numba

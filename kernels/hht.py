@@ -18,9 +18,12 @@ S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ (factored once, ``kernels.banded.ul_
 The bracket is a fixed combination of u, v, a, so r costs one stencil matvec. Then
 ẑ = S⁻¹r, and the contact force solves one scalar equation in closed form (NOTES §5).
 
-Everything a step needs is unpacked from two flat arrays: ``k`` (constants, built once by
-:func:`prepare`) and ``st`` (the scalar part of the state, carried between calls so that a
-sweep can run a transient, then a recorded window, with the same state).
+The step is written once, as the small ``inline`` functions below: per node (the bracket,
+the forcing, the Newmark updates) and per run (the drive phase, the gap predictor, the
+contact solve, the slider, the statistics, the refusals). :func:`advance` calls them for one
+run; ``kernels.block.step`` calls the very same functions for eight runs in lockstep, so
+the two kernels agree operation for operation by construction. ``kernels.constants.prepare``
+builds a run's ``Constants``, ``Factors`` and initial ``State`` (``kernels.containers``).
 """
 
 import math
@@ -29,162 +32,21 @@ import numpy as np
 from numba import njit
 
 from kernels import status
-from kernels.banded import h_matvec, hht_matrix_band, ul_factor, ul_solve
-
-SCHEME_MONOLITHIC = 0
-SCHEME_STAGGERED = 1
-FORCING_CONSISTENT = 0
-FORCING_PAPER = 1
+from kernels.banded import h_matvec, ul_solve
+from kernels.containers import (
+    SCHEME_STAGGERED,
+    State,
+    Stats,
+    too_deep,
+)
+from kernels.record import sample, work_increments
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
 # PHASE_RESYNC steps, so that no step pays for sin/cos and rounding cannot accumulate.
 PHASE_RESYNC = 1024
 
-# --- k: constants of one run (indices) -------------------------------------------------
-K_DT, K_C1, K_C2, K_BDT2, K_GDT = 0, 1, 2, 3, 4  # Δt, Δt²(½−β), Δt(1−γ), βΔt², γΔt
-K_ZU, K_ZV, K_ZA = 5, 6, 7  # bracket of r = zu·u + zv·v + za·a, with 1/h⁴ folded in
-K_ALPHA, K_OPA, K_TWO_H = 8, 9, 10  # α, 1+α, 2/h
-K_A2, K_DBAR, K_E, K_OMEGA = 11, 12, 13, 14
-K_KAPPA, K_G1, K_G2, K_INV_M, K_ALPHA_M = 15, 16, 17, 18, 19  # …, 1/m, α/m
-K_Q, K_INV_Q_KAPPA, K_CF = 20, 21, 22  # q, 1/(q + 1/κ), factor of fc in the new acceleration
-K_COS_DT, K_SIN_DT = 23, 24  # rotation by ωΔt
-K_SCHEME, K_FORCING, K_F_LO, K_H = 25, 26, 27, 28  # K_F_LO: first row the forcing touches
-K_M_SLIDER = 29
-N_K = 30
 
-# --- st: scalar state (indices) --------------------------------------------------------
-S_N, S_X, S_XD, S_XA, S_FC, S_XPREV = 0, 1, 2, 3, 4, 5  # step count, slider x, x', x'', fc
-S_COS, S_SIN = 6, 7  # cos ωt_n, sin ωt_n
-S_GOLD, S_P2OLD = 8, 9  # a²φ + d̄φ' and φ'' at t_n (the α-weighted support terms)
-S_WSUP, S_WVIS = 10, 11  # work done by the support, energy lost to viscosity, since t = 0
-N_ST = 12
-
-# --- stats: impact statistics accumulated by advance (indices) -------------------------
-T_STEPS, T_IMPACTS, T_CONTACT_STEPS = 0, 1, 2
-T_FC_POS_MAX, T_FC_NEG_MAX = 3, 4  # largest fc > 0 (stop x + g2) and largest −fc (stop x − g1)
-T_TIP_MIN, T_TIP_MAX, T_TIP_SQ, T_X_MIN, T_X_MAX = 5, 6, 7, 8, 9  # extremes, Σu₀², of the steps
-N_STATS = 10
-
-# --- one recorded sample (columns) -----------------------------------------------------
-F_TIP, F_TIP_VEL, F_SLIDER, F_SLIDER_VEL, F_FC, F_SUPPORT = 0, 1, 2, 3, 4, 5
-F_KIN, F_ELA, F_CON, F_SLK, F_WSUP, F_WVIS = 6, 7, 8, 9, 10, 11
-N_FIELDS = 12
-
-
-@njit(nogil=True, cache=True)
-def new_stats() -> np.ndarray:
-    """An empty statistics accumulator for :func:`advance` (extremes start at ∓inf)."""
-    stats = np.zeros(N_STATS)
-    stats[T_TIP_MIN] = stats[T_X_MIN] = np.inf
-    stats[T_TIP_MAX] = stats[T_X_MAX] = -np.inf
-    return stats
-
-
-@njit(nogil=True, cache=True)
-def max_contact_force(stats: np.ndarray) -> float:
-    return max(stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX])
-
-
-@njit(nogil=True, cache=True)
-def max_penetration(stats: np.ndarray, kappa: float) -> float:
-    """Largest penetration |fc|/κ; dividing the largest force is exact: x ↦ x/κ is monotone."""
-    return max_contact_force(stats) / kappa
-
-
-@njit(nogil=True, cache=True)
-def too_deep(stats: np.ndarray, kappa: float, g1: float, g2: float) -> bool:
-    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION)."""
-    return stats[T_FC_POS_MAX] / kappa > g2 or stats[T_FC_NEG_MAX] / kappa > g1
-
-
-@njit(nogil=True, cache=True)
-def hht_parameters(alpha: float) -> tuple:
-    """(γ, β) of the second-order HHT family for α ∈ [−⅓, 0] (seed §3.2)."""
-    gamma = 0.5 - alpha
-    beta = 0.25 * (1.0 - alpha) ** 2
-    return gamma, beta
-
-
-@njit(nogil=True, cache=True)
-def prepare(M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dt, scheme, forcing):
-    """Factor S, build the constants, forcing shapes and the initial state of one run.
-
-    Returns ``(k, lu, w, fa, fb, st, u, v, a)``: the forcing added to r is
-    ``fa·Φ'' + fb·G`` with Φ'' and G the α-weighted φ'' and a²φ + d̄φ'. Beam at rest in
-    true coordinates at t = 0 (NOTES §3).
-    """
-    h = 1.0 / M
-    h4 = h**4
-    dbar = a2 * d
-    gamma, beta = hht_parameters(alpha)
-    c1 = dt * dt * (0.5 - beta)
-    c2 = dt * (1.0 - gamma)
-    opa = 1.0 + alpha
-
-    lu = ul_factor(hht_matrix_band(M, opa * (beta * dt * dt * a2 + gamma * dt * dbar) / h4))
-    e0 = np.zeros(M)
-    e0[0] = 1.0
-    w = np.zeros(M)
-    ul_solve(lu, e0, w)  # w = S⁻¹e₀ (NOTES §4): the tip's response to a unit contact force
-
-    fa = np.zeros(M)
-    fb = np.zeros(M)
-    y = np.arange(M) * h
-    if forcing == FORCING_CONSISTENT:
-        # u_M = φ in the stencil: rows M−2, M−1 get (a²φ + d̄φ')(−1, +4)/h⁴ (NOTES §3)
-        fb[M - 2] = -1.0 / h4
-        fb[M - 1] = 4.0 / h4
-        f_lo = M - 2
-    else:
-        # seed (3.5): f̄ = −ηφ'' − η''''(a²φ + d̄φ'), η = y⁴(5 − 4y), η'''' = 120 − 480y
-        for i in range(M):
-            fa[i] = -(y[i] ** 4) * (5.0 - 4.0 * y[i])
-            fb[i] = -(120.0 - 480.0 * y[i])
-        f_lo = 0
-
-    two_h = 2.0 / h
-    if scheme == SCHEME_MONOLITHIC:
-        q = beta * dt * dt * opa * (1.0 / m + two_h * w[0])
-        cf = opa * two_h
-    else:
-        q = beta * dt * dt * two_h * w[0]  # slider frozen at x_n, contact unweighted (seed)
-        cf = two_h
-
-    k = np.zeros(N_K)
-    k[K_DT], k[K_C1], k[K_C2], k[K_BDT2], k[K_GDT] = dt, c1, c2, beta * dt * dt, gamma * dt
-    k[K_ZU] = a2 / h4
-    k[K_ZV] = (opa * (a2 * dt + dbar) - alpha * dbar) / h4
-    k[K_ZA] = opa * (a2 * c1 + dbar * c2) / h4
-    k[K_ALPHA], k[K_OPA], k[K_TWO_H] = alpha, opa, two_h
-    k[K_A2], k[K_DBAR], k[K_E], k[K_OMEGA] = a2, dbar, E, omega
-    k[K_KAPPA], k[K_G1], k[K_G2] = kappa, g1, g2
-    k[K_INV_M], k[K_ALPHA_M], k[K_M_SLIDER] = 1.0 / m, alpha / m, m
-    # 1/(q + 1/κ), not 1/(1 + qκ): NOTES §5's stable form, exact up to κ = ∞ (solve_gap)
-    k[K_Q], k[K_INV_Q_KAPPA], k[K_CF] = q, 1.0 / (q + 1.0 / kappa), cf
-    k[K_COS_DT], k[K_SIN_DT] = math.cos(omega * dt), math.sin(omega * dt)
-    k[K_SCHEME], k[K_FORCING], k[K_F_LO], k[K_H] = scheme, forcing, f_lo, h
-
-    # initial state: u = 0 in true coordinates, support at φ(0) = 0 moving at φ'(0) = Eω
-    u = np.zeros(M)
-    v = np.zeros(M)
-    phi_dot0 = E * omega
-    if forcing == FORCING_PAPER:
-        for i in range(M):
-            v[i] = fa[i] * phi_dot0  # ū_t = −η φ'(0) (NOTES §3, §7 erratum)
-    g0 = dbar * phi_dot0  # a²φ(0) + d̄φ'(0)
-    a = np.zeros(M)
-    h_matvec(v, dbar / h4, a)  # a₀ = F₀ = d̄ℍv₀ + f(0) (no contact: the tip starts inside)
-    for i in range(M):
-        a[i] += fb[i] * g0  # φ''(0) = 0, so fa does not enter
-    st = np.zeros(N_ST)
-    st[S_X], st[S_XD] = x0, xdot0
-    st[S_XPREV] = x0 - dt * xdot0
-    st[S_COS], st[S_SIN] = 1.0, 0.0
-    st[S_GOLD], st[S_P2OLD] = g0, 0.0
-    return k, lu, w, fa, fb, st, u, v, a
-
-
-# --- the step's per-node arithmetic, shared with kernels.block (through lanes.lanewise) ---
+# --- the step, per node (kernels.block maps these over its lanes with lanes.lanewise) ------
 @njit(nogil=True, cache=True, inline="always")
 def bracket(zu, u, zv, v, za, a):
     """(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v), over h⁴: the vector ℍ acts on (module docstring)."""
@@ -215,304 +77,261 @@ def newmark_v(v, c2, a, gdt, a_new):
     return v + (c2 * a + gdt * a_new)
 
 
+# --- the step, per run: scalars in, scalars out (kernels.block maps them over its lanes) ----
 @njit(nogil=True, cache=True, inline="always")
-def contact_force(s, kappa, g1, g2):
-    """fc(s) = κ[(s − g2)₊ − (−s − g1)₊] for the gap s = u₀ − x (NOTES §1)."""
-    if s > g2:
-        return kappa * (s - g2)
-    if s < -g1:
-        return kappa * (s + g1)
-    return 0.0
+def resyncs(n):
+    """True at the steps whose drive phase is computed exactly, not rotated."""
+    return n % PHASE_RESYNC == 0
 
 
 @njit(nogil=True, cache=True, inline="always")
-def solve_gap(p, q, inv_q_kappa, g1, g2):
-    """Root of s = p − q·fc(s) (NOTES §5): unique since fc is nondecreasing and q > 0.
-
-    The force comes first, fc = (p − g2)/(q + 1/κ), then s = p − q·fc: the textbook
-    s = (p + qκ·g2)/(1 + qκ), fc = κ(s − g2) cancels catastrophically once qκ ≳ 1e16 (at
-    κ = 1e25 it gave fc = 0, the stops ignored). This form tends to the Signorini limit
-    fc = (p − g2)/q as κ → ∞. Returns (s, fc).
-    """
-    if p > g2:
-        fc = (p - g2) * inv_q_kappa
-        return p - q * fc, fc
-    if p < -g1:
-        fc = (p + g1) * inv_q_kappa
-        return p - q * fc, fc
-    return p, 0.0
+def rotate_phase(cs, sn, cos_dt, sin_dt):
+    """(cos, sin) of ω(t + Δt) from those of ωt: one rotation by ωΔt."""
+    return cs * cos_dt - sn * sin_dt, sn * cos_dt + cs * sin_dt
 
 
 @njit(nogil=True, cache=True, inline="always")
-def weight(i, h):
-    """Diagonal of W = h·diag(½, 1, …, 1): half a cell at the free end (NOTES §2)."""
-    return 0.5 * h if i == 0 else h
+def exact_phase(omega, n, dt):
+    """(cos, sin) of ω·nΔt, evaluated directly (every PHASE_RESYNC steps)."""
+    return math.cos(omega * n * dt), math.sin(omega * n * dt)
 
 
-@njit(nogil=True, cache=True)
-def work_increments(k, u_old, v_old, u, v, fa, fb, phi, phi_dot, phi_dd, mid, hmid):
-    """Work of the support and viscous loss over one step, in the scheme's own balance.
+@njit(nogil=True, cache=True, inline="always")
+def drive(E, omega, a2, dbar, opa, alpha, cs, sn, g_old, p2_old):
+    """The support φ = E sin ωt at the new step: (φ, φ', φ'', G = a²φ + d̄φ', and the
+    α-weighted G_w = (1+α)G − αG_old and Φ''_w = (1+α)φ'' − αφ''_old of the forcing)."""
+    phi = E * sn
+    phi_dot = E * omega * cs
+    phi_dd = -E * omega * omega * sn
+    g_new = a2 * phi + dbar * phi_dot
+    return phi, phi_dot, phi_dd, g_new, opa * g_new - alpha * g_old, opa * phi_dd - alpha * p2_old
 
-    ``phi``, ``phi_dot``, ``phi_dd`` are (value at t_n, value at t_{n+1}) pairs. For the
-    trapezoidal rule (α = 0) the discrete energy of NOTES §2 changes by exactly
-    ΔH = ΔW_support − ΔW_viscous (+ the contact spring's trapezoid error), with, in the
-    midpoint state ū, v̄ (the averages over the step):
 
-    consistent, w = u − φ, r = v − φ' (relative motion):
-        ΔW_support = −(Wc)ᵀ(a² w̄ Δφ + d̄ r̄ φ̄' Δt),  c = (−1, +4)/h⁴ in rows M−2, M−1,
-        ΔW_viscous = −Δt d̄ r̄ᵀWℍr̄ ≥ 0;
-    paper (the transformed system of seed (3.5)):
-        ΔW_support = Δt f̄(t)ᵀW v̄ with f̄ averaged over the step,  ΔW_viscous = −Δt d̄ v̄ᵀWℍv̄.
+@njit(nogil=True, cache=True, inline="always")
+def contact_row(alpha, two_h, fc):
+    """α(2/h)fc_n: the −αF_n part of the tip row of r (monolithic scheme, NOTES §5)."""
+    return alpha * two_h * fc
 
-    A trapezoid of the power instead would miss most of the loss of the overdamped
-    modes (their decay rate d·ω² is far above 1/Δt). ``mid``, ``hmid`` are scratch (M,).
+
+@njit(nogil=True, cache=True, inline="always")
+def tip_predictor(u0, v0, a0, z0, dt, c1, bdt2):
+    """The tip's displacement if the new contact force were 0 (ẑ₀ its row of S⁻¹r)."""
+    return u0 + dt * v0 + c1 * a0 + bdt2 * z0
+
+
+@njit(nogil=True, cache=True, inline="always")
+def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m):
+    """p of the contact equation s = p − q·fc(s) (NOTES §5): the slider's own predictor and
+    its α-weighted force."""
+    x_pred = x + dt * xd + c1 * xa
+    return u0_pred - x_pred + bdt2 * alpha_m * fc
+
+
+@njit(nogil=True, cache=True, inline="always")
+def gap_staggered(u0_pred, x):
+    """p with the slider frozen at x_n (seed (3.7))."""
+    return u0_pred - x
+
+
+@njit(nogil=True, cache=True, inline="always")
+def contact(p, q, inv_q_kappa, g1, g2):
+    """(s, fc): the root of s = p − q·fc(s), fc(s) = κ[(s − g2)₊ − (−s − g1)₊] (NOTES §5).
+
+    Unique since fc is nondecreasing and q > 0. The force comes first, fc = (p − g)/(q +
+    1/κ), then s = p − q·fc: the textbook s = (p + qκg)/(1 + qκ), fc = κ(s − g) cancels once
+    qκ ≳ 1e16 (at κ = 1e25 it gave fc = 0, the stops ignored). Tends to the Signorini limit
+    fc = (p − g)/q as κ → ∞. Branch-free (selects), so that it vectorises over lanes.
     """
-    M = u.shape[0]
-    h = k[K_H]
-    a2 = k[K_A2]
-    dbar = k[K_DBAR]
-    dt = k[K_DT]
-    h4 = h**4
-    phid_mid = 0.5 * (phi_dot[0] + phi_dot[1])
-    if k[K_FORCING] == FORCING_CONSISTENT:
-        dphi = phi[1] - phi[0]
-        phi_mid = 0.5 * (phi[0] + phi[1])
-        shift = phid_mid
-        dw = 0.0
-        for i, c in ((M - 2, -1.0), (M - 1, 4.0)):
-            w_mid = 0.5 * (u_old[i] + u[i]) - phi_mid
-            r_mid = 0.5 * (v_old[i] + v[i]) - phid_mid
-            dw -= h * c / h4 * (a2 * w_mid * dphi + dbar * r_mid * phid_mid * dt)
-    else:
-        shift = 0.0
-        g_mid = a2 * 0.5 * (phi[0] + phi[1]) + dbar * phid_mid
-        pdd_mid = 0.5 * (phi_dd[0] + phi_dd[1])
-        dw = 0.0
-        for i in range(M):
-            dw += dt * weight(i, h) * 0.5 * (v_old[i] + v[i]) * (fa[i] * pdd_mid + fb[i] * g_mid)
-    dv = 0.0
-    if dbar > 0.0:
-        for i in range(M):
-            mid[i] = 0.5 * (v_old[i] + v[i]) - shift
-        h_matvec(mid, 1.0 / h4, hmid)
-        for i in range(M):
-            dv -= dt * dbar * weight(i, h) * mid[i] * hmid[i]
-    return dw, dv
+    fc_hi = (p - g2) * inv_q_kappa
+    fc_lo = (p + g1) * inv_q_kappa
+    fc = fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0)
+    return p - q * fc, fc
 
 
+@njit(nogil=True, cache=True, inline="always")
+def finite_gap(s):
+    """False once the state has left float64 (status NONFINITE)."""
+    return abs(s) < 1e300
+
+
+@njit(nogil=True, cache=True, inline="always")
+def still_bad(bad, s):
+    """1.0 once a lane's gap has been non-finite (kernels.block), else 0.0."""
+    return max(bad, 0.0 if finite_gap(s) else 1.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def contact_factor(cf, fc_new):
+    """cf·fc_{n+1}: the factor of w in the new acceleration."""
+    return cf * fc_new
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m):
+    """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (NOTES §5)."""
+    xa_new = opa * fc_new * inv_m - alpha_m * fc
+    return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slider_staggered(x, xprev, fc_new, inv_m, dt):
+    """(x, ẋ, ẍ, x_prev) at the new step: seed (3.7)–(3.8), the central difference with
+    the force from the frozen x_n."""
+    xa_new = fc_new * inv_m
+    x_new = 2.0 * x - xprev + dt * dt * xa_new
+    return x_new, (x_new - x) / dt + 0.5 * dt * xa_new, xa_new, x
+
+
+@njit(nogil=True, cache=True, inline="always")
+def accumulate(
+    steps,
+    impacts,
+    contact_steps,
+    fc_pos,
+    fc_neg,
+    tip_lo,
+    tip_hi,
+    tip_sq,
+    x_lo,
+    x_hi,
+    tip,
+    x,
+    fc_new,
+    fc,
+):  # noqa: E501
+    """The fields of ``Stats`` after one more step (a contact onset: fc_new ≠ 0 after
+    fc = 0), from those before and the step's tip, slider and forces."""
+    touching = 1.0 if fc_new != 0.0 else 0.0
+    was_free = 1.0 if fc == 0.0 else 0.0
+    return (
+        steps + 1.0,
+        impacts + touching * was_free,
+        contact_steps + touching,
+        max(fc_pos, fc_new),
+        max(fc_neg, -fc_new),
+        min(tip_lo, tip),
+        max(tip_hi, tip),
+        tip_sq + tip * tip,
+        min(x_lo, x),
+        max(x_hi, x),
+    )
+
+
+@njit(nogil=True, cache=True, inline="always")
+def add_step(s, tip, x, fc_new, fc):
+    """``Stats`` ``s`` after one more step (:func:`accumulate`)."""
+    r = accumulate(
+        s.steps, s.impacts, s.contact_steps, s.fc_pos_max, s.fc_neg_max,
+        s.tip_min, s.tip_max, s.tip_sq, s.x_min, s.x_max, tip, x, fc_new, fc,
+    )  # fmt: skip
+    return Stats(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9])
+
+
+@njit(nogil=True, cache=True, inline="always")
+def staggered_refused(dt, m, kappa):
+    """The explicit slider step is unstable for Δt ≥ 2√(m/κ) (NOTES §5): refused."""
+    return dt >= 2.0 * math.sqrt(m / kappa)
+
+
+# --- the loop ------------------------------------------------------------------------------
 @njit(nogil=True, cache=True)
-def sample_state(k, st, u, v, a, fa, fb, energy, row, snap, rel, hrel):
-    """Write one recorded sample (columns F_*) and, if ``snap`` has M+1 entries, the beam.
+def advance(k, factors, state, n_steps, record, stats):
+    """Advance ``n_steps`` HHT steps from ``state``; every ``record.every`` steps write a
+    sample row (``containers.Record``: as many as it has rows, none if it has none).
 
-    Recorded displacements are true ones: u = ū + ηφ in the paper variant (η(0) = 0, so
-    the tip is ū₀ either way). Energies (NOTES §2) are those whose balance the run keeps:
-    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ, slider ½mẋ²;
-    w = u − φ (consistent) or ū (paper). Without ``energy`` those columns are NaN.
+    Returns ``(state, stats, code)``: the state after the last good step (its arrays are
+    ``state``'s, updated in place), the ``Stats`` accumulated onto ``stats``, and a status
+    code. ``record.energy`` turns on the per-step work integrals (NOTES §2).
     """
+    u, v, a = state.u, state.v, state.a
+    ul, w, fa, fb = factors.ul, factors.w, factors.fa, factors.fb
     M = u.shape[0]
-    h = k[K_H]
-    E = k[K_E]
-    phi = E * st[S_SIN]
-    paper = k[K_FORCING] == FORCING_PAPER
-    x = st[S_X]
-    row[F_TIP] = u[0]
-    row[F_TIP_VEL] = v[0]  # η(0) = 0: the paper variant's tip velocity is v̄₀ as well
-    row[F_SLIDER] = x
-    row[F_SLIDER_VEL] = st[S_XD]
-    row[F_FC] = st[S_FC]
-    row[F_SUPPORT] = phi
-    if snap.shape[0] == M + 1:
-        for i in range(M):
-            # fa = −η in the paper variant
-            snap[i] = u[i] - fa[i] * phi if paper else u[i]
-        snap[M] = phi
-    if energy:
-        shift = 0.0 if paper else phi
-        kin = 0.0
-        for i in range(M):
-            # true kinetic energy uses v (consistent); the paper variant's is that of v̄
-            kin += 0.5 * weight(i, h) * v[i] * v[i]
-            rel[i] = u[i] - shift
-        h_matvec(rel, 1.0 / h**4, hrel)
-        ela = 0.0
-        for i in range(M):
-            ela -= 0.5 * k[K_A2] * weight(i, h) * rel[i] * hrel[i]
-        # ½κ·pen² written as ½fc²/κ (pen = |fc|/κ): exact at any κ, where ½κ(s − g)² would
-        # multiply the rounding of s − g by κ (κ = 1e300: 1e267 of energy from nothing)
-        fc = st[S_FC]
-        row[F_KIN] = kin
-        row[F_ELA] = ela
-        row[F_CON] = 0.5 * fc * (fc / k[K_KAPPA])
-        row[F_SLK] = 0.5 * k[K_M_SLIDER] * st[S_XD] ** 2
-        row[F_WSUP] = st[S_WSUP]
-        row[F_WVIS] = st[S_WVIS]
-    else:
-        for j in range(F_KIN, N_FIELDS):
-            row[j] = np.nan
-
-
-@njit(nogil=True, cache=True)
-def advance(k, st, u, v, a, lu, w, fa, fb, n_steps, sample_every, samples, snaps, stats, energy):
-    """Advance ``n_steps`` HHT steps; after every ``sample_every`` steps write a sample.
-
-    ``samples`` has n_steps // sample_every rows (or none: then nothing is recorded);
-    ``snaps`` the same rows and M+1 columns, or zero rows. ``stats`` (T_*) accumulates
-    impact statistics. Returns a status code; on a fatal one the state is left at the
-    last good step. ``energy`` turns on the per-step work integrals (NOTES §2).
-    """
-    M = u.shape[0]
-    dt, c1, c2, bdt2, gdt = k[K_DT], k[K_C1], k[K_C2], k[K_BDT2], k[K_GDT]
-    zu, zv, za = k[K_ZU], k[K_ZV], k[K_ZA]
-    alpha, opa, two_h = k[K_ALPHA], k[K_OPA], k[K_TWO_H]
-    a2, dbar, E, omega = k[K_A2], k[K_DBAR], k[K_E], k[K_OMEGA]
-    kappa, g1, g2, inv_m, alpha_m = k[K_KAPPA], k[K_G1], k[K_G2], k[K_INV_M], k[K_ALPHA_M]
-    q, inv_q_kappa, cf = k[K_Q], k[K_INV_Q_KAPPA], k[K_CF]
-    cos_dt, sin_dt = k[K_COS_DT], k[K_SIN_DT]
-    staggered = k[K_SCHEME] == SCHEME_STAGGERED
-    f_lo = int(k[K_F_LO])
-    if staggered and dt >= 2.0 * math.sqrt(k[K_M_SLIDER] / kappa):
-        return status.STAGGERED_UNSTABLE  # explicit slider step beyond its bound (NOTES §5)
-
-    n = int(st[S_N])
-    x, xd, xa, fc, xprev = st[S_X], st[S_XD], st[S_XA], st[S_FC], st[S_XPREV]
-    cs, sn = st[S_COS], st[S_SIN]
-    g_old, p2_old = st[S_GOLD], st[S_P2OLD]
+    staggered = k.scheme == SCHEME_STAGGERED
+    f_lo = int(k.f_lo)
+    if staggered and staggered_refused(k.dt, k.m, k.kappa):
+        return state, stats, status.STAGGERED_UNSTABLE
+    energy = record.energy
+    n, x, xd, xa, fc, xprev = state.n, state.x, state.xd, state.xa, state.fc, state.xprev
+    cs, sn, g_old, p2_old = state.cos, state.sin, state.g_old, state.p2_old
+    w_sup, w_vis = state.support_work, state.viscous_loss
     z = np.empty(M)
     r = np.empty(M)
-    rel = np.empty(M)
-    hrel = np.empty(M)
+    scratch = (np.empty(M), np.empty(M))
     u_old = np.empty(M)
     v_old = np.empty(M)
     no_row = np.empty(0)
-    n_rec = samples.shape[0]
+    n_rec = record.samples.shape[0]
     rec = 0
-    countdown = sample_every
+    countdown = record.every
     phi_prev = phid_prev = phidd_prev = 0.0
-    n_done, impacts, contact_steps = stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS]
-    fc_pos_max, fc_neg_max, tip_sq = stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX], stats[T_TIP_SQ]
-    tip_min, tip_max, x_min, x_max = (
-        stats[T_TIP_MIN],
-        stats[T_TIP_MAX],
-        stats[T_X_MIN],
-        stats[T_X_MAX],
-    )
     code = status.OK
     for _ in range(n_steps):
         if energy:
-            phi_prev, phid_prev, phidd_prev = E * sn, E * omega * cs, p2_old
+            phi_prev, phid_prev, phidd_prev = k.E * sn, k.E * k.omega * cs, p2_old
             u_old[:] = u
             v_old[:] = v
-        # drive phase at t_{n+1}: one rotation, exact resync every PHASE_RESYNC steps
         n += 1
-        if n % PHASE_RESYNC == 0:
-            cs, sn = math.cos(omega * n * dt), math.sin(omega * n * dt)
+        if resyncs(n):
+            cs, sn = exact_phase(k.omega, n, k.dt)
         else:
-            cs, sn = cs * cos_dt - sn * sin_dt, sn * cos_dt + cs * sin_dt
-        phi = E * sn
-        phi_dot = E * omega * cs
-        phi_dd = -E * omega * omega * sn
-        g_new = a2 * phi + dbar * phi_dot
+            cs, sn = rotate_phase(cs, sn, k.cos_dt, k.sin_dt)
+        phi, phi_dot, phi_dd, g_new, g_w, p2_w = drive(
+            k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
+        )
 
         # r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + α-weighted forcing (module docstring)
         for i in range(M):
-            z[i] = bracket(zu, u[i], zv, v[i], za, a[i])
+            z[i] = bracket(k.zu, u[i], k.zv, v[i], k.za, a[i])
         h_matvec(z, 1.0, r)
-        g_w = opa * g_new - alpha * g_old
-        p2_w = opa * phi_dd - alpha * p2_old
         for i in range(f_lo, M):
             r[i] = add_forcing(r[i], fa[i], p2_w, fb[i], g_w)
         if not staggered:
-            r[0] += alpha * two_h * fc  # −α·F_n holds +α(2/h)fc_n (NOTES §5)
-        ul_solve(lu, r, z)  # z ← ẑ = S⁻¹r
+            r[0] += contact_row(k.alpha, k.two_h, fc)
+        ul_solve(ul, r, z)  # z ← ẑ = S⁻¹r
 
         # contact: one scalar equation for the new gap s = u₀ − x (NOTES §5)
-        u0_pred = u[0] + dt * v[0] + c1 * a[0] + bdt2 * z[0]
+        u0_pred = tip_predictor(u[0], v[0], a[0], z[0], k.dt, k.c1, k.bdt2)
         if staggered:
-            p = u0_pred - x
+            p = gap_staggered(u0_pred, x)
         else:
-            x_pred = x + dt * xd + c1 * xa
-            p = u0_pred - x_pred + bdt2 * alpha_m * fc
-        s, fc_new = solve_gap(p, q, inv_q_kappa, g1, g2)
-        if not (abs(s) < 1e300):
+            p = gap_monolithic(u0_pred, x, xd, xa, fc, k.dt, k.c1, k.bdt2, k.alpha_m)
+        s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
+        if not finite_gap(s):
             code = status.NONFINITE
             break
 
         # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
-        cfc = cf * fc_new
+        cfc = contact_factor(k.cf, fc_new)
         for i in range(M):
             an = new_acceleration(z[i], cfc, w[i])
-            u[i] = newmark_u(u[i], dt, v[i], c1, a[i], bdt2, an)
-            v[i] = newmark_v(v[i], c2, a[i], gdt, an)
+            u[i] = newmark_u(u[i], k.dt, v[i], k.c1, a[i], k.bdt2, an)
+            v[i] = newmark_v(v[i], k.c2, a[i], k.gdt, an)
             a[i] = an
-        # slider
         if staggered:
-            # seed (3.7)–(3.8): central difference with the force from the frozen x_n
-            xa_new = fc_new * inv_m
-            x_new = 2.0 * x - xprev + dt * dt * xa_new
-            xd = (x_new - x) / dt + 0.5 * dt * xa_new
-            xprev = x
-            x = x_new
+            x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
         else:
-            xa_new = opa * fc_new * inv_m - alpha_m * fc
-            x = newmark_u(x, dt, xd, c1, xa, bdt2, xa_new)
-            xd = newmark_v(xd, c2, xa, gdt, xa_new)
-        xa = xa_new
-
-        # impact and motion statistics (locals, written back once at the end)
-        n_done += 1.0
-        tip = u[0]
-        tip_sq += tip * tip
-        tip_min = min(tip_min, tip)
-        tip_max = max(tip_max, tip)
-        x_min = min(x_min, x)
-        x_max = max(x_max, x)
-        if fc_new != 0.0:
-            contact_steps += 1.0
-            if fc == 0.0:
-                impacts += 1.0
-        fc_pos_max = max(fc_pos_max, fc_new)
-        fc_neg_max = max(fc_neg_max, -fc_new)
+            x, xd, xa = slider_monolithic(
+                x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m
+            )
+        stats = add_step(stats, u[0], x, fc_new, fc)
         fc = fc_new
         g_old, p2_old = g_new, phi_dd
 
         if energy:
-            dw, dv = work_increments(
-                k,
-                u_old,
-                v_old,
-                u,
-                v,
-                fa,
-                fb,
-                (phi_prev, phi),
-                (phid_prev, phi_dot),
-                (phidd_prev, phi_dd),
-                rel,
-                hrel,
-            )
-            st[S_WSUP] += dw
-            st[S_WVIS] += dv
+            drive_pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))
+            dw, dv = work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch)
+            w_sup += dw
+            w_vis += dv
 
         countdown -= 1
         if countdown == 0 and rec < n_rec:
-            countdown = sample_every
-            st[S_N], st[S_X], st[S_XD], st[S_XA], st[S_FC] = n, x, xd, xa, fc
-            st[S_COS], st[S_SIN] = cs, sn
-            snap = snaps[rec] if snaps.shape[0] > 0 else no_row
-            sample_state(k, st, u, v, a, fa, fb, energy, samples[rec], snap, rel, hrel)
+            countdown = record.every
+            now = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
+            snap = record.snaps[rec] if record.snaps.shape[0] > 0 else no_row
+            sample(k, factors, now, energy, record.samples[rec], snap, scratch)
             rec += 1
 
-    st[S_N], st[S_X], st[S_XD], st[S_XA], st[S_FC], st[S_XPREV] = n, x, xd, xa, fc, xprev
-    st[S_COS], st[S_SIN] = cs, sn
-    st[S_GOLD], st[S_P2OLD] = g_old, p2_old
-    stats[T_STEPS], stats[T_IMPACTS], stats[T_CONTACT_STEPS] = n_done, impacts, contact_steps
-    stats[T_FC_POS_MAX], stats[T_FC_NEG_MAX], stats[T_TIP_SQ] = fc_pos_max, fc_neg_max, tip_sq
-    stats[T_TIP_MIN], stats[T_TIP_MAX], stats[T_X_MIN], stats[T_X_MAX] = (
-        tip_min,
-        tip_max,
-        x_min,
-        x_max,
-    )
-    if code == status.OK and too_deep(stats, kappa, g1, g2):
+    state = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
+    if code == status.OK and too_deep(stats, k.kappa, k.g1, k.g2):
         code = status.DEEP_PENETRATION
-    return code
+    return state, stats, code

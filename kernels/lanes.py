@@ -86,19 +86,27 @@ def plus(a, b):
     return a + b
 
 
-def lanewise(scalar):
+def lanewise(scalar, outputs: int = 0):
     """``scalar(a, b, …)`` of floats → the same of 8-tuples, lane by lane.
 
     The generated body is ``(scalar(a[0], b[0], …), …, scalar(a[7], b[7], …))``: each lane
-    runs ``scalar`` unchanged, so its result is bitwise the scalar one.
+    runs ``scalar`` unchanged, so its result is bitwise the scalar one. For a ``scalar``
+    that returns ``outputs`` values, the lanes' results are regrouped into ``outputs``
+    8-tuples, one per value.
     """
     n = scalar.py_func.__code__.co_argcount
     names = [f"x{j}" for j in range(n)]
-    lanes = ", ".join(
-        "scalar(" + ", ".join(f"{x}[{lane}]" for x in names) + ")" for lane in range(WIDTH)
-    )
+    calls = ["scalar(" + ", ".join(f"{x}[{lane}]" for x in names) + ")" for lane in range(WIDTH)]
+    if outputs:
+        body = "".join(f"    r{lane} = {call}\n" for lane, call in enumerate(calls))
+        groups = (
+            "(" + ", ".join(f"r{lane}[{j}]" for lane in range(WIDTH)) + ",)" for j in range(outputs)
+        )
+        body += f"    return ({', '.join(groups)},)\n"
+    else:
+        body = f"    return ({', '.join(calls)},)\n"
     namespace = {"scalar": scalar}
-    exec(f"def vector({', '.join(names)}):\n    return ({lanes},)\n", namespace)  # noqa: S102
+    exec(f"def vector({', '.join(names)}):\n{body}", namespace)  # noqa: S102
     vector = namespace["vector"]
     vector.__name__ = vector.__qualname__ = f"{scalar.__name__}_lanes"
     vector.__doc__ = f"{scalar.__name__} on {WIDTH} lanes (kernels.lanes.lanewise)."

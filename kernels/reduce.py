@@ -2,152 +2,68 @@
 
 Each point: ``hht.advance`` over its transient, then over its recorded window, then the
 reductions of ``kernels.window``. ``kernels.batch.run_chunk_batched`` computes the same bits
-with eight points in lockstep and is what sweeps run; this module re-exports it and the
-window helpers, so callers need one import.
+with eight points in lockstep and is what sweeps run; this kernel is what it is checked
+against (``tests/test_batch.py``).
 """
 
 import numpy as np
 from numba import njit
 
 from kernels import cancel, hht, status
-from kernels.batch import run_chunk_batched
-from kernels.window import (
-    N_STROBE_COMPONENTS,
-    N_SUMMARY,
-    detect_period,
-    finish_point,
-    point_time_step,
-    total_steps,
-)
+from kernels.constants import prepare
+from kernels.containers import COLUMN, Model, Numerics, Record, Window, new_stats
+from kernels.window import finish_point, point_time_step
 
 
 @njit(nogil=True, cache=True)
-def run_chunk(
-    points,
-    fixed,
-    M,
-    scheme,
-    forcing,
-    alpha,
-    dt,
-    transient_periods,
-    record_periods,
-    samples_per_period,
-    period_max,
-    period_tol,
-    max_resolution,
-    tips,
-    summary,
-    strobe,
-    periods,
-    codes,
-    stop,
-):
+def point_model(point, config):
+    """The ``Model`` of sweep point (ω, m, κ, d) of a chunk (``ChunkConfig``)."""
+    c = config
+    return Model(point[0], c.E, point[1], point[2], point[3], c.g1, c.g2, c.x0, c.xdot0, c.a2)
+
+
+@njit(nogil=True, cache=True)
+def run_chunk(points, config, out, stop):
     """Run every point of a chunk one after the other with the single-run kernel.
 
-    points: (n, 4) of (omega, m, kappa, d); fixed: (E, g1, g2, x0, xdot0, a2).
-    Outputs: tips (n, record_periods·samples_per_period) tip samples of the window;
-    summary (n, N_SUMMARY); strobe (n, record_periods + 1, 3); periods (n,); codes (n,).
-    ``stop``: a ``kernels.cancel`` flag, read before each point; returns 1 if it stopped
-    the chunk part-way, 0 when every point is done.
-    The reference for :func:`run_chunk_batched`, which gives the same bits faster.
+    points: (n, 4) of (omega, m, kappa, d); config: the ``ChunkConfig``; out: the
+    ``ChunkOutputs`` it fills; ``stop``: a ``kernels.cancel`` flag, read before each point.
+    Returns 1 if the flag stopped the chunk part-way, 0 when every point is done.
     """
-    E, g1, g2, x0, xdot0, a2 = fixed[0], fixed[1], fixed[2], fixed[3], fixed[4], fixed[5]
-    S = samples_per_period
-    n_samples = record_periods * S
-    rows = np.empty((n_samples, hht.N_FIELDS))
-    first = np.empty(hht.N_FIELDS)
+    M, S, R = config.M, config.samples_per_period, config.record_periods
+    n_samples = R * S
+    rows = np.empty((n_samples, len(COLUMN)))
+    first = np.empty(len(COLUMN))
     window_samples = np.empty((n_samples + 1, 3))
     no_snaps = np.empty((0, M + 1))
     no_row = np.empty(0)
-    no_samples = np.empty((0, hht.N_FIELDS))
-    scratch_a = np.empty(M)
-    scratch_b = np.empty(M)
+    no_samples = np.empty((0, len(COLUMN)))
+    scratch = (np.empty(M), np.empty(M))
     for p in range(points.shape[0]):
         if cancel.raised(stop):
             return 1
-        omega, m, kappa, d = points[p, 0], points[p, 1], points[p, 2], points[p, 3]
-        dtp, steps = point_time_step(omega, dt, S, kappa, m, M, max_resolution)
-        k, lu, w, fa, fb, st, u, v, a = hht.prepare(
-            M, a2, d, m, kappa, g1, g2, E, omega, x0, xdot0, alpha, dtp, scheme, forcing
+        omega, m, kappa = points[p, 0], points[p, 1], points[p, 2]
+        dtp, steps = point_time_step(omega, config.dt, S, kappa, m, M, config.max_resolution)
+        numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
+        k, factors, state = prepare(point_model(points[p], config), numerics)
+        transient = Record(steps, no_samples, no_snaps, False)
+        state, _, code = hht.advance(
+            k, factors, state, config.transient_periods * steps, transient, new_stats()
         )
-        code = hht.advance(
-            k,
-            st,
-            u,
-            v,
-            a,
-            lu,
-            w,
-            fa,
-            fb,
-            transient_periods * steps,
-            steps,
-            no_samples,
-            no_snaps,
-            hht.new_stats(),
-            False,
-        )
-        stats = hht.new_stats()
-        x_start = st[hht.S_X]
-        hht.sample_state(k, st, u, v, a, fa, fb, False, first, no_row, scratch_a, scratch_b)
+        stats = new_stats()
+        x_start = state.x
+        hht.sample(k, factors, state, False, first, no_row, scratch)
         if code not in (status.NONFINITE, status.STAGGERED_UNSTABLE):
-            code2 = hht.advance(
-                k,
-                st,
-                u,
-                v,
-                a,
-                lu,
-                w,
-                fa,
-                fb,
-                n_samples * (steps // S),
-                steps // S,
-                rows,
-                no_snaps,
-                stats,
-                False,
+            window = Record(steps // S, rows, no_snaps, False)
+            state, stats, code2 = hht.advance(
+                k, factors, state, n_samples * (steps // S), window, stats
             )
             if code2 != status.OK:
                 code = code2
-        window_samples[0, 0] = first[hht.F_TIP]
-        window_samples[0, 1] = first[hht.F_TIP_VEL]
-        window_samples[0, 2] = first[hht.F_SLIDER]
-        for i in range(n_samples):
-            window_samples[i + 1, 0] = rows[i, hht.F_TIP]
-            window_samples[i + 1, 1] = rows[i, hht.F_TIP_VEL]
-            window_samples[i + 1, 2] = rows[i, hht.F_SLIDER]
-        finish_point(
-            p,
-            points[p],
-            M,
-            dtp,
-            code,
-            stats,
-            x_start,
-            st[hht.S_X],
-            window_samples,
-            record_periods,
-            S,
-            period_max,
-            period_tol,
-            tips,
-            summary,
-            strobe,
-            periods,
-            codes,
-        )
+        for j, column in enumerate((COLUMN.tip, COLUMN.tip_velocity, COLUMN.slider)):
+            window_samples[0, j] = first[column]
+            for i in range(n_samples):
+                window_samples[i + 1, j] = rows[i, column]
+        ends = Window(dtp, code, x_start, state.x)
+        finish_point(p, points[p], config, ends, stats, window_samples, out)
     return 0
-
-
-__all__ = [
-    "run_chunk",
-    "run_chunk_batched",
-    "detect_period",
-    "finish_point",
-    "point_time_step",
-    "total_steps",
-    "N_SUMMARY",
-    "N_STROBE_COMPONENTS",
-]

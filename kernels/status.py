@@ -22,3 +22,23 @@ MEANINGS = {
 
 # codes whose numbers must not be used (the run stopped or never started)
 FATAL = (NONFINITE, STAGGERED_UNSTABLE, TASK_FAILED)
+
+# what each code means for the numbers, and what to change (diffrax's RESULTS messages)
+ADVICE = {
+    OK: "the run completed",
+    NONFINITE: "the state became NaN or infinite{at}: the drive (E), the initial slider "
+    "velocity (xdot0) or a2 is too large for float64, or the run diverged; lower them or dt",
+    STAGGERED_UNSTABLE: "refused: the staggered slider step is unstable for dt >= 2*sqrt(m/kappa) "
+    "(NOTES §5); lower dt, or use scheme='monolithic' (unconditionally stable)",
+    DEEP_PENETRATION: "the tip went deeper into a stop than that stop's gap{at}: kappa is too "
+    "soft for this drive; raise kappa",
+    TASK_FAILED: "the sweep's task for this point raised; rerun the same sweep to retry it",
+    UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 1 (NOTES §8): inaccurate; lower dt "
+    "or set max_contact_resolution (<= 0.1 resolves impacts)",
+}
+
+
+def explain(code: int, t: float | None = None) -> str:
+    """``meaning (status code): advice``, with ``t`` the time the run stopped at, if known."""
+    at = "" if t is None else f" by t = {t:.6g}"
+    return f"{MEANINGS[code]} (status {code}): {ADVICE[code].format(at=at)}"

@@ -1,9 +1,10 @@
-"""The reductions of one sweep point's recorded window, shared by the chunk kernels.
+"""A sweep point's time step and the reductions of its recorded window (both chunk kernels).
 
 Each point runs ``transient_periods`` drive periods, then records ``record_periods`` more
 (a whole number, so the drive harmonics fall on FFT bins: NOTES §8). Its step is the
 largest Δt_p ≤ dt that puts ``samples_per_period`` tip samples, and whole steps, in one
-period 2π/ω, so stroboscopic samples are exact.
+period 2π/ω, so stroboscopic samples are exact. :func:`finish_point` turns a point's
+statistics and samples into its row of the chunk's ``ChunkOutputs``.
 """
 
 import math
@@ -11,16 +12,17 @@ import math
 import numpy as np
 from numba import njit
 
-from kernels import hht, status
-
-# --- summary columns per point ------------------------------------------------------------
-R_TIP_AMPLITUDE, R_TIP_RMS, R_SLIDER_RANGE, R_SLIDER_DRIFT = 0, 1, 2, 3
-R_IMPACTS_PER_PERIOD, R_CONTACT_FRACTION, R_MAX_PENETRATION, R_MAX_CONTACT_FORCE = 4, 5, 6, 7
-R_TIME_STEP, R_CONTACT_RESOLUTION = 8, 9
-N_SUMMARY = 10
+from kernels import status
+from kernels.containers import ChunkOutputs, max_contact_force, max_penetration
 
 # stroboscopic components compared by the period detector: tip, tip velocity, gap u₀ − x
 N_STROBE_COMPONENTS = 3
+
+
+@njit(nogil=True, cache=True)
+def contact_resolution(kappa, m, M, dt):
+    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≲ 0.1 resolves impacts."""
+    return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
 
 
 @njit(nogil=True, cache=True)
@@ -66,91 +68,84 @@ def detect_period(strobe, scale, period_max, tol):
 
 
 @njit(nogil=True, cache=True)
-def finish_point(
-    p,
-    point,
-    M,
-    dtp,
-    code,
-    stats,
-    x_start,
-    x_end,
-    window_samples,
-    record_periods,
-    S,
-    period_max,
-    period_tol,
-    tips,
-    summary,
-    strobe,
-    periods,
-    codes,
-):
-    """Reduce one point's recorded window into row ``p`` of the chunk's outputs.
+def finish_point(p, point, config, window, stats, samples, out):
+    """Reduce one point's recorded window into row ``p`` of ``out`` (``ChunkOutputs``).
 
-    ``window_samples`` (record_periods·S + 1, 3) holds (tip, tip velocity, slider) at the
-    window's start and every period/S after. A fatal status gives NaN and period −1.
+    ``point`` is (ω, m, κ, d); ``config`` the chunk's ``ChunkConfig``; ``window`` the
+    point's ``Window`` (Δt_p, status, slider at the window's start and end); ``stats`` the
+    window's ``Stats``; ``samples`` (record_periods·S + 1, 3) holds (tip, tip velocity,
+    slider) at the window's start and every period/S after. A fatal status gives NaN and
+    period −1.
     """
     omega, m, kappa = point[0], point[1], point[2]
-    resolution = dtp * math.sqrt(kappa * (2.0 * M + 1.0 / m))
-    if code == status.OK and resolution > 1.0 and stats[hht.T_CONTACT_STEPS] > 0:
+    R, S = config.record_periods, config.samples_per_period
+    code = window.code
+    resolution = contact_resolution(kappa, m, config.M, window.dt)
+    if code == status.OK and resolution > 1.0 and stats.contact_steps > 0:
         code = status.UNDER_RESOLVED
-    codes[p] = code
-    summary[p, R_TIME_STEP] = dtp
-    summary[p, R_CONTACT_RESOLUTION] = resolution
+    out.codes[p] = code
+    out.time_step[p] = window.dt
+    out.contact_resolution[p] = resolution
     if code in (status.NONFINITE, status.STAGGERED_UNSTABLE):
-        for c in range(R_TIME_STEP):
-            summary[p, c] = np.nan
-        tips[p, :] = np.nan
-        strobe[p, :, :] = np.nan
-        periods[p] = -1
+        for values in (
+            out.tip_amplitude,
+            out.tip_rms,
+            out.slider_range,
+            out.slider_drift,
+            out.impacts_per_period,
+            out.contact_fraction,
+            out.max_penetration,
+            out.max_contact_force,
+        ):
+            values[p] = np.nan
+        out.tips[p, :] = np.nan
+        out.strobe[p, :, :] = np.nan
+        out.periods[p] = -1
         return
-    window = record_periods * 2.0 * math.pi / omega
-    n_steps = stats[hht.T_STEPS]
-    summary[p, R_TIP_AMPLITUDE] = 0.5 * (stats[hht.T_TIP_MAX] - stats[hht.T_TIP_MIN])
-    summary[p, R_TIP_RMS] = math.sqrt(stats[hht.T_TIP_SQ] / n_steps)
-    summary[p, R_SLIDER_RANGE] = stats[hht.T_X_MAX] - stats[hht.T_X_MIN]
-    summary[p, R_SLIDER_DRIFT] = (x_end - x_start) / window
-    summary[p, R_IMPACTS_PER_PERIOD] = stats[hht.T_IMPACTS] / record_periods
-    summary[p, R_CONTACT_FRACTION] = stats[hht.T_CONTACT_STEPS] / n_steps
-    summary[p, R_MAX_PENETRATION] = hht.max_penetration(stats, kappa)
-    summary[p, R_MAX_CONTACT_FORCE] = hht.max_contact_force(stats)
-    n_samples = record_periods * S
+    duration = R * 2.0 * math.pi / omega
+    n_steps = stats.steps
+    out.tip_amplitude[p] = 0.5 * (stats.tip_max - stats.tip_min)
+    out.tip_rms[p] = math.sqrt(stats.tip_sq / n_steps)
+    out.slider_range[p] = stats.x_max - stats.x_min
+    out.slider_drift[p] = (window.x_end - window.x_start) / duration
+    out.impacts_per_period[p] = stats.impacts / R
+    out.contact_fraction[p] = stats.contact_steps / n_steps
+    out.max_penetration[p] = max_penetration(stats, kappa)
+    out.max_contact_force[p] = max_contact_force(stats)
+    n_samples = R * S
     # tip samples t_start + iP/S, i = 0 … n_samples − 1: exactly record_periods periods
     for i in range(n_samples):
-        tips[p, i] = window_samples[i, 0]
+        out.tips[p, i] = samples[i, 0]
     # stroboscopic samples at t_start + jP, j = 0 … record_periods: tip, tip velocity, gap
-    for j in range(record_periods + 1):
-        row = window_samples[j * S]
-        strobe[p, j, 0] = row[0]
-        strobe[p, j, 1] = row[1]
-        strobe[p, j, 2] = row[0] - row[2]
+    strobe = out.strobe[p]
+    for j in range(R + 1):
+        row = samples[j * S]
+        strobe[j, 0] = row[0]
+        strobe[j, 1] = row[1]
+        strobe[j, 2] = row[0] - row[2]
     # scales for the period test: each signal's range over the window's samples
     scale = np.empty(N_STROBE_COMPONENTS)
     lo = np.full(N_STROBE_COMPONENTS, np.inf)
     hi = np.full(N_STROBE_COMPONENTS, -np.inf)
     for i in range(n_samples + 1):
-        values = (
-            window_samples[i, 0],
-            window_samples[i, 1],
-            window_samples[i, 0] - window_samples[i, 2],
-        )
+        values = (samples[i, 0], samples[i, 1], samples[i, 0] - samples[i, 2])
         for c in range(N_STROBE_COMPONENTS):
             lo[c] = min(lo[c], values[c])
             hi[c] = max(hi[c], values[c])
     for c in range(N_STROBE_COMPONENTS):
         scale[c] = max(hi[c] - lo[c], 1e-12)
-    periods[p] = detect_period(strobe[p], scale, period_max, period_tol)
+    out.periods[p] = detect_period(strobe, scale, config.period_max, config.period_tol)
 
 
-def chunk_outputs(n: int, record_periods: int, samples_per_period: int) -> tuple:
-    """(tips, summary, strobe, periods, codes) for n points: what the chunk kernels fill."""
-    return (
-        np.empty((n, record_periods * samples_per_period)),
-        np.empty((n, N_SUMMARY)),
-        np.empty((n, record_periods + 1, N_STROBE_COMPONENTS)),
-        np.empty(n, dtype=np.int32),
-        np.empty(n, dtype=np.int8),
+def chunk_outputs(n: int, record_periods: int, samples_per_period: int) -> ChunkOutputs:
+    """The ``ChunkOutputs`` for n points, to be filled by a chunk kernel."""
+    scalars = [np.empty(n) for _ in range(ChunkOutputs._fields.index("tips"))]  # per point
+    return ChunkOutputs(
+        *scalars,
+        tips=np.empty((n, record_periods * samples_per_period)),
+        strobe=np.empty((n, record_periods + 1, N_STROBE_COMPONENTS)),
+        periods=np.empty(n, dtype=np.int32),
+        codes=np.empty(n, dtype=np.int8),
     )
 
 

@@ -37,7 +37,7 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
         p.add_argument(
             f"--{name}", type=float, default=default, help=f"{_HELP[name]} [{default:g}]"
         )
-    for name, default in params.NUMERICS_DEFAULTS.items():
+    for name, default in params.RUN_NUMERICS_DEFAULTS.items():
         if name in ("scheme", "forcing"):
             choices = params.SCHEMES if name == "scheme" else params.FORCINGS
             p.add_argument(
@@ -97,7 +97,8 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     out = check_writable(args.out, "--out")
     plot = check_writable(args.plot, "--plot") if args.plot else None
     kwargs = {
-        name: getattr(args, name) for name in (*params.MODEL_DEFAULTS, *params.NUMERICS_DEFAULTS)
+        name: getattr(args, name)
+        for name in (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
     }
     start = time.perf_counter()
     ds = simulate(**kwargs, snapshots=args.snapshots, limits=parse_limits(args.limit))

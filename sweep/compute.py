@@ -8,10 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernels import cancel, reduce, window
+from kernels import cancel, window
+from kernels.batch import run_chunk_batched
+from kernels.containers import ChunkConfig, ChunkOutputs
 from sweep import params
 from sweep.grid import SweepSpec, make_spec
 from sweep.limits import NO_LIMITS
+from sweep.reductions import spectral_reductions
+from sweep.variables import extra_size
 
 
 class Cancelled(Exception):
@@ -24,48 +28,33 @@ class Cancelled(Exception):
 # none and runs to the end (its client no longer waits for it).
 STOP_FLAGS: dict[str, np.ndarray] = {}
 
-SUMMARY_COLUMNS = {
-    "tip_amplitude": window.R_TIP_AMPLITUDE,
-    "tip_rms": window.R_TIP_RMS,
-    "slider_range": window.R_SLIDER_RANGE,
-    "slider_drift": window.R_SLIDER_DRIFT,
-    "impacts_per_period": window.R_IMPACTS_PER_PERIOD,
-    "contact_fraction": window.R_CONTACT_FRACTION,
-    "max_penetration": window.R_MAX_PENETRATION,
-    "max_contact_force": window.R_MAX_CONTACT_FORCE,
-    "time_step": window.R_TIME_STEP,
-    "contact_resolution": window.R_CONTACT_RESOLUTION,
-}
+
+def chunk_config(spec: SweepSpec) -> ChunkConfig:
+    """What every point of a chunk of this sweep shares (``kernels.containers``)."""
+    nm, fixed = spec.numerics, spec.fixed
+    return ChunkConfig(
+        E=fixed["E"],
+        g1=fixed["g1"],
+        g2=fixed["g2"],
+        x0=fixed["x0"],
+        xdot0=fixed["xdot0"],
+        a2=fixed["a2"],
+        M=nm["M"],
+        scheme=params.SCHEMES[nm["scheme"]],
+        forcing=params.FORCINGS[nm["forcing"]],
+        alpha=nm["alpha"],
+        dt=nm["dt"],
+        transient_periods=nm["transient_periods"],
+        record_periods=nm["record_periods"],
+        samples_per_period=nm["samples_per_period"],
+        period_max=nm["period_max"],
+        period_tol=nm["period_tol"],
+        max_resolution=nm["max_contact_resolution"],
+    )
 
 
-def spectral_reductions(tips: np.ndarray, record_periods: int, max_order: int) -> dict:
-    """Spectrum on frequency/ω, its dominant line and the broadband (noise) fraction.
-
-    Bin j of the window's FFT is the harmonic order j/record_periods. Each point's row is
-    transformed alone, so results do not depend on how points are chunked.
-    """
-    n_points, n_samples = tips.shape
-    n_keep = max_order * record_periods + 1
-    spectrum = np.full((n_points, n_keep), np.nan)
-    dominant = np.full(n_points, np.nan)
-    noise = np.full(n_points, np.nan)
-    half = record_periods // 2  # bins j with j % half == 0 are the multiples of ω/2
-    for p in range(n_points):
-        row = tips[p]
-        if not np.isfinite(row).all():
-            continue
-        amp = np.abs(np.fft.rfft(row)) / n_samples
-        amp[1:] *= 2.0
-        if n_samples % 2 == 0:
-            amp[-1] /= 2.0  # the Nyquist line is not doubled
-        spectrum[p] = amp[:n_keep]
-        with np.errstate(over="ignore", invalid="ignore"):  # a tip of 1e200: NaN, no warning
-            energy = amp[1:] ** 2
-            total = energy.sum()
-            j = np.arange(1, amp.size)
-            noise[p] = energy[j % half != 0].sum() / total if total > 0 else 0.0
-        dominant[p] = (1 + int(np.argmax(energy))) / record_periods if total > 0 else 0.0
-    return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
+# the kernel's per-point outputs that are map variables under the same names
+PER_POINT = ChunkOutputs._fields[: ChunkOutputs._fields.index("tips")]
 
 
 def compute_points(spec: SweepSpec, points: np.ndarray, stop: np.ndarray | None = None) -> dict:
@@ -76,41 +65,19 @@ def compute_points(spec: SweepSpec, points: np.ndarray, stop: np.ndarray | None 
     """
     nm = spec.numerics
     R, S = nm["record_periods"], nm["samples_per_period"]
-    n = points.shape[0]
-    fixed = np.array([spec.fixed[k] for k in ("E", "g1", "g2", "x0", "xdot0", "a2")])
-    tips, summary, strobe, periods, codes = window.chunk_outputs(n, R, S)
-    stopped = reduce.run_chunk_batched(
-        np.ascontiguousarray(points, dtype=float),
-        fixed,
-        nm["M"],
-        params.SCHEMES[nm["scheme"]],
-        params.FORCINGS[nm["forcing"]],
-        nm["alpha"],
-        nm["dt"],
-        nm["transient_periods"],
-        R,
-        S,
-        nm["period_max"],
-        nm["period_tol"],
-        nm["max_contact_resolution"],
-        tips,
-        summary,
-        strobe,
-        periods,
-        codes,
-        cancel.new_flag() if stop is None else stop,
-    )
-    if stopped:
+    out = window.chunk_outputs(points.shape[0], R, S)
+    flag = cancel.new_flag() if stop is None else stop
+    if run_chunk_batched(np.ascontiguousarray(points, dtype=float), chunk_config(spec), out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
-    out = {name: summary[:, col].copy() for name, col in SUMMARY_COLUMNS.items()}
-    spectral = spectral_reductions(tips, R, nm["max_order"])
-    out["spectrum"] = spectral["spectrum"]
-    out["noise_fraction"] = spectral["noise_fraction"]
-    out["dominant_frequency"] = spectral["dominant_order"] * points[:, 0]
-    out["period"] = periods
-    out["strobe_tip"] = strobe[:, R + 1 - nm["strobe_count"] :, 0].copy()
-    out["status"] = codes
-    return out
+    result = {name: getattr(out, name) for name in PER_POINT}
+    spectral = spectral_reductions(out.tips, nm)
+    result["spectrum"] = spectral["spectrum"]
+    result["noise_fraction"] = spectral["noise_fraction"]
+    result["dominant_frequency"] = spectral["dominant_order"] * points[:, 0]
+    result["period"] = out.periods
+    result["strobe_tip"] = out.strobe[:, R + 1 - extra_size(nm, "strobe") :, 0].copy()
+    result["status"] = out.codes
+    return result
 
 
 def warm_kernels() -> tuple[float, bool]:
@@ -128,7 +95,7 @@ def warm_kernels() -> tuple[float, bool]:
         {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2},
     )
     compute_points(spec, spec.points(0, 1))
-    hits = sum(reduce.run_chunk_batched.stats.cache_hits.values())
+    hits = sum(run_chunk_batched.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0
 
 

@@ -17,48 +17,20 @@ from pathlib import Path
 import netCDF4
 import numpy as np
 import xarray as xr
-from scipy.signal import find_peaks
 
 from kernels import cancel
 from sweep import limits as limits_mod
 from sweep.compute import compute_chunk
 from sweep.errors import SweepError
 from sweep.grid import AXES, SweepSpec, make_spec
-from sweep.io import atomic_path, check_writable, history_line
+from sweep.io import atomic_path, check_writable, history_line, provenance, store_lock
 from sweep.limits import check_limits
-from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts, store_lock
+from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts
+from sweep.reductions import resonance_maps
 from sweep.scheduler import dask_client, identify, total_threads
-from sweep.store import MapsWriter, failed_chunk, resonance_peak_count
+from sweep.store import MapsWriter, failed_chunk
 
 log = logging.getLogger("sweep")
-
-
-def resonance_maps(spec: SweepSpec, amplitude: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For each (m, κ, d): the ω of the interior peaks of tip_amplitude(ω), strongest first.
-
-    A peak must stand out of its surroundings by 10 % of the curve's range (scipy's
-    prominence), so a flat or monotone curve, or one that only jitters, has none. Unused
-    slots are NaN.
-    """
-    n_peaks = resonance_peak_count(spec)
-    n_o, n_m, n_k, n_d = spec.shape
-    res_omega = np.full((n_m, n_k, n_d, n_peaks), np.nan)
-    res_amp = np.full((n_m, n_k, n_d, n_peaks), np.nan)
-    omega = spec.axes["omega"]
-    for i_m in range(n_m):
-        for i_k in range(n_k):
-            for i_d in range(n_d):
-                curve = amplitude[:, i_m, i_k, i_d]
-                finite = np.isfinite(curve)
-                if finite.sum() < 3:
-                    continue
-                filled = np.where(finite, curve, np.nanmin(curve))
-                spread = float(np.nanmax(curve) - np.nanmin(curve))
-                peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
-                peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
-                res_omega[i_m, i_k, i_d, : peaks.size] = omega[peaks]
-                res_amp[i_m, i_k, i_d, : peaks.size] = filled[peaks]
-    return res_omega, res_amp
 
 
 def _finished_store(path: Path) -> tuple[str | None, int]:
@@ -213,7 +185,7 @@ def run(
     ``grid`` maps axis names (omega, m, kappa, d) to lists, scalars or
     ``{"start", "stop", "num", "log"}``; an axis not given is one value from ``fixed`` or
     the defaults. ``fixed`` sets the other model parameters (E, g1, g2, x0, xdot0, a2);
-    ``numerics`` the time step, windows and reductions (``sweep.grid.NUMERICS_DEFAULTS``).
+    ``numerics`` the time step, windows and reductions (``sweep.grid.SWEEP_NUMERICS_DEFAULTS``).
     Before any work the sweep's size, memory, file and steps are estimated and refused
     beyond ``limits`` (``sweep.limits.LIMITS_DEFAULTS``; raise one explicitly to go on).
     Chunks of ``chunk_size`` points run as dask tasks on ``scheduler`` (None: local, all
@@ -279,10 +251,9 @@ def run(
                         rate = new_points / max(elapsed, 1e-9)
                         log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
                     attrs = _file_attributes(spec, chunks.history)
-                    maps.finish(
-                        {**attrs, "failed_chunks": len(failed)},
-                        lambda a: resonance_maps(spec, a),
-                    )
+                    omega = spec.axes["omega"]
+                    resonances = resonance_maps(maps.amplitude, omega, maps.n_peaks)
+                    maps.finish({**attrs, "failed_chunks": len(failed)}, resonances)
         except BaseException as err:
             if not chunks.remove_if_empty() and isinstance(err, KeyboardInterrupt):
                 log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
@@ -352,8 +323,6 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
 
 
 def _file_attributes(spec: SweepSpec, history: str) -> dict:
-    from sweep.simulate import provenance
-
     attrs = {
         **provenance(),
         "title": "beam with a slider: (omega, m, kappa, d) sweep (Dumont, Kuttler, Shillor 2003)",

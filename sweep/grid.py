@@ -23,7 +23,7 @@ AXES = ("omega", "m", "kappa", "d")
 FIXED_NAMES = tuple(n for n in params.MODEL_NAMES if n not in AXES)
 SPEC_FORMAT = 1  # bump when the meaning of a stored spec changes
 
-NUMERICS_DEFAULTS: dict[str, object] = {
+SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
     "transient_periods": 20,  # drive periods simulated before recording
     "record_periods": 40,  # drive periods recorded (even: ω/2 falls on an FFT bin)
@@ -179,12 +179,13 @@ def make_axis(name: str, value: object) -> np.ndarray:
 
 
 def _check_numerics(numerics: dict) -> dict:
-    unknown = set(numerics) - set(NUMERICS_DEFAULTS)
+    unknown = set(numerics) - set(SWEEP_NUMERICS_DEFAULTS)
     if unknown:
         raise ValueError(
-            f"unknown numerics name(s) {sorted(unknown)}; allowed: {sorted(NUMERICS_DEFAULTS)}"
+            f"unknown numerics name(s) {sorted(unknown)}; "
+            f"allowed: {sorted(SWEEP_NUMERICS_DEFAULTS)}"
         )
-    out = dict(NUMERICS_DEFAULTS)
+    out = dict(SWEEP_NUMERICS_DEFAULTS)
     out.update(numerics)
     record = out["record_periods"]
     if isinstance(record, Integral) and not isinstance(record, bool):

@@ -1,4 +1,6 @@
-"""Writing netCDF4 files: compressed, and atomically (a reader never sees half a file)."""
+"""Writing files: atomically (a reader never sees half a file), netCDF4 compressed, with
+provenance, and under an OS-level lock (``filelock``) that two writers cannot both hold and
+that dies with its process."""
 
 from __future__ import annotations
 
@@ -9,6 +11,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import xarray as xr
+
+from sweep.errors import SweepError
 
 
 @contextmanager
@@ -30,10 +34,43 @@ def atomic_path(path: Path, folder: Path | None = None):
         raise
 
 
+def lock_of(store: Path) -> Path:
+    return store.with_name(store.name + ".lock")
+
+
+@contextmanager
+def store_lock(store: Path):
+    """Hold ``<store>.lock`` for the block, or refuse at once if another process holds it."""
+    from filelock import FileLock, Timeout
+
+    path = lock_of(store)
+    lock = FileLock(str(path), timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise SweepError(
+            f"store {str(store)!r} is in use by another sweep (its lock {str(path)!r} is held "
+            "by a running process); wait for that sweep to end, or choose another store"
+        ) from None
+    except OSError as err:
+        raise SweepError(f"cannot create the lock file {str(path)!r}: {err.strerror}") from None
+    try:
+        yield
+    finally:
+        lock.release()
+
+
 def atomic_write(path: Path, write) -> None:
     """Call ``write(tmp_path)`` then rename onto ``path`` (:func:`atomic_path`)."""
     with atomic_path(path) as tmp:
         write(tmp)
+
+
+def provenance() -> dict:
+    """Attributes that say how a file was made."""
+    from sweep import __version__
+
+    return {"Conventions": "CF-1.11", "source": f"beam-slider-sweep {__version__}"}
 
 
 def history_line(argv: list[str] | None, api: str = "sweep.run(...)") -> str:

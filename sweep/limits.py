@@ -22,7 +22,7 @@ from numbers import Real
 
 import numpy as np
 
-from kernels import batch, block
+from kernels import layout
 from sweep.variables import map_bytes_per_point
 
 LIMITS_DEFAULTS: dict[str, float] = {
@@ -144,8 +144,8 @@ def chunk_bytes(numerics: dict, chunk_size: int) -> float:
     """Memory of one chunk in a task: the kernel's outputs and buffers, its summaries."""
     R, S, M = numerics["record_periods"], numerics["samples_per_period"], numerics["M"]
     per_point = 8.0 * (2 * R * S + 3 * (R + 1) + 32) + 2.0 * map_bytes_per_point(numerics)
-    lanes = 8.0 * block.LANES * (3 * (R * S + 1) + block.N_HEADER + block.NV * M)
-    return chunk_size * per_point + lanes + 8.0 * batch.N_LANE_INT * block.LANES
+    lanes = 8.0 * (layout.LANES * 3 * (R * S + 1) + layout.buffer_size(M))
+    return chunk_size * per_point + lanes
 
 
 def refuse(what: str, exceeded: list[tuple[str, float, float]], limits: dict) -> None:

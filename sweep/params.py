@@ -9,7 +9,12 @@ from __future__ import annotations
 import math
 from numbers import Integral, Real
 
-from kernels import hht
+from kernels.containers import (
+    FORCING_CONSISTENT,
+    FORCING_PAPER,
+    SCHEME_MONOLITHIC,
+    SCHEME_STAGGERED,
+)
 
 # Model parameters, named as in the paper (NOTES §1), with the paper's values (§4 of the seed)
 MODEL_DEFAULTS: dict[str, float] = {
@@ -24,7 +29,7 @@ MODEL_DEFAULTS: dict[str, float] = {
     "xdot0": 0.0,  # slider initial velocity
     "a2": 300.0,  # a² = EI/(Aρ)
 }
-NUMERICS_DEFAULTS: dict[str, object] = {
+RUN_NUMERICS_DEFAULTS: dict[str, object] = {
     "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (NOTES §2)
     "T": 2.0,  # simulated time
     "dt": 1e-5,  # HHT time step
@@ -33,8 +38,8 @@ NUMERICS_DEFAULTS: dict[str, object] = {
     "forcing": "consistent",
     "output_dt": 1e-3,
 }
-SCHEMES = {"monolithic": hht.SCHEME_MONOLITHIC, "staggered": hht.SCHEME_STAGGERED}
-FORCINGS = {"consistent": hht.FORCING_CONSISTENT, "paper": hht.FORCING_PAPER}
+SCHEMES = {"monolithic": SCHEME_MONOLITHIC, "staggered": SCHEME_STAGGERED}
+FORCINGS = {"consistent": FORCING_CONSISTENT, "paper": FORCING_PAPER}
 
 # (test, what is allowed) for each real parameter
 _RULES = {

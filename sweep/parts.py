@@ -17,8 +17,7 @@ a fresh start (with a warning naming the files that will not be reused); one tha
 damaged, edited or of another spec is refused with what to remove (``overwrite`` discards
 it instead). Files whose names a sweep does not write are never read and never removed.
 
-``<store>.lock`` is an OS-level lock (``filelock``): two sweeps cannot write one store at
-once, and a killed sweep's lock is released with its process.
+Two sweeps cannot write one store at once: ``io.store_lock`` holds ``<store>.lock``.
 """
 
 from __future__ import annotations
@@ -30,14 +29,12 @@ import logging
 import os
 import re
 from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
-from sweep.errors import SweepError
 from sweep.grid import SweepSpec
-from sweep.io import atomic_path
+from sweep.io import atomic_path, lock_of
 from sweep.variables import MAP_VARIABLES, extra_size
 
 log = logging.getLogger("sweep")
@@ -53,32 +50,6 @@ SHOWN = 8  # file names a warning lists before "and N more"
 
 def parts_of(store: Path) -> Path:
     return store.with_name(store.name + ".parts")
-
-
-def lock_of(store: Path) -> Path:
-    return store.with_name(store.name + ".lock")
-
-
-@contextmanager
-def store_lock(store: Path):
-    """Hold ``<store>.lock`` for the block, or refuse at once if another process holds it."""
-    from filelock import FileLock, Timeout
-
-    path = lock_of(store)
-    lock = FileLock(str(path), timeout=0)
-    try:
-        lock.acquire()
-    except Timeout:
-        raise SweepError(
-            f"store {str(store)!r} is in use by another sweep (its lock {str(path)!r} is held "
-            "by a running process); wait for that sweep to end, or choose another store"
-        ) from None
-    except OSError as err:
-        raise SweepError(f"cannot create the lock file {str(path)!r}: {err.strerror}") from None
-    try:
-        yield
-    finally:
-        lock.release()
 
 
 def _listing(names: list[str]) -> str:

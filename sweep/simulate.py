@@ -2,14 +2,28 @@
 
 from __future__ import annotations
 
-import math
+import signal
+import threading
 import warnings
+from contextlib import contextmanager
 
 import numpy as np
 import xarray as xr
 
-from kernels import hht, status
+from kernels import hht, status, window
+from kernels.constants import prepare
+from kernels.containers import (
+    COLUMN,
+    Model,
+    Numerics,
+    Record,
+    max_contact_force,
+    max_penetration,
+    new_stats,
+)
+from kernels.record import sample
 from sweep import params
+from sweep.io import provenance
 from sweep.limits import check_limits, check_run
 from sweep.variables import RUN_SUMMARIES, run_dataset, with_attrs
 
@@ -22,41 +36,36 @@ class SimulationError(RuntimeError):
         self.status = code
 
 
-def provenance() -> dict:
-    """Attributes that say how a file was made."""
-    from sweep import __version__
-
-    return {"Conventions": "CF-1.11", "source": f"beam-slider-sweep {__version__}"}
-
-
-# what to change, for each fatal status (diffrax's messages that say the fix)
-_ADVICE = {
-    status.NONFINITE: "the state became NaN or infinite: the drive (E), the initial slider "
-    "velocity (xdot0) or a2 is too large for float64, or the run diverged",
-    status.STAGGERED_UNSTABLE: "the staggered slider step is unstable for dt >= 2*sqrt(m/kappa) "
-    "(NOTES §5): lower dt, or use scheme='monolithic' (unconditionally stable)",
-}
-
-
-def raise_for_status(code: int, where: str) -> None:
-    """Turn a kernel status into an exception (fatal) or a warning (flag)."""
+def raise_for_status(code: int, where: str, t: float) -> None:
+    """Turn a kernel status into an exception (fatal) or a warning (flag); ``t`` is the
+    time the run stopped at."""
     if code in status.FATAL:
-        advice = _ADVICE.get(code, "")
-        raise SimulationError(
-            code, f"{where}: {status.MEANINGS[code]} (status {code}): {advice}".rstrip(": ")
-        )
+        raise SimulationError(code, f"{where}: {status.explain(code, t)}")
     if code == status.DEEP_PENETRATION:
-        warnings.warn(
-            f"{where}: the tip went deeper into a stop than that stop's gap; "
-            "kappa is too soft for this drive (status 3)",
-            RuntimeWarning,
-            stacklevel=3,
-        )
+        warnings.warn(f"{where}: {status.explain(code, t)}", RuntimeWarning, stacklevel=3)
 
 
-def contact_resolution(kappa: float, m: float, M: int, dt: float) -> float:
-    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≲ 0.1 resolves impacts."""
-    return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
+@contextmanager
+def held_interrupts():
+    """Hold a Ctrl-C that arrives during a kernel call until the call has returned.
+
+    Numba hands a NamedTuple back to Python by calling its class, which runs Python code: a
+    KeyboardInterrupt raised there, inside Numba's boxing, crashes the process. So, in the
+    main thread, SIGINT's handler is swapped for one that only notes the signal, and the
+    original handler (the default one raises KeyboardInterrupt) runs once the call is done.
+    """
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield  # no Python handler to defer (signals reach only the main thread)
+        return
+    caught = []
+    signal.signal(signal.SIGINT, lambda signum, frame: caught.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught:
+            previous(signal.SIGINT, caught[0])
 
 
 # Steps per kernel call (about 40 ms): Python sees Ctrl-C only between calls, since the
@@ -64,12 +73,12 @@ def contact_resolution(kappa: float, m: float, M: int, dt: float) -> float:
 SLICE_STEPS = 1 << 18
 
 
-def advance_in_slices(k, st, u, v, a, lu, w, fa, fb, n_steps, every, samples, snaps, stats, energy):
+def advance_in_slices(k, factors, state, n_steps, record, stats):
     """``hht.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
     same as one call: each slice ends on a sample (or, for samples further apart than a
-    slice, runs unrecorded up to the step before one). Returns the kernel's status."""
-    no_samples = samples[:0]
-    no_snaps = snaps[:0]
+    slice, runs unrecorded up to the step before one). Returns (state, stats, status)."""
+    every, samples, snaps = record.every, record.samples, record.snaps
+    no_samples, no_snaps = samples[:0], snaps[:0]
     done = 0
     row = 0
     code = status.OK
@@ -84,14 +93,14 @@ def advance_in_slices(k, st, u, v, a, lu, w, fa, fb, n_steps, every, samples, sn
             step_every = count if rows else every
         recorded = samples[row : row + rows] if rows else no_samples
         snapped = snaps[row : row + rows] if rows and snaps.shape[0] else no_snaps
-        code = hht.advance(
-            k, st, u, v, a, lu, w, fa, fb, count, step_every, recorded, snapped, stats, energy
-        )
+        part = Record(step_every, recorded, snapped, record.energy)
+        with held_interrupts():
+            state, stats, code = hht.advance(k, factors, state, count, part, stats)
         done += count
         row += rows
         if code in status.FATAL:
             break
-    return code
+    return state, stats, code
 
 
 def simulate(
@@ -105,13 +114,13 @@ def simulate(
     x0: float = params.MODEL_DEFAULTS["x0"],
     xdot0: float = params.MODEL_DEFAULTS["xdot0"],
     a2: float = params.MODEL_DEFAULTS["a2"],
-    M: int = params.NUMERICS_DEFAULTS["M"],
-    T: float = params.NUMERICS_DEFAULTS["T"],
-    dt: float = params.NUMERICS_DEFAULTS["dt"],
-    alpha: float = params.NUMERICS_DEFAULTS["alpha"],
-    scheme: str = params.NUMERICS_DEFAULTS["scheme"],
-    forcing: str = params.NUMERICS_DEFAULTS["forcing"],
-    output_dt: float = params.NUMERICS_DEFAULTS["output_dt"],
+    M: int = params.RUN_NUMERICS_DEFAULTS["M"],
+    T: float = params.RUN_NUMERICS_DEFAULTS["T"],
+    dt: float = params.RUN_NUMERICS_DEFAULTS["dt"],
+    alpha: float = params.RUN_NUMERICS_DEFAULTS["alpha"],
+    scheme: str = params.RUN_NUMERICS_DEFAULTS["scheme"],
+    forcing: str = params.RUN_NUMERICS_DEFAULTS["forcing"],
+    output_dt: float = params.RUN_NUMERICS_DEFAULTS["output_dt"],
     snapshots: bool = False,
     energy: bool = True,
     limits: dict | None = None,
@@ -145,14 +154,14 @@ def simulate(
     if output_dt > T:
         raise ValueError(f"output_dt must be <= T = {T!r}, got {output_dt!r}")
     # the cost first, in floating point: T/dt can exceed any integer the kernel counts in
-    columns = hht.N_FIELDS + (M + 1 if snapshots else 0)
+    columns = len(COLUMN) + (M + 1 if snapshots else 0)
     check_run(T / dt, T / output_dt + 1, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})")
     n_steps = params.steps_of("T", T, dt)
     record_every = params.steps_of("output_dt", output_dt, dt)
     if n_steps % record_every:
         raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
     n_rec = n_steps // record_every
-    resolution = contact_resolution(model["kappa"], model["m"], M, dt)
+    resolution = window.contact_resolution(model["kappa"], model["m"], M, dt)
     if resolution > 1.0:
         warnings.warn(
             f"contact is under-resolved: dt*sqrt(kappa*(2/h + 1/m)) = {resolution:.3g} > 1; the "
@@ -162,42 +171,29 @@ def simulate(
             stacklevel=2,
         )
 
-    k, lu, w, fa, fb, st, u, v, a = hht.prepare(
-        M,
-        model["a2"],
-        model["d"],
-        model["m"],
-        model["kappa"],
-        model["g1"],
-        model["g2"],
-        model["E"],
-        model["omega"],
-        model["x0"],
-        model["xdot0"],
-        alpha,
-        dt,
-        scheme_code,
-        forcing_code,
-    )
-    samples = np.empty((n_rec + 1, hht.N_FIELDS))
+    with held_interrupts():
+        k, factors, state = prepare(
+            Model(**model), Numerics(M, dt, alpha, scheme_code, forcing_code)
+        )
+    samples = np.empty((n_rec + 1, len(COLUMN)))
     snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
-    scratch = np.empty(M), np.empty(M)
-    hht.sample_state(
-        k, st, u, v, a, fa, fb, energy, samples[0], snaps[0] if snapshots else np.empty(0), *scratch
+    first_snap = snaps[0] if snapshots else np.empty(0)
+    sample(k, factors, state, energy, samples[0], first_snap, (np.empty(M), np.empty(M)))
+    record = Record(record_every, samples[1:], snaps[1:], energy)
+    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, new_stats())
+    raise_for_status(
+        code,
+        f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})",
+        state.n * dt,
     )
-    stats = hht.new_stats()
-    code = advance_in_slices(
-        k, st, u, v, a, lu, w, fa, fb, n_steps, record_every, samples[1:], snaps[1:], stats, energy
-    )
-    raise_for_status(code, f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})")
 
     time = np.arange(n_rec + 1) * output_dt
     ds = run_dataset(samples, time, snaps if snapshots else None, energy)
     summaries = {
-        "n_impacts": stats[hht.T_IMPACTS],
-        "contact_fraction": stats[hht.T_CONTACT_STEPS] / max(stats[hht.T_STEPS], 1.0),
-        "max_penetration": hht.max_penetration(stats, model["kappa"]),
-        "max_contact_force": hht.max_contact_force(stats),
+        "n_impacts": stats.impacts,
+        "contact_fraction": stats.contact_steps / max(stats.steps, 1.0),
+        "max_penetration": max_penetration(stats, model["kappa"]),
+        "max_contact_force": max_contact_force(stats),
     }
     for name, value in summaries.items():
         ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])

@@ -13,6 +13,7 @@ import numpy as np
 
 from kernels import status
 from sweep.grid import SweepSpec
+from sweep.reductions import resonance_peak_count
 from sweep.variables import (
     GRID_DIMS,
     MAP_COORDINATES,
@@ -81,7 +82,7 @@ class MapsWriter:
         sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
         sizes["order"] = extra_size(nm, "order")
         sizes["strobe"] = extra_size(nm, "strobe")
-        sizes["peak"] = resonance_peak_count(spec)
+        sizes["peak"] = self.n_peaks = resonance_peak_count(spec.shape[0])
         for dim, size in sizes.items():
             nc.createDimension(dim, size)
         coords = {a: spec.axes[a] for a in GRID_DIMS}
@@ -113,10 +114,12 @@ class MapsWriter:
                     {
                         "flag_values": np.array(codes, dtype=np.int8),
                         "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
+                        "comment": "; ".join(status.explain(c) for c in codes),
                     }
                 )
             self.variables[name] = var
-        self.amplitude = np.full(spec.shape, np.nan)  # for the resonance maps (small)
+        # tip_amplitude as written, for the resonance maps (8 bytes a point)
+        self.amplitude = np.full(spec.shape, np.nan)
 
     def add(self, start: int, stop: int, result: dict) -> None:
         """Write the results of flat points start … stop−1."""
@@ -128,11 +131,12 @@ class MapsWriter:
                 var[box] = values.reshape(*shape, *values.shape[1:]).swapaxes(0, 1)
             self.amplitude[box] = result["tip_amplitude"][rows].reshape(shape).T
 
-    def finish(self, attrs: dict, resonances) -> None:
-        """Add the resonance maps (``resonances(tip_amplitude)``) and the global attributes,
-        and close the file."""
-        res_omega, res_amp = resonances(self.amplitude)
-        for name, values in (("resonance_omega", res_omega), ("resonance_amplitude", res_amp)):
+    def finish(self, attrs: dict, resonances: tuple[np.ndarray, np.ndarray]) -> None:
+        """Add the resonance maps ((omega, amplitude) of ``reductions.resonance_maps``,
+        each (m, kappa, d, peak)) and the global attributes, and close the file."""
+        for name, values in zip(
+            ("resonance_omega", "resonance_amplitude"), resonances, strict=True
+        ):
             var = self.nc.createVariable(
                 name, "f8", ("m", "kappa", "d", "peak"), zlib=True, fill_value=np.nan
             )
@@ -153,8 +157,3 @@ class MapsWriter:
 def omega_chunk(n_omega: int, bytes_per_omega: int) -> int:
     """Values of ω in one HDF5 chunk: the whole axis, or as many as MAX_CHUNK_BYTES holds."""
     return max(1, min(n_omega, MAX_CHUNK_BYTES // max(bytes_per_omega, 1)))
-
-
-def resonance_peak_count(spec: SweepSpec) -> int:
-    """Room for the peaks along ω: at most one per two ω values, capped at 8."""
-    return max(1, min(8, spec.shape[0] // 2))

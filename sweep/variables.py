@@ -10,37 +10,34 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from kernels import hht
+from kernels.containers import COLUMN, SAMPLE_COLUMNS
 
-# name: (sample column in kernels.hht or None if derived, units, long_name)
-RUN_VARIABLES: dict[str, tuple[int | None, str, str]] = {
-    "tip": (hht.F_TIP, "1", "beam tip displacement u(0,t)"),
-    "tip_velocity": (hht.F_TIP_VEL, "1", "beam tip velocity u_t(0,t)"),
-    "slider": (hht.F_SLIDER, "1", "slider position x(t)"),
-    "slider_velocity": (hht.F_SLIDER_VEL, "1", "slider velocity x'(t)"),
+# name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
+# that column; the others are derived here
+RUN_VARIABLES: dict[str, tuple[str, str]] = {
+    "tip": ("1", "beam tip displacement u(0,t)"),
+    "tip_velocity": ("1", "beam tip velocity u_t(0,t)"),
+    "slider": ("1", "slider position x(t)"),
+    "slider_velocity": ("1", "slider velocity x'(t)"),
     "contact_force": (
-        hht.F_FC,
         "1",
         "force of the tip on the slider, kappa*[(u0-x-g2)+ - (x-g1-u0)+], positive towards +x",
     ),
-    "support": (hht.F_SUPPORT, "1", "support displacement phi(t) = E sin(omega t)"),
-    "kinetic_energy": (hht.F_KIN, "1", "beam kinetic energy 1/2 v'Wv"),
+    "support": ("1", "support displacement phi(t) = E sin(omega t)"),
+    "kinetic_energy": ("1", "beam kinetic energy 1/2 v'Wv"),
     "elastic_energy": (
-        hht.F_ELA,
         "1",
         "beam elastic energy -1/2 a2 w'WHw, w relative to the support",
     ),
-    "contact_energy": (hht.F_CON, "1", "energy stored in the compressed stop"),
-    "slider_energy": (hht.F_SLK, "1", "slider kinetic energy 1/2 m x'^2"),
-    "support_work": (hht.F_WSUP, "1", "work done on the beam by the support since t = 0"),
+    "contact_energy": ("1", "energy stored in the compressed stop"),
+    "slider_energy": ("1", "slider kinetic energy 1/2 m x'^2"),
+    "support_work": ("1", "work done on the beam by the support since t = 0"),
     "viscous_dissipation": (
-        hht.F_WVIS,
         "1",
         "energy dissipated by Kelvin-Voigt viscosity since t = 0",
     ),
-    "total_energy": (None, "1", "kinetic + elastic + contact + slider energy"),
+    "total_energy": ("1", "kinetic + elastic + contact + slider energy"),
     "energy_balance_error": (
-        None,
         "1",
         "total_energy(t) - total_energy(0) - support_work + viscous_dissipation",
     ),
@@ -75,18 +72,25 @@ def with_attrs(da: xr.DataArray, units: str, long_name: str) -> xr.DataArray:
 def run_dataset(
     samples: np.ndarray, time: np.ndarray, snaps: np.ndarray | None, energy: bool
 ) -> xr.Dataset:
-    """Dataset of one run from the kernel's sample rows (columns kernels.hht.F_*)."""
+    """Dataset of one run from the kernel's sample rows (columns containers.COLUMN)."""
     data = {}
-    for name, (col, units, long_name) in RUN_VARIABLES.items():
+    col = COLUMN
+    for name, (units, long_name) in RUN_VARIABLES.items():
         if name in ENERGY_VARIABLES and not energy:
             continue
-        if col is not None:
-            values = samples[:, col]
+        if name in SAMPLE_COLUMNS:
+            values = samples[:, SAMPLE_COLUMNS.index(name)]
         elif name == "total_energy":
-            values = samples[:, [hht.F_KIN, hht.F_ELA, hht.F_CON, hht.F_SLK]].sum(axis=1)
+            parts = [col.kinetic_energy, col.elastic_energy, col.contact_energy, col.slider_energy]
+            values = samples[:, parts].sum(axis=1)
         else:
             total = data["total_energy"].values
-            values = total - total[0] - samples[:, hht.F_WSUP] + samples[:, hht.F_WVIS]
+            values = (
+                total
+                - total[0]
+                - samples[:, col.support_work]
+                + samples[:, col.viscous_dissipation]
+            )
         data[name] = with_attrs(xr.DataArray(values, dims=("time",)), units, long_name)
     coords = {"time": with_attrs(xr.DataArray(time, dims=("time",)), *COORDINATES["time"])}
     if snaps is not None:

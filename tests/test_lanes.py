@@ -45,3 +45,22 @@ def test_lanewise_is_bitwise_the_scalar_function_on_each_lane():
         assert got_update[lane] == hht.newmark_u(*a)
     # and the element order is kept: lane 3 is not lane 4
     assert got_interior[3] != got_interior[4]
+
+
+contact = lanes.lanewise(hht.contact, outputs=2)
+
+
+@njit
+def _contact_lanes(p, q, inv, g1, g2):
+    return contact(p, q, inv, g1, g2)
+
+
+def test_lanewise_regroups_a_tuple_result_by_value():
+    """hht.contact returns (s, fc): on eight lanes, an 8-tuple of s and one of fc."""
+    p = (0.3, -0.3, 0.0, 0.11, -0.11, 0.09, 1e300, -1e300)  # both stops, free, extremes
+    q, inv = (1e-6,) * 8, (1.0 / (1e-6 + 1e-5),) * 8
+    g = (0.1,) * 8
+    s, fc = _contact_lanes(p, q, inv, g, g)
+    for lane in range(8):
+        assert (s[lane], fc[lane]) == hht.contact(p[lane], q[lane], inv[lane], 0.1, 0.1)
+    assert fc[2] == 0.0 and fc[0] > 0.0 > fc[1]

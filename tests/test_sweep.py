@@ -13,10 +13,12 @@ import pytest
 import xarray as xr
 
 import sweep
-from kernels import reduce, status
+from kernels import status
+from kernels.window import detect_period
 from sweep import engine
-from sweep.compute import compute_points, spectral_reductions
+from sweep.compute import compute_points
 from sweep.grid import make_spec
+from sweep.reductions import resonance_maps, resonance_peak_count, spectral_reductions
 from tests.conftest import failing_first_chunk
 
 SMALL_GRID = {"omega": [40.0, 60.0, 80.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
@@ -103,7 +105,7 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     assert float(point.slider_range) == x[window].max() - x[window].min()
     every = per_period // nm["samples_per_period"]
     samples = tip[n_trans : n_trans + n_rec : every]
-    spectral = spectral_reductions(samples[None, :], nm["record_periods"], nm["max_order"])
+    spectral = spectral_reductions(samples[None, :], nm)
     np.testing.assert_array_equal(point.spectrum.values, spectral["spectrum"][0])
     assert float(point.noise_fraction) == spectral["noise_fraction"][0]
     bounds = slice(n_trans, None, per_period)
@@ -113,9 +115,7 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     scale = np.array(
         [np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])]
     )
-    assert int(point.period) == reduce.detect_period(
-        strobe, scale, nm["period_max"], nm["period_tol"]
-    )
+    assert int(point.period) == detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
 
 
 @pytest.mark.parametrize("chunk_size", [1, 7])
@@ -261,19 +261,19 @@ def test_period_detector_on_built_signals():
     j = np.arange(41)
     scale = np.ones(3)
     golden = (math.sqrt(5) - 1) / 2
-    assert reduce.detect_period(strobe_of(2 * math.pi * golden * j), scale, 8, 1e-3) == 0
-    assert reduce.detect_period(strobe_of(2 * math.pi * j / 3), scale, 8, 1e-3) == 3
-    assert reduce.detect_period(strobe_of(2 * math.pi * j / 3), scale, 2, 1e-3) == 0
+    assert detect_period(strobe_of(2 * math.pi * golden * j), scale, 8, 1e-3) == 0
+    assert detect_period(strobe_of(2 * math.pi * j / 3), scale, 8, 1e-3) == 3
+    assert detect_period(strobe_of(2 * math.pi * j / 3), scale, 2, 1e-3) == 0
     period_two = strobe_of(math.pi * j) + 1e-6 * np.random.default_rng(0).standard_normal((41, 3))
-    assert reduce.detect_period(period_two, scale, 8, 1e-3) == 2
-    assert reduce.detect_period(strobe_of(0.0 * j), scale, 8, 1e-3) == 1
+    assert detect_period(period_two, scale, 8, 1e-3) == 2
+    assert detect_period(strobe_of(0.0 * j), scale, 8, 1e-3) == 1
 
 
 def test_resonance_of_a_clean_curve():
     spec = make_spec({"omega": np.linspace(10, 100, 10)})
     amp = np.zeros(spec.shape)
     amp[:, 0, 0, 0] = [1, 2, 5, 2, 1, 1, 1, 3, 1, 1]
-    res_omega, res_amp = engine.resonance_maps(spec, amp)
+    res_omega, res_amp = resonance_maps(amp, spec.axes["omega"], resonance_peak_count(10))
     assert res_omega[0, 0, 0, :2].tolist() == [30.0, 80.0]
     assert res_amp[0, 0, 0, :2].tolist() == [5.0, 3.0]
     assert np.isnan(res_omega[0, 0, 0, 2:]).all()

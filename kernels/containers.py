@@ -1,0 +1,228 @@
+"""The kernels' named containers: what a run is given, what it carries, what it returns.
+
+NamedTuples of floats and of arrays compile in Numba, cross the boundary to Python both
+ways and hit Numba's on-disk cache (a ``jitclass`` does not cache). A kernel takes a handful
+of these instead of fifteen positional arrays, in the manner of diffrax's solver ``State``.
+They are values: :func:`kernels.hht.advance` returns a new :class:`State` (its arrays
+updated in place, its scalars new), so no slot of a flat array needs an index constant.
+
+The batched kernel keeps the same fields in one flat buffer (``kernels.block``); its rows
+are numbered from these classes' ``_fields``.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+SCHEME_MONOLITHIC = 0  # contact and slider solved together, in closed form (NOTES §5)
+SCHEME_STAGGERED = 1  # the seed's (3.7)–(3.8): beam with the slider frozen, then the slider
+FORCING_CONSISTENT = 0  # the clamp moves with φ in the stencil (NOTES §3)
+FORCING_PAPER = 1  # the seed's transformed variable ū = u − ηφ
+
+
+class Model(NamedTuple):
+    """The model's parameters (NOTES §1), named as in the paper."""
+
+    omega: float  # drive frequency ω of φ(t) = E sin ωt
+    E: float  # drive amplitude
+    m: float  # slider mass
+    kappa: float  # stop stiffness κ
+    d: float  # Kelvin–Voigt viscosity
+    g1: float  # gap to the stop at x − g1
+    g2: float  # gap to the stop at x + g2
+    x0: float  # slider initial position
+    xdot0: float  # slider initial velocity
+    a2: float  # a² = EI/(Aρ)
+
+
+class Numerics(NamedTuple):
+    """How one run is discretised (NOTES §2–5)."""
+
+    M: int  # unknowns u_0 … u_{M−1}, h = 1/M
+    dt: float  # the time step Δt
+    alpha: float  # HHT α ∈ [−⅓, 0]
+    scheme: int  # SCHEME_MONOLITHIC or SCHEME_STAGGERED
+    forcing: int  # FORCING_CONSISTENT or FORCING_PAPER
+
+
+class Constants(NamedTuple):
+    """Everything a step needs that does not change during a run (built by hht.prepare)."""
+
+    dt: float
+    c1: float  # Δt²(½ − β)
+    c2: float  # Δt(1 − γ)
+    bdt2: float  # βΔt²
+    gdt: float  # γΔt
+    zu: float  # the bracket of r is zu·u + zv·v + za·a, with 1/h⁴ folded in
+    zv: float
+    za: float
+    alpha: float
+    opa: float  # 1 + α
+    two_h: float  # 2/h: the tip row's share of a point force (half-cell lumped mass)
+    a2: float
+    dbar: float  # d̄ = a²d
+    E: float
+    omega: float
+    kappa: float
+    g1: float
+    g2: float
+    inv_m: float  # 1/m
+    alpha_m: float  # α/m
+    q: float  # the contact equation's s = p − q·fc (NOTES §5)
+    inv_q_kappa: float  # 1/(q + 1/κ): fc = (p − g)/(q + 1/κ), exact up to κ = ∞
+    cf: float  # factor of fc in the new acceleration
+    cos_dt: float  # the rotation by ωΔt that advances the drive phase
+    sin_dt: float
+    scheme: float  # SCHEME_* (a float: every field of this tuple is one)
+    forcing: float  # FORCING_*
+    f_lo: float  # the first row the support forcing touches
+    h: float
+    m: float
+
+
+class Factors(NamedTuple):
+    """The pre-factored matrix and the vectors of one run (NOTES §4)."""
+
+    ul: np.ndarray  # (5, M): banded.ul_factor of S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ
+    w: np.ndarray  # S⁻¹e₀: the tip's response to a unit contact force
+    fa: np.ndarray  # forcing shapes: the α-weighted support forcing is fa·Φ'' + fb·G
+    fb: np.ndarray
+
+
+class State(NamedTuple):
+    """The state carried from step to step (and between calls of hht.advance)."""
+
+    u: np.ndarray  # beam displacement (ū in the paper variant), velocity, acceleration
+    v: np.ndarray
+    a: np.ndarray
+    n: int  # steps taken since t = 0
+    x: float  # slider position, velocity, acceleration
+    xd: float
+    xa: float
+    fc: float  # contact force of the tip on the slider (NOTES §1)
+    xprev: float  # x_{n−1}, for the staggered scheme's central difference
+    cos: float  # cos ωt_n, sin ωt_n
+    sin: float
+    g_old: float  # a²φ + d̄φ' at t_n (the α-weighted support terms)
+    p2_old: float  # φ'' at t_n
+    support_work: float  # work done by the support since t = 0 (with energy terms)
+    viscous_loss: float  # energy lost to viscosity since t = 0
+
+
+class Stats(NamedTuple):
+    """Impact and motion statistics accumulated over the steps of hht.advance."""
+
+    steps: float
+    impacts: float  # contact onsets
+    contact_steps: float
+    fc_pos_max: float  # largest fc > 0 (stop x + g2)
+    fc_neg_max: float  # largest −fc (stop x − g1)
+    tip_min: float
+    tip_max: float
+    tip_sq: float  # Σ u₀²
+    x_min: float
+    x_max: float
+
+
+@njit(nogil=True, cache=True)
+def new_stats() -> Stats:
+    """An empty accumulator: counts 0, extremes at ∓inf."""
+    inf = np.inf
+    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf)
+
+
+@njit(nogil=True, cache=True)
+def max_contact_force(stats) -> float:
+    return max(stats.fc_pos_max, stats.fc_neg_max)
+
+
+@njit(nogil=True, cache=True)
+def max_penetration(stats, kappa: float) -> float:
+    """Largest penetration |fc|/κ; dividing the largest force is exact: x ↦ x/κ is monotone."""
+    return max_contact_force(stats) / kappa
+
+
+@njit(nogil=True, cache=True)
+def too_deep(stats, kappa: float, g1: float, g2: float) -> bool:
+    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION)."""
+    return stats.fc_pos_max / kappa > g2 or stats.fc_neg_max / kappa > g1
+
+
+class Record(NamedTuple):
+    """What hht.advance records: a sample row every ``every`` steps (and the beam)."""
+
+    every: int
+    samples: np.ndarray  # (rows, len(SAMPLE_COLUMNS)); zero rows: nothing recorded
+    snaps: np.ndarray  # (rows, M + 1) for the whole beam, or zero rows
+    energy: bool  # the energy terms, and the per-step work integrals
+
+
+# the columns of a recorded sample row, named as the run's output variables
+SAMPLE_COLUMNS = (
+    "tip",
+    "tip_velocity",
+    "slider",
+    "slider_velocity",
+    "contact_force",
+    "support",
+    "kinetic_energy",
+    "elastic_energy",
+    "contact_energy",
+    "slider_energy",
+    "support_work",
+    "viscous_dissipation",
+)
+SampleColumns = NamedTuple("SampleColumns", [(name, int) for name in SAMPLE_COLUMNS])
+COLUMN = SampleColumns(*range(len(SAMPLE_COLUMNS)))  # COLUMN.tip == 0, …
+FIRST_ENERGY_COLUMN = COLUMN.kinetic_energy
+
+
+class ChunkConfig(NamedTuple):
+    """A chunk of sweep points: what every point shares (sweep.compute builds it)."""
+
+    E: float
+    g1: float
+    g2: float
+    x0: float
+    xdot0: float
+    a2: float
+    M: int
+    scheme: int
+    forcing: int
+    alpha: float
+    dt: float  # the largest step; each point takes the largest Δt_p ≤ dt fitting its period
+    transient_periods: int
+    record_periods: int
+    samples_per_period: int
+    period_max: int
+    period_tol: float
+    max_resolution: float  # > 0: cap Δt_p·√(κ(2/h + 1/m)) at it
+
+
+class ChunkOutputs(NamedTuple):
+    """What the chunk kernels fill, one row per point (window.chunk_outputs allocates)."""
+
+    tip_amplitude: np.ndarray
+    tip_rms: np.ndarray
+    slider_range: np.ndarray
+    slider_drift: np.ndarray
+    impacts_per_period: np.ndarray
+    contact_fraction: np.ndarray
+    max_penetration: np.ndarray
+    max_contact_force: np.ndarray
+    time_step: np.ndarray
+    contact_resolution: np.ndarray
+    tips: np.ndarray  # (n, record_periods·samples_per_period) tip samples of the window
+    strobe: np.ndarray  # (n, record_periods + 1, 3) tip, tip velocity, gap at period ends
+    periods: np.ndarray  # (n,) int32
+    codes: np.ndarray  # (n,) int8 status
+
+
+class Window(NamedTuple):
+    """How one point's run ended, for window.finish_point."""
+
+    dt: float  # its Δt_p
+    code: int  # its status
+    x_start: float  # slider at the window's start and end
+    x_end: float

@@ -1,0 +1,124 @@
+"""What a single run records: a sample row of the state, and the energy it keeps account of.
+
+``sample`` writes one row (columns ``containers.COLUMN``) and, on request, the whole beam;
+``work_increments`` integrates, step by step, the work of the support and the viscous loss
+in the scheme's own energy balance (NOTES §2). ``kernels.hht.advance`` calls both; the
+sweep's kernels record only the tip and slider and need neither.
+"""
+
+import numpy as np
+from numba import njit
+
+from kernels.banded import h_matvec
+from kernels.containers import COLUMN, FIRST_ENERGY_COLUMN, FORCING_CONSISTENT, FORCING_PAPER
+
+
+@njit(nogil=True, cache=True, inline="always")
+def weight(i, h):
+    """Diagonal of W = h·diag(½, 1, …, 1): half a cell at the free end (NOTES §2)."""
+    return 0.5 * h if i == 0 else h
+
+
+@njit(nogil=True, cache=True)
+def work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch):
+    """Work of the support and viscous loss over one step, in the scheme's own balance.
+
+    ``drive_pairs`` holds (value at t_n, value at t_{n+1}) of φ, φ' and φ''. For the
+    trapezoidal rule (α = 0) the discrete energy of NOTES §2 changes by exactly
+    ΔH = ΔW_support − ΔW_viscous (+ the contact spring's trapezoid error), with, in the
+    midpoint state ū, v̄ (the averages over the step):
+
+    consistent, w = u − φ, r = v − φ' (relative motion):
+        ΔW_support = −(Wc)ᵀ(a² w̄ Δφ + d̄ r̄ φ̄' Δt),  c = (−1, +4)/h⁴ in rows M−2, M−1,
+        ΔW_viscous = −Δt d̄ r̄ᵀWℍr̄ ≥ 0;
+    paper (the transformed system of seed (3.5)):
+        ΔW_support = Δt f̄(t)ᵀW v̄ with f̄ averaged over the step,  ΔW_viscous = −Δt d̄ v̄ᵀWℍv̄.
+
+    A trapezoid of the power instead would miss most of the loss of the overdamped
+    modes (their decay rate d·ω² is far above 1/Δt). ``scratch``: two arrays of M.
+    """
+    phi, phi_dot, phi_dd = drive_pairs
+    mid, hmid = scratch
+    fa, fb = factors.fa, factors.fb
+    M = u.shape[0]
+    h, a2, dbar, dt = k.h, k.a2, k.dbar, k.dt
+    h4 = h**4
+    phid_mid = 0.5 * (phi_dot[0] + phi_dot[1])
+    if k.forcing == FORCING_CONSISTENT:
+        dphi = phi[1] - phi[0]
+        phi_mid = 0.5 * (phi[0] + phi[1])
+        shift = phid_mid
+        dw = 0.0
+        for i, c in ((M - 2, -1.0), (M - 1, 4.0)):
+            w_mid = 0.5 * (u_old[i] + u[i]) - phi_mid
+            r_mid = 0.5 * (v_old[i] + v[i]) - phid_mid
+            dw -= h * c / h4 * (a2 * w_mid * dphi + dbar * r_mid * phid_mid * dt)
+    else:
+        shift = 0.0
+        g_mid = a2 * 0.5 * (phi[0] + phi[1]) + dbar * phid_mid
+        pdd_mid = 0.5 * (phi_dd[0] + phi_dd[1])
+        dw = 0.0
+        for i in range(M):
+            dw += dt * weight(i, h) * 0.5 * (v_old[i] + v[i]) * (fa[i] * pdd_mid + fb[i] * g_mid)
+    dv = 0.0
+    if dbar > 0.0:
+        for i in range(M):
+            mid[i] = 0.5 * (v_old[i] + v[i]) - shift
+        h_matvec(mid, 1.0 / h4, hmid)
+        for i in range(M):
+            dv -= dt * dbar * weight(i, h) * mid[i] * hmid[i]
+    return dw, dv
+
+
+@njit(nogil=True, cache=True)
+def sample(k, factors, state, energy, row, snap, scratch):
+    """Write one recorded sample (columns ``COLUMN``) and, if ``snap`` has M+1 entries, the
+    beam.
+
+    Recorded displacements are true ones: u = ū + ηφ in the paper variant (η(0) = 0, so
+    the tip is ū₀ either way). Energies (NOTES §2) are those whose balance the run keeps:
+    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ, slider ½mẋ²;
+    w = u − φ (consistent) or ū (paper). Without ``energy`` those columns are NaN.
+    ``scratch``: two arrays of M.
+    """
+    u, v = state.u, state.v
+    fa = factors.fa
+    rel, hrel = scratch
+    M = u.shape[0]
+    h = k.h
+    phi = k.E * state.sin
+    paper = k.forcing == FORCING_PAPER
+    row[COLUMN.tip] = u[0]
+    row[COLUMN.tip_velocity] = v[0]  # η(0) = 0: the paper variant's tip velocity is v̄₀ too
+    row[COLUMN.slider] = state.x
+    row[COLUMN.slider_velocity] = state.xd
+    row[COLUMN.contact_force] = state.fc
+    row[COLUMN.support] = phi
+    if snap.shape[0] == M + 1:
+        for i in range(M):
+            # fa = −η in the paper variant
+            snap[i] = u[i] - fa[i] * phi if paper else u[i]
+        snap[M] = phi
+    if energy:
+        shift = 0.0 if paper else phi
+        kin = 0.0
+        for i in range(M):
+            # true kinetic energy uses v (consistent); the paper variant's is that of v̄
+            kin += 0.5 * weight(i, h) * v[i] * v[i]
+            rel[i] = u[i] - shift
+        h_matvec(rel, 1.0 / h**4, hrel)
+        ela = 0.0
+        for i in range(M):
+            ela -= 0.5 * k.a2 * weight(i, h) * rel[i] * hrel[i]
+        # ½κ·pen² written as ½fc²/κ (pen = |fc|/κ): exact at any κ, where ½κ(s − g)² would
+        # multiply the rounding of s − g by κ (κ = 1e300: 1e267 of energy from nothing)
+        fc = state.fc
+        row[COLUMN.kinetic_energy] = kin
+        row[COLUMN.elastic_energy] = ela
+        row[COLUMN.contact_energy] = 0.5 * fc * (fc / k.kappa)
+        row[COLUMN.slider_energy] = 0.5 * k.m * state.xd**2
+        row[COLUMN.support_work] = state.support_work
+        row[COLUMN.viscous_dissipation] = state.viscous_loss
+    else:
+        for j in range(FIRST_ENERGY_COLUMN, row.shape[0]):
+            row[j] = np.nan

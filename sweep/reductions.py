@@ -1,0 +1,79 @@
+"""The reductions of the maps beyond the kernels': arrays in, arrays out.
+
+``spectral_reductions`` runs in each task, right after its chunk kernel, on the tip samples
+of the recorded windows; ``resonance_maps`` at the end of a sweep, on the whole
+``tip_amplitude`` map (the one map the engine keeps in memory for it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from sweep.variables import extra_size
+
+
+def spectral_reductions(tips: np.ndarray, numerics: dict) -> dict:
+    """Spectrum on frequency/ω, its dominant line and the broadband (noise) fraction.
+
+    Bin j of the window's FFT is the harmonic order j/record_periods; the bins kept are the
+    ``order`` dimension of the maps (``variables.EXTRA_DIM_SIZES``). Each point's row is
+    transformed alone, so results do not depend on how points are chunked.
+    """
+    record_periods = numerics["record_periods"]
+    n_points, n_samples = tips.shape
+    n_keep = extra_size(numerics, "order")
+    spectrum = np.full((n_points, n_keep), np.nan)
+    dominant = np.full(n_points, np.nan)
+    noise = np.full(n_points, np.nan)
+    half = record_periods // 2  # bins j with j % half == 0 are the multiples of ω/2
+    for p in range(n_points):
+        row = tips[p]
+        if not np.isfinite(row).all():
+            continue
+        amp = np.abs(np.fft.rfft(row)) / n_samples
+        amp[1:] *= 2.0
+        if n_samples % 2 == 0:
+            amp[-1] /= 2.0  # the Nyquist line is not doubled
+        spectrum[p] = amp[:n_keep]
+        with np.errstate(over="ignore", invalid="ignore"):  # a tip of 1e200: NaN, no warning
+            energy = amp[1:] ** 2
+            total = energy.sum()
+            j = np.arange(1, amp.size)
+            noise[p] = energy[j % half != 0].sum() / total if total > 0 else 0.0
+        dominant[p] = (1 + int(np.argmax(energy))) / record_periods if total > 0 else 0.0
+    return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
+
+
+def resonance_peak_count(n_omega: int) -> int:
+    """Room for the peaks along ω: at most one per two ω values, capped at 8."""
+    return max(1, min(8, n_omega // 2))
+
+
+def resonance_maps(
+    amplitude: np.ndarray, omega: np.ndarray, n_peaks: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """For each (m, κ, d): the ω of the interior peaks of ``amplitude`` (tip_amplitude on
+    (ω, m, κ, d)) along ``omega``, the ``n_peaks`` strongest first.
+
+    A peak must stand out of its surroundings by 10 % of the curve's range (scipy's
+    prominence), so a flat or monotone curve, or one that only jitters, has none. Unused
+    slots are NaN.
+    """
+    n_o, n_m, n_k, n_d = amplitude.shape
+    res_omega = np.full((n_m, n_k, n_d, n_peaks), np.nan)
+    res_amp = np.full((n_m, n_k, n_d, n_peaks), np.nan)
+    for i_m in range(n_m):
+        for i_k in range(n_k):
+            for i_d in range(n_d):
+                curve = amplitude[:, i_m, i_k, i_d]
+                finite = np.isfinite(curve)
+                if finite.sum() < 3:
+                    continue
+                filled = np.where(finite, curve, np.nanmin(curve))
+                spread = float(np.nanmax(curve) - np.nanmin(curve))
+                peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
+                peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
+                res_omega[i_m, i_k, i_d, : peaks.size] = omega[peaks]
+                res_amp[i_m, i_k, i_d, : peaks.size] = filled[peaks]
+    return res_omega, res_amp
