@@ -171,16 +171,17 @@ def simulate(
             stacklevel=2,
         )
 
-    with held_interrupts():
+    with held_interrupts():  # prepare and new_stats hand NamedTuples back too
         k, factors, state = prepare(
             Model(**model), Numerics(M, dt, alpha, scheme_code, forcing_code)
         )
+        stats = new_stats()
     samples = np.empty((n_rec + 1, len(COLUMN)))
     snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
     first_snap = snaps[0] if snapshots else np.empty(0)
     sample(k, factors, state, energy, samples[0], first_snap, (np.empty(M), np.empty(M)))
     record = Record(record_every, samples[1:], snaps[1:], energy)
-    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, new_stats())
+    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, stats)
     raise_for_status(
         code,
         f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})",
