@@ -10,6 +10,8 @@ every lane's results are bitwise those of the single-run kernel by construction
 (``tests/test_batch.py`` checks it). Its two passes over the nodes: clamp to tip, the
 bracket, the stencil row and the first sweep of ẑ = S⁻¹r (only y is stored); then, from the
 tip, ẑ₀ and the contact, and the second sweep with each node's update as its ẑ_i arrives.
+:func:`last_step` is the step that ends a block of the pool, the only one where a lane's
+drive phase can be recomputed exactly (``hht.PHASE_RESYNC``).
 """
 
 from numba import njit

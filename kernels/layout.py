@@ -1,7 +1,7 @@
 """The batched kernel's block buffer: its rows, numbered from the containers' fields.
 
-A block is LANES sweep points advanced in lockstep. All of its constants, state, step
-temporaries and statistics live in ONE flat, 64-byte aligned buffer, structure of arrays
+A block is LANES sweep points advanced in lockstep. All of its constants, state and
+statistics live in ONE flat, 64-byte aligned buffer, structure of arrays
 with the lane index innermost: row ``r`` of lane ``l`` is ``B[r * LANES + l]``, and node
 ``i``'s field ``f`` of lane ``l`` is ``B[(N_HEADER + i * NV + f) * LANES + l]``. Offsets that
 are compile-time multiples of LANES let LLVM prove that lane groups never overlap and
@@ -9,7 +9,7 @@ vectorise each operation over the lanes; separate arrays defeat that, since Numb
 tell LLVM they do not alias (``kernels.block``).
 
 The header rows are the fields of ``containers.Constants``, then the scalar fields of
-``containers.State`` a lane carries and its non-finite flag, then the fields of
+``containers.State`` a lane carries, its non-finite flag and new contact force, then the fields of
 ``containers.Stats``; ``ROW.<field>`` is a row's number. :func:`lane` and :func:`set_lane`
 read and write one lane's value of a row (the pool's bookkeeping); the step reads whole
 rows as 8-tuples. :func:`lane_stats` and :func:`set_lane_stats` move a lane's ``Stats``.
