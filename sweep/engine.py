@@ -94,18 +94,9 @@ def _writing(what: Path, kept: _KeptChunks | None = None):
         ) from None
 
 
-def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -> float:
-    """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
-    seconds it took, from when the kernels were warm.
-
-    Tasks are submitted a few per worker thread at a time, so a grid of a million chunks
-    costs the scheduler no more than one of a hundred. On any exit that is not the end
-    (Ctrl-C, a write failure), the sweep's stop flag makes the kernels still running in this
-    process return within a block of steps, and the outstanding tasks are cancelled.
-    """
-    from distributed import as_completed
-
-    from sweep.compute import STOP_FLAGS, warm_kernels
+def _warm_kernels() -> None:
+    """Compile the kernels once, or load them from Numba's cache, and say which."""
+    from sweep.compute import warm_kernels
 
     seconds, cached = warm_kernels()
     log.info(
@@ -115,6 +106,20 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
         else "compiled (cached on disk for the next run)",
         seconds,
     )
+
+
+def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -> float:
+    """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
+    seconds it took (the kernels are warm already).
+
+    Tasks are submitted a few per worker thread at a time, so a grid of a million chunks
+    costs the scheduler no more than one of a hundred. On any exit that is not the end
+    (Ctrl-C, a write failure), the sweep's stop flag makes the kernels still running in this
+    process return within a block of steps, and the outstanding tasks are cancelled.
+    """
+    from distributed import as_completed
+
+    from sweep.compute import STOP_FLAGS
     spec_json = spec.to_json()
     token = uuid.uuid4().hex[:12]
     STOP_FLAGS[token] = stop = cancel.new_flag()
@@ -243,6 +248,7 @@ def run(
                             chunks.n_chunks,
                         )
                     if todo:
+                        _warm_kernels()
                         initial = spec.n_points - int(new_points)
                         with _progress_bar(spec.n_points, initial, progress) as bar:
                             elapsed = _compute(
