@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from contextlib import contextmanager
 
 from sweep import params
 from sweep.errors import SweepError
+from sweep.io import writing
 
 _HELP = {
     "omega": "drive frequency ω of φ(t) = E sin ωt",
@@ -115,15 +115,6 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
             run_figure(ds, plot)
         print(f"wrote {plot}")
     return 0
-
-
-@contextmanager
-def writing(path):
-    """An output that cannot be written (disk full, permissions) as a SweepError naming it."""
-    try:
-        yield
-    except OSError as err:
-        raise SweepError(f"cannot write {str(path)!r}: {err.strerror or err}") from None
 
 
 # The main job: a few hundred points over the paper's ranges, under two minutes on 2 cores.

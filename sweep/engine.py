@@ -23,7 +23,14 @@ from sweep import limits as limits_mod
 from sweep.compute import compute_chunk
 from sweep.errors import SweepError
 from sweep.grid import AXES, SweepSpec, make_spec
-from sweep.io import atomic_path, check_writable, history_line, provenance, store_lock
+from sweep.io import (
+    atomic_path,
+    check_writable,
+    history_line,
+    provenance,
+    store_lock,
+    writing,
+)
 from sweep.limits import check_limits
 from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts
 from sweep.reductions import resonance_maps
@@ -73,25 +80,20 @@ class _KeptChunks:
 
 @contextmanager
 def _writing(what: Path, kept: _KeptChunks | None = None):
-    """Turn an I/O failure while writing the store into a SweepError that names the path
-    and says what is kept (disk full, permission denied, read-only file system)."""
+    """``io.writing`` for the store: a failure says what is kept and how to resume. HDF5's
+    failed writes reach here as RuntimeError from netCDF4 (disk full in the file itself)."""
     so_far = f" {kept.kept_message()};" if kept is not None else ""
-    try:
-        yield
-    except SweepError:
-        raise  # already says what failed (the scheduler, the lock)
-    except OSError as err:
-        where = getattr(err, "filename2", None) or err.filename or what  # a rename's target
-        reason = err.strerror or str(err)
-        raise SweepError(
-            f"cannot write {str(where)!r}: {reason}.{so_far} free some space or fix the "
-            "permissions, then rerun the same sweep to resume"
-        ) from None
-    except RuntimeError as err:  # netCDF4/HDF5 report a failed write as RuntimeError
-        raise SweepError(
-            f"cannot write {str(what)!r}: {err}.{so_far} check the disk (space, permissions), "
-            "then rerun the same sweep to resume"
-        ) from None
+    resume = "then rerun the same sweep to resume"
+    with writing(what, f"{so_far} free some space or fix the permissions, {resume}"):
+        try:
+            yield
+        except RuntimeError as err:
+            if isinstance(err, SweepError):
+                raise
+            raise SweepError(
+                f"cannot write {str(what)!r}: {err}.{so_far} check the disk (space, "
+                f"permissions), {resume}"
+            ) from None
 
 
 def _warm_kernels() -> None:
@@ -120,6 +122,7 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
     from distributed import as_completed
 
     from sweep.compute import STOP_FLAGS
+
     spec_json = spec.to_json()
     token = uuid.uuid4().hex[:12]
     STOP_FLAGS[token] = stop = cancel.new_flag()
@@ -223,7 +226,6 @@ def run(
         with _writing(parts_of(store)):
             if _finished(store, spec, overwrite):
                 return xr.open_dataset(store)
-        with _writing(parts_of(store)):
             chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
         state = _KeptChunks(chunks)
         state.kept = chunks.recorded_count()  # until they are verified, what a rerun may reuse

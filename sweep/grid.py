@@ -16,8 +16,14 @@ from pathlib import Path
 
 import numpy as np
 
-from sweep import limits, params
-from sweep.limits import SweepEstimate, check_limits, check_sweep, sweep_estimate
+from sweep import params
+from sweep.limits import (
+    SweepEstimate,
+    axis_sample,
+    check_limits,
+    check_sweep,
+    sweep_estimate,
+)
 
 AXES = ("omega", "m", "kappa", "d")
 FIXED_NAMES = tuple(n for n in params.MODEL_NAMES if n not in AXES)
@@ -120,7 +126,7 @@ class AxisPlan:
         return np.geomspace(start, stop, num) if log else np.linspace(start, stop, num)
 
     def sample(self) -> np.ndarray:
-        return limits.axis_sample(self.values, self.length, self.build)
+        return axis_sample(self.values, self.length, self.build)
 
 
 def plan_axis(name: str, value: object) -> AxisPlan:
@@ -169,13 +175,6 @@ def _check_increasing(name: str, values: np.ndarray) -> None:
     if values.size > 1 and not np.all(np.diff(values) > 0):
         shown = values.tolist() if values.size <= 20 else f"{values.size} values"
         raise ValueError(f"grid axis {name} must be strictly increasing, got {shown!r}")
-
-
-def make_axis(name: str, value: object) -> np.ndarray:
-    """A validated, strictly increasing axis from a list, a scalar or {start, stop, num, log}."""
-    values = plan_axis(name, value).build()
-    _check_increasing(name, values)  # a table's values can round onto each other
-    return values
 
 
 def _check_numerics(numerics: dict) -> dict:

@@ -93,6 +93,20 @@ def check_writable(path: str | Path, name: str = "out") -> Path:
     return path
 
 
+@contextmanager
+def writing(path, advice: str = ""):
+    """An output that cannot be written (disk full, permissions, read-only file system) as
+    a SweepError that names the file (a rename's target, where that failed) and ends with
+    ``advice``."""
+    try:
+        yield
+    except SweepError:
+        raise  # already says what failed
+    except OSError as err:
+        where = getattr(err, "filename2", None) or err.filename or path
+        raise SweepError(f"cannot write {str(where)!r}: {err.strerror or err}.{advice}") from None
+
+
 def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
     """Write ``ds`` as netCDF4 with zlib compression through a temporary file + rename."""
     path = Path(path)

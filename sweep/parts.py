@@ -135,11 +135,7 @@ class ChunkStore:
         ``overwrite``, which discards it.
         """
         parts = parts_of(store)
-        if parts.exists() and not parts.is_dir():
-            raise ValueError(
-                f"{str(parts)!r} exists and is not a folder; this sweep keeps its finished "
-                "chunks there: move or remove it"
-            )
+        _refuse_non_folder(parts)
         try:
             manifest = read_manifest(parts)
         except ValueError:
@@ -363,6 +359,14 @@ def remove_parts(parts: Path) -> None:
         log.warning("left %s in place: it holds files no sweep wrote: %s", parts, _listing(left))
 
 
+def _refuse_non_folder(parts: Path) -> None:
+    if parts.exists() and not parts.is_dir():
+        raise ValueError(
+            f"{str(parts)!r} exists and is not a folder; this sweep keeps its finished chunks "
+            "there: move or remove it"
+        )
+
+
 def check_store_path(store: Path) -> None:
     """Refuse a store path that exists but is no regular file (a FIFO would hang a read)."""
     for path, what in ((store, "store"), (lock_of(store), "lock file")):
@@ -370,10 +374,6 @@ def check_store_path(store: Path) -> None:
             kind = "a folder" if path.is_dir() else "not a regular file (a FIFO, socket or device)"
             raise ValueError(f"{what} {str(path)!r} exists and is {kind}; choose another store")
     parts = parts_of(store)
-    if parts.exists() and not parts.is_dir():
-        raise ValueError(
-            f"{str(parts)!r} exists and is not a folder; this sweep keeps its finished chunks "
-            "there: move or remove it"
-        )
+    _refuse_non_folder(parts)
     if parts.is_dir() and not os.access(parts, os.W_OK | os.X_OK):
         raise ValueError(f"{str(parts)!r} is not writable; fix its permissions or remove it")
