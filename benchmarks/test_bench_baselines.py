@@ -15,25 +15,40 @@ from benchmarks.baselines import CASE, numpy_hht, radau
 from benchmarks.conftest import record
 from kernels import cancel, reduce, window
 from kernels.batch import run_chunk_batched
+from kernels.containers import Lines
 from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
-from sweep.compute import chunk_config, warm_kernels
+from sweep.compute import chunk_config, no_starts, warm_kernels
 from sweep.grid import make_spec
 
 
 def chunk_args(points, spec):
     nm = spec.numerics
-    out = window.chunk_outputs(len(points), nm["record_periods"], nm["samples_per_period"])
-    return points, chunk_config(spec), out, cancel.new_flag()
+    n = len(points)
+    out = window.chunk_outputs(n, nm["record_periods"], nm["samples_per_period"], nm["M"])
+    lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
+    return points, chunk_config(spec), lines, no_starts(n, nm["M"]), out, cancel.new_flag()
+
+
+def steps_run(points, spec, out) -> int:
+    """Time steps the points took: each its transient as grown (steady state) and window."""
+    nm = spec.numerics
+    per_period = window.total_steps(
+        points, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"], 1
+    )
+    return int((per_period * (out.transient_used + nm["record_periods"])).sum())
 
 
 @pytest.fixture(scope="module")
 def sweep_points(benchmark_disabled):
-    """The default grid's points in the sweep's chunks of 64 (ω fastest), and its spec."""
-    spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS)
+    """The default grid's points in the sweep's chunks of 64 (ω fastest), and its spec, with
+    the transient at its nominal length (max_transient_periods = transient_periods): the
+    kernels' throughput on the work an ordinary sweep had before steady-state detection."""
+    fixed_length = {"max_transient_periods": DEFAULT_NUMERICS["transient_periods"]}
+    spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**DEFAULT_NUMERICS, **fixed_length})
     pts = spec.points(0, spec.n_points)
     if benchmark_disabled:
         pts = pts[:: len(pts) // 16]
-        quick = dict(transient_periods=1, record_periods=2, period_max=1)
+        quick = dict(transient_periods=1, record_periods=2, period_max=1, max_transient_periods=1)
         spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**DEFAULT_NUMERICS, **quick})
     warm_kernels()
     return np.ascontiguousarray(pts), spec
@@ -51,14 +66,6 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
     points, spec = sweep_points
     nm = spec.numerics
     fn = reduce.run_chunk if kernel == "single-run" else run_chunk_batched
-    steps = window.total_steps(
-        points,
-        nm["dt"],
-        nm["samples_per_period"],
-        nm["M"],
-        0.0,
-        nm["transient_periods"] + nm["record_periods"],
-    ).sum()
     chunks = [
         chunk_args(np.ascontiguousarray(points[i : i + 64]), spec)
         for i in range(0, len(points), 64)
@@ -69,9 +76,14 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
             fn(*args)
 
     all_chunks()
+    steps = sum(steps_run(args[0], spec, args[4]) for args in chunks)
+    assert steps == window.total_steps(
+        points, nm["dt"], nm["samples_per_period"], nm["M"], 0.0,
+        nm["transient_periods"] + nm["record_periods"],
+    ).sum()  # fmt: skip
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
     record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
-    assert all(np.isfinite(out.tip_amplitude).all() for _, _, out, _ in chunks)
+    assert all(np.isfinite(args[4].tip_amplitude).all() for args in chunks)
 
 
 def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):

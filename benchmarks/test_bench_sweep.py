@@ -1,10 +1,11 @@
 """The end-to-end default sweep (dask, reductions, storage) on 1 and 2 workers."""
 
+import numpy as np
 import pytest
+import xarray as xr
 
 import sweep
 from benchmarks.conftest import record
-from kernels import window
 from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
 from sweep.grid import make_spec
@@ -19,14 +20,6 @@ def test_default_sweep(benchmark, tmp_path, workers):
         numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
     spec = make_spec(grid, DEFAULT_FIXED, numerics)
     nm = spec.numerics
-    steps = window.total_steps(
-        spec.points(0, spec.n_points),
-        nm["dt"],
-        nm["samples_per_period"],
-        nm["M"],
-        0.0,
-        nm["transient_periods"] + nm["record_periods"],
-    ).sum()
     warm_kernels()
     runs = iter(range(100))
 
@@ -44,6 +37,10 @@ def test_default_sweep(benchmark, tmp_path, workers):
             warmup_rounds=0 if benchmark.disabled else 1,
             iterations=1,
         )
+    # the steps the points took: each its transient as grown until steady, and its window
+    with xr.open_dataset(tmp_path / "maps0.nc") as ds:
+        per_period = np.round(2 * np.pi / ds.omega / ds.time_step)
+        steps = float((per_period * (ds.transient_periods_used + nm["record_periods"])).sum())
     record(
         benchmark,
         f"default sweep, {workers} worker{'s' * (workers > 1)} (points/s)",

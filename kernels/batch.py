@@ -1,12 +1,14 @@
 """A chunk of sweep points run through ``kernels.block`` eight at a time, as a lane pool.
 
-``run_chunk_batched`` is ``reduce.run_chunk`` with the points advanced LANES at a time by
-:func:`kernels.block.step`, bitwise the same (``tests/test_batch.py``). Each lane has its own
-constants and its own UL factors of S (points differ in Δt_p and d), so a block may mix any
-(ω, m, κ, d). Points need different numbers of steps (Δt_p depends on ω), so the lanes form
-a pool: a lane whose point is done is reduced and refilled with the next point at once. That
-bookkeeping (window starts, samples, ends, refills) runs between blocks of steps inside
-which no lane needs it.
+``run_chunk_batched`` is ``reduce.run_chunk`` with the lines of points advanced LANES at a
+time by :func:`kernels.block.step`, bitwise the same (``tests/test_batch.py``). Each lane has
+its own constants and its own UL factors of S (points differ in Δt_p and d), so a block may
+mix any parameters. Points need different numbers of steps (Δt_p depends on ω, the transient
+on how soon a point settles), so the lanes form a pool: a lane whose point is done is reduced
+and refilled at once, with the next point of its line (which starts from the state the lane
+holds: NOTES §10) or the next line. That bookkeeping (stroboscopic samples of the transient,
+the steady-state test at the end of each transient block, window starts, samples, ends,
+refills) runs between blocks of steps inside which no lane needs it.
 """
 
 from typing import NamedTuple
@@ -16,9 +18,10 @@ from numba import njit
 
 from kernels import cancel, hht, status
 from kernels.block import last_step, step
-from kernels.constants import prepare
+from kernels.constants import carried_xprev, prepare
 from kernels.containers import (
     FORCING_CONSISTENT,
+    PARAM,
     SCHEME_STAGGERED,
     Numerics,
     Window,
@@ -39,27 +42,34 @@ from kernels.layout import (
     set_lane_stats,
 )
 from kernels.reduce import point_model
-from kernels.window import finish_point, point_time_step, total_steps
+from kernels.window import N_STROBE_COMPONENTS, finish_point, point_steps, settled, total_steps
 
 
 class LanePool(NamedTuple):
     """The pool's per-lane bookkeeping, one entry per lane."""
 
     point: np.ndarray  # the point a lane runs (−1: none)
+    at: np.ndarray  # its place in lines.order
+    line_end: np.ndarray  # the end of its line in lines.order
     n: np.ndarray  # its steps so far
-    n1: np.ndarray  # the step its window starts at
-    total: np.ndarray  # the step its window ends at
-    every: np.ndarray  # steps between its tip samples
+    start: np.ndarray  # the step its segment (a transient block or the window) starts at
+    end: np.ndarray  # the step it ends at
+    window: np.ndarray  # 1 while the segment is the recorded window, 0 in the transient
+    steps: np.ndarray  # its steps per drive period
+    every: np.ndarray  # steps between its samples (a period in the transient)
     countdown: np.ndarray  # steps to its next sample
-    written: np.ndarray  # samples written so far
+    written: np.ndarray  # samples written so far in the segment
+    used: np.ndarray  # drive periods of transient so far
+    steady: np.ndarray  # 1 once a transient block repeated
     code: np.ndarray  # its status
     dt: np.ndarray  # its Δt_p
     x_start: np.ndarray  # the slider at its window's start
     samples: np.ndarray  # (LANES, record_periods·S + 1, 3): tip, tip velocity, slider
+    strobe: np.ndarray  # (LANES, transient_periods + 1, 3): a block's tip, velocity, gap
 
 
 @njit(nogil=True, cache=True)
-def new_pool(n_samples):
+def new_pool(n_samples, block_periods):
     """An empty pool: no lane runs a point yet."""
 
     def counters():
@@ -74,24 +84,31 @@ def new_pool(n_samples):
         counters(),
         counters(),
         counters(),
+        counters(),
+        counters(),
+        counters(),
+        counters(),
+        counters(),
+        counters(),
         np.zeros(LANES),
         np.zeros(LANES),
         np.zeros((LANES, n_samples + 1, 3)),
+        np.zeros((LANES, block_periods + 1, N_STROBE_COMPONENTS)),
     )
 
 
 # error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
 # Δt; IEEE inf/NaN there is harmless and ignored, and no per-division check is compiled in.
 @njit(nogil=True, cache=True, error_model="numpy")
-def run_chunk_batched(points, config, out, stop):
-    """``reduce.run_chunk`` with LANES points advanced in lockstep, bitwise the same.
+def run_chunk_batched(points, config, lines, starts, out, stop):
+    """``reduce.run_chunk`` with LANES lines advanced in lockstep, bitwise the same.
 
-    A pool of LANES lanes: each takes the next point (longest first), and when its point's
-    window ends the lane is reduced (``window.finish_point``) and refilled, so lanes never
-    wait for each other; only the last points of a chunk leave lanes idle. points: (n, 4)
-    of (omega, m, kappa, d); config, out: as ``reduce.run_chunk``. ``stop`` is a
-    ``kernels.cancel`` flag, read between blocks of steps: returns 1 if it stopped the chunk
-    part-way (the outputs are then incomplete), 0 when every point is done.
+    A pool of LANES lanes: each takes the next line (longest first) and runs its points in
+    order; when a point's window ends the lane is reduced (``window.finish_point``) and
+    refilled, so lanes never wait for each other; only the last lines of a chunk leave lanes
+    idle. Arguments as ``reduce.run_chunk``. ``stop`` is a ``kernels.cancel`` flag, read
+    between blocks of steps: returns 1 if it stopped the chunk part-way (the outputs are
+    then incomplete), 0 when every point is done.
     """
     L = LANES
     M, S = config.M, config.samples_per_period
@@ -104,16 +121,22 @@ def run_chunk_batched(points, config, out, stop):
     B = raw[first : first + size]
     periods = config.transient_periods + config.record_periods
     lengths = total_steps(points, config.dt, S, M, config.max_resolution, periods)
-    order = np.argsort(-lengths, kind="mergesort")
-    pool = new_pool(config.record_periods * S)
-    next_point = 0
+    n_lines = lines.first.shape[0] - 1
+    line_lengths = np.zeros(n_lines, dtype=np.int64)
+    for j in range(n_lines):
+        for at in range(lines.first[j], lines.first[j + 1]):
+            line_lengths[j] += lengths[lines.order[at]]
+    line_order = np.argsort(-line_lengths, kind="mergesort")
+    pool = new_pool(config.record_periods * S, config.transient_periods)
+    next_line = 0
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
     u_tip, v_tip = (N_HEADER + NODE.u) * L, (N_HEADER + NODE.v) * L
     while True:
         if cancel.raised(stop):
             return 1
-        # per-lane bookkeeping after the last step: end of transient, samples, end of the
-        # window; a lane that is done (or has never run) is reduced and takes the next point
+        # per-lane bookkeeping after the last step: samples, the end of a transient block
+        # or of the window; a lane that is done (or has never run) is reduced and takes the
+        # next point of its line, or the next line
         busy = 0
         for l in range(L):
             n = pool.n[l]
@@ -124,45 +147,46 @@ def run_chunk_batched(points, config, out, stop):
                 pool.code[l] = status.NONFINITE
                 done = True
             else:
-                if n == pool.n1[l]:
-                    if _too_deep(B, l):
-                        pool.code[l] = status.DEEP_PENETRATION
-                    _start_window(B, l, pool)
-                elif n > pool.n1[l]:
+                if n > pool.start[l]:
                     pool.countdown[l] -= 1
                     if pool.countdown[l] == 0:
                         pool.countdown[l] = pool.every[l]
                         j = pool.written[l]
-                        pool.samples[l, j, 0] = B[u_tip + l]
-                        pool.samples[l, j, 1] = B[v_tip + l]
-                        pool.samples[l, j, 2] = lane(B, ROW.x, l)
+                        if pool.window[l]:
+                            pool.samples[l, j, 0] = B[u_tip + l]
+                            pool.samples[l, j, 1] = B[v_tip + l]
+                            pool.samples[l, j, 2] = lane(B, ROW.x, l)
+                        else:
+                            _strobe_row(B, l, pool, j)
                         pool.written[l] = j + 1
-                if n == pool.total[l]:
+                if n == pool.end[l]:
                     if _too_deep(B, l):
-                        pool.code[l] = status.DEEP_PENETRATION  # the window's own verdict
-                    done = True
+                        pool.code[l] = status.DEEP_PENETRATION  # this segment's verdict
+                    if pool.window[l]:
+                        done = True
+                    else:
+                        _end_block(B, l, pool, points[pool.point[l]], config)
             if done:
-                p = pool.point[l]
-                ends = Window(pool.dt[l], pool.code[l], pool.x_start[l], lane(B, ROW.x, l))
-                finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
-            if done or (pool.point[l] < 0 and next_point < points.shape[0]):
-                next_point, started = _fill_lane(B, l, points, order, next_point, config, pool, out)
-                busy += started
-            elif pool.point[l] >= 0:
+                _finish_lane(B, l, points, config, pool, out)
+            if pool.point[l] >= 0 and not done:
                 busy += 1
+                continue
+            if done or next_line < n_lines:
+                next_line, started = _fill_lane(
+                    B, l, points, lines, line_order, next_line, config, starts, pool, out
+                )
+                busy += started
         if busy == 0:
             return 0
 
-        # steps every lane can take before it next needs the bookkeeping above: to its
-        # window's start, its next sample (the window's end is one) or its next resync
+        # steps every lane can take before it next needs the bookkeeping above: to its next
+        # sample (every segment ends on one) or its next resync
         k = hht.PHASE_RESYNC
         for l in range(L):
             if pool.point[l] >= 0:
-                n = pool.n[l]
-                ahead = pool.n1[l] - n if n < pool.n1[l] else pool.countdown[l]
-                k = min(k, ahead, hht.PHASE_RESYNC - n % hht.PHASE_RESYNC)
+                k = min(k, pool.countdown[l], hht.PHASE_RESYNC - pool.n[l] % hht.PHASE_RESYNC)
         for l in range(L):
-            if pool.point[l] >= 0 and pool.n[l] >= pool.n1[l]:
+            if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         for _ in range(k - 1):
             step(B, M, staggered, f_lo)
@@ -172,59 +196,124 @@ def run_chunk_batched(points, config, out, stop):
 
 
 @njit(nogil=True, cache=True)
-def _fill_lane(B, l, points, order, next_point, config, pool, out):
-    """Load the next point into lane ``l``: ``constants.prepare``'s constants, factors and state.
+def _finish_lane(B, l, points, config, pool, out):
+    """Reduce lane ``l``'s point (window.finish_point) and keep its final state."""
+    L = LANES
+    p = pool.point[l]
+    steady = pool.steady[l]
+    ends = Window(
+        pool.dt[l], pool.code[l], pool.x_start[l], lane(B, ROW.x, l), pool.used[l], steady
+    )
+    finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
+    if pool.code[l] in (status.NONFINITE, status.STAGGERED_UNSTABLE):
+        return
+    for i in range(config.M):
+        o = (N_HEADER + i * NV) * L + l
+        out.final_beam[p, 0, i] = B[o + NODE.u * L]
+        out.final_beam[p, 1, i] = B[o + NODE.v * L]
+        out.final_beam[p, 2, i] = B[o + NODE.a * L]
+    out.final_slider[p, 0] = lane(B, ROW.x, l)
+    out.final_slider[p, 1] = lane(B, ROW.xd, l)
+    out.final_slider[p, 2] = lane(B, ROW.xa, l)
+    out.final_slider[p, 3] = lane(B, ROW.fc, l)
 
-    Points the staggered scheme refuses are reduced at once and skipped. Returns
-    (next_point, 1 if the lane now runs a point else 0).
+
+@njit(nogil=True, cache=True)
+def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, out):
+    """Load lane ``l``'s next point: the next of its line, which carries the state the lane
+    holds (NOTES §10, as ``constants.restart``), or the first of the next line, from its
+    own initial state (``constants.prepare``) or a given one (``starts``).
+
+    Points the staggered scheme refuses are reduced at once and skipped (the line's next
+    point then starts from its own initial state, as after any fatal status). Returns
+    (next_line, 1 if the lane now runs a point else 0).
     """
     L = LANES
     M, S = config.M, config.samples_per_period
-    while next_point < points.shape[0]:
-        p = order[next_point]
-        next_point += 1
-        omega, m, kappa = points[p, 0], points[p, 1], points[p, 2]
-        dtp, steps = point_time_step(omega, config.dt, S, kappa, m, M, config.max_resolution)
-        if config.scheme == SCHEME_STAGGERED and hht.staggered_refused(dtp, m, kappa):
+    carry = pool.point[l] >= 0 and pool.code[l] not in (
+        status.NONFINITE,
+        status.STAGGERED_UNSTABLE,
+    )
+    at = pool.at[l] + 1
+    if pool.point[l] < 0 or at >= pool.line_end[l]:
+        carry = False
+        at = pool.line_end[l]  # none: take a new line
+    while True:
+        if at >= pool.line_end[l]:
+            if next_line >= line_order.shape[0]:
+                pool.point[l] = -1
+                return next_line, 0
+            j = line_order[next_line]
+            next_line += 1
+            at, pool.line_end[l] = lines.first[j], lines.first[j + 1]
+            carry = False
+            if at >= pool.line_end[l]:
+                continue
+        p = lines.order[at]
+        point = points[p]
+        dtp, steps = point_steps(point, config.dt, S, M, config.max_resolution)
+        pool.at[l] = at
+        if config.scheme == SCHEME_STAGGERED and hht.staggered_refused(
+            dtp, point[PARAM.m], point[PARAM.kappa]
+        ):
             # as hht.advance: refused, nothing run
-            ends = Window(dtp, status.STAGGERED_UNSTABLE, 0.0, 0.0)
-            finish_point(p, points[p], config, ends, new_stats(), pool.samples[l], out)
+            ends = Window(dtp, status.STAGGERED_UNSTABLE, 0.0, 0.0, 0, 0)
+            finish_point(p, point, config, ends, new_stats(), pool.samples[l], out)
+            carry = False
+            at += 1
             continue
-        numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
-        k, factors, state = prepare(point_model(points[p], config), numerics)
-        for c in range(len(k)):
-            set_lane(B, FIRST_CONSTANT + c, l, k[c])
-        for i in range(M):
-            o = (N_HEADER + i * NV) * L + l
+        break
+    numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
+    k, factors, state = prepare(point_model(point), numerics)
+    given = -1 if carry else starts.index[p]
+    for c in range(len(k)):
+        set_lane(B, FIRST_CONSTANT + c, l, k[c])
+    for i in range(M):
+        o = (N_HEADER + i * NV) * L + l
+        if given >= 0:
+            beam = starts.beam[given]
+            B[o + NODE.u * L], B[o + NODE.v * L] = beam[0, i], beam[1, i]
+            B[o + NODE.a * L] = beam[2, i]
+        elif not carry:
             B[o + NODE.u * L], B[o + NODE.v * L] = state.u[i], state.v[i]
-            B[o + NODE.a * L], B[o + NODE.w * L] = state.a[i], factors.w[i]
-            for c in range(5):
-                B[o + (NODE.f0 + c) * L] = factors.ul[c, i]
-            B[o + NODE.fa * L], B[o + NODE.fb * L] = factors.fa[i], factors.fb[i]
+            B[o + NODE.a * L] = state.a[i]
+        B[o + NODE.w * L] = factors.w[i]
+        for c in range(5):
+            B[o + (NODE.f0 + c) * L] = factors.ul[c, i]
+        B[o + NODE.fa * L], B[o + NODE.fb * L] = factors.fa[i], factors.fb[i]
+    if given >= 0:
+        sl = starts.slider[given]
+        set_lane(B, ROW.x, l, sl[0])
+        set_lane(B, ROW.xd, l, sl[1])
+        set_lane(B, ROW.xa, l, sl[2])
+        set_lane(B, ROW.fc, l, sl[3])
+    elif not carry:
         set_lane(B, ROW.x, l, state.x)
         set_lane(B, ROW.xd, l, state.xd)
         set_lane(B, ROW.xa, l, state.xa)
         set_lane(B, ROW.fc, l, state.fc)
-        set_lane(B, ROW.xprev, l, state.xprev)
-        set_lane(B, ROW.cos, l, state.cos)
-        set_lane(B, ROW.sin, l, state.sin)
-        set_lane(B, ROW.g_old, l, state.g_old)
-        set_lane(B, ROW.p2_old, l, state.p2_old)
-        set_lane(B, ROW.bad, l, 0.0)
-        set_lane_stats(B, l, new_stats())
-        pool.point[l] = p
-        pool.n[l] = 0
-        pool.n1[l] = config.transient_periods * steps
-        pool.total[l] = pool.n1[l] + config.record_periods * steps
-        pool.every[l] = steps // S
-        pool.countdown[l] = pool.every[l]
-        pool.code[l] = status.OK
-        pool.dt[l] = dtp
-        if pool.n1[l] == 0:
-            _start_window(B, l, pool)
-        return next_point, 1
-    pool.point[l] = -1
-    return next_point, 0
+    if carry or given >= 0:
+        xprev = carried_xprev(lane(B, ROW.x, l), lane(B, ROW.xd, l), dtp)
+    else:
+        xprev = state.xprev
+    set_lane(B, ROW.xprev, l, xprev)
+    set_lane(B, ROW.cos, l, state.cos)
+    set_lane(B, ROW.sin, l, state.sin)
+    set_lane(B, ROW.g_old, l, state.g_old)
+    set_lane(B, ROW.p2_old, l, state.p2_old)
+    set_lane(B, ROW.bad, l, 0.0)
+    pool.point[l] = p
+    pool.n[l] = 0
+    pool.steps[l] = steps
+    pool.used[l] = 0
+    pool.steady[l] = 0
+    pool.code[l] = status.OK
+    pool.dt[l] = dtp
+    if config.transient_periods > 0 and config.max_transient_periods > 0:
+        _start_block(B, l, pool, min(config.transient_periods, config.max_transient_periods))
+    else:
+        _start_window(B, l, pool, config)
+    return next_line, 1
 
 
 @njit(nogil=True, cache=True)
@@ -233,9 +322,57 @@ def _too_deep(B, l):
 
 
 @njit(nogil=True, cache=True)
-def _start_window(B, l, pool):
-    """The window's first sample and fresh statistics for lane ``l``."""
+def _strobe_row(B, l, pool, j):
+    """Row j of lane ``l``'s transient block: tip, tip velocity, gap (window.settled)."""
     L = LANES
+    tip = B[(N_HEADER + NODE.u) * L + l]
+    pool.strobe[l, j, 0] = tip
+    pool.strobe[l, j, 1] = B[(N_HEADER + NODE.v) * L + l]
+    pool.strobe[l, j, 2] = tip - lane(B, ROW.x, l)
+
+
+@njit(nogil=True, cache=True)
+def _start_block(B, l, pool, periods):
+    """A transient block of ``periods`` drive periods for lane ``l``, from its step now."""
+    n = pool.n[l]
+    pool.window[l] = 0
+    pool.start[l] = n
+    pool.end[l] = n + periods * pool.steps[l]
+    pool.every[l] = pool.steps[l]
+    pool.countdown[l] = pool.every[l]
+    _strobe_row(B, l, pool, 0)
+    pool.written[l] = 1
+    set_lane_stats(B, l, new_stats())
+
+
+@njit(nogil=True, cache=True)
+def _end_block(B, l, pool, point, config):
+    """After a transient block: the window if the block repeated (window.settled) or the
+    transient has reached max_transient_periods, else another block."""
+    nb = pool.written[l] - 1
+    pool.used[l] += nb
+    stats = lane_stats(B, l)
+    omega = point[PARAM.omega]
+    tip_range = stats.tip_max - stats.tip_min
+    if settled(pool.strobe[l], nb + 1, omega, tip_range, config.period_max, config.steady_tol):
+        pool.steady[l] = 1
+    left = config.max_transient_periods - pool.used[l]
+    if pool.steady[l] or left <= 0:
+        _start_window(B, l, pool, config)
+    else:
+        _start_block(B, l, pool, min(config.transient_periods, left))
+
+
+@njit(nogil=True, cache=True)
+def _start_window(B, l, pool, config):
+    """The recorded window for lane ``l``: its first sample and fresh statistics."""
+    L = LANES
+    n = pool.n[l]
+    pool.window[l] = 1
+    pool.start[l] = n
+    pool.end[l] = n + config.record_periods * pool.steps[l]
+    pool.every[l] = pool.steps[l] // config.samples_per_period
+    pool.countdown[l] = pool.every[l]
     pool.samples[l, 0, 0] = B[(N_HEADER + NODE.u) * L + l]
     pool.samples[l, 0, 1] = B[(N_HEADER + NODE.v) * L + l]
     pool.samples[l, 0, 2] = lane(B, ROW.x, l)

@@ -19,6 +19,7 @@ from kernels.containers import (
     Factors,
     State,
 )
+from kernels.hht import drive
 
 
 @njit(nogil=True, cache=True)
@@ -29,14 +30,77 @@ def hht_parameters(alpha: float) -> tuple:
     return gamma, beta
 
 
+# inverse iterations of first_mode: each divides the other modes by ≥ 60 (see there)
+MODE_ITERATIONS = 40
+
+
+@njit(nogil=True, cache=True)
+def first_mode(M):
+    """The first mode shape of the discrete beam, ℍφ = λ₁φ with the smallest |λ₁|, scaled
+    so that its tip value φ₀ is 1 (the shape a beam started with u0, v0 takes).
+
+    Inverse iteration with the banded UL of I − ℍ (c = 1/h⁴ on the stencil): its eigenvalues are
+    1 + |λ| (ℍ is negative definite, NOTES §2), so each iteration divides the second mode
+    by (1 + |λ₂|)/(1 + |λ₁|) ≈ 1600/13 at M = 25, and MODE_ITERATIONS reach float64's
+    rounding for any M ≥ 5. Independent of a², d and the drive.
+    """
+    ul = ul_factor(hht_matrix_band(M, float(M) ** 4))
+    phi = np.ones(M)
+    nxt = np.empty(M)
+    for _ in range(MODE_ITERATIONS):
+        ul_solve(ul, phi, nxt)
+        tip = nxt[0]
+        for i in range(M):
+            phi[i] = nxt[i] / tip
+    return phi
+
+
+@njit(nogil=True, cache=True, inline="always")
+def carried_xprev(x, xd, dt):
+    """x_{n−1} rebuilt from ẋ for a state carried to another Δt (NOTES §10: only the
+    staggered scheme reads it)."""
+    return x - dt * xd
+
+
+@njit(nogil=True, cache=True)
+def restart(k, state, u, v, a, x, xd, xa, fc):
+    """``state`` (a run's initial State from :func:`prepare`) with the beam and slider of a
+    carried state at drive phase 0 (NOTES §10): u, v, a, x, ẋ, ẍ, fc are physical values
+    and are kept; the drive starts at phase 0 with this run's constants; x_{n−1} is rebuilt
+    for this run's Δt. The carried arrays are copied into ``state``'s."""
+    state.u[:] = u
+    state.v[:] = v
+    state.a[:] = a
+    return State(
+        state.u, state.v, state.a, 0, x, xd, xa, fc, carried_xprev(x, xd, k.dt),
+        state.cos, state.sin, state.g_old, state.p2_old, 0.0, 0.0,
+    )  # fmt: skip
+
+
+@njit(nogil=True, cache=True)
+def resume(k, state, u, v, a, n, x, xd, xa, fc, xprev, cs, sn, support_work, viscous_loss):
+    """``state`` (from :func:`prepare`) replaced by a run's state after its step ``n``, for
+    a run that goes on with the same constants: bitwise the run it continues. The drive's
+    old terms are recomputed from (cos, sin) ωt_n as the step computes them (hht.drive)."""
+    state.u[:] = u
+    state.v[:] = v
+    state.a[:] = a
+    _, _, phi_dd, g_old, _, _ = drive(k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, 0.0, 0.0)
+    return State(
+        state.u, state.v, state.a, n, x, xd, xa, fc, xprev, cs, sn, g_old, phi_dd,
+        support_work, viscous_loss,
+    )  # fmt: skip
+
+
 @njit(nogil=True, cache=True)
 def prepare(model, numerics):
     """Factor S, build the constants, forcing shapes and the initial state of one run.
 
     ``model`` and ``numerics`` are ``containers.Model`` and ``containers.Numerics``.
     Returns ``(Constants, Factors, State)``: the forcing added to r is ``fa·Φ'' + fb·G``
-    with Φ'' and G the α-weighted φ'' and a²φ + d̄φ'. Beam at rest in true coordinates at
-    t = 0 (NOTES §3).
+    with Φ'' and G the α-weighted φ'' and a²φ + d̄φ'. At t = 0 the beam is at rest in true
+    coordinates (NOTES §3), or, with ``model.u0`` or ``model.v0`` ≠ 0, in the first mode
+    shape (:func:`first_mode`) with tip displacement u0 and tip velocity v0.
     """
     M, dt, alpha = numerics.M, numerics.dt, numerics.alpha
     scheme, forcing = numerics.scheme, numerics.forcing
@@ -90,16 +154,28 @@ def prepare(model, numerics):
         scheme=float(scheme), forcing=float(forcing), f_lo=float(f_lo), h=h, m=m,
     )  # fmt: skip
 
-    # initial state: u = 0 in true coordinates, support at φ(0) = 0 moving at φ'(0) = Eω
+    # initial state: u = u0·φ₁ in true coordinates (0: at rest), v = v0·φ₁; the support at
+    # φ(0) = 0 moves at φ'(0) = Eω
     u = np.zeros(M)
     v = np.zeros(M)
+    shaped = model.u0 != 0.0 or model.v0 != 0.0
+    if shaped:
+        mode = first_mode(M)
+        for i in range(M):
+            u[i] = model.u0 * mode[i]
+            v[i] = model.v0 * mode[i]
     phi_dot0 = E * omega
     if forcing == FORCING_PAPER:
         for i in range(M):
-            v[i] = fa[i] * phi_dot0  # ū_t = −η φ'(0) (NOTES §3, §7 erratum)
+            v[i] += fa[i] * phi_dot0  # ū_t = u_t − η φ'(0) (NOTES §3, §7 erratum)
     g0 = dbar * phi_dot0  # a²φ(0) + d̄φ'(0)
     a = np.zeros(M)
-    h_matvec(v, dbar / h4, a)  # a₀ = F₀ = d̄ℍv₀ + f(0) (no contact: the tip starts inside)
+    h_matvec(v, dbar / h4, a)  # a₀ = F₀ = a²ℍu₀ + d̄ℍv₀ + f(0) (the tip starts inside)
+    if shaped:
+        elastic = np.empty(M)
+        h_matvec(u, a2 / h4, elastic)
+        for i in range(M):
+            a[i] += elastic[i]
     for i in range(M):
         a[i] += fb[i] * g0  # φ''(0) = 0, so fa does not enter
     x0, xdot0 = model.x0, model.xdot0

@@ -34,6 +34,15 @@ class Model(NamedTuple):
     x0: float  # slider initial position
     xdot0: float  # slider initial velocity
     a2: float  # a² = EI/(Aρ)
+    u0: float = 0.0  # initial tip displacement: the beam starts in its first discrete mode
+    v0: float = 0.0  # shape with this tip displacement and velocity (constants.first_mode)
+
+
+# a sweep point is one row of these parameters (the fields of Model, in its order), so
+# that any of them can be a grid axis; PARAM.m == 2, …
+Params = NamedTuple("Params", [(name, int) for name in Model._fields])
+PARAM = Params(*range(len(Model._fields)))
+N_PARAMS = len(PARAM)
 
 
 class Numerics(NamedTuple):
@@ -181,12 +190,6 @@ FIRST_ENERGY_COLUMN = COLUMN.kinetic_energy
 class ChunkConfig(NamedTuple):
     """A chunk of sweep points: what every point shares (sweep.compute builds it)."""
 
-    E: float
-    g1: float
-    g2: float
-    x0: float
-    xdot0: float
-    a2: float
     M: int
     scheme: int
     forcing: int
@@ -198,6 +201,26 @@ class ChunkConfig(NamedTuple):
     period_max: int
     period_tol: float
     max_resolution: float  # > 0: cap Δt_p·√(κ(2/h + 1/m)) at it
+    steady_tol: float  # the stroboscopic state repeats within this, relative (window.settled)
+    max_transient_periods: int  # the transient grows in blocks of transient_periods up to this
+
+
+class Lines(NamedTuple):
+    """The order a chunk's points run in: line j is ``order[first[j] : first[j + 1]]``,
+    each point of a line starting from the final state of the one before it (NOTES §10);
+    without continuation every point is a line of its own."""
+
+    first: np.ndarray  # (n_lines + 1,) int64 offsets into order
+    order: np.ndarray  # (n,) int64 point numbers, in the order each line runs them
+
+
+class Starts(NamedTuple):
+    """Given initial states: point p starts from row ``index[p]`` (−1: its own, from its
+    parameters), a state at drive phase 0 such as a sweep file's ``final_*`` variables."""
+
+    index: np.ndarray  # (n,) int64
+    beam: np.ndarray  # (k, 3, M): u, v, a
+    slider: np.ndarray  # (k, 4): x, ẋ, ẍ, fc
 
 
 class ChunkOutputs(NamedTuple):
@@ -214,9 +237,13 @@ class ChunkOutputs(NamedTuple):
     time_step: np.ndarray
     contact_resolution: np.ndarray
     tips: np.ndarray  # (n, record_periods·samples_per_period) tip samples of the window
-    strobe: np.ndarray  # (n, record_periods + 1, 3) tip, tip velocity, gap at period ends
+    strobe: np.ndarray  # (n, record_periods + 1, 4) tip, tip velocity, gap, slider at period ends
     periods: np.ndarray  # (n,) int32
     codes: np.ndarray  # (n,) int8 status
+    transient_used: np.ndarray  # (n,) int32 drive periods of transient run
+    steady: np.ndarray  # (n,) int8: 1 if the window began on a repeating stroboscopic state
+    final_beam: np.ndarray  # (n, 3, M) u, v, a at the window's end (drive phase 0)
+    final_slider: np.ndarray  # (n, 4) x, ẋ, ẍ, fc there
 
 
 class Window(NamedTuple):
@@ -226,3 +253,5 @@ class Window(NamedTuple):
     code: int  # its status
     x_start: float  # slider at the window's start and end
     x_end: float
+    transient_used: int  # drive periods of transient before the window
+    steady: int  # 1 if the last transient block repeated (window.settled)

@@ -1,8 +1,11 @@
 """A chunk of sweep points in one Numba call, one point after the other (the reference).
 
-Each point: ``hht.advance`` over its transient, then over its recorded window, then the
-reductions of ``kernels.window``. ``kernels.batch.run_chunk_batched`` computes the same bits
-with eight points in lockstep and is what sweeps run; this kernel is what it is checked
+Each point: ``hht.advance`` over its transient, in blocks of ``transient_periods`` until its
+stroboscopic state repeats (``window.settled``) or ``max_transient_periods`` is reached, then
+over its recorded window, then the reductions of ``kernels.window``. The points of a line
+(``containers.Lines``) run in its order, each from the final state of the one before it
+(NOTES §10, ``constants.restart``). ``kernels.batch.run_chunk_batched`` computes the same
+bits with eight lines in lockstep and is what sweeps run; this kernel is what it is checked
 against (``tests/test_batch.py``).
 """
 
@@ -10,60 +13,117 @@ import numpy as np
 from numba import njit
 
 from kernels import cancel, hht, status
-from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, Window, new_stats
-from kernels.window import finish_point, point_time_step
+from kernels.constants import prepare, restart
+from kernels.containers import COLUMN, PARAM, Model, Numerics, Record, Window, new_stats
+from kernels.window import N_STROBE_COMPONENTS, finish_point, point_steps, settled
 
 
 @njit(nogil=True, cache=True)
-def point_model(point, config):
-    """The ``Model`` of sweep point (ω, m, κ, d) of a chunk (``ChunkConfig``)."""
-    c = config
-    return Model(point[0], c.E, point[1], point[2], point[3], c.g1, c.g2, c.x0, c.xdot0, c.a2)
+def point_model(point):
+    """The ``Model`` of a sweep point: its parameter row (``containers.PARAM``)."""
+    return Model(
+        point[0], point[1], point[2], point[3], point[4], point[5],
+        point[6], point[7], point[8], point[9], point[10], point[11],
+    )  # fmt: skip
 
 
 @njit(nogil=True, cache=True)
-def run_chunk(points, config, out, stop):
-    """Run every point of a chunk one after the other with the single-run kernel.
+def write_final(out, p, state):
+    """Row ``p`` of the outputs' final state: u, v, a and x, ẋ, ẍ, fc."""
+    out.final_beam[p, 0, :] = state.u
+    out.final_beam[p, 1, :] = state.v
+    out.final_beam[p, 2, :] = state.a
+    out.final_slider[p, 0] = state.x
+    out.final_slider[p, 1] = state.xd
+    out.final_slider[p, 2] = state.xa
+    out.final_slider[p, 3] = state.fc
 
-    points: (n, 4) of (omega, m, kappa, d); config: the ``ChunkConfig``; out: the
-    ``ChunkOutputs`` it fills; ``stop``: a ``kernels.cancel`` flag, read before each point.
-    Returns 1 if the flag stopped the chunk part-way, 0 when every point is done.
+
+@njit(nogil=True, cache=True)
+def run_chunk(points, config, lines, starts, out, stop):
+    """Run every line of a chunk, and the points of each line in order, with the single-run
+    kernel.
+
+    points: (n, N_PARAMS) parameter rows (``containers.PARAM``); config: the
+    ``ChunkConfig``; lines: the ``Lines``; starts: the ``Starts`` (given initial states);
+    out: the ``ChunkOutputs`` it fills; ``stop``: a ``kernels.cancel`` flag, read before
+    each point. Returns 1 if the flag stopped the chunk part-way, 0 when every point is done.
     """
     M, S, R = config.M, config.samples_per_period, config.record_periods
+    B, cap = config.transient_periods, config.max_transient_periods
     n_samples = R * S
     rows = np.empty((n_samples, len(COLUMN)))
+    block_rows = np.empty((max(B, 1), len(COLUMN)))
+    strobe = np.empty((B + 1, N_STROBE_COMPONENTS))
     first = np.empty(len(COLUMN))
     window_samples = np.empty((n_samples + 1, 3))
     no_snaps = np.empty((0, M + 1))
     no_row = np.empty(0)
-    no_samples = np.empty((0, len(COLUMN)))
     scratch = (np.empty(M), np.empty(M))
-    for p in range(points.shape[0]):
-        if cancel.raised(stop):
-            return 1
-        omega, m, kappa = points[p, 0], points[p, 1], points[p, 2]
-        dtp, steps = point_time_step(omega, config.dt, S, kappa, m, M, config.max_resolution)
-        numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
-        k, factors, state = prepare(point_model(points[p], config), numerics)
-        transient = Record(steps, no_samples, no_snaps, False)
-        state, _, code = hht.advance(
-            k, factors, state, config.transient_periods * steps, transient, new_stats()
-        )
-        stats = new_stats()
-        x_start = state.x
-        hht.sample(k, factors, state, False, first, no_row, scratch)
-        if code not in (status.NONFINITE, status.STAGGERED_UNSTABLE):
-            window = Record(steps // S, rows, no_snaps, False)
-            state, stats, code2 = hht.advance(
-                k, factors, state, n_samples * (steps // S), window, stats
-            )
-            if code2 != status.OK:
-                code = code2
-        for j, column in enumerate((COLUMN.tip, COLUMN.tip_velocity, COLUMN.slider)):
-            window_samples[0, j] = first[column]
-            for i in range(n_samples):
-                window_samples[i + 1, j] = rows[i, column]
-        ends = Window(dtp, code, x_start, state.x)
-        finish_point(p, points[p], config, ends, stats, window_samples, out)
+    carried = (np.empty(M), np.empty(M), np.empty(M))
+    for j in range(lines.first.shape[0] - 1):
+        have = False  # a carried state from the line's previous point
+        cx = cxd = cxa = cfc = 0.0
+        for at in range(lines.first[j], lines.first[j + 1]):
+            p = lines.order[at]
+            if cancel.raised(stop):
+                return 1
+            point = points[p]
+            omega = point[PARAM.omega]
+            dtp, steps = point_steps(point, config.dt, S, M, config.max_resolution)
+            numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
+            k, factors, state = prepare(point_model(point), numerics)
+            if have:
+                state = restart(k, state, carried[0], carried[1], carried[2], cx, cxd, cxa, cfc)
+            elif starts.index[p] >= 0:
+                g = starts.index[p]
+                beam, sl = starts.beam[g], starts.slider[g]
+                state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
+            code = status.OK
+            used = 0
+            steady = 0
+            while used < cap and B > 0:
+                nb = min(B, cap - used)
+                strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
+                strobe[0, 2] = state.u[0] - state.x
+                block = Record(steps, block_rows[:nb], no_snaps, False)
+                state, st, c = hht.advance(k, factors, state, nb * steps, block, new_stats())
+                if c != status.OK:
+                    code = c
+                    if c in (status.NONFINITE, status.STAGGERED_UNSTABLE):
+                        break  # the block did not end: not counted (as in batch)
+                used += nb
+                for i in range(nb):
+                    tip = block_rows[i, COLUMN.tip]
+                    strobe[i + 1, 0] = tip
+                    strobe[i + 1, 1] = block_rows[i, COLUMN.tip_velocity]
+                    strobe[i + 1, 2] = tip - block_rows[i, COLUMN.slider]
+                tip_range = st.tip_max - st.tip_min
+                if settled(strobe, nb + 1, omega, tip_range, config.period_max, config.steady_tol):
+                    steady = 1
+                    break
+            stats = new_stats()
+            x_start = state.x
+            hht.sample(k, factors, state, False, first, no_row, scratch)
+            fatal = code in (status.NONFINITE, status.STAGGERED_UNSTABLE)
+            if not fatal:
+                window = Record(steps // S, rows, no_snaps, False)
+                state, stats, code2 = hht.advance(
+                    k, factors, state, n_samples * (steps // S), window, stats
+                )
+                if code2 != status.OK:
+                    code = code2
+            for c, column in enumerate((COLUMN.tip, COLUMN.tip_velocity, COLUMN.slider)):
+                window_samples[0, c] = first[column]
+                for i in range(n_samples):
+                    window_samples[i + 1, c] = rows[i, column]
+            ends = Window(dtp, code, x_start, state.x, used, steady)
+            finish_point(p, point, config, ends, stats, window_samples, out)
+            have = code not in (status.NONFINITE, status.STAGGERED_UNSTABLE)
+            if have:
+                write_final(out, p, state)
+                carried[0][:] = state.u
+                carried[1][:] = state.v
+                carried[2][:] = state.a
+                cx, cxd, cxa, cfc = state.x, state.xd, state.xa, state.fc
     return 0

@@ -13,10 +13,12 @@ import numpy as np
 from numba import njit
 
 from kernels import status
-from kernels.containers import ChunkOutputs, max_contact_force, max_penetration
+from kernels.containers import PARAM, ChunkOutputs, max_contact_force, max_penetration
 
 # stroboscopic components compared by the period detector: tip, tip velocity, gap u₀ − x
 N_STROBE_COMPONENTS = 3
+# and kept in the maps: those and the slider x (a Poincaré section from the file alone)
+N_STROBE_KEPT = 4
 
 
 @njit(nogil=True, cache=True)
@@ -68,16 +70,33 @@ def detect_period(strobe, scale, period_max, tol):
 
 
 @njit(nogil=True, cache=True)
+def settled(strobe, n_rows, omega, tip_range, period_max, tol):
+    """True if a transient block's stroboscopic (tip, tip velocity, gap) rows 0 … n_rows−1
+    repeat with some period n ≤ period_max over the block's second half (detect_period),
+    within ``tol`` × the tip's range over the block (× ω for the velocity): relative to the
+    motion, so that a geometric approach to an orbit is judged by how close it has come,
+    not by how fast it still moves."""
+    scale = np.empty(N_STROBE_COMPONENTS)
+    size = max(tip_range, 1e-12)
+    scale[0] = size
+    scale[1] = omega * size
+    scale[2] = size
+    return detect_period(strobe[:n_rows], scale, period_max, tol) > 0
+
+
+@njit(nogil=True, cache=True)
 def finish_point(p, point, config, window, stats, samples, out):
     """Reduce one point's recorded window into row ``p`` of ``out`` (``ChunkOutputs``).
 
-    ``point`` is (ω, m, κ, d); ``config`` the chunk's ``ChunkConfig``; ``window`` the
-    point's ``Window`` (Δt_p, status, slider at the window's start and end); ``stats`` the
+    ``point`` is its parameter row (``containers.PARAM``); ``config`` the chunk's
+    ``ChunkConfig``; ``window`` the point's ``Window`` (Δt_p, status, slider at the
+    window's start and end, transient periods, steady); ``stats`` the
     window's ``Stats``; ``samples`` (record_periods·S + 1, 3) holds (tip, tip velocity,
     slider) at the window's start and every period/S after. A fatal status gives NaN and
-    period −1.
+    period −1; a point whose transient did not settle (``window.steady`` = 0) has period 0:
+    what its window repeats, if anything, is not its attractor.
     """
-    omega, m, kappa = point[0], point[1], point[2]
+    omega, m, kappa = point[PARAM.omega], point[PARAM.m], point[PARAM.kappa]
     R, S = config.record_periods, config.samples_per_period
     code = window.code
     resolution = contact_resolution(kappa, m, config.M, window.dt)
@@ -86,6 +105,8 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.codes[p] = code
     out.time_step[p] = window.dt
     out.contact_resolution[p] = resolution
+    out.transient_used[p] = window.transient_used
+    out.steady[p] = window.steady
     if code in (status.NONFINITE, status.STAGGERED_UNSTABLE):
         for values in (
             out.tip_amplitude,
@@ -101,6 +122,8 @@ def finish_point(p, point, config, window, stats, samples, out):
         out.tips[p, :] = np.nan
         out.strobe[p, :, :] = np.nan
         out.periods[p] = -1
+        out.final_beam[p, :, :] = np.nan
+        out.final_slider[p, :] = np.nan
         return
     duration = R * 2.0 * math.pi / omega
     n_steps = stats.steps
@@ -123,6 +146,7 @@ def finish_point(p, point, config, window, stats, samples, out):
         strobe[j, 0] = row[0]
         strobe[j, 1] = row[1]
         strobe[j, 2] = row[0] - row[2]
+        strobe[j, 3] = row[2]
     # scales for the period test: each signal's range over the window's samples
     scale = np.empty(N_STROBE_COMPONENTS)
     lo = np.full(N_STROBE_COMPONENTS, np.inf)
@@ -134,18 +158,23 @@ def finish_point(p, point, config, window, stats, samples, out):
             hi[c] = max(hi[c], values[c])
     for c in range(N_STROBE_COMPONENTS):
         scale[c] = max(hi[c] - lo[c], 1e-12)
-    out.periods[p] = detect_period(strobe, scale, config.period_max, config.period_tol)
+    period = detect_period(strobe, scale, config.period_max, config.period_tol)
+    out.periods[p] = period if window.steady else 0
 
 
-def chunk_outputs(n: int, record_periods: int, samples_per_period: int) -> ChunkOutputs:
+def chunk_outputs(n: int, record_periods: int, samples_per_period: int, M: int) -> ChunkOutputs:
     """The ``ChunkOutputs`` for n points, to be filled by a chunk kernel."""
     scalars = [np.empty(n) for _ in range(ChunkOutputs._fields.index("tips"))]  # per point
     return ChunkOutputs(
         *scalars,
         tips=np.empty((n, record_periods * samples_per_period)),
-        strobe=np.empty((n, record_periods + 1, N_STROBE_COMPONENTS)),
+        strobe=np.empty((n, record_periods + 1, N_STROBE_KEPT)),
         periods=np.empty(n, dtype=np.int32),
         codes=np.empty(n, dtype=np.int8),
+        transient_used=np.empty(n, dtype=np.int32),
+        steady=np.empty(n, dtype=np.int8),
+        final_beam=np.empty((n, 3, M)),
+        final_slider=np.empty((n, 4)),
     )
 
 
@@ -154,8 +183,14 @@ def total_steps(points, dt, S, M, max_resolution, periods):
     """Steps each point needs (its Δt_p and whole periods), to group similar lanes."""
     out = np.empty(points.shape[0], dtype=np.int64)
     for p in range(points.shape[0]):
-        _, steps = point_time_step(
-            points[p, 0], dt, S, points[p, 2], points[p, 1], M, max_resolution
-        )
+        _, steps = point_steps(points[p], dt, S, M, max_resolution)
         out[p] = periods * steps
     return out
+
+
+@njit(nogil=True, cache=True)
+def point_steps(point, dt, S, M, max_resolution):
+    """(Δt_p, steps per period) of a sweep point (a row of ``containers.PARAM``)."""
+    return point_time_step(
+        point[PARAM.omega], dt, S, point[PARAM.kappa], point[PARAM.m], M, max_resolution
+    )

@@ -21,6 +21,8 @@ _HELP = {
     "x0": "slider initial position",
     "xdot0": "slider initial velocity",
     "a2": "a² = EI/(Aρ)",
+    "u0": "initial tip displacement (beam in its first mode shape)",
+    "v0": "initial tip velocity (beam in its first mode shape)",
     "M": "number of beam unknowns (h = 1/M)",
     "T": "simulated time",
     "dt": "time step",
@@ -33,24 +35,38 @@ _HELP = {
 
 def add_simulate(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="one run: netCDF of the signals and the four-panel figure")
+    # default None: a value given with --from is refused (the point's come from the file)
     for name, default in params.MODEL_DEFAULTS.items():
-        p.add_argument(
-            f"--{name}", type=float, default=default, help=f"{_HELP[name]} [{default:g}]"
-        )
+        p.add_argument(f"--{name}", type=float, default=None, help=f"{_HELP[name]} [{default:g}]")
     for name, default in params.RUN_NUMERICS_DEFAULTS.items():
         if name in ("scheme", "forcing"):
             choices = params.SCHEMES if name == "scheme" else params.FORCINGS
             p.add_argument(
                 f"--{name}",
                 choices=sorted(choices),
-                default=default,
+                default=None,
                 help=f"{_HELP[name]} [{default}]",
             )
         else:
             kind = int if name == "M" else float
-            p.add_argument(
-                f"--{name}", type=kind, default=default, help=f"{_HELP[name]} [{default}]"
-            )
+            p.add_argument(f"--{name}", type=kind, default=None, help=f"{_HELP[name]} [{default}]")
+    p.add_argument(
+        "--from",
+        dest="source",
+        default=None,
+        metavar="MAPS.nc",
+        help="rerun a point of this sweep file with its own time step, windows and start",
+    )
+    p.add_argument(
+        "--at",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help="with --from: the point's axis values, e.g. --at omega=61 m=0.1",
+    )
+    p.add_argument(
+        "--direction", default=None, help="with --from on a continuation sweep: up or down"
+    )
     p.add_argument("--snapshots", action="store_true", help="also record the whole beam u(y,t)")
     p.add_argument("--out", default="run.nc", help="netCDF4 file to write [run.nc]")
     p.add_argument("--plot", default=None, help="PNG/SVG of the four panels (optional)")
@@ -96,12 +112,27 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
 
     out = check_writable(args.out, "--out")
     plot = check_writable(args.plot, "--plot") if args.plot else None
-    kwargs = {
-        name: getattr(args, name)
-        for name in (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
-    }
+    names = (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
+    given = {name: getattr(args, name) for name in names if getattr(args, name) is not None}
     start = time.perf_counter()
-    ds = simulate(**kwargs, snapshots=args.snapshots, limits=parse_limits(args.limit))
+    if args.source is not None:
+        from sweep.point import point
+
+        if given:
+            raise ValueError(
+                f"--{sorted(given)[0]} cannot be combined with --from: the point's parameters "
+                "and numerics come from the sweep file; choose the point with --at NAME=VALUE"
+            )
+        if args.snapshots:
+            raise ValueError("--snapshots cannot be combined with --from")
+        at = parse_pairs("--at", args.at, "omega=61")
+        ds = point(args.source, direction=args.direction, **at)
+    else:
+        if args.at or args.direction is not None:
+            raise ValueError("--at and --direction choose a point of a sweep file: give --from")
+        defaults = {**params.MODEL_DEFAULTS, **params.RUN_NUMERICS_DEFAULTS}
+        kwargs = {name: given.get(name, defaults[name]) for name in names}
+        ds = simulate(**kwargs, snapshots=args.snapshots, limits=parse_limits(args.limit))
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
     with writing(out):
@@ -132,12 +163,13 @@ DEFAULT_CHUNK_SIZE = 2 * 47
 
 
 def add_run(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("run", help="a sweep over an (omega, m, kappa, d) grid into netCDF maps")
+    p = sub.add_parser("run", help="a sweep over a grid of any model parameters into netCDF maps")
     p.add_argument(
         "grid",
         nargs="?",
         default=None,
-        help="TOML file: [grid], [fixed], [numerics]; default: the built-in grid",
+        help="TOML file: [grid], [fixed], [numerics], [continuation], [limits]; default: the "
+        "built-in grid",
     )
     p.add_argument("--out", default="maps.nc", help="netCDF4 store [maps.nc]")
     p.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
@@ -173,10 +205,12 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
             logging.getLogger(name).setLevel(logging.WARNING)
     if args.grid is None:
         grid, fixed, numerics, limits = DEFAULT_GRID, DEFAULT_FIXED, DEFAULT_NUMERICS, {}
+        continuation = None
         default_chunk = DEFAULT_CHUNK_SIZE
     else:
         tables = load_sweep_file(args.grid)
         grid, fixed, numerics, limits = (tables[k] for k in ("grid", "fixed", "numerics", "limits"))
+        continuation = tables["continuation"]
         default_chunk = 64
     limits = {**limits, **parse_limits(args.limit)}  # the command line over the file
     ds = run(
@@ -191,6 +225,7 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
         argv=argv,
         limits=limits,
         timeout=args.timeout,
+        continuation=continuation,
     )
     failed = int(ds.attrs.get("failed_chunks", 0))
     print(f"wrote {args.out} ({int(ds['status'].size)} grid points)")
@@ -212,8 +247,12 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 def parse_sel(items: list[str]) -> dict:
-    """``["m=0.1", "d=0"]`` → {"m": 0.1, "d": 0.0}."""
-    return parse_pairs("--sel", items, "m=0.1")
+    """``["m=0.1", "d=0", "direction=up"]`` → {"m": 0.1, "d": 0.0, "direction": "up"}."""
+    labels = [i for i in items if i.partition("=")[0].strip() == "direction"]
+    sel = parse_pairs("--sel", [i for i in items if i not in labels], "m=0.1")
+    for item in labels:
+        sel["direction"] = item.partition("=")[2].strip()
+    return sel
 
 
 def add_plot(sub: argparse._SubParsersAction) -> None:
@@ -235,8 +274,8 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--y",
         default=None,
-        choices=["m", "kappa", "d"],
-        help="second axis of the 2-D maps and lines of the response curves",
+        help="second axis of the 2-D maps and lines of the response curves (any axis but "
+        "omega) [the first of m, kappa, d, … with several values]",
     )
     p.add_argument("--svg", action="store_true", help="write SVG instead of PNG")
 
@@ -270,7 +309,7 @@ def run_plot(args: argparse.Namespace) -> int:
         select(ds, sel)  # refuse a bad selection before drawing anything
         for kind in args.kind:
             path = out_dir / f"{store.stem}_{kind}.{fmt}"
-            kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response") else {}
+            kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response", "basin") else {}
             if kind == "response":
                 kwargs = {"by": args.y}
             PLOTS[kind](ds, sel=sel, path=path, **kwargs)

@@ -10,10 +10,9 @@ import numpy as np
 
 from kernels import cancel, window
 from kernels.batch import run_chunk_batched
-from kernels.containers import ChunkConfig, ChunkOutputs
+from kernels.containers import PARAM, ChunkConfig, ChunkOutputs, Lines, Starts
 from sweep import params
-from sweep.grid import SweepSpec, make_spec
-from sweep.limits import NO_LIMITS
+from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
 from sweep.variables import extra_size
 
@@ -31,14 +30,8 @@ STOP_FLAGS: dict[str, np.ndarray] = {}
 
 def chunk_config(spec: SweepSpec) -> ChunkConfig:
     """What every point of a chunk of this sweep shares (``kernels.containers``)."""
-    nm, fixed = spec.numerics, spec.fixed
+    nm = spec.numerics
     return ChunkConfig(
-        E=fixed["E"],
-        g1=fixed["g1"],
-        g2=fixed["g2"],
-        x0=fixed["x0"],
-        xdot0=fixed["xdot0"],
-        a2=fixed["a2"],
         M=nm["M"],
         scheme=params.SCHEMES[nm["scheme"]],
         forcing=params.FORCINGS[nm["forcing"]],
@@ -50,6 +43,8 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
         period_max=nm["period_max"],
         period_tol=nm["period_tol"],
         max_resolution=nm["max_contact_resolution"],
+        steady_tol=nm["steady_tol"],
+        max_transient_periods=nm["max_transient_periods"],
     )
 
 
@@ -57,26 +52,53 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
 PER_POINT = ChunkOutputs._fields[: ChunkOutputs._fields.index("tips")]
 
 
-def compute_points(spec: SweepSpec, points: np.ndarray, stop: np.ndarray | None = None) -> dict:
-    """Every map variable for the given (omega, m, kappa, d) rows.
+def no_starts(n: int, M: int) -> Starts:
+    """``Starts`` for n points that all start from their own initial state."""
+    return Starts(np.full(n, -1, dtype=np.int64), np.empty((0, 3, M)), np.empty((0, 4)))
 
-    ``stop`` (a ``kernels.cancel`` flag) raised while the kernel runs makes it return early
-    and this raise :class:`Cancelled`.
+
+def compute_points(
+    spec: SweepSpec,
+    points: np.ndarray,
+    lines: Lines | None = None,
+    starts: Starts | None = None,
+    stop: np.ndarray | None = None,
+) -> dict:
+    """Every map variable for the given parameter rows (``kernels.containers.PARAM``).
+
+    ``lines`` (default: every point alone) is the order they run in and what each carries
+    over (``SweepSpec.lines``); ``starts`` gives initial states (default: none). ``stop`` (a
+    ``kernels.cancel`` flag) raised while the kernel runs makes it return early and this
+    raise :class:`Cancelled`.
     """
     nm = spec.numerics
-    R, S = nm["record_periods"], nm["samples_per_period"]
-    out = window.chunk_outputs(points.shape[0], R, S)
+    R, S, M = nm["record_periods"], nm["samples_per_period"], nm["M"]
+    n = points.shape[0]
+    out = window.chunk_outputs(n, R, S, M)
     flag = cancel.new_flag() if stop is None else stop
-    if run_chunk_batched(np.ascontiguousarray(points, dtype=float), chunk_config(spec), out, flag):
+    if lines is None:
+        lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
+    starts = no_starts(n, M) if starts is None else starts
+    rows = np.ascontiguousarray(points, dtype=float)
+    if run_chunk_batched(rows, chunk_config(spec), lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     result = {name: getattr(out, name) for name in PER_POINT}
     spectral = spectral_reductions(out.tips, nm)
     result["spectrum"] = spectral["spectrum"]
     result["noise_fraction"] = spectral["noise_fraction"]
-    result["dominant_frequency"] = spectral["dominant_order"] * points[:, 0]
+    result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]
     result["period"] = out.periods
-    result["strobe_tip"] = out.strobe[:, R + 1 - extra_size(nm, "strobe") :, 0].copy()
+    kept = slice(R + 1 - extra_size(nm, "strobe"), None)
+    for name, component in (("strobe_tip", 0), ("strobe_tip_velocity", 1), ("strobe_slider", 3)):
+        result[name] = out.strobe[:, kept, component].copy()
     result["status"] = out.codes
+    result["transient_periods_used"] = out.transient_used
+    result["steady"] = out.steady
+    for name, j in (("final_u", 0), ("final_v", 1), ("final_a", 2)):
+        result[name] = out.final_beam[:, j, :].copy()
+    for name, j in (("final_x", 0), ("final_xdot", 1), ("final_xddot", 2)):
+        result[name] = out.final_slider[:, j].copy()
+    result["final_contact_force"] = out.final_slider[:, 3].copy()
     return result
 
 
@@ -94,7 +116,7 @@ def warm_kernels() -> tuple[float, bool]:
         {},
         {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2},
     )
-    compute_points(spec, spec.points(0, 1))
+    compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
     hits = sum(run_chunk_batched.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0
 
@@ -105,11 +127,10 @@ def compute_chunk(spec_json: str, start: int, stop: int, run_token: str = "") ->
     ``run_token`` names the sweep's stop flag in :data:`STOP_FLAGS` (if this task runs in
     the sweep's own process).
     """
-    import json
-
     import numba
 
     numba.set_num_threads(1)  # one core per task: dask already runs tasks in parallel
-    data = json.loads(spec_json)
-    spec = make_spec(data["grid"], data["fixed"], data["numerics"], NO_LIMITS)  # checked
-    return compute_points(spec, spec.points(start, stop), STOP_FLAGS.get(run_token))
+    spec = spec_from_json(spec_json)
+    return compute_points(
+        spec, spec.points(start, stop), spec.lines(start, stop), None, STOP_FLAGS.get(run_token)
+    )

@@ -22,7 +22,7 @@ from kernels import cancel
 from sweep import limits as limits_mod
 from sweep.compute import compute_chunk
 from sweep.errors import SweepError
-from sweep.grid import AXES, SweepSpec, make_spec
+from sweep.grid import SweepSpec, make_spec
 from sweep.io import (
     atomic_path,
     check_writable,
@@ -187,13 +187,20 @@ def run(
     argv: list[str] | None = None,
     limits: dict | None = None,
     timeout: float = 10.0,
+    continuation: dict | None = None,
 ) -> xr.Dataset:
-    """Run a sweep over an (ω, m, κ, d) grid and return its maps (also written to ``store``).
+    """Run a sweep over a grid of any model parameters and return its maps (also written to
+    ``store``).
 
-    ``grid`` maps axis names (omega, m, kappa, d) to lists, scalars or
-    ``{"start", "stop", "num", "log"}``; an axis not given is one value from ``fixed`` or
-    the defaults. ``fixed`` sets the other model parameters (E, g1, g2, x0, xdot0, a2);
-    ``numerics`` the time step, windows and reductions (``sweep.grid.SWEEP_NUMERICS_DEFAULTS``).
+    ``grid`` maps parameter names (``sweep.params.MODEL_NAMES``: omega, m, kappa, d, E, g1,
+    g2, x0, xdot0, a2, u0, v0) to lists, scalars or ``{"start", "stop", "num", "log"}``;
+    ω, m, κ, d are dims of the file whatever is given (one value from ``fixed`` or the
+    defaults if not in ``grid``), the other axes follow in the order given. ``fixed`` sets
+    the parameters that are not axes; ``numerics`` the time step, windows, steady-state
+    test and reductions (``sweep.grid.SWEEP_NUMERICS_DEFAULTS``). ``continuation``
+    (``{"axis": name, "direction": "up" | "down" | "both"}``) runs each line along that axis
+    in order, each point from the final state of the one before it (NOTES §10); the file
+    gains a ``direction`` dim, and a task is ``ceil(chunk_size / line length)`` whole lines.
     Before any work the sweep's size, memory, file and steps are estimated and refused
     beyond ``limits`` (``sweep.limits.LIMITS_DEFAULTS``; raise one explicitly to go on).
     Chunks of ``chunk_size`` points run as dask tasks on ``scheduler`` (None: local, all
@@ -209,8 +216,10 @@ def run(
     are kept in every case.
     """
     bounds = check_limits(limits)
-    spec = make_spec(grid, fixed, numerics, bounds)
+    spec = make_spec(grid, fixed, numerics, bounds, continuation)
     chunk_size = _check_run_arguments(chunk_size, timeout, scheduler)
+    if spec.continuation:  # whole lines: a line's points run one after the other
+        chunk_size = -(-chunk_size // spec.line_length) * spec.line_length
     store = check_writable(store, "store")
     check_store_path(store)
     _check_chunk_memory(spec, chunk_size, scheduler, bounds)
@@ -262,6 +271,7 @@ def run(
                     omega = spec.axes["omega"]
                     resonances = resonance_maps(maps.amplitude, omega, maps.n_peaks)
                     maps.finish({**attrs, "failed_chunks": len(failed)}, resonances)
+                    _warn_if_unsettled(spec, maps.unsettled)
         except BaseException as err:
             if not chunks.remove_if_empty() and isinstance(err, KeyboardInterrupt):
                 log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
@@ -333,13 +343,34 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
 def _file_attributes(spec: SweepSpec, history: str) -> dict:
     attrs = {
         **provenance(),
-        "title": "beam with a slider: (omega, m, kappa, d) sweep (Dumont, Kuttler, Shillor 2003)",
+        "title": f"beam with a slider: ({', '.join(spec.axes)}) sweep "
+        "(Dumont, Kuttler, Shillor 2003)",
         "history": history,
         "spec": spec.to_json(),
         "spec_hash": spec.hash,
-        "grid_axes": " ".join(AXES),
+        "grid_axes": " ".join(spec.dims),
     }
-    return {**attrs, **spec.fixed, **spec.numerics}
+    if spec.continuation:
+        attrs["continuation_axis"] = spec.continuation["axis"]
+        attrs["continuation_direction"] = spec.continuation["direction"]
+    numerics = {k: v for k, v in spec.numerics.items() if v is not None}
+    return {**attrs, **spec.fixed, **numerics}
+
+
+def _warn_if_unsettled(spec: SweepSpec, unsettled: int) -> None:
+    """Say how many points ran their window on a state that had not settled."""
+    if unsettled == 0:
+        return
+    nm = spec.numerics
+    log.warning(
+        "%d of %d points had not settled after max_transient_periods = %d (variable steady = "
+        "0, period 0): quasi-periodic or chaotic, or a transient too slow for it (the slowest "
+        "mode decays at d*omega1^2/2 per unit time, NOTES §10); raise max_transient_periods "
+        "to tell which",
+        unsettled,
+        spec.n_points,
+        nm["max_transient_periods"],
+    )
 
 
 def _warn_if_disk_short(store: Path, file_bytes: float) -> None:

@@ -1,8 +1,16 @@
-"""A sweep's specification: validated (ω, m, κ, d) axes, fixed parameters and numerics.
+"""A sweep's specification: validated axes, fixed parameters, numerics and continuation.
 
-Everything is checked here, before any task is built (GUIDE practice 10), with the same
-rules as ``simulate`` (``sweep.params``). The canonical JSON form of a spec and its hash
-identify a store, so that a resume never mixes results of two different sweeps.
+Any model parameter can be an axis (``sweep.params.MODEL_NAMES``); ω, m, κ, d are always
+dimensions of the file, and the other axes given follow them in the order given. With a
+continuation (NOTES §10) the points of each line along its axis run in order, up, down or
+both, each from the final state of the one before it, and the file gains a ``direction``
+dimension. Everything is checked here, before any task is built (GUIDE practice 10), with
+the same rules as ``simulate`` (``sweep.params``). The canonical JSON form of a spec and its
+hash identify a store, so that a resume never mixes results of two different sweeps.
+
+Points are numbered in the order of ``exec_dims``: the direction (if any), the other axes in
+the file's order, and the line's axis fastest (ω without continuation), so that a line is a
+run of consecutive numbers and a chunk is a set of whole lines.
 """
 
 from __future__ import annotations
@@ -16,8 +24,10 @@ from pathlib import Path
 
 import numpy as np
 
+from kernels.containers import PARAM, Lines
 from sweep import params
 from sweep.limits import (
+    NO_LIMITS,
     SweepEstimate,
     axis_sample,
     check_limits,
@@ -25,9 +35,9 @@ from sweep.limits import (
     sweep_estimate,
 )
 
-AXES = ("omega", "m", "kappa", "d")
-FIXED_NAMES = tuple(n for n in params.MODEL_NAMES if n not in AXES)
-SPEC_FORMAT = 1  # bump when the meaning of a stored spec changes
+AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
+SPEC_FORMAT = 2  # bump when the meaning of a stored spec changes
+DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
@@ -43,6 +53,8 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to each signal's range
     "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
     "max_contact_resolution": 0.0,  # > 0: cap Δt_p so Δt_p·√(κ(2/h + 1/m)) ≤ it; 0: off
+    "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
+    "max_transient_periods": None,  # the transient grows up to this; None: 10 × transient
 }
 _INT_NUMERICS = {
     "transient_periods": 0,
@@ -57,15 +69,49 @@ _INT_NUMERICS = {
 
 @dataclass(frozen=True)
 class SweepSpec:
-    axes: dict[str, np.ndarray]  # the four axes, each strictly increasing, length ≥ 1
-    fixed: dict[str, float]  # E, g1, g2, x0, xdot0, a2
+    axes: dict[str, np.ndarray]  # ω, m, κ, d, then the other axes given; each increasing
+    fixed: dict[str, float]  # the model parameters that are not axes
     numerics: dict[str, object]
+    continuation: dict | None = None  # {"axis": name, "direction": "up" | "down" | "both"}
     # what it costs (sweep.limits), known before the axes were built; not part of its identity
     estimate: SweepEstimate | None = field(default=None, compare=False)
 
     @property
+    def directions(self) -> tuple[str, ...]:
+        """The labels of the ``direction`` dimension; () without continuation."""
+        return DIRECTIONS[self.continuation["direction"]] if self.continuation else ()
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        """The file's grid dimensions: the axes, then ``direction`` with continuation."""
+        return (*self.axes, *(("direction",) if self.continuation else ()))
+
+    def size(self, dim: str) -> int:
+        return len(self.directions) if dim == "direction" else self.axes[dim].size
+
+    @property
     def shape(self) -> tuple[int, ...]:
-        return tuple(self.axes[a].size for a in AXES)
+        return tuple(self.size(d) for d in self.dims)
+
+    @property
+    def line_axis(self) -> str:
+        """The axis whose points form a line: the continuation's, else ω."""
+        return self.continuation["axis"] if self.continuation else "omega"
+
+    @property
+    def line_length(self) -> int:
+        return self.axes[self.line_axis].size
+
+    @property
+    def exec_dims(self) -> tuple[str, ...]:
+        """The dims in the order of the flat point numbers, the fastest last (module doc)."""
+        first = ("direction",) if self.continuation else ()
+        rest = tuple(a for a in self.axes if a != self.line_axis)
+        return (*first, *rest, self.line_axis)
+
+    @property
+    def exec_shape(self) -> tuple[int, ...]:
+        return tuple(self.size(d) for d in self.exec_dims)
 
     @property
     def n_points(self) -> int:
@@ -74,9 +120,11 @@ class SweepSpec:
     def canonical(self) -> dict:
         return {
             "format": SPEC_FORMAT,
-            "grid": {a: [float(v) for v in self.axes[a]] for a in AXES},
+            "axes": list(self.axes),
+            "grid": {a: [float(v) for v in values] for a, values in self.axes.items()},
             "fixed": dict(self.fixed),
             "numerics": dict(self.numerics),
+            "continuation": dict(self.continuation) if self.continuation else None,
         }
 
     def to_json(self) -> str:
@@ -86,25 +134,45 @@ class SweepSpec:
     def hash(self) -> str:
         return hashlib.sha256(self.to_json().encode()).hexdigest()[:16]
 
-    def points(self, start: int, stop: int) -> np.ndarray:
-        """(omega, m, kappa, d) of flat points start … stop−1; ω varies fastest."""
-        idx = np.arange(start, stop)
-        i_omega, i_m, i_kappa, i_d = self.unravel(idx)
-        return np.stack(
-            [
-                self.axes["omega"][i_omega],
-                self.axes["m"][i_m],
-                self.axes["kappa"][i_kappa],
-                self.axes["d"][i_d],
-            ],
-            axis=1,
-        )
+    def indices(self, flat: np.ndarray) -> dict[str, np.ndarray]:
+        """Each dim's index of flat point numbers (``exec_dims`` order, the line's fastest)."""
+        return dict(zip(self.exec_dims, np.unravel_index(flat, self.exec_shape), strict=True))
 
-    def unravel(self, flat: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Axis indices (i_omega, i_m, i_kappa, i_d) of flat point numbers (ω fastest)."""
-        n_o, n_m, n_k, n_d = self.shape
-        i_m, i_k, i_d, i_o = np.unravel_index(flat, (n_m, n_k, n_d, n_o))
-        return i_o, i_m, i_k, i_d
+    def points(self, start: int, stop: int) -> np.ndarray:
+        """The parameter rows (``kernels.containers.PARAM``) of flat points start … stop−1."""
+        index = self.indices(np.arange(start, stop))
+        out = np.empty((stop - start, len(PARAM)))
+        for name in PARAM._fields:
+            column = PARAM._fields.index(name)
+            out[:, column] = self.axes[name][index[name]] if name in self.axes else self.fixed[name]
+        return out
+
+    def lines(self, start: int, stop: int) -> Lines:
+        """The ``kernels.containers.Lines`` of flat points start … stop−1 (whole lines with
+        continuation: each runs up or down its axis; without, each point alone)."""
+        n = stop - start
+        if not self.continuation:
+            return Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
+        length = self.line_length
+        if start % length or stop % length:
+            raise ValueError(f"points {start}-{stop - 1} are not whole lines of {length}")
+        first = np.arange(0, n + 1, length, dtype=np.int64)
+        order = np.arange(n, dtype=np.int64)
+        labels = self.directions
+        for j in range(n // length):
+            if labels[self.indices(np.array([start + j * length]))["direction"][0]] == "down":
+                order[j * length : (j + 1) * length] = order[j * length : (j + 1) * length][::-1]
+        return Lines(first, order)
+
+    def previous(self, flat: int) -> int | None:
+        """The point whose final state point ``flat`` starts from (None: its own)."""
+        if not self.continuation:
+            return None
+        position = flat % self.line_length
+        down = self.directions[self.indices(np.array([flat]))["direction"][0]] == "down"
+        if down:
+            return flat + 1 if position < self.line_length - 1 else None
+        return flat - 1 if position > 0 else None
 
 
 @dataclass(frozen=True)
@@ -216,6 +284,20 @@ def _check_numerics(numerics: dict) -> dict:
     if not math.isfinite(float(res)):
         raise ValueError(f"max_contact_resolution must be finite, got {res!r}")
     out["max_contact_resolution"] = float(res)
+    tol = out["steady_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
+        raise ValueError(f"steady_tol must be a number in (0, 1), got {tol!r}")
+    out["steady_tol"] = float(tol)
+    cap = out["max_transient_periods"]
+    if cap is None:
+        cap = 10 * out["transient_periods"]
+    if isinstance(cap, bool) or not isinstance(cap, Integral) or cap < out["transient_periods"]:
+        raise ValueError(
+            "max_transient_periods must be an integer >= transient_periods = "
+            f"{out['transient_periods']} (the transient grows in blocks of transient_periods up "
+            f"to it), got {cap!r}"
+        )
+    out["max_transient_periods"] = int(cap)
     if 2 * out["max_order"] > out["samples_per_period"]:
         raise ValueError(
             f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "
@@ -253,21 +335,28 @@ def make_spec(
     fixed: dict | None = None,
     numerics: dict | None = None,
     limits: dict | None = None,
+    continuation: dict | None = None,
 ) -> SweepSpec:
     """Validate a grid description (the Python or TOML form) into a :class:`SweepSpec`.
 
-    Before any axis is built, the sweep's cost is estimated from the axes' lengths and
-    refused beyond ``limits`` (``sweep.limits``; None: the defaults, ``limits.NO_LIMITS``:
-    none but the kernels' own bound).
+    ``grid`` names any model parameters (``params.MODEL_NAMES``) as axes; ω, m, κ, d are
+    axes whatever is given (one value from ``fixed`` or the defaults if not in ``grid``),
+    the others follow in the order given. ``continuation``: None, or ``{"axis": name,
+    "direction": "up" | "down" | "both"}`` over an axis with at least two values. Before
+    any axis is built, the sweep's cost is estimated from the axes' lengths and refused
+    beyond ``limits`` (``sweep.limits``; None: the defaults, ``limits.NO_LIMITS``: none but
+    the kernels' own bound).
     """
     if not isinstance(grid, dict):
         raise ValueError(f"grid must be a mapping of axis names to values, got {grid!r}")
     fixed = _mapping("fixed", fixed)
     numerics = _mapping("numerics", numerics)
     bounds = check_limits(limits)
-    unknown = set(grid) - set(AXES)
+    unknown = [name for name in grid if name not in params.MODEL_NAMES]
     if unknown:
-        raise ValueError(f"unknown grid axis name(s) {sorted(unknown)}; allowed: {list(AXES)}")
+        raise ValueError(
+            f"unknown grid axis name(s) {sorted(unknown)}; allowed: {list(params.MODEL_NAMES)}"
+        )
     unknown = set(fixed) - set(params.MODEL_NAMES)
     if unknown:
         raise ValueError(
@@ -277,28 +366,107 @@ def make_spec(
     both = set(grid) & set(fixed)
     if both:
         raise ValueError(f"parameter(s) {sorted(both)} given both as a grid axis and as fixed")
+    names = (*AXES, *(name for name in grid if name not in AXES))
     plans = {}
-    for name in AXES:
+    for name in names:
         value = grid[name] if name in grid else fixed.get(name, params.MODEL_DEFAULTS[name])
         plans[name] = plan_axis(name, value)
     fixed_values = {}
-    for name in FIXED_NAMES:
-        fixed_values[name] = params.check_real(name, fixed.get(name, params.MODEL_DEFAULTS[name]))
-    params.check_initial_tip(fixed_values["x0"], fixed_values["g1"], fixed_values["g2"])
+    for name in params.MODEL_NAMES:
+        if name not in plans:
+            fixed_values[name] = params.check_real(
+                name, fixed.get(name, params.MODEL_DEFAULTS[name])
+            )
     checked = _check_numerics(numerics)
-    estimate = sweep_estimate(
-        {a: p.length for a, p in plans.items()}, {a: p.sample() for a, p in plans.items()}, checked
-    )
+    continuation = _check_continuation(continuation, plans, checked)
+    _check_initial_tips(plans, fixed_values)
+    lengths = {a: p.length for a, p in plans.items()}
+    if continuation:
+        lengths["direction"] = len(DIRECTIONS[continuation["direction"]])
+    samples = {a: p.sample() for a, p in plans.items()}
+    estimate = sweep_estimate(lengths, samples, checked)
     check_sweep(estimate, bounds)
     axes = {}
     for name, plan in plans.items():
         axes[name] = plan.build()
         _check_increasing(name, axes[name])
-    return SweepSpec(axes=axes, fixed=fixed_values, numerics=checked, estimate=estimate)
+    return SweepSpec(
+        axes=axes,
+        fixed=fixed_values,
+        numerics=checked,
+        continuation=continuation,
+        estimate=estimate,
+    )
+
+
+def _check_continuation(continuation: object, plans: dict, numerics: dict) -> dict | None:
+    """``{"axis", "direction"}`` over a grid axis with ≥ 2 values, or None."""
+    if continuation is None:
+        return None
+    if not isinstance(continuation, dict):
+        raise ValueError(
+            'continuation must be a mapping {"axis": name, "direction": "up" | "down" | '
+            '"both"} (a TOML [continuation] table), got ' + repr(continuation)
+        )
+    unknown = set(continuation) - {"axis", "direction"}
+    if unknown or "axis" not in continuation:
+        raise ValueError(
+            f"continuation takes axis and direction (up, down or both), got keys "
+            f"{sorted(continuation)}"
+        )
+    axis = continuation["axis"]
+    if axis not in plans:
+        raise ValueError(
+            f"continuation axis must be one of the grid's axes {list(plans)}, got {axis!r}"
+        )
+    if plans[axis].length < 2:
+        raise ValueError(
+            f"continuation axis {axis} has one value ({plans[axis].sample().tolist()}); a "
+            "continuation needs an axis of at least two values"
+        )
+    direction = continuation.get("direction", "both")
+    if direction not in DIRECTIONS:
+        raise ValueError(
+            f"continuation direction must be one of {sorted(DIRECTIONS)}, got {direction!r}"
+        )
+    if numerics["forcing"] != "consistent":
+        raise ValueError(
+            "continuation needs forcing = 'consistent': it carries the beam's true state, which "
+            "the paper variant's transformed variable ū = u − ηφ ties to the drive (NOTES §3), "
+            f"got forcing = {numerics['forcing']!r}"
+        )
+    return {"axis": axis, "direction": direction}
+
+
+def _check_initial_tips(plans: dict, fixed: dict) -> None:
+    """Every point's initial tip u0 between its stops: x0 − g1 ≤ u0 ≤ x0 + g2 over the
+    whole product of the axes, that is at its extremes."""
+
+    def extremes(name: str) -> tuple[float, float]:
+        if name in fixed:
+            return fixed[name], fixed[name]
+        sample = plans[name].sample()  # the rules are intervals: the ends are the extremes
+        return float(sample.min()), float(sample.max())
+
+    (x_lo, x_hi), (g1_lo, _), (g2_lo, _), (u_lo, u_hi) = (
+        extremes(n) for n in ("x0", "g1", "g2", "u0")
+    )
+    if u_lo < x_hi - g1_lo:
+        params.check_initial_tip(x_hi, g1_lo, g2_lo, u_lo)
+    if u_hi > x_lo + g2_lo:
+        params.check_initial_tip(x_lo, g1_lo, g2_lo, u_hi)
+
+
+def spec_from_json(text: str) -> SweepSpec:
+    """The spec of ``SweepSpec.to_json()`` (a task's, a store's), checked again, no limits."""
+    data = json.loads(text)
+    grid = {name: data["grid"][name] for name in data["axes"]}
+    return make_spec(grid, data["fixed"], data["numerics"], NO_LIMITS, data["continuation"])
 
 
 def load_sweep_file(path: str | Path) -> dict[str, dict]:
-    """The tables of a sweep's TOML file: grid, fixed, numerics and limits (each a dict)."""
+    """The tables of a sweep's TOML file: grid, fixed, numerics and limits (each a dict),
+    and continuation (a dict, or None without a [continuation] table)."""
     try:
         import tomllib
     except ModuleNotFoundError:  # Python < 3.11
@@ -312,12 +480,12 @@ def load_sweep_file(path: str | Path) -> dict[str, dict]:
         raise ValueError(f"grid file {str(path)!r} cannot be read: {err}") from None
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"grid file {str(path)!r} is not valid TOML: {err}") from None
-    tables = ("grid", "fixed", "numerics", "limits")
+    tables = ("grid", "fixed", "numerics", "limits", "continuation")
     unknown = set(data) - set(tables)
     if unknown:
         raise ValueError(
             f"grid file {str(path)!r}: unknown table(s) {sorted(unknown)}; "
-            "allowed: [grid], [fixed], [numerics], [limits]"
+            "allowed: [grid], [fixed], [numerics], [limits], [continuation]"
         )
     if "grid" not in data:
         raise ValueError(f"grid file {str(path)!r} has no [grid] table")
@@ -327,7 +495,9 @@ def load_sweep_file(path: str | Path) -> dict[str, dict]:
                 f"grid file {str(path)!r}: {name} must be a table ([{name}] with name = value "
                 f"lines), got {data[name]!r}"
             )
-    return {name: data.get(name, {}) for name in tables}
+    out = {name: data.get(name, {}) for name in tables}
+    out["continuation"] = data.get("continuation")  # absent: none
+    return out
 
 
 def load_toml(path: str | Path) -> tuple[dict, dict, dict]:

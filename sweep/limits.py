@@ -109,16 +109,18 @@ class SweepEstimate:
         return (
             f"{format_number(self.n_points)} points, {format_bytes(self.file_bytes)} of file, "
             f"{format_bytes(self.maps_bytes)} of maps in memory, "
-            f"{format_number(self.point_steps)} point-steps ≈ {format_seconds(self.seconds)} on "
-            f"one core at {format_number(POINT_STEPS_PER_SECOND)} point-steps/s, longest point "
-            f"{format_number(self.longest_steps)} steps"
+            f"up to {format_number(self.point_steps)} point-steps ≈ "
+            f"{format_seconds(self.seconds)} on one core at "
+            f"{format_number(POINT_STEPS_PER_SECOND)} point-steps/s (every transient at "
+            f"max_transient_periods), longest point {format_number(self.longest_steps)} steps"
         )
 
 
 def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimate:
     """The cost of a grid with axes of ``lengths`` whose values ``samples`` represent."""
     n_points = math.prod(lengths.values())
-    periods = numerics["transient_periods"] + numerics["record_periods"]
+    # the worst case: every point's transient extended to the cap (NOTES §10, steady state)
+    periods = numerics["max_transient_periods"] + numerics["record_periods"]
     om = samples["omega"][:, None, None]
     if numerics["max_contact_resolution"] > 0.0:  # Δt_p depends on (ω, m, κ)
         m, kappa = samples["m"][None, :, None], samples["kappa"][None, None, :]
@@ -126,7 +128,7 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         m, kappa = np.ones((1, 1, 1)), np.ones((1, 1, 1))
     steps = periods * steps_per_period(om, m, kappa, numerics)  # over the samples
     point_steps = float(steps.mean()) * n_points
-    n_extra = lengths["m"] * lengths["kappa"] * lengths["d"]
+    n_extra = n_points // lengths["omega"]  # resonance curves along ω
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances
     # the tip amplitudes kept for the resonance maps, and the axes
     maps_bytes = 8.0 * n_points + 16.0 * sum(lengths.values())

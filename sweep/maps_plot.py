@@ -1,8 +1,9 @@
 """Pictures of a sweep's maps (a Dataset written by ``sweep.run``).
 
 Each function takes the Dataset, an optional selection ``sel`` ({axis: value}, values on
-the grid) and an optional output path; it returns the Figure. Panels are drawn for every
-combination of the grid axes left over after the selection and the plot's own axes.
+the grid; ``direction``: "up" or "down") and an optional output path; it returns the
+Figure. Panels are drawn for every combination of the grid's dims (``grid_axes``: ω, m,
+κ, d, any other axes, ``direction``) left over after the selection and the plot's own axes.
 """
 
 from __future__ import annotations
@@ -21,16 +22,49 @@ from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E40
 
 from kernels import status as status_codes  # noqa: E402
 
-GRID_AXES = ("omega", "m", "kappa", "d")
-SYMBOLS = {"omega": "ω", "m": "m", "kappa": "κ", "d": "d"}
+GRID_AXES = ("omega", "m", "kappa", "d")  # the dims of every sweep file
+SYMBOLS = {
+    "omega": "ω",
+    "m": "m",
+    "kappa": "κ",
+    "d": "d",
+    "E": "E",
+    "g1": "g₁",
+    "g2": "g₂",
+    "x0": "x₀",
+    "xdot0": "ẋ₀",
+    "a2": "a²",
+    "u0": "u₀",
+    "v0": "v₀",
+    "direction": "direction",
+}
+INITIAL_STATE_AXES = ("u0", "v0", "x0", "xdot0")
 MAX_PANELS = 16
+
+
+def grid_dims(ds: xr.Dataset) -> tuple[str, ...]:
+    """The file's grid dims (its ``grid_axes`` attribute), ω, m, κ, d first."""
+    names = str(ds.attrs.get("grid_axes", " ".join(GRID_AXES))).split()
+    return tuple(n for n in names if n in ds.dims)
+
+
+def _value_text(sub: xr.Dataset, name: str) -> str:
+    value = sub[name].values.ravel()[0]
+    return f"{SYMBOLS.get(name, name)} = {value if name == 'direction' else f'{float(value):g}'}"
 
 
 def select(ds: xr.Dataset, sel: dict | None) -> xr.Dataset:
     """``ds`` at the grid values in ``sel``; refuses unknown names and off-grid values."""
+    dims = grid_dims(ds)
     for name, value in (sel or {}).items():
-        if name not in GRID_AXES:
-            raise ValueError(f"sel: unknown name {name!r}; allowed: {list(GRID_AXES)}")
+        if name not in dims:
+            raise ValueError(f"sel: unknown name {name!r}; allowed: {list(dims)}")
+        if name == "direction":
+            labels = [str(v) for v in ds["direction"].values]
+            if value not in labels:
+                raise ValueError(f"sel: direction must be one of {labels}, got {value!r}")
+            ds = ds.isel({name: [labels.index(value)]})
+            continue
         axis = ds[name].values
         try:
             value = float(value)
@@ -72,23 +106,25 @@ def title_of(ds: xr.Dataset, extra: str = "") -> str:
 
 
 def _label(name: str) -> str:
-    return f"{SYMBOLS[name]} [1]"
+    return f"{SYMBOLS.get(name, name)} [1]"
 
 
 def _panels(ds: xr.Dataset, own: tuple[str, ...]):
     """(title, sub-dataset) for each combination of the axes not in ``own``."""
-    rest = [a for a in GRID_AXES if a not in own and ds.sizes[a] > 1]
-    fixed = [a for a in GRID_AXES if a not in own and ds.sizes[a] == 1]
+    dims = grid_dims(ds)
+    rest = [a for a in dims if a not in own and ds.sizes[a] > 1]
+    fixed = [a for a in dims if a not in own and ds.sizes[a] == 1]
     combos = list(itertools.product(*(range(ds.sizes[a]) for a in rest)))
     if len(combos) > MAX_PANELS:
+        first = ds[rest[0]].values[0]
+        shown = first if rest[0] == "direction" else f"{float(first):g}"
         raise ValueError(
             f"{len(combos)} panels (one per value of {rest}); select values with sel "
-            f"(e.g. --sel {rest[0]}={float(ds[rest[0]][0]):g})"
+            f"(e.g. --sel {rest[0]}={shown})"
         )
     for combo in combos:
         sub = ds.isel(dict(zip(rest, combo, strict=True)))
-        names = rest + fixed
-        text = ", ".join(f"{SYMBOLS[a]} = {float(sub[a].values.ravel()[0]):g}" for a in names)
+        text = ", ".join(_value_text(sub, a) for a in rest + fixed)
         for a in fixed:
             sub = sub.isel({a: 0})
         yield text, sub
@@ -113,11 +149,12 @@ def _save(fig, path):
 
 
 def _second_axis(ds: xr.Dataset, y: str | None) -> str:
+    choices = [a for a in grid_dims(ds) if a not in ("omega", "direction")]
     if y is None:
-        longest = [a for a in ("m", "kappa", "d") if ds.sizes[a] > 1]
+        longest = [a for a in choices if ds.sizes[a] > 1]
         return longest[0] if longest else "m"
-    if y not in ("m", "kappa", "d"):
-        raise ValueError(f"y must be one of ['m', 'kappa', 'd'], got {y!r}")
+    if y not in choices:
+        raise ValueError(f"y must be one of {choices}, got {y!r}")
     return y
 
 
@@ -312,19 +349,78 @@ def orbit_diagram(ds, sel=None, path=None):
 
 
 def response_curves(ds, by=None, sel=None, path=None):
-    """tip_amplitude against ω, one line per value of ``by`` (m, κ or d)."""
+    """tip_amplitude against ω, one line per value of ``by`` (any axis but ω); in a
+    continuation sweep both directions on one axis, up (▲, solid) and down (▼, dashed), so
+    that a hysteresis window and its jumps show as two branches."""
     ds = select(ds, sel)
     by = _second_axis(ds, by)
-    panels = list(_panels(ds, ("omega", by)))
+    directions = [str(v) for v in ds["direction"].values] if "direction" in ds.dims else [None]
+    panels = list(_panels(ds, ("omega", by, "direction")))
     fig, axes = _figure(len(panels))
     omega = ds["omega"].values
+    styles = {None: ("-", "o"), "up": ("-", "^"), "down": ("--", "v")}
     for ax, (text, sub) in zip(axes, panels, strict=False):
         for j, value in enumerate(sub[by].values):
-            amp = sub["tip_amplitude"].isel({by: j}).values
-            ax.plot(omega, amp, lw=1.2, label=f"{SYMBOLS[by]} = {value:g}")
+            colour = f"C{j % 10}"
+            for direction in directions:
+                amp = sub["tip_amplitude"].isel({by: j})
+                if direction is not None:
+                    amp = amp.isel(direction=directions.index(direction))
+                line, marker = styles[direction]
+                label = f"{SYMBOLS.get(by, by)} = {value:g}" + (
+                    f", {direction}" if direction else ""
+                )
+                ax.plot(
+                    omega, amp.values, line, marker=marker, ms=3, lw=1.2, color=colour, label=label
+                )
         ax.set(xlabel=_label("omega"), ylabel="tip amplitude [1]", title=text)
         ax.legend(fontsize=7)
-    fig.suptitle(title_of(ds, "frequency-response curves"), fontsize=10)
+    what = "up/down continuation" if directions != [None] else "frequency-response curves"
+    fig.suptitle(title_of(ds, what), fontsize=10)
+    return _save(fig, path)
+
+
+def basin_map(ds, sel=None, path=None, variable="period"):
+    """``variable`` (period or tip_amplitude) over two initial-state axes (u0, v0, x0,
+    xdot0): which attractor each start lands on."""
+    ds = select(ds, sel)
+    axes_found = [a for a in grid_dims(ds) if a in INITIAL_STATE_AXES and ds.sizes[a] > 1]
+    if len(axes_found) < 2:
+        raise ValueError(
+            "a basin map needs two initial-state axes (u0, v0, x0, xdot0) with several values "
+            f"each; this sweep has {axes_found or 'none'}"
+        )
+    if variable not in ("period", "tip_amplitude"):
+        raise ValueError(f"variable must be 'period' or 'tip_amplitude', got {variable!r}")
+    xa, ya = axes_found[:2]
+    panels = list(_panels(ds, (xa, ya)))
+    fig, axes = _figure(len(panels))
+    if variable == "period":
+        vmax = max(int(ds.attrs.get("period_max", 8)), 1)
+        bounds = np.arange(-1.5, vmax + 1.5)
+        cmap = plt.get_cmap("tab10", len(bounds) - 1)
+        norm = BoundaryNorm(bounds, cmap.N)
+    else:
+        cmap, norm = "magma", None
+    for ax, (text, sub) in zip(axes, panels, strict=False):
+        xv, yv = sub[xa].values, sub[ya].values
+        z = sub[variable].transpose(ya, xa).values.astype(float)
+        mesh = ax.pcolormesh(
+            edges(xv, False),
+            edges(yv, False),
+            np.ma.masked_invalid(z),
+            shading="flat",
+            norm=norm,
+            cmap=cmap,
+        )
+        if variable == "period":
+            ticks = list(range(-1, vmax + 1))
+            cbar = fig.colorbar(mesh, ax=ax, ticks=ticks)
+            cbar.ax.set_yticklabels(["n/a", "none"] + [str(t) for t in ticks[2:]], fontsize=7)
+        else:
+            fig.colorbar(mesh, ax=ax, label="tip amplitude [1]")
+        ax.set(xlabel=_label(xa), ylabel=_label(ya), title=text)
+    fig.suptitle(title_of(ds, f"basin map: {variable} by initial state"), fontsize=10)
     return _save(fig, path)
 
 
@@ -337,6 +433,7 @@ PLOTS = {
     "impacts": impacts_map,
     "status": status_map,
     "response": response_curves,
+    "basin": basin_map,
 }
 
 
@@ -352,6 +449,8 @@ def default_figures(
     store = Path(store)
     out_dir = Path(out_dir) if out_dir is not None else store.parent
     written = []
+    if "direction" in ds.dims and "response" not in kinds:
+        kinds = (*kinds, "response")  # a continuation: its up/down curves
     for kind in kinds:
         if kind not in PLOTS:
             raise ValueError(f"unknown plot {kind!r}; allowed: {sorted(PLOTS)}")
@@ -359,6 +458,8 @@ def default_figures(
         sub = select(ds, sel)
         if kind in ("spectral", "orbit"):  # one panel per m, the rest at one value
             sub = _first_values(sub, keep=("omega", "m"))
+        elif len(list(_combinations(sub))) > MAX_PANELS:  # the rest at one value
+            sub = _first_values(sub, keep=("omega", "m", "kappa", "d", "direction"))
         PLOTS[kind](sub, path=path)
         written.append(path)
     return written
@@ -366,7 +467,13 @@ def default_figures(
 
 def _first_values(ds: xr.Dataset, keep: tuple[str, ...]) -> xr.Dataset:
     """Keep the panel count readable: the first value of the other axes, the last of κ."""
-    for a in GRID_AXES:
+    for a in grid_dims(ds):
         if a not in keep and ds.sizes[a] > 1:
             ds = ds.isel({a: [-1 if a == "kappa" else 0]})
     return ds
+
+
+def _combinations(ds: xr.Dataset):
+    """The panels a map of ω against its second axis would draw."""
+    dims = [a for a in grid_dims(ds) if a not in ("omega", _second_axis(ds, None))]
+    return itertools.product(*(range(ds.sizes[a]) for a in dims))

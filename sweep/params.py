@@ -28,6 +28,8 @@ MODEL_DEFAULTS: dict[str, float] = {
     "x0": 0.0,  # slider initial position
     "xdot0": 0.0,  # slider initial velocity
     "a2": 300.0,  # a² = EI/(Aρ)
+    "u0": 0.0,  # initial tip displacement, the beam in its first discrete mode shape
+    "v0": 0.0,  # initial tip velocity, in the same shape (0, 0: at rest)
 }
 RUN_NUMERICS_DEFAULTS: dict[str, object] = {
     "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (NOTES §2)
@@ -53,6 +55,8 @@ _RULES = {
     "x0": (lambda v: True, "finite"),
     "xdot0": (lambda v: True, "finite"),
     "a2": (lambda v: v > 0, "> 0"),
+    "u0": (lambda v: True, "finite"),
+    "v0": (lambda v: True, "finite"),
     "alpha": (
         lambda v: -1.0 / 3.0 <= v <= 0.0,
         "in [-1/3, 0] (HHT-α is unconditionally stable there)",
@@ -92,12 +96,12 @@ def check_choice(name: str, value: object, choices: dict) -> int:
     return choices[value]
 
 
-def check_initial_tip(x0: float, g1: float, g2: float) -> None:
-    """The tip starts at u(0,0) = 0 and must lie between the stops x0 − g1 and x0 + g2."""
-    if not (x0 - g1 <= 0.0 <= x0 + g2):
+def check_initial_tip(x0: float, g1: float, g2: float, u0: float = 0.0) -> None:
+    """The tip starts at u(0,0) = u0 and must lie between the stops x0 − g1 and x0 + g2."""
+    if not (x0 - g1 <= u0 <= x0 + g2):
         raise ValueError(
-            f"x0 = {x0!r} puts the initial tip u(0,0) = 0 outside the stops "
-            f"[x0 - g1, x0 + g2] = [{x0 - g1!r}, {x0 + g2!r}]; need -g2 <= x0 <= g1"
+            f"x0 = {x0!r} and u0 = {u0!r} put the initial tip u(0,0) = u0 outside the stops "
+            f"[x0 - g1, x0 + g2] = [{x0 - g1!r}, {x0 + g2!r}]; need x0 - g1 <= u0 <= x0 + g2"
         )
 
 
@@ -117,5 +121,5 @@ def validate_model(values: dict) -> dict:
             f"unknown model parameter(s) {sorted(unknown)}; allowed: {list(MODEL_NAMES)}"
         )
     out = {name: check_real(name, values[name]) for name in MODEL_NAMES}
-    check_initial_tip(out["x0"], out["g1"], out["g2"])
+    check_initial_tip(out["x0"], out["g1"], out["g2"], out["u0"])
     return out

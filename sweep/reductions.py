@@ -53,27 +53,27 @@ def resonance_peak_count(n_omega: int) -> int:
 def resonance_maps(
     amplitude: np.ndarray, omega: np.ndarray, n_peaks: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """For each (m, κ, d): the ω of the interior peaks of ``amplitude`` (tip_amplitude on
-    (ω, m, κ, d)) along ``omega``, the ``n_peaks`` strongest first.
+    """For each curve along ω of ``amplitude`` (tip_amplitude on the grid's dims, ω first):
+    the ω of its interior peaks, the ``n_peaks`` strongest first, on the other dims and
+    ``peak``.
 
     A peak must stand out of its surroundings by 10 % of the curve's range (scipy's
     prominence), so a flat or monotone curve, or one that only jitters, has none. Unused
     slots are NaN.
     """
-    n_o, n_m, n_k, n_d = amplitude.shape
-    res_omega = np.full((n_m, n_k, n_d, n_peaks), np.nan)
-    res_amp = np.full((n_m, n_k, n_d, n_peaks), np.nan)
-    for i_m in range(n_m):
-        for i_k in range(n_k):
-            for i_d in range(n_d):
-                curve = amplitude[:, i_m, i_k, i_d]
-                finite = np.isfinite(curve)
-                if finite.sum() < 3:
-                    continue
-                filled = np.where(finite, curve, np.nanmin(curve))
-                spread = float(np.nanmax(curve) - np.nanmin(curve))
-                peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
-                peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
-                res_omega[i_m, i_k, i_d, : peaks.size] = omega[peaks]
-                res_amp[i_m, i_k, i_d, : peaks.size] = filled[peaks]
-    return res_omega, res_amp
+    rest = amplitude.shape[1:]
+    curves = amplitude.reshape(amplitude.shape[0], -1)
+    res_omega = np.full((curves.shape[1], n_peaks), np.nan)
+    res_amp = np.full((curves.shape[1], n_peaks), np.nan)
+    for c in range(curves.shape[1]):
+        curve = curves[:, c]
+        finite = np.isfinite(curve)
+        if finite.sum() < 3:
+            continue
+        filled = np.where(finite, curve, np.nanmin(curve))
+        spread = float(np.nanmax(curve) - np.nanmin(curve))
+        peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
+        peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
+        res_omega[c, : peaks.size] = omega[peaks]
+        res_amp[c, : peaks.size] = filled[peaks]
+    return res_omega.reshape(*rest, n_peaks), res_amp.reshape(*rest, n_peaks)

@@ -11,7 +11,7 @@ import numpy as np
 import xarray as xr
 
 from kernels import hht, status, window
-from kernels.constants import prepare
+from kernels.constants import prepare, restart, resume
 from kernels.containers import (
     COLUMN,
     Model,
@@ -25,6 +25,7 @@ from kernels.record import sample
 from sweep import params
 from sweep.io import provenance
 from sweep.limits import check_limits, check_run
+from sweep.state import final_state, read_start
 from sweep.variables import RUN_SUMMARIES, run_dataset, with_attrs
 
 
@@ -114,6 +115,8 @@ def simulate(
     x0: float = params.MODEL_DEFAULTS["x0"],
     xdot0: float = params.MODEL_DEFAULTS["xdot0"],
     a2: float = params.MODEL_DEFAULTS["a2"],
+    u0: float = params.MODEL_DEFAULTS["u0"],
+    v0: float = params.MODEL_DEFAULTS["v0"],
     M: int = params.RUN_NUMERICS_DEFAULTS["M"],
     T: float = params.RUN_NUMERICS_DEFAULTS["T"],
     dt: float = params.RUN_NUMERICS_DEFAULTS["dt"],
@@ -124,14 +127,22 @@ def simulate(
     snapshots: bool = False,
     energy: bool = True,
     limits: dict | None = None,
+    initial_state: xr.Dataset | None = None,
 ) -> xr.Dataset:
-    """Simulate the beam with a slider from rest and return the recorded signals.
+    """Simulate the beam with a slider and return the recorded signals and its final state.
 
-    The Dataset is on ``time`` = 0, output_dt, …, T and holds ``tip``, ``slider``,
+    The beam starts at rest, or in its first discrete mode shape with tip displacement
+    ``u0`` and tip velocity ``v0``, or from ``initial_state`` (``sweep.state``): the
+    Dataset of an earlier run, which this run continues (bitwise: a run of T1 + T2 equals
+    a run of T1 continued for T2) when ω, E and dt are the same, else restarts with the
+    drive at phase 0; or one point of a sweep file, restarted at drive phase 0 as the
+    sweep's continuation does (NOTES §10). The Dataset is on ``time`` = t0, t0 + output_dt,
+    …, t0 + T (t0 = 0 but for a continued run) and holds ``tip``, ``slider``,
     ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
     terms of NOTES §2 with the work of the support and of viscosity (if ``energy``), the
-    beam shape ``beam(time, y)`` (if ``snapshots``) and the impact statistics; parameters
-    and numerics are attributes. Raises ``ValueError`` for bad input, ``LimitError`` (a
+    beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics and the final
+    state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
+    parameters and numerics are attributes. Raises ``ValueError`` for bad input, ``LimitError`` (a
     ValueError) for a run beyond ``limits`` (``max_steps_per_point``, ``max_memory`` of
     ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
     the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), NOTES
@@ -139,8 +150,11 @@ def simulate(
     ``SLICE_STEPS``).
     """
     model = params.validate_model(
-        dict(omega=omega, E=E, m=m, kappa=kappa, d=d, g1=g1, g2=g2, x0=x0, xdot0=xdot0, a2=a2)
-    )
+        dict(
+            omega=omega, E=E, m=m, kappa=kappa, d=d, g1=g1, g2=g2, x0=x0, xdot0=xdot0, a2=a2,
+            u0=u0, v0=v0,
+        )
+    )  # fmt: skip
     M = params.check_M(M)
     T = params.check_real("T", T)
     dt = params.check_real("dt", dt)
@@ -161,6 +175,10 @@ def simulate(
     if n_steps % record_every:
         raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
     n_rec = n_steps // record_every
+    start = None
+    if initial_state is not None:
+        drive = {"omega": model["omega"], "E": model["E"], "dt": dt, "forcing": forcing}
+        start = read_start(initial_state, M, drive)
     resolution = window.contact_resolution(model["kappa"], model["m"], M, dt)
     if resolution > 1.0:
         warnings.warn(
@@ -176,6 +194,17 @@ def simulate(
             Model(**model), Numerics(M, dt, alpha, scheme_code, forcing_code)
         )
         stats = new_stats()
+        if start is not None and start.clock is not None:
+            n0, cs, sn, xprev, work, loss = start.clock
+            state = resume(
+                k, state, start.u, start.v, start.a, n0, start.x, start.xd, start.xa,
+                start.fc, xprev, cs, sn, work, loss,
+            )  # fmt: skip
+        elif start is not None:
+            state = restart(
+                k, state, start.u, start.v, start.a, start.x, start.xd, start.xa, start.fc
+            )
+    n_first = state.n
     samples = np.empty((n_rec + 1, len(COLUMN)))
     snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
     first_snap = snaps[0] if snapshots else np.empty(0)
@@ -188,7 +217,10 @@ def simulate(
         state.n * dt,
     )
 
-    time = np.arange(n_rec + 1) * output_dt
+    if n_first % record_every == 0:  # on the output grid of the run it continues
+        time = (n_first // record_every + np.arange(n_rec + 1)) * output_dt
+    else:
+        time = n_first * dt + np.arange(n_rec + 1) * output_dt
     ds = run_dataset(samples, time, snaps if snapshots else None, energy)
     summaries = {
         "n_impacts": stats.impacts,
@@ -198,6 +230,7 @@ def simulate(
     }
     for name, value in summaries.items():
         ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])
+    ds = ds.assign(final_state(state, M, dt))
     ds.attrs.update(provenance())
     ds.attrs.update(model)
     ds.attrs.update(
@@ -212,6 +245,13 @@ def simulate(
         contact_resolution=resolution,
         status=code,
         status_meaning=status.MEANINGS[code],
+        start="rest"
+        if start is None and u0 == 0 and v0 == 0
+        else (
+            "first mode shape"
+            if start is None
+            else ("continued" if start.clock is not None else "restarted at drive phase 0")
+        ),
     )
     ds.attrs["title"] = "beam with a slider: one run (Dumont, Kuttler, Shillor 2003)"
     return ds

@@ -8,6 +8,8 @@ are removed after that.
 
 from __future__ import annotations
 
+import math
+
 import netCDF4
 import numpy as np
 
@@ -15,7 +17,6 @@ from kernels import status
 from sweep.grid import SweepSpec
 from sweep.reductions import resonance_peak_count
 from sweep.variables import (
-    GRID_DIMS,
     MAP_COORDINATES,
     MAP_VARIABLES,
     RESONANCE_VARIABLES,
@@ -38,32 +39,35 @@ def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     return out
 
 
-def omega_slabs(spec: SweepSpec, start: int, stop: int):
-    """Split flat points start … stop−1 (ω fastest, then d, κ, m) into boxes of the file.
+def boxes(shape: tuple[int, ...], start: int, stop: int):
+    """Split flat C-order numbers start … stop−1 over ``shape`` into boxes: at most two
+    partial runs per dimension and one block of whole sub-arrays. Yields (a slice per
+    dimension, the slice of the rows start … stop−1 it covers)."""
+    if start >= stop:
+        return
+    if len(shape) == 1:
+        yield (slice(start, stop),), slice(0, stop - start)
+        return
+    inner = math.prod(shape[1:])
+    i0, r0 = divmod(start, inner)
+    i1, r1 = divmod(stop, inner)
 
-    Each box is a run along ω at one (m, κ, d), or whole ω-lines at one (m, κ) and
-    consecutive d, which one write covers. Yields (omega slice, i_m, i_kappa, d slice,
-    slice into the chunk's rows).
-    """
-    n_omega, n_d = spec.shape[0], spec.shape[3]
-    p = start
-    while p < stop:
-        i_o, i_m, i_k, i_d = (int(i[0]) for i in spec.unravel(np.array([p])))
-        if i_o == 0 and stop - p >= n_omega:
-            lines = min((stop - p) // n_omega, n_d - i_d)  # whole lines, same (m, κ)
-            run_stop = p + lines * n_omega
-        else:
-            lines = 1
-            run_stop = min(stop, (p // n_omega + 1) * n_omega)
-        o_stop = i_o + (run_stop - p) // lines
-        yield (
-            slice(i_o, o_stop),
-            i_m,
-            i_k,
-            slice(i_d, i_d + lines),
-            slice(p - start, run_stop - start),
-        )
-        p = run_stop
+    def shifted(i: int, lo: int, hi: int):
+        for sub, rows in boxes(shape[1:], lo, hi):
+            offset = i * inner + lo - start
+            yield (slice(i, i + 1), *sub), slice(rows.start + offset, rows.stop + offset)
+
+    if i0 == i1:
+        yield from shifted(i0, r0, r1)
+        return
+    if r0:
+        yield from shifted(i0, r0, inner)
+        i0 += 1
+    if i1 > i0:
+        whole = tuple(slice(0, n) for n in shape[1:])
+        yield (slice(i0, i1), *whole), slice(i0 * inner - start, i1 * inner - start)
+    if r1:
+        yield from shifted(i1, 0, r1)
 
 
 class MapsWriter:
@@ -79,32 +83,40 @@ class MapsWriter:
         self.spec = spec
         self.nc = netCDF4.Dataset(path, "w", format="NETCDF4")
         nc, nm = self.nc, spec.numerics
-        sizes = dict(zip(GRID_DIMS, spec.shape, strict=True))
-        sizes["order"] = extra_size(nm, "order")
-        sizes["strobe"] = extra_size(nm, "strobe")
-        sizes["peak"] = self.n_peaks = resonance_peak_count(spec.shape[0])
+        dims = spec.dims
+        sizes = dict(zip(dims, spec.shape, strict=True))
+        for extra in ("order", "strobe", "node"):
+            sizes[extra] = extra_size(nm, extra)
+        sizes["peak"] = self.n_peaks = resonance_peak_count(spec.size("omega"))
         for dim, size in sizes.items():
             nc.createDimension(dim, size)
-        coords = {a: spec.axes[a] for a in GRID_DIMS}
+        coords = {a: spec.axes[a] for a in spec.axes}
+        if spec.continuation:
+            coords["direction"] = np.array(spec.directions, dtype=object)
         coords["order"] = np.arange(sizes["order"]) / nm["record_periods"]
         coords["strobe"] = np.arange(-sizes["strobe"], 0)
+        coords["node"] = np.arange(sizes["node"]) / nm["M"]
         coords["peak"] = np.arange(sizes["peak"])
         for name, values in coords.items():
-            var = nc.createVariable(name, values.dtype, (name,))
+            kind = str if values.dtype == object else values.dtype
+            var = nc.createVariable(name, kind, (name,))
             var[:] = values
             units, long_name = MAP_COORDINATES[name]
             var.setncatts({"units": units, "long_name": long_name})
+        # each point's rows arrive in exec_dims order; the file is in dims order
+        self.to_file = [spec.exec_dims.index(d) for d in dims]
         self.variables = {}
         for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
             extra_sizes = tuple(sizes[e] for e in extra)
             extra_bytes = np.dtype(dtype).itemsize * int(np.prod(extra_sizes, dtype=float))
+            chunks = (omega_chunk(sizes["omega"], extra_bytes), *(1 for _ in dims[1:]))
             var = nc.createVariable(
                 name,
                 dtype,
-                (*GRID_DIMS, *extra),
+                (*dims, *extra),
                 zlib=name != "spectrum",
                 complevel=4,
-                chunksizes=(omega_chunk(spec.shape[0], extra_bytes), 1, 1, 1, *extra_sizes),
+                chunksizes=(*chunks, *extra_sizes),
                 fill_value=np.nan if dtype == "f8" else None,
             )
             var.setncatts({"units": units, "long_name": long_name})
@@ -117,29 +129,40 @@ class MapsWriter:
                         "comment": "; ".join(status.explain(c) for c in codes),
                     }
                 )
+            if name == "steady":
+                var.setncatts(
+                    {"flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "no yes"}
+                )
             self.variables[name] = var
         # tip_amplitude as written, for the resonance maps (8 bytes a point)
         self.amplitude = np.full(spec.shape, np.nan)
+        self.unsettled = 0  # points that ran (status not fatal) but did not settle
 
     def add(self, start: int, stop: int, result: dict) -> None:
         """Write the results of flat points start … stop−1."""
-        for o_slice, i_m, i_k, d_slice, rows in omega_slabs(self.spec, start, stop):
-            box = (o_slice, i_m, i_k, d_slice)
-            shape = (d_slice.stop - d_slice.start, o_slice.stop - o_slice.start)
+        exec_shape = self.spec.exec_shape
+        for box, rows in boxes(exec_shape, start, stop):
+            shape = tuple(b.stop - b.start for b in box)
+            where = tuple(box[i] for i in self.to_file)
             for name, var in self.variables.items():
-                values = result[name][rows]  # rows run d-major, ω-minor: to (ω, d, …)
-                var[box] = values.reshape(*shape, *values.shape[1:]).swapaxes(0, 1)
-            self.amplitude[box] = result["tip_amplitude"][rows].reshape(shape).T
+                values = result[name][rows]
+                values = values.reshape(*shape, *values.shape[1:])
+                extra = tuple(range(len(shape), values.ndim))
+                var[where] = values.transpose(*self.to_file, *extra)
+            amplitude = result["tip_amplitude"][rows].reshape(shape)
+            self.amplitude[where] = amplitude.transpose(*self.to_file)
+        ran = ~np.isin(result["status"], status.FATAL)
+        self.unsettled += int(((result["steady"] == 0) & ran).sum())
 
     def finish(self, attrs: dict, resonances: tuple[np.ndarray, np.ndarray]) -> None:
         """Add the resonance maps ((omega, amplitude) of ``reductions.resonance_maps``,
-        each (m, kappa, d, peak)) and the global attributes, and close the file."""
+        each on the grid's dims but ω, and peak) and the global attributes, and close the
+        file."""
+        dims = (*self.spec.dims[1:], "peak")
         for name, values in zip(
             ("resonance_omega", "resonance_amplitude"), resonances, strict=True
         ):
-            var = self.nc.createVariable(
-                name, "f8", ("m", "kappa", "d", "peak"), zlib=True, fill_value=np.nan
-            )
+            var = self.nc.createVariable(name, "f8", dims, zlib=True, fill_value=np.nan)
             var[:] = values
             units, long_name = RESONANCE_VARIABLES[name]
             var.setncatts({"units": units, "long_name": long_name})

@@ -105,7 +105,6 @@ def run_dataset(
 
 
 # --- sweep maps: name → (dims beyond the grid's, dtype, units, long_name) ------------------
-GRID_DIMS = ("omega", "m", "kappa", "d")
 MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "tip_amplitude": ((), "f8", "1", "tip amplitude, half the peak-to-peak u(0,t) over the window"),
     "tip_rms": ((), "f8", "1", "root mean square of u(0,t) over the window"),
@@ -146,6 +145,32 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "1",
         "tip u(0,t) at the last drive-period boundaries of the window (stroboscopic samples)",
     ),
+    "strobe_tip_velocity": (
+        ("strobe",),
+        "f8",
+        "1",
+        "tip velocity u_t(0,t) at the same drive-period boundaries (Poincare section)",
+    ),
+    "strobe_slider": (
+        ("strobe",),
+        "f8",
+        "1",
+        "slider position x(t) at the same drive-period boundaries (Poincare section)",
+    ),
+    "transient_periods_used": (
+        (),
+        "i4",
+        "1",
+        "drive periods of transient simulated before the window (grown in blocks of "
+        "transient_periods until steady, up to max_transient_periods)",
+    ),
+    "steady": (
+        (),
+        "i1",
+        "1",
+        "1 where the window began on a stroboscopic state repeating every n <= period_max "
+        "periods within steady_tol; 0: not settled (quasi-periodic, chaotic or too slow)",
+    ),
     "time_step": ((), "f8", "1", "time step used at this point (whole steps per drive period)"),
     "contact_resolution": (
         (),
@@ -154,12 +179,35 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "time step times the contact frequency sqrt(kappa (2/h + 1/m)); <= 0.1 resolves impacts",
     ),
     "status": ((), "i1", "1", "kernel status of the grid point"),
+    # the state at the window's end (drive phase 0): what a continuation carries (NOTES §10)
+    "final_u": (("node",), "f8", "1", "beam displacement u at the nodes at the window's end"),
+    "final_v": (("node",), "f8", "1", "beam velocity u_t at the nodes at the window's end"),
+    "final_a": (
+        ("node",),
+        "f8",
+        "1",
+        "beam acceleration of the HHT state at the nodes at the window's end",
+    ),
+    "final_x": ((), "f8", "1", "slider position x at the window's end"),
+    "final_xdot": ((), "f8", "1", "slider velocity x' at the window's end"),
+    "final_xddot": ((), "f8", "1", "slider acceleration x'' of the HHT state at the window's end"),
+    "final_contact_force": ((), "f8", "1", "contact force fc at the window's end"),
 }
+FINAL_VARIABLES = (
+    "final_u",
+    "final_v",
+    "final_a",
+    "final_x",
+    "final_xdot",
+    "final_xddot",
+    "final_contact_force",
+)
 # the size of each dimension a map variable adds beyond the grid's, from the numerics
 # (flox's new_dims_func): the file, failed chunks and the size limits all use these
 EXTRA_DIM_SIZES = {
     "order": lambda nm: nm["max_order"] * nm["record_periods"] + 1,  # FFT bins kept
     "strobe": lambda nm: nm["strobe_count"],
+    "node": lambda nm: nm["M"],  # the beam's unknowns u_0 … u_{M−1}
 }
 
 
@@ -184,6 +232,16 @@ MAP_COORDINATES: dict[str, tuple[str, str]] = {
     "m": ("1", "slider mass m"),
     "kappa": ("1", "stop stiffness kappa"),
     "d": ("1", "Kelvin-Voigt viscosity d"),
+    "E": ("1", "drive amplitude E"),
+    "g1": ("1", "gap g1 to the stop at x - g1"),
+    "g2": ("1", "gap g2 to the stop at x + g2"),
+    "x0": ("1", "slider initial position x0"),
+    "xdot0": ("1", "slider initial velocity xdot0"),
+    "a2": ("1", "a2 = EI/(A rho)"),
+    "u0": ("1", "initial tip displacement u0 (beam in its first discrete mode shape)"),
+    "v0": ("1", "initial tip velocity v0 (beam in its first discrete mode shape)"),
+    "direction": ("1", "continuation direction along its axis: up (ascending) or down"),
+    "node": ("1", "beam node position y_i = i/M (0 = free end)"),
     "order": ("1", "frequency / omega (harmonic order)"),
     "strobe": ("1", "stroboscopic sample, counted back from the last (-1 = last)"),
     "peak": ("1", "resonance peak, by decreasing tip amplitude"),

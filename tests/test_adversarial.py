@@ -545,7 +545,7 @@ def test_a_billion_point_grid_is_refused_at_once(tmp_path):
         sweep.run(grid, store=tmp_path / "x.nc")
     assert time.perf_counter() - start < 2
     message = str(info.value)
-    assert "this sweep (1e9 points, 4.99 TiB of file, 7.45 GiB of maps in memory" in message
+    assert "this sweep (1e9 points, 6.03 TiB of file, 7.45 GiB of maps in memory" in message
     assert "exceeds max_points = 1e7 (estimated 1e9)" in message
     assert "limits={'max_points': 1e9" in message and "--limit max_points=1e9" in message
     assert not list(tmp_path.iterdir())
@@ -565,7 +565,8 @@ def test_the_estimate_is_the_kernels_step_count():
     spec = make_spec(grid, {}, numerics)
     points = spec.points(0, spec.n_points)
     nm = spec.numerics
-    exact = window.total_steps(points, nm["dt"], nm["samples_per_period"], nm["M"], 0.05, 4)
+    periods = nm["max_transient_periods"] + nm["record_periods"]  # the worst case
+    exact = window.total_steps(points, nm["dt"], nm["samples_per_period"], nm["M"], 0.05, periods)
     assert spec.estimate.point_steps == exact.sum()
     assert spec.estimate.longest_steps == exact.max()
 
@@ -573,11 +574,11 @@ def test_the_estimate_is_the_kernels_step_count():
 @pytest.mark.parametrize(
     "grid,numerics,match",
     [
-        ({"omega": [1e-4]}, {}, r"exceeds max_steps_per_point = 1e9 \(estimated 3.77e10\)"),
+        ({"omega": [1e-4]}, {}, r"exceeds max_steps_per_point = 1e9 \(estimated 1.51e11\)"),
         (
             {"omega": [10.0]},
             {"dt": 1e-300},
-            r"longest point needs 3.77e301 time steps, more than the kernels can count "
+            r"longest point needs 1.51e302 time steps, more than the kernels can count "
             r"exactly \(2\^53",
         ),
         (

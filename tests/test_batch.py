@@ -5,17 +5,51 @@ import pytest
 
 from kernels import cancel, reduce, status, window
 from kernels.batch import run_chunk_batched
-from kernels.containers import ChunkConfig
+from kernels.containers import PARAM, ChunkConfig, Lines, Starts
 
-FIXED = dict(E=0.2, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0)
+FIXED = dict(E=0.2, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0, u0=0.0, v0=0.0)
 S = 32
+M = 25
 
 
-def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=1e-4):
-    out = window.chunk_outputs(len(points), record, S)
+def rows(points, fixed):
+    """(ω, m, κ, d) rows and the fixed parameters → full parameter rows (PARAM)."""
+    out = np.empty((len(points), len(PARAM)))
+    for name in PARAM._fields:
+        i = PARAM._fields.index(name)
+        if name in ("omega", "m", "kappa", "d"):
+            out[:, i] = points[:, ("omega", "m", "kappa", "d").index(name)]
+        else:
+            out[:, i] = fixed[name]
+    return out
+
+
+def singles(n):
+    return Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
+
+
+def no_starts(n):
+    return Starts(np.full(n, -1, dtype=np.int64), np.empty((0, 3, M)), np.empty((0, 4)))
+
+
+def run(
+    fn,
+    points,
+    scheme=0,
+    forcing=0,
+    transient=2,
+    record=4,
+    fixed=FIXED,
+    dt=1e-4,
+    lines=None,
+    starts=None,
+    max_transient=None,
+    steady_tol=1e-6,
+):
+    n = len(points)
+    out = window.chunk_outputs(n, record, S, M)
     config = ChunkConfig(
-        **fixed,
-        M=25,
+        M=M,
         scheme=scheme,
         forcing=forcing,
         alpha=-0.01,
@@ -26,8 +60,13 @@ def run(fn, points, scheme=0, forcing=0, transient=2, record=4, fixed=FIXED, dt=
         period_max=2,
         period_tol=1e-3,
         max_resolution=0.0,
+        steady_tol=steady_tol,
+        max_transient_periods=3 * transient if max_transient is None else max_transient,
     )
-    assert fn(np.ascontiguousarray(points), config, out, cancel.new_flag()) == 0
+    lines = singles(n) if lines is None else lines
+    starts = no_starts(n) if starts is None else starts
+    full = np.ascontiguousarray(rows(points, fixed))
+    assert fn(full, config, lines, starts, out, cancel.new_flag()) == 0
     return out
 
 

@@ -19,7 +19,7 @@ def maps(tmp_path_factory):
     return store, ds
 
 
-@pytest.mark.parametrize("kind", sorted(maps_plot.PLOTS))
+@pytest.mark.parametrize("kind", sorted(set(maps_plot.PLOTS) - {"basin"}))  # basin: below
 def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
     store, ds = maps
     path = tmp_path / f"{kind}.png"
@@ -59,8 +59,10 @@ def test_selection(maps):
         maps_plot.period_map(ds, sel={"q": 1})
     with pytest.raises(ValueError, match=r"sel: m = 0.5 is not on the grid; values: \[0.1, 1.0\]"):
         maps_plot.period_map(ds, sel={"m": 0.5})
-    with pytest.raises(ValueError, match=r"y must be one of"):
+    with pytest.raises(ValueError, match=r"y must be one of \['m', 'kappa', 'd'\], got 'E'"):
         maps_plot.resonance_map(ds, y="E")
+    with pytest.raises(ValueError, match=r"a basin map needs two initial-state axes .* has none"):
+        maps_plot.basin_map(ds)
 
 
 def test_plot_cli(maps, tmp_path):

@@ -61,6 +61,7 @@ def test_dataset_is_complete_and_cf(reference):
         "d": 2,
         "order": 33,
         "strobe": 5,
+        "node": 25,
         "peak": 1,
     }
     for name, var in ds.variables.items():
@@ -85,7 +86,9 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     assert float(point.impacts_per_period) > 0
     dt = float(point.time_step)
     per_period = round(2 * math.pi / 60.0 / dt)
-    n_trans, n_rec = nm["transient_periods"] * per_period, nm["record_periods"] * per_period
+    used = int(point.transient_periods_used)  # grown in blocks of 4 until steady
+    assert used % nm["transient_periods"] == 0 and used <= nm["max_transient_periods"]
+    n_trans, n_rec = used * per_period, nm["record_periods"] * per_period
     ds = sweep.simulate(
         omega=60.0,
         m=0.1,
@@ -115,7 +118,13 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     scale = np.array(
         [np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])]
     )
-    assert int(point.period) == detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
+    period = detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
+    assert int(point.period) == (period if int(point.steady) else 0)
+    np.testing.assert_array_equal(point.strobe_tip_velocity.values, strobe[-5:, 1])
+    np.testing.assert_array_equal(point.strobe_slider.values, x[bounds][-5:])
+    # the final state is the run's last one
+    np.testing.assert_array_equal(point.final_u.values, ds.final_u.values)
+    assert float(point.final_x) == float(ds.final_x)
 
 
 @pytest.mark.parametrize("chunk_size", [1, 7])

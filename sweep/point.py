@@ -1,0 +1,171 @@
+"""From a sweep point to its run: ``sweep.point("maps.nc", omega=61, m=0.1, ...)``.
+
+A point of a sweep file is rerun with the sweep's own numerics: its time step
+(``time_step``), its transient as it ran (``transient_periods_used``) and window, samples
+every period/``samples_per_period``, and, in a continuation, the state it started from (the
+final state of the point before it on its line, NOTES §10). The Dataset holds the run's
+time series (``sweep.simulate``) and the point's summaries under the file's names, which
+the sweep's own kernel recomputes from the same start: equal to the file's, bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from kernels import status
+from kernels.containers import PARAM, Starts
+from sweep import params
+from sweep.compute import compute_points
+from sweep.grid import SweepSpec, spec_from_json
+from sweep.state import CORE, FORCE
+from sweep.variables import MAP_VARIABLES, with_attrs
+
+# the summaries a point's Dataset takes from the sweep's kernel (the final state comes
+# from its run, which the tests check equal)
+SUMMARIES = tuple(name for name in MAP_VARIABLES if not name.startswith("final_"))
+
+
+def open_sweep(store: str | Path) -> tuple[xr.Dataset, SweepSpec]:
+    """A finished sweep file and its spec; ValueError if ``store`` is not one."""
+    path = Path(store)
+    if not path.is_file():
+        raise ValueError(f"store must be an existing sweep file (netCDF), got {str(path)!r}")
+    try:
+        ds = xr.open_dataset(path)
+    except (OSError, ValueError, RuntimeError) as err:
+        raise ValueError(f"store {str(path)!r} cannot be read as netCDF: {err}") from None
+    if "spec" not in ds.attrs or "final_u" not in ds:
+        ds.close()
+        raise ValueError(
+            f"store {str(path)!r} is not a sweep file of this version (no spec attribute or "
+            "final state): rerun its sweep"
+        )
+    return ds, spec_from_json(ds.attrs["spec"])
+
+
+def locate(spec: SweepSpec, at: dict, direction: str | None) -> dict[str, int]:
+    """Each dim's index for the values ``at`` (and ``direction``); an off-grid value, or
+    a dim of several values left out, is refused with the grid's values."""
+    unknown = set(at) - set(spec.axes)
+    if unknown:
+        raise ValueError(
+            f"unknown axis name(s) {sorted(unknown)} for this sweep; its axes: {list(spec.axes)}"
+        )
+    index = {}
+    for name, values in spec.axes.items():
+        if name not in at:
+            if values.size > 1:
+                raise ValueError(
+                    f"{name} must be given: this sweep has {values.size} values of it, "
+                    f"{_shown(values)}"
+                )
+            index[name] = 0
+            continue
+        value = params.check_real(name, at[name])
+        hits = np.flatnonzero(np.isclose(values, value, rtol=1e-9, atol=0.0))
+        if hits.size == 0:
+            raise ValueError(f"{name} = {value!r} is not on the grid; its values: {_shown(values)}")
+        index[name] = int(hits[0])
+    if spec.continuation:
+        labels = spec.directions
+        if direction is None and len(labels) == 1:
+            direction = labels[0]
+        if direction not in labels:
+            raise ValueError(
+                f"direction must be one of {list(labels)} for this continuation sweep, "
+                f"got {direction!r}"
+            )
+        index["direction"] = labels.index(direction)
+    elif direction is not None:
+        raise ValueError(f"direction is only for continuation sweeps, got {direction!r}")
+    return index
+
+
+def _shown(values: np.ndarray) -> str:
+    if values.size <= 20:
+        return str([float(v) for v in values])
+    return f"{values.size} values from {values[0]!r} to {values[-1]!r}"
+
+
+def point_start(ds: xr.Dataset, spec: SweepSpec, flat: int) -> xr.Dataset | None:
+    """The state point ``flat`` started from: its line's previous point's final state (a
+    sweep point, at drive phase 0), or None for its own initial state (the first point of
+    a line, or one after a point that failed: what the kernel does)."""
+    before = spec.previous(flat)
+    if before is None:
+        return None
+    index = spec.indices(np.array([before]))
+    where = {d: int(index[d][0]) for d in spec.dims}
+    state = ds[[*CORE, FORCE]].isel(where).load()
+    if not all(np.isfinite(state[name].values).all() for name in state.data_vars):
+        return None
+    return state
+
+
+def point(store: str | Path, direction: str | None = None, **at: float) -> xr.Dataset:
+    """Rerun one point of the sweep file ``store``: the values of its axes in ``at``
+    (an axis of one value may be left out) and, for a continuation, its ``direction``.
+
+    Returns the run's Dataset (``sweep.simulate``: time series and final state) with the
+    point's summaries as variables (``tip_amplitude``, ``period``, ``strobe_tip``, …),
+    equal to the file's. Raises ValueError for a value off the grid (with the grid's
+    values) and ``SimulationError`` for a point whose run fails (see its ``status``).
+    """
+    from sweep.simulate import simulate
+
+    ds, spec = open_sweep(store)
+    try:
+        index = locate(spec, at, direction)
+        flat = int(np.ravel_multi_index([index[d] for d in spec.exec_dims], spec.exec_shape))
+        start = point_start(ds, spec, flat)
+    finally:
+        ds.close()
+    nm = spec.numerics
+    rows = spec.points(flat, flat + 1)
+    starts = None
+    if start is not None:
+        beam = np.stack([start[name].values for name in CORE[:3]])[None]
+        slider = np.array([[float(start[n]) for n in (*CORE[3:], FORCE)]])
+        starts = Starts(np.zeros(1, dtype=np.int64), beam, slider)
+    summaries = compute_points(spec, rows, None, starts)
+    code = int(summaries["status"][0])
+    values = {name: float(rows[0, PARAM._fields.index(name)]) for name in params.MODEL_NAMES}
+    dt = float(summaries["time_step"][0])
+    period = 2 * math.pi / values["omega"]
+    steps = round(period / dt)
+    S, R = nm["samples_per_period"], nm["record_periods"]
+    used = int(summaries["transient_periods_used"][0])
+    run = simulate(
+        **values,
+        M=nm["M"],
+        T=(used + R) * steps * dt,
+        dt=dt,
+        alpha=nm["alpha"],
+        scheme=nm["scheme"],
+        forcing=nm["forcing"],
+        output_dt=(steps // S) * dt,
+        initial_state=start,
+    )
+    for name in SUMMARIES:
+        extra, _, units, long_name = MAP_VARIABLES[name]
+        da = xr.DataArray(summaries[name][0], dims=extra)
+        run[name] = with_attrs(da, units, long_name)
+    run = run.assign_coords(
+        order=np.arange(run.sizes["order"]) / R,
+        strobe=np.arange(-run.sizes["strobe"], 0),
+    )
+    run.attrs.update(
+        source=str(store),
+        spec_hash=spec.hash,
+        window_start=used * steps * dt,
+        transient_periods_used=used,
+        point_status=status.MEANINGS.get(code, str(code)),
+        started_from="its own initial state" if start is None else "the previous point's state",
+    )
+    if spec.continuation:
+        run.attrs["direction"] = spec.directions[index["direction"]]
+    return run
