@@ -86,9 +86,9 @@ def locate(spec: SweepSpec, at: dict, direction: str | None) -> dict[str, int]:
 
 
 def _shown(values: np.ndarray) -> str:
-    if values.size <= 20:
+    if values.size <= 32:
         return str([float(v) for v in values])
-    return f"{values.size} values from {values[0]!r} to {values[-1]!r}"
+    return f"{values.size} values from {float(values[0])!r} to {float(values[-1])!r}"
 
 
 def point_start(ds: xr.Dataset, spec: SweepSpec, flat: int) -> xr.Dataset | None:
