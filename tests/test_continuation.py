@@ -312,11 +312,13 @@ def test_any_parameter_is_an_axis_in_the_order_given(tmp_path):
     [
         (
             {"axis": "q"},
-            r"continuation axis must be one of the grid's axes \['omega', 'm', 'kappa', 'd'\], got 'q'",
+            r"continuation axis must be one of the grid's axes "
+            r"\['omega', 'm', 'kappa', 'd'\], got 'q'",
         ),
         (
             {"axis": "m"},
-            r"continuation axis m has one value \(\[1.0\]\); a continuation needs an axis of at least two",
+            r"continuation axis m has one value \(\[1.0\]\); a continuation needs an axis of "
+            r"at least two",
         ),
         (
             {"axis": "omega", "direction": "sideways"},
