@@ -292,6 +292,7 @@ m = [1.0]
 [numerics]
 dt = 1e-6
 transient_periods = 8
+max_transient_periods = 8
 record_periods = 4
 """
 LONG_POINT_SECONDS = 2.5  # at least (measured 3.1 s here)

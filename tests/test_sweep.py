@@ -176,6 +176,7 @@ d = [0.001, 0.01]
 [numerics]
 dt = 5e-6
 transient_periods = 4
+max_transient_periods = 4
 record_periods = 4
 """
 
