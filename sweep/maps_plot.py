@@ -102,7 +102,7 @@ def edges(values: np.ndarray, log: bool) -> np.ndarray:
 def title_of(ds: xr.Dataset, extra: str = "") -> str:
     a = ds.attrs
     fixed = ", ".join(f"{k} = {a[k]:g}" for k in ("E", "g1", "g2", "a2") if k in a)
-    return f"{extra}  ({fixed}; Δt ≤ {a.get('dt', float('nan')):g}, {a.get('scheme', '')})"
+    return f"{extra}\n({fixed}; Δt ≤ {a.get('dt', float('nan')):g}, {a.get('scheme', '')})"
 
 
 def _label(name: str) -> str:

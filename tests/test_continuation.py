@@ -14,6 +14,7 @@ continuation over ``kernels.hht.advance`` (fixed 40-period transients): up 0.163
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,11 +27,11 @@ from sweep import engine
 from sweep.point import SUMMARIES
 from sweep.scheduler import local_client
 from tests.conftest import dense_H, failing_first_chunk
+from tests.test_scenarios import load
 
-OMEGA = np.linspace(40.0, 120.0, 21)
-FIXED = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4}
-NUMERICS = {"transient_periods": 40, "record_periods": 20}
-BOTH = {"axis": "omega", "direction": "both"}
+# the case as scripts/hysteresis_continuation.py runs it (and the README shows it)
+CASE = load(Path(__file__).parents[1] / "scripts" / "hysteresis_continuation.py")
+OMEGA, FIXED, NUMERICS, BOTH = CASE.GRID["omega"], CASE.FIXED, CASE.NUMERICS, CASE.CONTINUATION
 WINDOW = (72.0, 84.0)  # where up and down differ by more than 30 %
 
 

@@ -39,3 +39,12 @@ def test_example_sweep_is_a_valid_spec():
     spec = make_spec(module.GRID, module.FIXED, module.NUMERICS)
     assert spec.shape == (116, 4, 5, 3) and spec.n_points == 6960
     assert spec.numerics["max_contact_resolution"] == 0.5
+
+
+def test_hysteresis_script_draws_both_directions(tmp_path, capsys):
+    module = load(Path(__file__).parents[1] / "scripts" / "hysteresis_continuation.py")
+    module.main(["--out", str(tmp_path / "h.nc")])
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].split() == ["omega", "up", "down", "|up-down|/max"]
+    assert table[11].split()[:3] == ["80", "0.163281", "0.053094"]
+    assert (tmp_path / "h_response.png").stat().st_size > 10_000
