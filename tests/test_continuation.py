@@ -162,6 +162,19 @@ def test_point_reproduces_the_file(hysteresis):
         sweep.point(store, omega=76.0, E=0.02, direction="up")
 
 
+def test_point_of_a_file_that_is_not_a_sweep(tmp_path, warm_simulate):
+    with pytest.raises(ValueError, match=r"store must be an existing sweep file .*nothing.nc"):
+        sweep.point(tmp_path / "nothing.nc", omega=1.0)
+    junk = tmp_path / "junk.nc"
+    junk.write_bytes(b"not netCDF at all")
+    with pytest.raises(ValueError, match=r"junk.nc' cannot be read as netCDF"):
+        sweep.point(junk, omega=1.0)
+    run = tmp_path / "run.nc"
+    warm_simulate(T=1e-3, dt=1e-4, output_dt=1e-4).to_netcdf(run)
+    with pytest.raises(ValueError, match=r"run.nc' is not a sweep file of this version"):
+        sweep.point(run, omega=1.0)
+
+
 def test_cli_reruns_a_point_from_the_file(hysteresis, tmp_path):
     store, ds = hysteresis
     out, png = tmp_path / "p.nc", tmp_path / "p.png"
