@@ -246,7 +246,7 @@ def period_map(ds, y=None, sel=None, path=None):
         norm=BoundaryNorm(bounds, cmap.N),
         cmap=cmap,
         categorical=(ticks, names),
-        title="period (drive periods; none: quasi-periodic or chaotic)",
+        title="period (drive periods; none: not settled: quasi-periodic, chaotic or drifting)",
     )
 
 
