@@ -394,3 +394,25 @@ def test_the_transient_grows_until_the_strobe_repeats(tmp_path, caplog):
 
     assert repeats(int(used[1]))
     assert int(used[1]) == 5 or not repeats(int(used[1]) - 5)
+
+
+def test_cli_runs_a_continuation_from_toml(tmp_path):
+    toml = tmp_path / "c.toml"
+    toml.write_text(
+        "[grid]\nomega = [50.0, 60.0, 70.0]\nu0 = [0.0, 0.05]\n[fixed]\nE = 0.02\nd = 0.01\n"
+        "[numerics]\ntransient_periods = 2\nrecord_periods = 2\nsamples_per_period = 16\n"
+        'max_order = 4\n[continuation]\naxis = "omega"\ndirection = "down"\n'
+    )
+    out = tmp_path / "c.nc"
+    cmd = [sys.executable, "-m", "sweep", "run", str(toml), "--out", str(out), "--no-progress"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    with xr.open_dataset(out) as ds:
+        assert ds.tip_amplitude.dims == ("omega", "m", "kappa", "d", "u0", "direction")
+        assert list(ds.direction.values) == ["down"]
+        assert ds.attrs["continuation_axis"] == "omega"
+    assert (tmp_path / "c_response.png").stat().st_size > 5000
+    toml.write_text(toml.read_text().replace('axis = "omega"', 'axis = "kappa"'))
+    proc = subprocess.run([*cmd, "--overwrite"], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "continuation axis kappa has one value ([10000.0])" in proc.stderr
