@@ -98,9 +98,18 @@ class MapsWriter:
         coords["node"] = np.arange(sizes["node"]) / nm["M"]
         coords["peak"] = np.arange(sizes["peak"])
         for name, values in coords.items():
-            kind = str if values.dtype == object else values.dtype
-            var = nc.createVariable(name, kind, (name,))
-            var[:] = values
+            if values.dtype == object:
+                # labels as a char array (xarray reads them back as strings), not as a
+                # variable-length string: HDF5 can crash reopening a file that holds those
+                # while another handle has it open (netcdf4-python issue 1444)
+                width = max(len(v) for v in values)
+                nc.createDimension(f"{name}_strlen", width)
+                var = nc.createVariable(name, "S1", (name, f"{name}_strlen"))
+                var._Encoding = "utf-8"
+                var[:] = np.array(values, dtype=f"U{width}")
+            else:
+                var = nc.createVariable(name, values.dtype, (name,))
+                var[:] = values
             units, long_name = MAP_COORDINATES[name]
             var.setncatts({"units": units, "long_name": long_name})
         # each point's rows arrive in exec_dims order; the file is in dims order

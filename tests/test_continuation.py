@@ -44,6 +44,7 @@ def continuation_run(store, **kw):
 
 def without_history(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.load()
+    ds.close()  # in memory now: the file is free for the next reader
     ds.attrs.pop("history")
     return ds
 
