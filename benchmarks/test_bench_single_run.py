@@ -13,6 +13,7 @@ from benchmarks.conftest import record
 from kernels import hht
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.tangent import no_tangents
 
 N_STEPS = 200_000
 # the paper's elastic beam, a slider of the beam's mass, contact every drive period
@@ -44,7 +45,7 @@ NUMERICS = Numerics(**{name: CASE[name] for name in Numerics._fields})
 def fresh_state(energy):
     k, factors, state = prepare(MODEL, NUMERICS)
     record = Record(100, np.empty((N_STEPS // 100, len(COLUMN))), np.empty((0, 26)), energy)
-    return k, factors, state, N_STEPS, record, new_stats()
+    return k, factors, state, N_STEPS, record, new_stats(), no_tangents(NUMERICS.M)
 
 
 @pytest.fixture(scope="module", autouse=True)

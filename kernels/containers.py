@@ -154,8 +154,27 @@ def max_penetration(stats, kappa: float) -> float:
 
 @njit(nogil=True, cache=True)
 def too_deep(stats, kappa: float, g1: float, g2: float) -> bool:
-    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION)."""
-    return stats.fc_pos_max / kappa > g2 or stats.fc_neg_max / kappa > g1
+    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION).
+    A stop at gap 0 touches the tip at rest: a linear spring, never "too deep"."""
+    return (g2 > 0.0 and stats.fc_pos_max / kappa > g2) or (
+        g1 > 0.0 and stats.fc_neg_max / kappa > g1
+    )
+
+
+class Tangents(NamedTuple):
+    """Tangent vectors δz = (δu, δv, δa, δx, δẋ, δẍ, δfc) that hht.advance carries with the
+    state through the exact derivative of its step (NOTES §9), renormalised by modified
+    Gram–Schmidt every ``every`` steps (``kernels.tangent``). Zero vectors: none."""
+
+    beam: np.ndarray  # (k, 3, M): δu, δv, δa
+    slider: np.ndarray  # (k, 4): δx, δẋ, δẍ, δfc
+    every: int  # steps between renormalisations (a drive period)
+    countdown: np.ndarray  # (1,) int64: steps to the next one, carried from call to call
+    sums: np.ndarray  # (k,) Σ log of the vectors' norms at the renormalisations counted
+    counting: np.ndarray  # (1,) int64: 1 while the renormalisations add to ``sums``
+    history: np.ndarray  # (rows, k): ``sums`` after each renormalisation (zero rows: none)
+    written: np.ndarray  # (1,) int64: rows of ``history`` written
+    v_scale: float  # the norm's weight of velocities, 1/ω_ref (NOTES §9: any fixed norm)
 
 
 class Record(NamedTuple):

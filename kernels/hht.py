@@ -40,6 +40,7 @@ from kernels.containers import (
     too_deep,
 )
 from kernels.record import sample, work_increments
+from kernels.tangent import renormalise
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
 # PHASE_RESYNC steps, so that no step pays for sin/cos and rounding cannot accumulate.
@@ -149,6 +150,15 @@ def contact(p, q, inv_q_kappa, g1, g2):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def tangent_contact(p, dp, q, inv_q_kappa, g1, g2):
+    """(δs, δfc): the derivative of :func:`contact` at p applied to δp (NOTES §9): on the
+    branch the step took, fc = (p − g)/(q + 1/κ), so δfc = δp/(q + 1/κ); free, δfc = 0.
+    The contact force is continuous in p: no saltation term."""
+    dfc = dp * inv_q_kappa if (p > g2 or p < -g1) else 0.0
+    return dp - q * dfc, dfc
+
+
+@njit(nogil=True, cache=True, inline="always")
 def finite_gap(s):
     """False once the state has left float64 (status NONFINITE)."""
     return abs(s) < 1e300
@@ -235,13 +245,49 @@ def staggered_refused(dt, m, kappa):
 
 # --- the loop ------------------------------------------------------------------------------
 @njit(nogil=True, cache=True)
-def advance(k, factors, state, n_steps, record, stats):
+def tangent_step(k, factors, tangents, j, p, zt, rt):
+    """Tangent vector j through the derivative of the step whose gap predictor was ``p``
+    (NOTES §9): the same functions as the step, the drive removed (its forcing added as
+    zeros, so that the arithmetic is the step's), the contact by :func:`tangent_contact`.
+    ``zt``, ``rt``: scratch arrays of M."""
+    ul, w, fa, fb = factors.ul, factors.w, factors.fa, factors.fb
+    du, dv, da = tangents.beam[j, 0], tangents.beam[j, 1], tangents.beam[j, 2]
+    sl = tangents.slider[j]
+    M = du.shape[0]
+    for i in range(M):
+        zt[i] = bracket(k.zu, du[i], k.zv, dv[i], k.za, da[i])
+    h_matvec(zt, 1.0, rt)
+    for i in range(int(k.f_lo), M):
+        rt[i] = add_forcing(rt[i], fa[i], 0.0, fb[i], 0.0)
+    rt[0] += contact_row(k.alpha, k.two_h, sl[3])
+    ul_solve(ul, rt, zt)
+    u0_pred = tip_predictor(du[0], dv[0], da[0], zt[0], k.dt, k.c1, k.bdt2)
+    dp = gap_monolithic(u0_pred, sl[0], sl[1], sl[2], sl[3], k.dt, k.c1, k.bdt2, k.alpha_m)
+    _, dfc_new = tangent_contact(p, dp, k.q, k.inv_q_kappa, k.g1, k.g2)
+    cfc = contact_factor(k.cf, dfc_new)
+    for i in range(M):
+        an = new_acceleration(zt[i], cfc, w[i])
+        du[i] = newmark_u(du[i], k.dt, dv[i], k.c1, da[i], k.bdt2, an)
+        dv[i] = newmark_v(dv[i], k.c2, da[i], k.gdt, an)
+        da[i] = an
+    sl[0], sl[1], sl[2] = slider_monolithic(
+        sl[0], sl[1], sl[2], dfc_new, sl[3], k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa,
+        k.inv_m, k.alpha_m,
+    )  # fmt: skip
+    sl[3] = dfc_new
+
+
+@njit(nogil=True, cache=True)
+def advance(k, factors, state, n_steps, record, stats, tangents):
     """Advance ``n_steps`` HHT steps from ``state``; every ``record.every`` steps write a
     sample row (``containers.Record``: as many as it has rows, none if it has none).
 
     Returns ``(state, stats, code)``: the state after the last good step (its arrays are
     ``state``'s, updated in place), the ``Stats`` accumulated onto ``stats``, and a status
-    code. ``record.energy`` turns on the per-step work integrals (NOTES §2).
+    code. ``record.energy`` turns on the per-step work integrals (NOTES §2). The vectors of
+    ``tangents`` (``containers.Tangents``, monolithic scheme) go through the derivative of
+    each step (:func:`tangent_step`) and are renormalised every ``tangents.every`` steps
+    (``kernels.tangent``).
     """
     u, v, a = state.u, state.v, state.a
     ul, w, fa, fb = factors.ul, factors.w, factors.fa, factors.fb
@@ -265,6 +311,10 @@ def advance(k, factors, state, n_steps, record, stats):
     countdown = record.every
     phi_prev = phid_prev = phidd_prev = 0.0
     code = status.OK
+    n_tangents = 0 if staggered else tangents.beam.shape[0]
+    zt = np.empty(M)
+    rt = np.empty(M)
+    norms = np.empty(n_tangents)
     for _ in range(n_steps):
         if energy:
             phi_prev, phid_prev, phidd_prev = k.E * sn, k.E * k.omega * cs, p2_old
@@ -299,6 +349,13 @@ def advance(k, factors, state, n_steps, record, stats):
         if not finite_gap(s):
             code = status.NONFINITE
             break
+        for j in range(n_tangents):
+            tangent_step(k, factors, tangents, j, p, zt, rt)
+        if n_tangents:
+            tangents.countdown[0] -= 1
+            if tangents.countdown[0] == 0:
+                tangents.countdown[0] = tangents.every
+                renormalise(tangents, norms)
 
         # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
         cfc = contact_factor(k.cf, fc_new)

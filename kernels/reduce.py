@@ -15,6 +15,7 @@ from numba import njit
 from kernels import cancel, hht, status
 from kernels.constants import prepare, restart
 from kernels.containers import COLUMN, PARAM, Model, Numerics, Record, Window, new_stats
+from kernels.tangent import no_tangents
 from kernels.window import N_STROBE_COMPONENTS, finish_point, point_steps, settled
 
 
@@ -61,6 +62,7 @@ def run_chunk(points, config, lines, starts, out, stop):
     no_row = np.empty(0)
     scratch = (np.empty(M), np.empty(M))
     carried = (np.empty(M), np.empty(M), np.empty(M))
+    none = no_tangents(M)
     for j in range(lines.first.shape[0] - 1):
         have = False  # a carried state from the line's previous point
         cx = cxd = cxa = cfc = 0.0
@@ -87,7 +89,7 @@ def run_chunk(points, config, lines, starts, out, stop):
                 strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
                 strobe[0, 2] = state.u[0] - state.x
                 block = Record(steps, block_rows[:nb], no_snaps, False)
-                state, st, c = hht.advance(k, factors, state, nb * steps, block, new_stats())
+                state, st, c = hht.advance(k, factors, state, nb * steps, block, new_stats(), none)
                 if c != status.OK:
                     code = c
                     if c in (status.NONFINITE, status.STAGGERED_UNSTABLE):
@@ -109,7 +111,7 @@ def run_chunk(points, config, lines, starts, out, stop):
             if not fatal:
                 window = Record(steps // S, rows, no_snaps, False)
                 state, stats, code2 = hht.advance(
-                    k, factors, state, n_samples * (steps // S), window, stats
+                    k, factors, state, n_samples * (steps // S), window, stats, none
                 )
                 if code2 != status.OK:
                     code = code2

@@ -6,6 +6,7 @@ import signal
 import threading
 import warnings
 from contextlib import contextmanager
+from numbers import Integral
 
 import numpy as np
 import xarray as xr
@@ -22,11 +23,12 @@ from kernels.containers import (
     new_stats,
 )
 from kernels.record import sample
+from kernels.tangent import new_tangents
 from sweep import params
 from sweep.io import provenance
 from sweep.limits import check_limits, check_run
 from sweep.state import final_state, read_start
-from sweep.variables import RUN_SUMMARIES, run_dataset, with_attrs
+from sweep.variables import LYAPUNOV_VARIABLES, RUN_SUMMARIES, run_dataset, with_attrs
 
 
 class SimulationError(RuntimeError):
@@ -74,7 +76,7 @@ def held_interrupts():
 SLICE_STEPS = 1 << 18
 
 
-def advance_in_slices(k, factors, state, n_steps, record, stats):
+def advance_in_slices(k, factors, state, n_steps, record, stats, tangents):
     """``hht.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
     same as one call: each slice ends on a sample (or, for samples further apart than a
     slice, runs unrecorded up to the step before one). Returns (state, stats, status)."""
@@ -96,12 +98,53 @@ def advance_in_slices(k, factors, state, n_steps, record, stats):
         snapped = snaps[row : row + rows] if rows and snaps.shape[0] else no_snaps
         part = Record(step_every, recorded, snapped, record.energy)
         with held_interrupts():
-            state, stats, code = hht.advance(k, factors, state, count, part, stats)
+            state, stats, code = hht.advance(k, factors, state, count, part, stats, tangents)
         done += count
         row += rows
         if code in status.FATAL:
             break
     return state, stats, code
+
+
+def check_lyapunov_count(value: object, M: int, scheme: str) -> int:
+    """k tangent vectors: an integer from 0 to the state's dimension 3M + 4 (NOTES §9),
+    monolithic scheme only (the staggered slider step has no tangent map here)."""
+    dimension = 3 * M + 4
+    if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= dimension:
+        raise ValueError(
+            f"lyapunov_count must be an integer from 0 (off) to the state's dimension 3M + 4 = "
+            f"{dimension}, got {value!r}"
+        )
+    if value and scheme != "monolithic":
+        raise ValueError(
+            "lyapunov_count > 0 needs scheme = 'monolithic' (the tangent map of NOTES §9), "
+            f"got scheme = {scheme!r}"
+        )
+    return int(value)
+
+
+def lyapunov_variables(tangents, t0: float, interval: float) -> dict:
+    """``lyapunov(exponent)`` over the whole run and ``lyapunov_running(lyapunov_time,
+    exponent)``, the estimate after each renormalisation, from ``tangents``' sums."""
+    rows = int(tangents.written[0])
+    k = tangents.sums.shape[0]
+    times = interval * np.arange(1, rows + 1)
+    running = tangents.history[:rows] / times[:, None] if rows else np.full((0, k), np.nan)
+    final = running[-1] if rows else np.full(k, np.nan)
+    coords = {"exponent": np.arange(1, k + 1), "lyapunov_time": t0 + times}
+    out = {
+        "lyapunov": xr.DataArray(
+            final, dims=("exponent",), coords={"exponent": coords["exponent"]}
+        ),
+        "lyapunov_running": xr.DataArray(
+            running, dims=("lyapunov_time", "exponent"), coords=coords
+        ),
+    }
+    for name, da in out.items():
+        with_attrs(da, *LYAPUNOV_VARIABLES[name])
+    with_attrs(out["lyapunov"]["exponent"], "1", "Lyapunov exponent, by decreasing value")
+    with_attrs(out["lyapunov_running"]["lyapunov_time"], "1", "time of the renormalisation")
+    return out
 
 
 def simulate(
@@ -128,6 +171,7 @@ def simulate(
     energy: bool = True,
     limits: dict | None = None,
     initial_state: xr.Dataset | None = None,
+    lyapunov_count: int = 0,
 ) -> xr.Dataset:
     """Simulate the beam with a slider and return the recorded signals and its final state.
 
@@ -142,7 +186,12 @@ def simulate(
     terms of NOTES §2 with the work of the support and of viscosity (if ``energy``), the
     beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics and the final
     state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
-    parameters and numerics are attributes. Raises ``ValueError`` for bad input, ``LimitError`` (a
+    parameters and numerics are attributes. ``lyapunov_count`` = k > 0 carries k tangent
+    vectors through the exact derivative of the step (NOTES §9, monolithic scheme),
+    renormalised once a drive period (the nearest whole number of steps), and adds the k
+    largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (1/time), and their
+    running estimate ``lyapunov_running(lyapunov_time, exponent)``. Raises ``ValueError``
+    for bad input, ``LimitError`` (a
     ValueError) for a run beyond ``limits`` (``max_steps_per_point``, ``max_memory`` of
     ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
     the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), NOTES
@@ -175,6 +224,8 @@ def simulate(
     if n_steps % record_every:
         raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
     n_rec = n_steps // record_every
+    n_tangents = check_lyapunov_count(lyapunov_count, M, scheme)
+    renorm_every = max(1, round(2 * np.pi / model["omega"] / dt))
     start = None
     if initial_state is not None:
         drive = {"omega": model["omega"], "E": model["E"], "dt": dt, "forcing": forcing}
@@ -210,7 +261,10 @@ def simulate(
     first_snap = snaps[0] if snapshots else np.empty(0)
     sample(k, factors, state, energy, samples[0], first_snap, (np.empty(M), np.empty(M)))
     record = Record(record_every, samples[1:], snaps[1:], energy)
-    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, stats)
+    with held_interrupts():
+        tangents = new_tangents(n_tangents, M, renorm_every, n_steps // renorm_every, model["a2"])
+    tangents.counting[0] = 1
+    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, stats, tangents)
     raise_for_status(
         code,
         f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})",
@@ -231,6 +285,8 @@ def simulate(
     for name, value in summaries.items():
         ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])
     ds = ds.assign(final_state(state, M, dt))
+    if n_tangents:
+        ds = ds.assign(lyapunov_variables(tangents, n_first * dt, renorm_every * dt))
     ds.attrs.update(provenance())
     ds.attrs.update(model)
     ds.attrs.update(

@@ -58,6 +58,16 @@ RUN_SUMMARIES: dict[str, tuple[str, str]] = {
     "max_penetration": ("1", "largest penetration of the tip into a stop"),
     "max_contact_force": ("1", "largest |contact_force|"),
 }
+LYAPUNOV_VARIABLES: dict[str, tuple[str, str]] = {
+    "lyapunov": (
+        "1/time",
+        "largest Lyapunov exponents of the HHT map per unit time (tangent map, NOTES §9)",
+    ),
+    "lyapunov_running": (
+        "1/time",
+        "running estimate of the Lyapunov exponents: log-norm sums over the time so far",
+    ),
+}
 COORDINATES: dict[str, tuple[str, str]] = {
     "time": ("1", "nondimensional time"),
     "y": ("1", "position along the beam, 0 = free end (tip), 1 = clamp"),

@@ -6,6 +6,7 @@ import pytest
 from kernels import hht
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.tangent import no_tangents
 
 MODEL = Model(
     omega=30.0, E=0.2, m=0.5, kappa=1e5, d=0.01, g1=0.02, g2=0.03, x0=0.0, xdot0=0.0, a2=300.0
@@ -20,7 +21,7 @@ def test_advance_python_body_matches_compiled(scheme, forcing):
         k, factors, state = prepare(MODEL, numerics)
         samples = np.zeros((30, len(COLUMN)))
         record = Record(10, samples, np.zeros((0, 8)), True)
-        state, stats, code = fn(k, factors, state, 300, record, new_stats())
+        state, stats, code = fn(k, factors, state, 300, record, new_stats(), no_tangents(7))
         runs.append((code, samples, stats, state.u))
     (c1, s1, t1, u1), (c2, s2, t2, u2) = runs
     assert c1 == c2 == 0

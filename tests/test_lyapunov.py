@@ -1,0 +1,163 @@
+"""Lyapunov exponents from the exact derivative of the HHT step (NOTES §9), checked against
+the linear system's eigenvalues, the free slider's zero exponents, and two-trajectory
+(Benettin) estimates from the kernel's own step."""
+
+import math
+
+import numpy as np
+import pytest
+
+import sweep
+from kernels import hht
+from kernels.constants import prepare
+from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.tangent import new_tangents, no_tangents, reference_frequency
+from tests.conftest import dense_H
+
+M = 25
+
+
+def semi_discrete_matrix(a2, d, kappa, m):
+    """The first-order matrix of NOTES §9 for g1 = g2 = 0: beam [[0, I], [a²ℍ, a²dℍ]], the
+    tip row −(2/h)κ(u₀ − x), the slider ẍ = κ(u₀ − x)/m; written from the notes with NumPy."""
+    h = 1.0 / M
+    H = dense_H(M)
+    n = 2 * M + 2
+    A = np.zeros((n, n))
+    A[:M, M : 2 * M] = np.eye(M)
+    A[M : 2 * M, :M] = a2 * H
+    A[M : 2 * M, M : 2 * M] = a2 * d * H
+    A[M, 0] -= 2.0 / h * kappa
+    A[M, 2 * M] += 2.0 / h * kappa
+    A[2 * M, 2 * M + 1] = 1.0
+    A[2 * M + 1, 0] = kappa / m
+    A[2 * M + 1, 2 * M] = -kappa / m
+    return A
+
+
+def test_linear_case_matches_the_eigenvalues(warm_simulate):
+    """Gaps of 0: the stop is a spring κ(u₀ − x) at all times and the system is linear; its
+    exponents are the real parts of the semi-discrete matrix's eigenvalues."""
+    a2, d, kappa, m = 300.0, 0.002, 1e4, 1.0
+    real = np.sort(np.linalg.eigvals(semi_discrete_matrix(a2, d, kappa, m)).real)[::-1]
+    np.testing.assert_allclose(real[:4], [-0.6470, -0.6470, -14.996, -14.996], rtol=1e-3)
+    ds = sweep.simulate(
+        omega=30.0, E=0.0, m=m, kappa=kappa, d=d, g1=0.0, g2=0.0, v0=1.0, T=200.0, dt=1e-4,
+        output_dt=1.0, energy=False, lyapunov_count=4,
+    )  # fmt: skip
+    np.testing.assert_allclose(ds.lyapunov.values, real[:4], rtol=0.05)  # 2.8 % at worst here
+    assert ds.lyapunov.attrs["units"] == "1/time"
+    running = ds.lyapunov_running
+    assert running.dims == ("lyapunov_time", "exponent") and running.sizes["exponent"] == 4
+    assert float(running.lyapunov_time[-1]) == pytest.approx(200.0, rel=1e-3)
+    np.testing.assert_array_equal(running.values[-1], ds.lyapunov.values)
+    # the estimate converges: its error shrinks from the first tenth of the run to the end
+    first = abs(running.values[len(running) // 10, 2] - real[2])
+    assert abs(ds.lyapunov.values[2] - real[2]) < first
+
+
+def test_free_slider_gives_two_zero_exponents(warm_simulate):
+    """No contact (gaps far wider than the motion): the slider drifts freely, its x, ẋ give
+    exponents → 0, the damped beam's are negative."""
+    ds = sweep.simulate(
+        omega=30.0, E=0.01, m=1.0, kappa=1e4, d=0.01, g1=1.0, g2=1.0, xdot0=0.01, T=50.0,
+        dt=1e-4, output_dt=1.0, energy=False, lyapunov_count=3,
+    )  # fmt: skip
+    assert int(ds.n_impacts) == 0
+    lam = ds.lyapunov.values
+    assert abs(lam[0]) < 0.1 and abs(lam[1]) < 0.1
+    assert lam[2] < -10.0  # the first beam mode: −d·ω₁²/2 = −18.5
+
+
+def benettin(case: dict, dt: float, periods: int, delta: float = 1e-9) -> float:
+    """The largest exponent from two trajectories of the kernel's own step (hht.advance),
+    the second δ away along the tangent code's first starting vector, pulled back to δ
+    every drive period, in the tangent code's norm (u, v/ω_ref, x, ẋ/ω_ref): the same
+    quantity as the tangent estimate, by finite differences."""
+    model = Model(**case, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0)
+    numerics = Numerics(M, dt, -0.01, 0, 0)
+    k, factors, base = prepare(model, numerics)
+    _, _, other = prepare(model, numerics)
+    steps = round(2 * math.pi / case["omega"] / dt)
+    c = 1.0 / reference_frequency(case.get("a2", 300.0))
+    record = Record(steps, np.empty((0, len(COLUMN))), np.empty((0, M + 1)), False)
+    none = no_tangents(M)
+
+    def difference(a, b):
+        return (b.u - a.u, b.v - a.v, b.a - a.a, b.x - a.x, b.xd - a.xd, b.xa - a.xa, b.fc - a.fc)
+
+    def norm(dz):
+        return math.sqrt(
+            np.sum(dz[0] ** 2) + c * c * np.sum(dz[1] ** 2) + dz[3] ** 2 + (c * dz[4]) ** 2
+        )
+
+    start = new_tangents(1, M, steps, 0, 300.0)  # unit length in the norm
+    other.u[:] += delta * start.beam[0, 0]
+    other.v[:] += delta * start.beam[0, 1]
+    other.a[:] += delta * start.beam[0, 2]
+    sl = delta * start.slider[0]
+    other = other._replace(x=other.x + sl[0], xd=other.xd + sl[1], xa=other.xa + sl[2], fc=sl[3])
+    total = 0.0
+    for _ in range(periods):
+        base, _, code1 = hht.advance(k, factors, base, steps, record, new_stats(), none)
+        other, _, code2 = hht.advance(k, factors, other, steps, record, new_stats(), none)
+        assert code1 == code2 == 0
+        dz = difference(base, other)
+        size = norm(dz)
+        total += math.log(size / delta)
+        scale = delta / size
+        other.u[:] = base.u + scale * dz[0]
+        other.v[:] = base.v + scale * dz[1]
+        other.a[:] = base.a + scale * dz[2]
+        other = other._replace(
+            x=base.x + scale * dz[3],
+            xd=base.xd + scale * dz[4],
+            xa=base.xa + scale * dz[5],
+            fc=base.fc + scale * dz[6],
+        )
+    return total / (periods * steps * dt)
+
+
+@pytest.mark.parametrize(
+    "name,case,sign",
+    [
+        # the paper's Figure 3 (lighter slider, elastic beam), stops at κ = 1e5: chaos
+        ("figure 3", dict(omega=10.0, E=0.2, m=1.0, kappa=1e5, d=0.0), 1),
+        # its Figure 7 (the same, viscous): a periodic orbit
+        ("figure 7", dict(omega=10.0, E=0.2, m=1.0, kappa=1e5, d=0.01), -1),
+    ],
+)
+def test_tangent_exponent_agrees_with_two_trajectories(warm_simulate, name, case, sign):
+    period = 2 * math.pi / case["omega"]
+    dt = period / round(period / 2e-5)
+    periods = 32
+    ds = sweep.simulate(
+        **case, T=periods * period, dt=dt, output_dt=period, energy=False, lyapunov_count=1
+    )
+    tangent = float(ds.lyapunov[0])
+    two_trajectories = benettin(case, dt, periods)
+    assert np.sign(tangent) == np.sign(two_trajectories) == sign, (tangent, two_trajectories)
+    assert tangent == pytest.approx(two_trajectories, rel=5e-3)  # 5e-4 and 8e-5 here
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"lyapunov_count": 80}, r"lyapunov_count must be an integer from 0 \(off\) to the "
+         r"state's dimension 3M \+ 4 = 79, got 80"),
+        ({"lyapunov_count": -1}, r"lyapunov_count must be an integer .* got -1"),
+        ({"lyapunov_count": True}, r"lyapunov_count must be an integer .* got True"),
+        ({"lyapunov_count": 1, "scheme": "staggered"},
+         r"lyapunov_count > 0 needs scheme = 'monolithic'"),
+    ],
+)  # fmt: skip
+def test_bad_lyapunov_count_is_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.simulate(T=1e-3, dt=1e-4, output_dt=1e-4, **kwargs)
+
+
+def test_zero_gaps_are_allowed_and_negative_ones_refused(warm_simulate):
+    ds = sweep.simulate(g1=0.0, g2=0.0, T=0.01, dt=1e-4, output_dt=1e-3)
+    assert ds.attrs["status"] == 0 and float(ds.contact_fraction) > 0.9  # a spring, always on
+    with pytest.raises(ValueError, match=r"g2 must be >= 0 \(0: a stop touching the tip"):
+        sweep.simulate(g2=-0.01)
