@@ -23,7 +23,9 @@ from kernels.containers import (
     FORCING_CONSISTENT,
     PARAM,
     SCHEME_STAGGERED,
+    Constants,
     Numerics,
+    Tangents,
     Window,
     new_stats,
     too_deep,
@@ -42,7 +44,17 @@ from kernels.layout import (
     set_lane_stats,
 )
 from kernels.reduce import point_model
-from kernels.window import N_STROBE_COMPONENTS, finish_point, point_steps, settled, total_steps
+from kernels.tangent import new_tangents, renormalise
+from kernels.window import (
+    N_STROBE_COMPONENTS,
+    finish_point,
+    lyapunov_exponents,
+    point_steps,
+    settled,
+    total_steps,
+)
+
+N_CONSTANTS = len(Constants._fields)
 
 
 class LanePool(NamedTuple):
@@ -66,10 +78,12 @@ class LanePool(NamedTuple):
     x_start: np.ndarray  # the slider at its window's start
     samples: np.ndarray  # (LANES, record_periods·S + 1, 3): tip, tip velocity, slider
     strobe: np.ndarray  # (LANES, transient_periods + 1, 3): a block's tip, velocity, gap
+    lyapunov_sums: np.ndarray  # (LANES, k): Σ log-norms of its tangent vectors (window)
+    v_scale: np.ndarray  # its tangent norm's velocity weight (kernels.tangent)
 
 
 @njit(nogil=True, cache=True)
-def new_pool(n_samples, block_periods):
+def new_pool(n_samples, block_periods, k):
     """An empty pool: no lane runs a point yet."""
 
     def counters():
@@ -94,6 +108,8 @@ def new_pool(n_samples, block_periods):
         np.zeros(LANES),
         np.zeros((LANES, n_samples + 1, 3)),
         np.zeros((LANES, block_periods + 1, N_STROBE_COMPONENTS)),
+        np.zeros((LANES, k)),
+        np.ones(LANES),
     )
 
 
@@ -106,9 +122,11 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
     A pool of LANES lanes: each takes the next line (longest first) and runs its points in
     order; when a point's window ends the lane is reduced (``window.finish_point``) and
     refilled, so lanes never wait for each other; only the last lines of a chunk leave lanes
-    idle. Arguments as ``reduce.run_chunk``. ``stop`` is a ``kernels.cancel`` flag, read
-    between blocks of steps: returns 1 if it stopped the chunk part-way (the outputs are
-    then incomplete), 0 when every point is done.
+    idle. With ``config.lyapunov_count`` = k, a point takes a group of 1 + k lanes (≤ LANES):
+    its own and one per tangent vector (``kernels.tangent``), renormalised at its period
+    boundaries. Arguments as ``reduce.run_chunk``. ``stop`` is a ``kernels.cancel`` flag,
+    read between blocks of steps: returns 1 if it stopped the chunk part-way (the outputs
+    are then incomplete), 0 when every point is done.
     """
     L = LANES
     M, S = config.M, config.samples_per_period
@@ -127,7 +145,11 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
         for at in range(lines.first[j], lines.first[j + 1]):
             line_lengths[j] += lengths[lines.order[at]]
     line_order = np.argsort(-line_lengths, kind="mergesort")
-    pool = new_pool(config.record_periods * S, config.transient_periods)
+    n_tangents = config.lyapunov_count
+    G = 1 + n_tangents  # lanes a point takes
+    tangents = n_tangents > 0
+    pool = new_pool(config.record_periods * S, config.transient_periods, n_tangents)
+    scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
     next_line = 0
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
     u_tip, v_tip = (N_HEADER + NODE.u) * L, (N_HEADER + NODE.v) * L
@@ -138,7 +160,8 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
         # or of the window; a lane that is done (or has never run) is reduced and takes the
         # next point of its line, or the next line
         busy = 0
-        for l in range(L):
+        for group in range(L // G):
+            l = group * G
             n = pool.n[l]
             done = False
             if pool.point[l] < 0:
@@ -159,6 +182,8 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
                         else:
                             _strobe_row(B, l, pool, j)
                         pool.written[l] = j + 1
+                        if tangents and (not pool.window[l] or j % S == 0):  # a period ends
+                            _renormalise(B, l, M, pool, scratch)
                 if n == pool.end[l]:
                     if _too_deep(B, l):
                         pool.code[l] = status.DEEP_PENETRATION  # this segment's verdict
@@ -176,21 +201,25 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
                     B, l, points, lines, line_order, next_line, config, starts, pool, out
                 )
                 busy += started
+                if started and tangents:
+                    _fill_tangents(B, l, n_tangents, M, pool, points[pool.point[l]])
         if busy == 0:
             return 0
 
         # steps every lane can take before it next needs the bookkeeping above: to its next
         # sample (every segment ends on one) or its next resync
         k = hht.PHASE_RESYNC
-        for l in range(L):
+        for group in range(L // G):
+            l = group * G
             if pool.point[l] >= 0:
                 k = min(k, pool.countdown[l], hht.PHASE_RESYNC - pool.n[l] % hht.PHASE_RESYNC)
-        for l in range(L):
+        for group in range(L // G):
+            l = group * G
             if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         for _ in range(k - 1):
-            step(B, M, staggered, f_lo)
-        last_step(B, M, staggered, f_lo, pool.n, k)
+            step(B, M, staggered, f_lo, tangents)
+        last_step(B, M, staggered, f_lo, pool.n, k, tangents)
         for l in range(L):
             pool.n[l] += k
 
@@ -207,6 +236,8 @@ def _finish_lane(B, l, points, config, pool, out):
     finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
     if pool.code[l] in (status.NONFINITE, status.STAGGERED_UNSTABLE):
         return
+    R = config.record_periods
+    lyapunov_exponents(out, p, pool.lyapunov_sums[l], R, pool.steps[l], pool.dt[l])
     for i in range(config.M):
         o = (N_HEADER + i * NV) * L + l
         out.final_beam[p, 0, i] = B[o + NODE.u * L]
@@ -302,6 +333,8 @@ def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool,
     set_lane(B, ROW.g_old, l, state.g_old)
     set_lane(B, ROW.p2_old, l, state.p2_old)
     set_lane(B, ROW.bad, l, 0.0)
+    set_lane(B, ROW.follow, l, float(l))
+    set_lane(B, ROW.tangent, l, 0.0)
     pool.point[l] = p
     pool.n[l] = 0
     pool.steps[l] = steps
@@ -314,6 +347,72 @@ def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool,
     else:
         _start_window(B, l, pool, config)
     return next_line, 1
+
+
+@njit(nogil=True, cache=True)
+def _fill_tangents(B, l, n_tangents, M, pool, point):
+    """Lanes l+1 … l+k: the tangent vectors of lane l's point, started as kernels.tangent
+    starts them: its constants with the drive removed (E = 0, old drive terms 0), its
+    factors, and as state the starting vectors."""
+    L = LANES
+    start = new_tangents(n_tangents, M, pool.steps[l], 0, point[PARAM.a2])
+    pool.lyapunov_sums[l, :] = 0.0
+    pool.v_scale[l] = start.v_scale
+    for j in range(n_tangents):
+        t = l + 1 + j
+        for row in range(FIRST_CONSTANT, FIRST_CONSTANT + N_CONSTANTS):
+            set_lane(B, row, t, lane(B, row, l))
+        set_lane(B, ROW.E, t, 0.0)
+        for i in range(M):
+            o = (N_HEADER + i * NV) * L
+            B[o + NODE.u * L + t] = start.beam[j, 0, i]
+            B[o + NODE.v * L + t] = start.beam[j, 1, i]
+            B[o + NODE.a * L + t] = start.beam[j, 2, i]
+            for c in (NODE.w, NODE.f0, NODE.f1, NODE.f2, NODE.f3, NODE.f4, NODE.fa, NODE.fb):
+                B[o + c * L + t] = B[o + c * L + l]
+        for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
+            set_lane(B, row, t, start.slider[j, c])
+        for row in (ROW.xprev, ROW.g_old, ROW.p2_old, ROW.bad):
+            set_lane(B, row, t, 0.0)
+        set_lane(B, ROW.cos, t, lane(B, ROW.cos, l))
+        set_lane(B, ROW.sin, t, lane(B, ROW.sin, l))
+        set_lane(B, ROW.follow, t, float(l))
+        set_lane(B, ROW.tangent, t, 1.0)
+        set_lane_stats(B, t, new_stats())
+        pool.n[t] = 0
+
+
+@njit(nogil=True, cache=True)
+def _renormalise(B, l, M, pool, scratch):
+    """Lane l's tangent vectors (lanes l+1 … l+k) through kernels.tangent.renormalise, as
+    the single-run kernel renormalises its own; counted in the window only."""
+    L = LANES
+    beam, slider, norms = scratch
+    k = beam.shape[0]
+    for j in range(k):
+        t = l + 1 + j
+        for i in range(M):
+            o = (N_HEADER + i * NV) * L + t
+            beam[j, 0, i] = B[o + NODE.u * L]
+            beam[j, 1, i] = B[o + NODE.v * L]
+            beam[j, 2, i] = B[o + NODE.a * L]
+        for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
+            slider[j, c] = lane(B, row, t)
+    flag = np.full(1, pool.window[l], dtype=np.int64)
+    t_all = Tangents(
+        beam, slider, 1, np.ones(1, dtype=np.int64), pool.lyapunov_sums[l], flag,
+        np.empty((0, k)), np.zeros(1, dtype=np.int64), pool.v_scale[l],
+    )  # fmt: skip
+    renormalise(t_all, norms)
+    for j in range(k):
+        t = l + 1 + j
+        for i in range(M):
+            o = (N_HEADER + i * NV) * L + t
+            B[o + NODE.u * L] = beam[j, 0, i]
+            B[o + NODE.v * L] = beam[j, 1, i]
+            B[o + NODE.a * L] = beam[j, 2, i]
+        for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
+            set_lane(B, row, t, slider[j, c])
 
 
 @njit(nogil=True, cache=True)

@@ -96,19 +96,39 @@ def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def step(B, M, staggered, f_lo):
+def step(B, M, staggered, f_lo, tangents):
     """One HHT step of every lane (hht.advance, operation for operation): the drive phase
-    advanced by its rotation, then :func:`_rest_of_step`."""
+    advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: some lanes carry
+    tangent vectors of others (:func:`_tangent_contacts`)."""
     cs, sn = rotate_phase(
         _row(B, ROW.cos), _row(B, ROW.sin), _row(B, ROW.cos_dt), _row(B, ROW.sin_dt)
     )
     _set_row(B, ROW.cos, cs)
     _set_row(B, ROW.sin, sn)
-    _rest_of_step(B, M, staggered, f_lo, cs, sn)
+    _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents)
+
+
+@njit(nogil=True, cache=True)
+def _tangent_contacts(B):
+    """On tangent lanes, the contact of hht.tangent_step: the derivative on the branch its
+    base lane's contact took this step (``p`` and ``gap``, ``fc_new`` rows of every lane)."""
+    for l in range(LANES):
+        if lane(B, ROW.tangent, l) != 0.0:
+            base = int(lane(B, ROW.follow, l))
+            ds, dfc = hht.tangent_contact(
+                lane(B, ROW.p, base),
+                lane(B, ROW.p, l),
+                lane(B, ROW.q, l),
+                lane(B, ROW.inv_q_kappa, l),
+                lane(B, ROW.g1, l),
+                lane(B, ROW.g2, l),
+            )
+            set_lane(B, ROW.gap, l, ds)
+            set_lane(B, ROW.fc_new, l, dfc)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def last_step(B, M, staggered, f_lo, n_lane, steps):
+def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
     """:func:`step` as the last of a block of ``steps`` (batch.run_chunk_batched): the lanes
     whose count ``n_lane`` + ``steps`` reaches a multiple of PHASE_RESYNC take the exact
     drive phase instead of the rotation (no other step of a block can). A function of its
@@ -124,11 +144,11 @@ def last_step(B, M, staggered, f_lo, n_lane, steps):
             c, s = hht.exact_phase(lane(B, ROW.omega, l), n, lane(B, ROW.dt, l))
             set_lane(B, ROW.cos, l, c)
             set_lane(B, ROW.sin, l, s)
-    _rest_of_step(B, M, staggered, f_lo, _row(B, ROW.cos), _row(B, ROW.sin))
+    _rest_of_step(B, M, staggered, f_lo, _row(B, ROW.cos), _row(B, ROW.sin), tangents)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def _rest_of_step(B, M, staggered, f_lo, cs, sn):
+def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too)."""
     L = LANES
     S_ = NV * L
@@ -222,6 +242,12 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn):
     s, fc_new = contact(
         p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
     )
+    if tangents:  # tangent lanes take their base lane's branch (hht.tangent_step)
+        _set_row(B, ROW.p, p)
+        _set_row(B, ROW.gap, s)
+        _set_row(B, ROW.fc_new, fc_new)
+        _tangent_contacts(B)
+        s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))
     _set_row(B, ROW.fc_new, fc_new)  # through memory, as the ones above
 

@@ -222,6 +222,7 @@ class ChunkConfig(NamedTuple):
     max_resolution: float  # > 0: cap Δt_p·√(κ(2/h + 1/m)) at it
     steady_tol: float  # the stroboscopic state repeats within this, relative (window.settled)
     max_transient_periods: int  # the transient grows in blocks of transient_periods up to this
+    lyapunov_count: int  # tangent vectors per point (kernels.tangent); 0: none
 
 
 class Lines(NamedTuple):
@@ -263,6 +264,7 @@ class ChunkOutputs(NamedTuple):
     steady: np.ndarray  # (n,) int8: 1 if the window began on a repeating stroboscopic state
     final_beam: np.ndarray  # (n, 3, M) u, v, a at the window's end (drive phase 0)
     final_slider: np.ndarray  # (n, 4) x, ẋ, ẍ, fc there
+    lyapunov: np.ndarray  # (n, lyapunov_count) the largest exponents over the window, 1/time
 
 
 class Window(NamedTuple):

@@ -29,8 +29,10 @@ LANES = lanes.WIDTH  # 8: one AVX-512 vector of float64; a block's state (~23 Ki
 # is the pool's; a sweep keeps no energy account)
 LANE_STATE = ("x", "xd", "xa", "fc", "xprev", "cos", "sin", "g_old", "p2_old")
 # beside the state: 1.0 once the lane's state has left float64 (status NONFINITE), and
-# the new contact force, handed from the contact solve to the slider through memory
-LANE_EXTRA = ("bad", "fc_new")
+# the new contact force, handed from the contact solve to the slider through memory; for
+# tangent lanes (kernels.tangent), the gap predictor p and gap of every lane, the lane whose
+# branch a tangent lane follows and 1.0 on a tangent lane
+LANE_EXTRA = ("bad", "fc_new", "p", "gap", "follow", "tangent")
 HEADER = (*Constants._fields, *LANE_STATE, *LANE_EXTRA, *Stats._fields)
 Rows = NamedTuple("Rows", [(name, int) for name in HEADER])
 ROW = Rows(*range(len(HEADER)))

@@ -15,8 +15,14 @@ from numba import njit
 from kernels import cancel, hht, status
 from kernels.constants import prepare, restart
 from kernels.containers import COLUMN, PARAM, Model, Numerics, Record, Window, new_stats
-from kernels.tangent import no_tangents
-from kernels.window import N_STROBE_COMPONENTS, finish_point, point_steps, settled
+from kernels.tangent import new_tangents
+from kernels.window import (
+    N_STROBE_COMPONENTS,
+    finish_point,
+    lyapunov_exponents,
+    point_steps,
+    settled,
+)
 
 
 @njit(nogil=True, cache=True)
@@ -62,7 +68,6 @@ def run_chunk(points, config, lines, starts, out, stop):
     no_row = np.empty(0)
     scratch = (np.empty(M), np.empty(M))
     carried = (np.empty(M), np.empty(M), np.empty(M))
-    none = no_tangents(M)
     for j in range(lines.first.shape[0] - 1):
         have = False  # a carried state from the line's previous point
         cx = cxd = cxa = cfc = 0.0
@@ -81,6 +86,7 @@ def run_chunk(points, config, lines, starts, out, stop):
                 g = starts.index[p]
                 beam, sl = starts.beam[g], starts.slider[g]
                 state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
+            tangents = new_tangents(config.lyapunov_count, M, steps, 0, point[PARAM.a2])
             code = status.OK
             used = 0
             steady = 0
@@ -89,7 +95,9 @@ def run_chunk(points, config, lines, starts, out, stop):
                 strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
                 strobe[0, 2] = state.u[0] - state.x
                 block = Record(steps, block_rows[:nb], no_snaps, False)
-                state, st, c = hht.advance(k, factors, state, nb * steps, block, new_stats(), none)
+                state, st, c = hht.advance(
+                    k, factors, state, nb * steps, block, new_stats(), tangents
+                )
                 if c != status.OK:
                     code = c
                     if c in (status.NONFINITE, status.STAGGERED_UNSTABLE):
@@ -110,8 +118,9 @@ def run_chunk(points, config, lines, starts, out, stop):
             fatal = code in (status.NONFINITE, status.STAGGERED_UNSTABLE)
             if not fatal:
                 window = Record(steps // S, rows, no_snaps, False)
+                tangents.counting[0] = 1  # the exponents are the window's
                 state, stats, code2 = hht.advance(
-                    k, factors, state, n_samples * (steps // S), window, stats, none
+                    k, factors, state, n_samples * (steps // S), window, stats, tangents
                 )
                 if code2 != status.OK:
                     code = code2
@@ -124,6 +133,7 @@ def run_chunk(points, config, lines, starts, out, stop):
             have = code not in (status.NONFINITE, status.STAGGERED_UNSTABLE)
             if have:
                 write_final(out, p, state)
+                lyapunov_exponents(out, p, tangents.sums, R, steps, dtp)
                 carried[0][:] = state.u
                 carried[1][:] = state.v
                 carried[2][:] = state.a

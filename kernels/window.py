@@ -85,6 +85,14 @@ def settled(strobe, n_rows, omega, tip_range, period_max, tol):
 
 
 @njit(nogil=True, cache=True)
+def lyapunov_exponents(out, p, sums, record_periods, steps, dt):
+    """Row p of the exponents: the log-norm sums over the window, per unit time."""
+    duration = record_periods * steps * dt
+    for j in range(sums.shape[0]):
+        out.lyapunov[p, j] = sums[j] / duration
+
+
+@njit(nogil=True, cache=True)
 def finish_point(p, point, config, window, stats, samples, out):
     """Reduce one point's recorded window into row ``p`` of ``out`` (``ChunkOutputs``).
 
@@ -124,6 +132,7 @@ def finish_point(p, point, config, window, stats, samples, out):
         out.periods[p] = -1
         out.final_beam[p, :, :] = np.nan
         out.final_slider[p, :] = np.nan
+        out.lyapunov[p, :] = np.nan
         return
     duration = R * 2.0 * math.pi / omega
     n_steps = stats.steps
@@ -162,7 +171,9 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.periods[p] = period if window.steady else 0
 
 
-def chunk_outputs(n: int, record_periods: int, samples_per_period: int, M: int) -> ChunkOutputs:
+def chunk_outputs(
+    n: int, record_periods: int, samples_per_period: int, M: int, lyapunov_count: int = 0
+) -> ChunkOutputs:
     """The ``ChunkOutputs`` for n points, to be filled by a chunk kernel."""
     scalars = [np.empty(n) for _ in range(ChunkOutputs._fields.index("tips"))]  # per point
     return ChunkOutputs(
@@ -175,6 +186,7 @@ def chunk_outputs(n: int, record_periods: int, samples_per_period: int, M: int) 
         steady=np.empty(n, dtype=np.int8),
         final_beam=np.empty((n, 3, M)),
         final_slider=np.empty((n, 4)),
+        lyapunov=np.empty((n, lyapunov_count)),
     )
 
 

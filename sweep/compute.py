@@ -11,6 +11,8 @@ import numpy as np
 from kernels import cancel, window
 from kernels.batch import run_chunk_batched
 from kernels.containers import PARAM, ChunkConfig, ChunkOutputs, Lines, Starts
+from kernels.layout import LANES
+from kernels.reduce import run_chunk
 from sweep import params
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
@@ -45,6 +47,7 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
         max_resolution=nm["max_contact_resolution"],
         steady_tol=nm["steady_tol"],
         max_transient_periods=nm["max_transient_periods"],
+        lyapunov_count=nm["lyapunov_count"],
     )
 
 
@@ -74,13 +77,15 @@ def compute_points(
     nm = spec.numerics
     R, S, M = nm["record_periods"], nm["samples_per_period"], nm["M"]
     n = points.shape[0]
-    out = window.chunk_outputs(n, R, S, M)
+    out = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
     flag = cancel.new_flag() if stop is None else stop
     if lines is None:
         lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
     starts = no_starts(n, M) if starts is None else starts
     rows = np.ascontiguousarray(points, dtype=float)
-    if run_chunk_batched(rows, chunk_config(spec), lines, starts, out, flag):
+    # a point with k tangent vectors takes 1 + k lanes; beyond a block, the reference kernel
+    kernel = run_chunk_batched if 1 + nm["lyapunov_count"] <= LANES else run_chunk
+    if kernel(rows, chunk_config(spec), lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     result = {name: getattr(out, name) for name in PER_POINT}
     spectral = spectral_reductions(out.tips, nm)
@@ -99,6 +104,8 @@ def compute_points(
     for name, j in (("final_x", 0), ("final_xdot", 1), ("final_xddot", 2)):
         result[name] = out.final_slider[:, j].copy()
     result["final_contact_force"] = out.final_slider[:, 3].copy()
+    if nm["lyapunov_count"]:
+        result["lyapunov"] = out.lyapunov
     return result
 
 

@@ -55,6 +55,9 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "max_contact_resolution": 0.0,  # > 0: cap Δt_p so Δt_p·√(κ(2/h + 1/m)) ≤ it; 0: off
     "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
     "max_transient_periods": None,  # the transient grows up to this; None: 10 × transient
+    # largest Lyapunov exponents per point (tangent vectors); 0: off; None: 1 (0 for the
+    # staggered scheme, which has no tangent map here)
+    "lyapunov_count": None,
 }
 _INT_NUMERICS = {
     "transient_periods": 0,
@@ -298,6 +301,11 @@ def _check_numerics(numerics: dict) -> dict:
             f"to it), got {cap!r}"
         )
     out["max_transient_periods"] = int(cap)
+    count = out["lyapunov_count"]
+    if count is None:
+        count = 1 if out["scheme"] == "monolithic" else 0
+    count = params.check_lyapunov_count(count, out["M"], out["scheme"])
+    out["lyapunov_count"] = count
     if 2 * out["max_order"] > out["samples_per_period"]:
         raise ValueError(
             f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "

@@ -100,10 +100,11 @@ class SweepEstimate:
     point_steps: float  # time steps summed over the grid
     longest_steps: float  # time steps of the longest point
     M: int
+    lanes: int = 1  # kernel lanes a point takes: its own and one per tangent vector
 
     @property
     def seconds(self) -> float:
-        return self.point_steps * (self.M / 25.0) / POINT_STEPS_PER_SECOND
+        return self.lanes * self.point_steps * (self.M / 25.0) / POINT_STEPS_PER_SECOND
 
     def describe(self) -> str:
         return (
@@ -112,7 +113,9 @@ class SweepEstimate:
             f"up to {format_number(self.point_steps)} point-steps ≈ "
             f"{format_seconds(self.seconds)} on one core at "
             f"{format_number(POINT_STEPS_PER_SECOND)} point-steps/s (every transient at "
-            f"max_transient_periods), longest point {format_number(self.longest_steps)} steps"
+            f"max_transient_periods"
+            + (f", {self.lanes} lanes a point with the tangent vectors" if self.lanes > 1 else "")
+            + f"), longest point {format_number(self.longest_steps)} steps"
         )
 
 
@@ -139,6 +142,7 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         point_steps=point_steps,
         longest_steps=float(steps.max()),
         M=numerics["M"],
+        lanes=1 + numerics["lyapunov_count"],
     )
 
 

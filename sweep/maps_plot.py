@@ -18,7 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm  # noqa: E402
+from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, TwoSlopeNorm  # noqa: E402
 
 from kernels import status as status_codes  # noqa: E402
 
@@ -250,6 +250,40 @@ def period_map(ds, y=None, sel=None, path=None):
     )
 
 
+def _centred_norm(values: np.ndarray) -> TwoSlopeNorm:
+    """A diverging scale centred on 0 (chaos red, contraction blue), whatever the signs."""
+    finite = values[np.isfinite(values)]
+    low = min(float(finite.min()) if finite.size else -1.0, -1e-12)
+    high = max(float(finite.max()) if finite.size else 1.0, 1e-12)
+    return TwoSlopeNorm(vcenter=0.0, vmin=low, vmax=high)
+
+
+def _leading_exponent(ds: xr.Dataset) -> xr.Dataset:
+    if "lyapunov" not in ds:
+        raise ValueError(
+            "this sweep has no Lyapunov exponents (it ran with lyapunov_count = 0); rerun it "
+            "with numerics lyapunov_count >= 1"
+        )
+    return ds.assign(leading_lyapunov=ds.lyapunov.isel(exponent=0, drop=True))
+
+
+def lyapunov_map(ds, y=None, sel=None, path=None):
+    """The leading Lyapunov exponent over ω against another axis, on a diverging scale
+    centred on 0: > 0 (red) is chaos, < 0 (blue) an attracting orbit."""
+    ds = _leading_exponent(select(ds, sel))
+    return _map(
+        ds,
+        "leading_lyapunov",
+        y,
+        None,
+        path,
+        norm=_centred_norm(ds.leading_lyapunov.values),
+        cmap="RdBu_r",
+        label="leading Lyapunov exponent [1/time]",
+        title="Lyapunov map: leading exponent (> 0: chaos)",
+    )
+
+
 def noise_map(ds, y=None, sel=None, path=None):
     return _map(
         ds,
@@ -338,11 +372,17 @@ def orbit_diagram(ds, sel=None, path=None):
     panels = list(_panels(ds, ("omega",)))
     fig, axes = _figure(len(panels))
     omega = ds["omega"].values
+    coloured = "lyapunov" in ds
+    norm = _centred_norm(ds.lyapunov.isel(exponent=0).values) if coloured else None
     for ax, (text, sub) in zip(axes, panels, strict=False):
         strobe = sub["strobe_tip"].transpose("omega", "strobe").values
         om = np.repeat(omega, strobe.shape[1])
-        ax.plot(om, strobe.ravel(), ",", color="k", alpha=0.7)
-        ax.plot(om, strobe.ravel(), ".", color="k", ms=1.2, alpha=0.5)
+        if coloured:  # each dot coloured by its point's leading exponent
+            lam = np.repeat(sub["lyapunov"].isel(exponent=0).values, strobe.shape[1])
+            dots = ax.scatter(om, strobe.ravel(), c=lam, s=2, cmap="RdBu_r", norm=norm)
+            fig.colorbar(dots, ax=ax, label="leading Lyapunov exponent [1/time]")
+        else:
+            ax.plot(om, strobe.ravel(), ".", color="k", ms=1.2, alpha=0.5)
         ax.set(xlabel=_label("omega"), ylabel="tip u(0, t_start + nT) [1]", title=text)
     fig.suptitle(title_of(ds, "orbit diagram: stroboscopic tip samples"), fontsize=10)
     return _save(fig, path)
@@ -430,6 +470,7 @@ PLOTS = {
     "orbit": orbit_diagram,
     "period": period_map,
     "noise": noise_map,
+    "lyapunov": lyapunov_map,
     "impacts": impacts_map,
     "status": status_map,
     "response": response_curves,
@@ -449,6 +490,8 @@ def default_figures(
     store = Path(store)
     out_dir = Path(out_dir) if out_dir is not None else store.parent
     written = []
+    if "lyapunov" in ds and "lyapunov" not in kinds:
+        kinds = (*kinds, "lyapunov")  # chaos or not, beside the resonance and spectral maps
     if "direction" in ds.dims and "response" not in kinds:
         kinds = (*kinds, "response")  # a continuation: its up/down curves
     for kind in kinds:

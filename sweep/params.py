@@ -123,3 +123,20 @@ def validate_model(values: dict) -> dict:
     out = {name: check_real(name, values[name]) for name in MODEL_NAMES}
     check_initial_tip(out["x0"], out["g1"], out["g2"], out["u0"])
     return out
+
+
+def check_lyapunov_count(value: object, M: int, scheme: str) -> int:
+    """k tangent vectors: an integer from 0 to the state's dimension 3M + 4 (NOTES §9),
+    monolithic scheme only (the staggered slider step has no tangent map here)."""
+    dimension = 3 * M + 4
+    if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= dimension:
+        raise ValueError(
+            f"lyapunov_count must be an integer from 0 (off) to the state's dimension 3M + 4 = "
+            f"{dimension}, got {value!r}"
+        )
+    if value and scheme != "monolithic":
+        raise ValueError(
+            "lyapunov_count > 0 needs scheme = 'monolithic' (the tangent map of NOTES §9), "
+            f"got scheme = {scheme!r}"
+        )
+    return int(value)

@@ -35,7 +35,7 @@ import numpy as np
 
 from sweep.grid import SweepSpec
 from sweep.io import atomic_path, lock_of
-from sweep.variables import MAP_VARIABLES, extra_size
+from sweep.variables import extra_size, map_variables
 
 log = logging.getLogger("sweep")
 
@@ -300,7 +300,7 @@ class ChunkStore:
         if span is None or span.tolist() != [i, lo, hi]:
             got = None if span is None else span.tolist()
             raise ValueError(f"holds points {got}, chunk {i} is points {lo}-{hi - 1}")
-        for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
+        for name, (extra, dtype, _, _) in map_variables(self.spec.numerics).items():
             shape = (hi - lo, *(extra_size(self.spec.numerics, e) for e in extra))
             value = arrays.get(name)
             if value is None or value.shape != shape or value.dtype != np.dtype(dtype):

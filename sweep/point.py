@@ -150,7 +150,7 @@ def point(store: str | Path, direction: str | None = None, **at: float) -> xr.Da
         output_dt=(steps // S) * dt,
         initial_state=start,
     )
-    for name in SUMMARIES:
+    for name in (n for n in SUMMARIES if n in summaries):
         extra, _, units, long_name = MAP_VARIABLES[name]
         da = xr.DataArray(summaries[name][0], dims=extra)
         run[name] = with_attrs(da, units, long_name)
@@ -158,6 +158,8 @@ def point(store: str | Path, direction: str | None = None, **at: float) -> xr.Da
         order=np.arange(run.sizes["order"]) / R,
         strobe=np.arange(-run.sizes["strobe"], 0),
     )
+    if "exponent" in run.dims:
+        run = run.assign_coords(exponent=np.arange(1, run.sizes["exponent"] + 1))
     run.attrs.update(
         source=str(store),
         spec_hash=spec.hash,

@@ -6,7 +6,6 @@ import signal
 import threading
 import warnings
 from contextlib import contextmanager
-from numbers import Integral
 
 import numpy as np
 import xarray as xr
@@ -104,23 +103,6 @@ def advance_in_slices(k, factors, state, n_steps, record, stats, tangents):
         if code in status.FATAL:
             break
     return state, stats, code
-
-
-def check_lyapunov_count(value: object, M: int, scheme: str) -> int:
-    """k tangent vectors: an integer from 0 to the state's dimension 3M + 4 (NOTES §9),
-    monolithic scheme only (the staggered slider step has no tangent map here)."""
-    dimension = 3 * M + 4
-    if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= dimension:
-        raise ValueError(
-            f"lyapunov_count must be an integer from 0 (off) to the state's dimension 3M + 4 = "
-            f"{dimension}, got {value!r}"
-        )
-    if value and scheme != "monolithic":
-        raise ValueError(
-            "lyapunov_count > 0 needs scheme = 'monolithic' (the tangent map of NOTES §9), "
-            f"got scheme = {scheme!r}"
-        )
-    return int(value)
 
 
 def lyapunov_variables(tangents, t0: float, interval: float) -> dict:
@@ -224,7 +206,7 @@ def simulate(
     if n_steps % record_every:
         raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
     n_rec = n_steps // record_every
-    n_tangents = check_lyapunov_count(lyapunov_count, M, scheme)
+    n_tangents = params.check_lyapunov_count(lyapunov_count, M, scheme)
     renorm_every = max(1, round(2 * np.pi / model["omega"] / dt))
     start = None
     if initial_state is not None:

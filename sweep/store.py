@@ -18,9 +18,9 @@ from sweep.grid import SweepSpec
 from sweep.reductions import resonance_peak_count
 from sweep.variables import (
     MAP_COORDINATES,
-    MAP_VARIABLES,
     RESONANCE_VARIABLES,
     extra_size,
+    map_variables,
 )
 
 # HDF5 refuses chunks over 4 GiB and reads best around a MiB: the ω-extent of a variable's
@@ -32,7 +32,7 @@ def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     """Results for points whose task raised: NaN numbers, status TASK_FAILED."""
     n = stop - start
     out = {}
-    for name, (extra, dtype, _, _) in MAP_VARIABLES.items():
+    for name, (extra, dtype, _, _) in map_variables(spec.numerics).items():
         shape = (n, *(extra_size(spec.numerics, e) for e in extra))
         out[name] = np.full(shape, np.nan) if dtype == "f8" else np.full(shape, -1, dtype=dtype)
     out["status"] = np.full(n, status.TASK_FAILED, dtype=np.int8)
@@ -85,8 +85,10 @@ class MapsWriter:
         nc, nm = self.nc, spec.numerics
         dims = spec.dims
         sizes = dict(zip(dims, spec.shape, strict=True))
-        for extra in ("order", "strobe", "node"):
+        for extra in ("order", "strobe", "node", "exponent"):
             sizes[extra] = extra_size(nm, extra)
+        if sizes["exponent"] == 0:
+            del sizes["exponent"]  # a dimension of 0 would be netCDF's unlimited one
         sizes["peak"] = self.n_peaks = resonance_peak_count(spec.size("omega"))
         for dim, size in sizes.items():
             nc.createDimension(dim, size)
@@ -96,6 +98,8 @@ class MapsWriter:
         coords["order"] = np.arange(sizes["order"]) / nm["record_periods"]
         coords["strobe"] = np.arange(-sizes["strobe"], 0)
         coords["node"] = np.arange(sizes["node"]) / nm["M"]
+        if "exponent" in sizes:
+            coords["exponent"] = np.arange(1, sizes["exponent"] + 1)
         coords["peak"] = np.arange(sizes["peak"])
         for name, values in coords.items():
             if values.dtype == object:
@@ -115,7 +119,7 @@ class MapsWriter:
         # each point's rows arrive in exec_dims order; the file is in dims order
         self.to_file = [spec.exec_dims.index(d) for d in dims]
         self.variables = {}
-        for name, (extra, dtype, units, long_name) in MAP_VARIABLES.items():
+        for name, (extra, dtype, units, long_name) in map_variables(nm).items():
             extra_sizes = tuple(sizes[e] for e in extra)
             extra_bytes = np.dtype(dtype).itemsize * int(np.prod(extra_sizes, dtype=float))
             chunks = (omega_chunk(sizes["omega"], extra_bytes), *(1 for _ in dims[1:]))

@@ -202,7 +202,28 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "final_xdot": ((), "f8", "1", "slider velocity x' at the window's end"),
     "final_xddot": ((), "f8", "1", "slider acceleration x'' of the HHT state at the window's end"),
     "final_contact_force": ((), "f8", "1", "contact force fc at the window's end"),
+    "lyapunov": (
+        ("exponent",),
+        "f8",
+        "1/time",
+        "largest Lyapunov exponents of the HHT map over the window, per unit time (exact "
+        "tangent map, NOTES §9); > 0: chaos",
+    ),
 }
+# variables a sweep writes only when its numerics ask for them
+OPTIONAL_VARIABLES = {"lyapunov": lambda nm: nm["lyapunov_count"] > 0}
+
+
+def map_variables(numerics: dict) -> dict:
+    """The map variables a sweep with these numerics writes (MAP_VARIABLES, less those of
+    OPTIONAL_VARIABLES it does not ask for)."""
+    return {
+        name: spec
+        for name, spec in MAP_VARIABLES.items()
+        if name not in OPTIONAL_VARIABLES or OPTIONAL_VARIABLES[name](numerics)
+    }
+
+
 FINAL_VARIABLES = (
     "final_u",
     "final_v",
@@ -218,6 +239,7 @@ EXTRA_DIM_SIZES = {
     "order": lambda nm: nm["max_order"] * nm["record_periods"] + 1,  # FFT bins kept
     "strobe": lambda nm: nm["strobe_count"],
     "node": lambda nm: nm["M"],  # the beam's unknowns u_0 … u_{M−1}
+    "exponent": lambda nm: nm["lyapunov_count"],
 }
 
 
@@ -229,7 +251,7 @@ def extra_size(numerics: dict, dim: str) -> int:
 def map_bytes_per_point(numerics: dict) -> int:
     """Bytes one grid point takes in the map variables, uncompressed."""
     total = 0
-    for extra, dtype, _, _ in MAP_VARIABLES.values():
+    for extra, dtype, _, _ in map_variables(numerics).values():
         count = 1
         for dim in extra:
             count *= extra_size(numerics, dim)
@@ -252,6 +274,7 @@ MAP_COORDINATES: dict[str, tuple[str, str]] = {
     "v0": ("1", "initial tip velocity v0 (beam in its first discrete mode shape)"),
     "direction": ("1", "continuation direction along its axis: up (ascending) or down"),
     "node": ("1", "beam node position y_i = i/M (0 = free end)"),
+    "exponent": ("1", "Lyapunov exponent, by decreasing value"),
     "order": ("1", "frequency / omega (harmonic order)"),
     "strobe": ("1", "stroboscopic sample, counted back from the last (-1 = last)"),
     "peak": ("1", "resonance peak, by decreasing tip amplitude"),

@@ -45,9 +45,10 @@ def run(
     starts=None,
     max_transient=None,
     steady_tol=1e-6,
+    lyapunov=0,
 ):
     n = len(points)
-    out = window.chunk_outputs(n, record, S, M)
+    out = window.chunk_outputs(n, record, S, M, lyapunov)
     config = ChunkConfig(
         M=M,
         scheme=scheme,
@@ -62,6 +63,7 @@ def run(
         max_resolution=0.0,
         steady_tol=steady_tol,
         max_transient_periods=3 * transient if max_transient is None else max_transient,
+        lyapunov_count=lyapunov,
     )
     lines = singles(n) if lines is None else lines
     starts = no_starts(n) if starts is None else starts
@@ -129,3 +131,16 @@ def test_lanes_are_independent():
     together = run(run_chunk_batched, points)
     for x, y in zip(alone, together, strict=True):
         np.testing.assert_array_equal(x[0], y[0])
+
+
+@pytest.mark.parametrize("k", [1, 3])
+def test_tangent_lanes_are_bitwise_the_single_run_tangents(k):
+    """k tangent vectors per point on lanes of their own: the exponents, and every other
+    output, bitwise those of the single-run kernel."""
+    points = mixed_points(7, seed=5)
+    batched = run(run_chunk_batched, points, lyapunov=k, transient=3, record=4)
+    assert_same(batched, run(reduce.run_chunk, points, lyapunov=k, transient=3, record=4))
+    assert batched.lyapunov.shape == (7, k) and np.isfinite(batched.lyapunov).all()
+    # the tangents do not change the points' own results
+    plain = run(run_chunk_batched, points, transient=3, record=4)
+    np.testing.assert_array_equal(plain.tip_amplitude, batched.tip_amplitude)

@@ -161,3 +161,31 @@ def test_zero_gaps_are_allowed_and_negative_ones_refused(warm_simulate):
     assert ds.attrs["status"] == 0 and float(ds.contact_fraction) > 0.9  # a spring, always on
     with pytest.raises(ValueError, match=r"g2 must be >= 0 \(0: a stop touching the tip"):
         sweep.simulate(g2=-0.01)
+
+
+def test_sweep_exponents_are_the_window_of_a_plain_run(tmp_path, warm_simulate):
+    """The sweep's exponent of a point is the growth its tangent vector has over the
+    recorded window; simulate's running estimate of the same run gives it back."""
+    grid = {"omega": [10.0], "d": [0.0, 0.01]}
+    fixed = {"E": 0.2, "m": 1.0, "kappa": 1e5}
+    numerics = {
+        "dt": 2e-5,
+        "transient_periods": 8,
+        "record_periods": 24,
+        "max_transient_periods": 8,
+    }
+    ds = sweep.run(grid, fixed, numerics, store=tmp_path / "l.nc", progress=False)
+    assert ds.lyapunov.dims == ("omega", "m", "kappa", "d", "exponent")
+    lam = ds.lyapunov.squeeze(("omega", "m", "kappa")).values[:, 0]
+    assert lam[0] > 5.0 and lam[1] < 0.0  # figure 3's chaos, figure 7's periodic orbit
+    for j, d in enumerate((0.0, 0.01)):
+        dt = float(ds.time_step.squeeze(("omega", "m", "kappa"))[j])
+        period = 2 * math.pi / 10.0
+        steps = round(period / dt)
+        run = sweep.simulate(
+            omega=10.0, **fixed, d=d, T=32 * steps * dt, dt=dt, output_dt=steps * dt,
+            energy=False, lyapunov_count=1,
+        )  # fmt: skip
+        sums = run.lyapunov_running.values[:, 0] * run.lyapunov_time.values  # log growth
+        window = (sums[31] - sums[7]) / (24 * steps * dt)
+        assert lam[j] == pytest.approx(window, rel=1e-9)

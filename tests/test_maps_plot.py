@@ -31,6 +31,7 @@ def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
         "resonance": "m [1]",
         "period": "m [1]",
         "noise": "m [1]",
+        "lyapunov": "m [1]",
         "impacts": "m [1]",
         "status": "m [1]",
         "spectral": "frequency / ω [1]",

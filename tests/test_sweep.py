@@ -62,6 +62,7 @@ def test_dataset_is_complete_and_cf(reference):
         "order": 33,
         "strobe": 5,
         "node": 25,
+        "exponent": 1,
         "peak": 1,
     }
     for name, var in ds.variables.items():
