@@ -26,6 +26,9 @@ def pytest_terminal_summary(terminalreporter):
         ("kernel at equal accuracy", "solve_ivp Radau (analytic Jacobian)"),
         ("default sweep, 2 workers", "default sweep, 1 worker (points"),
         ("default sweep, 1 worker (point-steps", "batched kernel, default grid"),
+        # the cost of one Lyapunov exponent: (time with) / (time without) per point-step
+        ("batched kernel, default grid", "batched kernel + 1 Lyapunov exponent"),
+        ("continuation sweep, 2 workers", "continuation sweep, 1 worker"),
     ]
     for a, b in pairs:
         hits_a = [k for k in RESULTS if k.startswith(a)]

@@ -24,7 +24,9 @@ from sweep.grid import make_spec
 def chunk_args(points, spec):
     nm = spec.numerics
     n = len(points)
-    out = window.chunk_outputs(n, nm["record_periods"], nm["samples_per_period"], nm["M"])
+    out = window.chunk_outputs(
+        n, nm["record_periods"], nm["samples_per_period"], nm["M"], nm["lyapunov_count"]
+    )
     lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
     return points, chunk_config(spec), lines, no_starts(n, nm["M"]), out, cancel.new_flag()
 
@@ -43,12 +45,21 @@ def sweep_points(benchmark_disabled):
     """The default grid's points in the sweep's chunks of 64 (ω fastest), and its spec, with
     the transient at its nominal length (max_transient_periods = transient_periods): the
     kernels' throughput on the work an ordinary sweep had before steady-state detection."""
-    fixed_length = {"max_transient_periods": DEFAULT_NUMERICS["transient_periods"]}
+    fixed_length = {
+        "max_transient_periods": DEFAULT_NUMERICS["transient_periods"],
+        "lyapunov_count": 0,  # the kernels alone (their tangent lanes: test_lyapunov_cost)
+    }
     spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**DEFAULT_NUMERICS, **fixed_length})
     pts = spec.points(0, spec.n_points)
     if benchmark_disabled:
         pts = pts[:: len(pts) // 16]
-        quick = dict(transient_periods=1, record_periods=2, period_max=1, max_transient_periods=1)
+        quick = dict(
+            transient_periods=1,
+            record_periods=2,
+            period_max=1,
+            max_transient_periods=1,
+            lyapunov_count=0,
+        )
         spec = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**DEFAULT_NUMERICS, **quick})
     warm_kernels()
     return np.ascontiguousarray(pts), spec
@@ -84,6 +95,33 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
     record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
     assert all(np.isfinite(args[4].tip_amplitude).all() for args in chunks)
+
+
+def test_lyapunov_cost(benchmark, sweep_points):
+    """The batched kernel over the default grid with one Lyapunov exponent (a tangent lane
+    beside each point's own): its cost against the same points without (the issue's bound:
+    2.2 ×)."""
+    points, spec = sweep_points
+    with_tangent = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**spec.numerics, "lyapunov_count": 1})
+    chunks = [
+        chunk_args(np.ascontiguousarray(points[i : i + 64]), with_tangent)
+        for i in range(0, len(points), 64)
+    ]
+
+    def all_chunks():
+        for args in chunks:
+            run_chunk_batched(*args)
+
+    all_chunks()
+    steps = sum(steps_run(args[0], with_tangent, args[4]) for args in chunks)
+    benchmark.pedantic(all_chunks, rounds=2, iterations=1)
+    record(
+        benchmark,
+        "batched kernel + 1 Lyapunov exponent, default grid (point-steps/s)",
+        steps,
+        "point-steps/s",
+    )
+    assert all(np.isfinite(args[4].lyapunov).all() for args in chunks)
 
 
 def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):

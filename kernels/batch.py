@@ -217,9 +217,14 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
             l = group * G
             if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
-        for _ in range(k - 1):
-            step(B, M, staggered, f_lo, tangents)
-        last_step(B, M, staggered, f_lo, pool.n, k, tangents)
+        if tangents:
+            for _ in range(k - 1):
+                step(B, M, staggered, f_lo, True)
+            last_step(B, M, staggered, f_lo, pool.n, k, True)
+        else:  # the step compiled without the tangent lanes' branch
+            for _ in range(k - 1):
+                step(B, M, staggered, f_lo, None)
+            last_step(B, M, staggered, f_lo, pool.n, k, None)
         for l in range(L):
             pool.n[l] += k
 

@@ -98,8 +98,9 @@ def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
 @njit(nogil=True, cache=True, error_model="numpy")
 def step(B, M, staggered, f_lo, tangents):
     """One HHT step of every lane (hht.advance, operation for operation): the drive phase
-    advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: some lanes carry
-    tangent vectors of others (:func:`_tangent_contacts`)."""
+    advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: True where some lanes
+    carry tangent vectors of others (:func:`_tangent_contacts`), None where none do (a
+    version of its own, as fast as the step without tangents)."""
     cs, sn = rotate_phase(
         _row(B, ROW.cos), _row(B, ROW.sin), _row(B, ROW.cos_dt), _row(B, ROW.sin_dt)
     )
@@ -242,7 +243,9 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     s, fc_new = contact(
         p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
     )
-    if tangents:  # tangent lanes take their base lane's branch (hht.tangent_step)
+    # tangent lanes take their base lane's branch (hht.tangent_step); ``tangents`` is None
+    # without them, and Numba then compiles the step without this branch at all
+    if tangents is not None:
         _set_row(B, ROW.p, p)
         _set_row(B, ROW.gap, s)
         _set_row(B, ROW.fc_new, fc_new)

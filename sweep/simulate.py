@@ -26,7 +26,7 @@ from kernels.tangent import new_tangents
 from sweep import params
 from sweep.io import provenance
 from sweep.limits import check_limits, check_run
-from sweep.state import final_state, read_start
+from sweep.state import final_state, node_coordinate, read_start
 from sweep.variables import LYAPUNOV_VARIABLES, RUN_SUMMARIES, run_dataset, with_attrs
 
 
@@ -264,11 +264,16 @@ def simulate(
         "max_penetration": max_penetration(stats, model["kappa"]),
         "max_contact_force": max_contact_force(stats),
     }
-    for name, value in summaries.items():
-        ds[name] = with_attrs(xr.DataArray(value), *RUN_SUMMARIES[name])
-    ds = ds.assign(final_state(state, M, dt))
+    extra = {
+        name: ((), value, {"units": RUN_SUMMARIES[name][0], "long_name": RUN_SUMMARIES[name][1]})
+        for name, value in summaries.items()
+    }
+    extra.update(final_state(state, M, dt))
     if n_tangents:
-        ds = ds.assign(lyapunov_variables(tangents, n_first * dt, renorm_every * dt))
+        extra.update(lyapunov_variables(tangents, n_first * dt, renorm_every * dt))
+    # one Dataset built at once: each assign would align every variable again (ms a call)
+    coords = {**ds.coords, "node": node_coordinate(M)}
+    ds = xr.Dataset({**ds.data_vars, **extra}, coords=coords)
     ds.attrs.update(provenance())
     ds.attrs.update(model)
     ds.attrs.update(

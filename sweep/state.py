@@ -56,13 +56,16 @@ class Start:
     time: float = 0.0
 
 
-def final_state(state, M: int, dt: float) -> dict[str, xr.DataArray]:
-    """The ``final_*`` variables of a run's last ``kernels.containers.State``."""
-    y = with_attrs(xr.DataArray(np.arange(M) / M, dims=("node",)), *MAP_COORDINATES["node"])
+def final_state(state, M: int, dt: float) -> dict[str, tuple]:
+    """The ``final_*`` variables of a run's last ``kernels.containers.State``, as
+    (dims, values, attrs) for a Dataset on a ``node`` coordinate (``node_coordinate``)."""
+
+    def attrs(units_long):
+        return {"units": units_long[0], "long_name": units_long[1]}
+
     out = {}
     for name, values in (("final_u", state.u), ("final_v", state.v), ("final_a", state.a)):
-        da = xr.DataArray(np.array(values), dims=("node",), coords={"node": y})
-        out[name] = with_attrs(da, *MAP_VARIABLES[name][2:])
+        out[name] = (("node",), np.array(values), attrs(MAP_VARIABLES[name][2:]))
     scalars = {
         "final_x": state.x,
         "final_xdot": state.xd,
@@ -70,7 +73,7 @@ def final_state(state, M: int, dt: float) -> dict[str, xr.DataArray]:
         FORCE: state.fc,
     }
     for name, value in scalars.items():
-        out[name] = with_attrs(xr.DataArray(float(value)), *MAP_VARIABLES[name][2:])
+        out[name] = ((), float(value), attrs(MAP_VARIABLES[name][2:]))
     clock = {
         "final_time": state.n * dt,
         "final_step": state.n,
@@ -82,8 +85,13 @@ def final_state(state, M: int, dt: float) -> dict[str, xr.DataArray]:
     }
     for name, value in clock.items():
         dtype = np.int64 if name == "final_step" else float
-        out[name] = with_attrs(xr.DataArray(np.asarray(value, dtype=dtype)), *CLOCK[name])
+        out[name] = ((), np.asarray(value, dtype=dtype), attrs(CLOCK[name]))
     return out
+
+
+def node_coordinate(M: int) -> xr.DataArray:
+    """The ``node`` coordinate of a final state: y_i = i/M."""
+    return with_attrs(xr.DataArray(np.arange(M) / M, dims=("node",)), *MAP_COORDINATES["node"])
 
 
 def read_start(initial_state: object, M: int, run: dict) -> Start:
