@@ -88,7 +88,7 @@ def compute_points(
     if kernel(rows, chunk_config(spec), lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     result = {name: getattr(out, name) for name in PER_POINT}
-    spectral = spectral_reductions(out.tips, nm)
+    spectral = spectral_reductions(out.tips, nm, out.periods)
     result["spectrum"] = spectral["spectrum"]
     result["noise_fraction"] = spectral["noise_fraction"]
     result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]

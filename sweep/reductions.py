@@ -13,12 +13,42 @@ from scipy.signal import find_peaks
 from sweep.variables import extra_size
 
 
-def spectral_reductions(tips: np.ndarray, numerics: dict) -> dict:
+def _amplitudes(row: np.ndarray) -> np.ndarray:
+    """One-sided amplitude spectrum of a window (the Nyquist line not doubled)."""
+    n_samples = row.size
+    amp = np.abs(np.fft.rfft(row)) / n_samples
+    amp[1:] *= 2.0
+    if n_samples % 2 == 0:
+        amp[-1] /= 2.0
+    return amp
+
+
+def _noise(row: np.ndarray, record_periods: int, period: int) -> float:
+    """Energy away from the multiples of ω/n (n the period, 2 when none) over total energy.
+    Over the first n·floor(R/n) periods of the window, a whole number of the signal's own
+    periods: the lines of ω/n then fall on bins (j divisible by that count / n), where over
+    R periods with R not a multiple of n they would leak into their neighbours."""
+    n = period if period >= 1 else 2
+    periods = (record_periods // n) * n
+    part = row[: row.size * periods // record_periods]
+    with np.errstate(over="ignore", invalid="ignore"):  # a tip of 1e200: NaN, no warning
+        energy = _amplitudes(part)[1:] ** 2
+        total = energy.sum()
+        j = np.arange(1, energy.size + 1)
+        return float(energy[j % (periods // n) != 0].sum() / total) if total > 0 else 0.0
+
+
+def spectral_reductions(
+    tips: np.ndarray, numerics: dict, periods: np.ndarray | None = None
+) -> dict:
     """Spectrum on frequency/ω, its dominant line and the broadband (noise) fraction.
 
     Bin j of the window's FFT is the harmonic order j/record_periods; the bins kept are the
-    ``order`` dimension of the maps (``variables.EXTRA_DIM_SIZES``). Each point's row is
-    transformed alone, so results do not depend on how points are chunked.
+    ``order`` dimension of the maps (``variables.EXTRA_DIM_SIZES``). The noise fraction is
+    the energy away from the multiples of ω/n, n each point's detected period (``periods``;
+    ω/2 where none, or when not given), so that a period-9 orbit is not called broadband.
+    Each point's row is transformed alone, so results do not depend on how points are
+    chunked.
     """
     record_periods = numerics["record_periods"]
     n_points, n_samples = tips.shape
@@ -26,21 +56,17 @@ def spectral_reductions(tips: np.ndarray, numerics: dict) -> dict:
     spectrum = np.full((n_points, n_keep), np.nan)
     dominant = np.full(n_points, np.nan)
     noise = np.full(n_points, np.nan)
-    half = record_periods // 2  # bins j with j % half == 0 are the multiples of ω/2
     for p in range(n_points):
         row = tips[p]
         if not np.isfinite(row).all():
             continue
-        amp = np.abs(np.fft.rfft(row)) / n_samples
-        amp[1:] *= 2.0
-        if n_samples % 2 == 0:
-            amp[-1] /= 2.0  # the Nyquist line is not doubled
+        amp = _amplitudes(row)
         spectrum[p] = amp[:n_keep]
-        with np.errstate(over="ignore", invalid="ignore"):  # a tip of 1e200: NaN, no warning
+        period = int(periods[p]) if periods is not None else 0
+        noise[p] = _noise(row, record_periods, period)
+        with np.errstate(over="ignore", invalid="ignore"):
             energy = amp[1:] ** 2
             total = energy.sum()
-            j = np.arange(1, amp.size)
-            noise[p] = energy[j % half != 0].sum() / total if total > 0 else 0.0
         dominant[p] = (1 + int(np.argmax(energy))) / record_periods if total > 0 else 0.0
     return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
 

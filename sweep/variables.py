@@ -136,7 +136,8 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         (),
         "f8",
         "1",
-        "fraction of the tip's spectral energy away from the multiples of omega/2 (broadband)",
+        "fraction of the tip's spectral energy away from the multiples of omega/n, n the "
+        "detected period (omega/2 when none): broadband",
     ),
     "impacts_per_period": ((), "f8", "1", "contact onsets per drive period over the window"),
     "contact_fraction": ((), "f8", "1", "fraction of the window with the tip in contact"),

@@ -109,7 +109,7 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     assert float(point.slider_range) == x[window].max() - x[window].min()
     every = per_period // nm["samples_per_period"]
     samples = tip[n_trans : n_trans + n_rec : every]
-    spectral = spectral_reductions(samples[None, :], nm)
+    spectral = spectral_reductions(samples[None, :], nm, np.array([int(point.period)]))
     np.testing.assert_array_equal(point.spectrum.values, spectral["spectrum"][0])
     assert float(point.noise_fraction) == spectral["noise_fraction"][0]
     bounds = slice(n_trans, None, per_period)
@@ -288,3 +288,18 @@ def test_resonance_of_a_clean_curve():
     assert res_omega[0, 0, 0, :2].tolist() == [30.0, 80.0]
     assert res_amp[0, 0, 0, :2].tolist() == [5.0, 3.0]
     assert np.isnan(res_omega[0, 0, 0, 2:]).all()
+
+
+def test_noise_fraction_counts_the_lines_of_the_detected_period():
+    """A period-4 signal has lines at multiples of ω/4: broadband for the ω/2 grid, not for
+    its own period; a period-3 one (R = 40: lines between bins) is judged over 39 periods."""
+    nm = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics)
+    t = np.arange(40 * 64) / 64  # in drive periods
+    four = np.sin(2 * np.pi * t / 4) + 0.3 * np.sin(2 * np.pi * 3 * t / 4) + np.sin(2 * np.pi * t)
+    three = np.sin(2 * np.pi * t / 3) + np.sin(2 * np.pi * t)
+    tips = np.stack([four, four, three, three])
+    out = spectral_reductions(tips, nm, np.array([0, 4, 0, 3]))
+    noise = out["noise_fraction"]
+    assert noise[0] == pytest.approx(1.09 / 2.09, rel=1e-9)  # ω/4 and 3ω/4 off the ω/2 grid
+    assert noise[1] < 1e-25
+    assert noise[2] > 0.45 and noise[3] < 1e-25
