@@ -138,7 +138,9 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
     first = ((-raw.ctypes.data) % 64) // 8
     B = raw[first : first + size]
     periods = config.transient_periods + config.record_periods
-    lengths = total_steps(points, config.dt, S, M, config.max_resolution, periods)
+    lengths = total_steps(
+        points, config.dt, S, M, config.max_resolution, periods, config.step_divisor
+    )
     n_lines = lines.first.shape[0] - 1
     line_lengths = np.zeros(n_lines, dtype=np.int64)
     for j in range(n_lines):
@@ -287,7 +289,7 @@ def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool,
                 continue
         p = lines.order[at]
         point = points[p]
-        dtp, steps = point_steps(point, config.dt, S, M, config.max_resolution)
+        dtp, steps = point_steps(point, config.dt, S, M, config.max_resolution, config.step_divisor)
         pool.at[l] = at
         if config.scheme == SCHEME_STAGGERED and hht.staggered_refused(
             dtp, point[PARAM.m], point[PARAM.kappa]

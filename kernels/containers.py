@@ -223,6 +223,7 @@ class ChunkConfig(NamedTuple):
     steady_tol: float  # the stroboscopic state repeats within this, relative (window.settled)
     max_transient_periods: int  # the transient grows in blocks of transient_periods up to this
     lyapunov_count: int  # tangent vectors per point (kernels.tangent); 0: none
+    step_divisor: int  # 1; 2 for the refined run at Δt_p/2 (numerics refine)
 
 
 class Lines(NamedTuple):

@@ -77,7 +77,9 @@ def run_chunk(points, config, lines, starts, out, stop):
                 return 1
             point = points[p]
             omega = point[PARAM.omega]
-            dtp, steps = point_steps(point, config.dt, S, M, config.max_resolution)
+            dtp, steps = point_steps(
+                point, config.dt, S, M, config.max_resolution, config.step_divisor
+            )
             numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
             k, factors, state = prepare(point_model(point), numerics)
             if have:

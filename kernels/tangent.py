@@ -113,3 +113,37 @@ def renormalise(t, norms):
         if row < t.history.shape[0]:
             t.history[row, :] = t.sums
             t.written[0] = row + 1
+
+
+@njit(nogil=True, cache=True)
+def identity_tangents(M, n_steps):
+    """The 3M + 4 columns of the identity as tangent vectors, not renormalised for
+    ``n_steps`` steps: advanced over n periods they are the Jacobian of the n-period
+    stroboscopic map (NOTES §9, Floquet multipliers)."""
+    D = 3 * M + N_SLIDER
+    beam = np.zeros((D, 3, M))
+    slider = np.zeros((D, N_SLIDER))
+    for j in range(D):
+        if j < 3 * M:
+            beam[j, j // M, j % M] = 1.0
+        else:
+            slider[j, j - 3 * M] = 1.0
+    return Tangents(
+        beam, slider, n_steps + 1, np.full(1, n_steps + 1, dtype=np.int64), np.zeros(D),
+        np.zeros(1, dtype=np.int64), np.zeros((0, D)), np.zeros(1, dtype=np.int64), 1.0,
+    )  # fmt: skip
+
+
+@njit(nogil=True, cache=True)
+def jacobian(t):
+    """The tangent vectors as the columns of a (3M + 4)-square matrix: u, v, a, then
+    x, ẋ, ẍ, fc."""
+    D, _, M = t.beam.shape
+    J = np.empty((3 * M + N_SLIDER, D))
+    for j in range(D):
+        for c in range(3):
+            for i in range(M):
+                J[c * M + i, j] = t.beam[j, c, i]
+        for c in range(N_SLIDER):
+            J[3 * M + c, j] = t.slider[j, c]
+    return J

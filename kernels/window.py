@@ -191,18 +191,23 @@ def chunk_outputs(
 
 
 @njit(nogil=True, cache=True)
-def total_steps(points, dt, S, M, max_resolution, periods):
+def total_steps(points, dt, S, M, max_resolution, periods, divisor=1):
     """Steps each point needs (its Δt_p and whole periods), to group similar lanes."""
     out = np.empty(points.shape[0], dtype=np.int64)
     for p in range(points.shape[0]):
-        _, steps = point_steps(points[p], dt, S, M, max_resolution)
+        _, steps = point_steps(points[p], dt, S, M, max_resolution, divisor)
         out[p] = periods * steps
     return out
 
 
 @njit(nogil=True, cache=True)
-def point_steps(point, dt, S, M, max_resolution):
-    """(Δt_p, steps per period) of a sweep point (a row of ``containers.PARAM``)."""
-    return point_time_step(
+def point_steps(point, dt, S, M, max_resolution, divisor=1):
+    """(Δt_p, steps per period) of a sweep point (a row of ``containers.PARAM``); with
+    ``divisor`` > 1, Δt_p/divisor and divisor × the steps (the refined run)."""
+    dtp, steps = point_time_step(
         point[PARAM.omega], dt, S, point[PARAM.kappa], point[PARAM.m], M, max_resolution
     )
+    if divisor == 1:
+        return dtp, steps
+    steps = steps * divisor
+    return 2.0 * math.pi / point[PARAM.omega] / steps, steps

@@ -8,11 +8,23 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernels import cancel, window
+from kernels import cancel, hht, status, window
 from kernels.batch import run_chunk_batched
-from kernels.containers import PARAM, ChunkConfig, ChunkOutputs, Lines, Starts
+from kernels.constants import prepare, restart
+from kernels.containers import (
+    COLUMN,
+    PARAM,
+    ChunkConfig,
+    ChunkOutputs,
+    Lines,
+    Numerics,
+    Record,
+    Starts,
+    new_stats,
+)
 from kernels.layout import LANES
-from kernels.reduce import run_chunk
+from kernels.reduce import point_model, run_chunk
+from kernels.tangent import identity_tangents, jacobian
 from sweep import params
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
@@ -48,6 +60,7 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
         steady_tol=nm["steady_tol"],
         max_transient_periods=nm["max_transient_periods"],
         lyapunov_count=nm["lyapunov_count"],
+        step_divisor=1,
     )
 
 
@@ -85,7 +98,8 @@ def compute_points(
     rows = np.ascontiguousarray(points, dtype=float)
     # a point with k tangent vectors takes 1 + k lanes; beyond a block, the reference kernel
     kernel = run_chunk_batched if 1 + nm["lyapunov_count"] <= LANES else run_chunk
-    if kernel(rows, chunk_config(spec), lines, starts, out, flag):
+    config = chunk_config(spec)
+    if kernel(rows, config, lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     result = {name: getattr(out, name) for name in PER_POINT}
     spectral = spectral_reductions(out.tips, nm, out.periods)
@@ -106,7 +120,69 @@ def compute_points(
     result["final_contact_force"] = out.final_slider[:, 3].copy()
     if nm["lyapunov_count"]:
         result["lyapunov"] = out.lyapunov
+    if nm["floquet"]:
+        result["floquet_modulus"], result["floquet_argument"] = floquet(spec, rows, result)
+    if nm["refine"]:  # the same points again at Δt_p/2: behaviour or numerical noise?
+        fine = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
+        if kernel(rows, config._replace(step_divisor=2), lines, starts, fine, flag):
+            raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
+        result.update(refined(nm, out, fine))
     return result
+
+
+def refined(nm: dict, out: ChunkOutputs, fine: ChunkOutputs) -> dict:
+    """The refined run's amplitude, period and leading exponent, and ``dt_sensitive``: 1
+    where the amplitude moves by more than refine_tol (relative), the period changes, the
+    leading exponent changes sign, or only one of the two runs failed."""
+    amp, amp2 = out.tip_amplitude, fine.tip_amplitude
+    with np.errstate(invalid="ignore", divide="ignore"):
+        moved = np.abs(amp2 - amp) > nm["refine_tol"] * np.abs(amp)
+    sensitive = moved | (out.periods != fine.periods)
+    sensitive |= np.isnan(amp) != np.isnan(amp2)
+    lam = out.lyapunov[:, 0] if nm["lyapunov_count"] else np.full(amp.shape, np.nan)
+    lam2 = fine.lyapunov[:, 0] if nm["lyapunov_count"] else np.full(amp.shape, np.nan)
+    sensitive |= (np.sign(lam) != np.sign(lam2)) & np.isfinite(lam) & np.isfinite(lam2)
+    return {
+        "refined_tip_amplitude": amp2,
+        "refined_period": fine.periods,
+        "refined_lyapunov": lam2,
+        "dt_sensitive": sensitive.astype(np.int8),
+    }
+
+
+def floquet(spec: SweepSpec, rows: np.ndarray, result: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The leading Floquet multiplier μ (modulus, argument) of each point found periodic
+    (period n ≥ 1, steady, status not fatal): the eigenvalues of the Jacobian of its
+    n-period stroboscopic map, by the tangent map over n periods from the window's final
+    state, restarted at drive phase 0 as a continuation would (NOTES §9–10). NaN elsewhere.
+    Redundant directions of the HHT state give multipliers near 0: the largest |μ| is the
+    orbit's."""
+    nm = spec.numerics
+    n = rows.shape[0]
+    modulus, argument = np.full(n, np.nan), np.full(n, np.nan)
+    for p in range(n):
+        period = int(result["period"][p])
+        if period < 1 or result["status"][p] in status.FATAL:
+            continue
+        dt = float(result["time_step"][p])
+        steps = round(2 * np.pi / rows[p, PARAM.omega] / dt)
+        numerics = Numerics(nm["M"], dt, nm["alpha"], params.SCHEMES[nm["scheme"]],
+                            params.FORCINGS[nm["forcing"]])  # fmt: skip
+        k, factors, state = prepare(point_model(rows[p]), numerics)
+        state = restart(
+            k, state, result["final_u"][p], result["final_v"][p], result["final_a"][p],
+            result["final_x"][p], result["final_xdot"][p], result["final_xddot"][p],
+            result["final_contact_force"][p],
+        )  # fmt: skip
+        tangents = identity_tangents(nm["M"], period * steps)
+        record = Record(steps, np.empty((0, len(COLUMN))), np.empty((0, nm["M"] + 1)), False)
+        _, _, code = hht.advance(k, factors, state, period * steps, record, new_stats(), tangents)
+        if code in status.FATAL:
+            continue
+        mu = np.linalg.eigvals(jacobian(tangents))
+        lead = mu[int(np.argmax(np.abs(mu)))]
+        modulus[p], argument[p] = abs(lead), float(np.angle(lead))
+    return modulus, argument
 
 
 def warm_kernels() -> tuple[float, bool]:

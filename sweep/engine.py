@@ -353,7 +353,10 @@ def _file_attributes(spec: SweepSpec, history: str) -> dict:
     if spec.continuation:
         attrs["continuation_axis"] = spec.continuation["axis"]
         attrs["continuation_direction"] = spec.continuation["direction"]
-    numerics = {k: v for k, v in spec.numerics.items() if v is not None}
+    # netCDF has no boolean attributes: true/false as 1/0
+    numerics = {
+        k: int(v) if isinstance(v, bool) else v for k, v in spec.numerics.items() if v is not None
+    }
     return {**attrs, **spec.fixed, **numerics}
 
 

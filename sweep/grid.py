@@ -58,6 +58,9 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     # largest Lyapunov exponents per point (tangent vectors); 0: off; None: 1 (0 for the
     # staggered scheme, which has no tangent map here)
     "lyapunov_count": None,
+    "floquet": False,  # leading Floquet multiplier of the periodic points (3M + 4 tangents)
+    "refine": False,  # every point again at Δt_p/2: refined_* and dt_sensitive
+    "refine_tol": 1e-2,  # relative change of tip_amplitude that dt_sensitive flags
 }
 _INT_NUMERICS = {
     "transient_periods": 0,
@@ -306,6 +309,13 @@ def _check_numerics(numerics: dict) -> dict:
         count = 1 if out["scheme"] == "monolithic" else 0
     count = params.check_lyapunov_count(count, out["M"], out["scheme"])
     out["lyapunov_count"] = count
+    for name in ("floquet", "refine"):
+        if not isinstance(out[name], bool):
+            raise ValueError(f"{name} must be true or false, got {out[name]!r}")
+    tol = out["refine_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not 0 < float(tol) < math.inf:
+        raise ValueError(f"refine_tol must be a number > 0, got {tol!r}")
+    out["refine_tol"] = float(tol)
     if 2 * out["max_order"] > out["samples_per_period"]:
         raise ValueError(
             f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "

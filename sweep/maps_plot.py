@@ -284,6 +284,26 @@ def lyapunov_map(ds, y=None, sel=None, path=None):
     )
 
 
+def floquet_map(ds, y=None, sel=None, path=None):
+    """The leading |Floquet multiplier| of the periodic points over ω against another axis
+    (numerics floquet = true): → 1 near a bifurcation; white where not periodic."""
+    if "floquet_modulus" not in ds:
+        raise ValueError(
+            "this sweep has no Floquet multipliers (it ran with floquet = false); rerun it with "
+            "numerics floquet = true"
+        )
+    return _map(
+        ds,
+        "floquet_modulus",
+        y,
+        sel,
+        path,
+        cmap="viridis",
+        label="leading |Floquet multiplier| [1]",
+        title="Floquet map: leading multiplier of the periodic orbits",
+    )
+
+
 def noise_map(ds, y=None, sel=None, path=None):
     return _map(
         ds,
@@ -471,6 +491,7 @@ PLOTS = {
     "period": period_map,
     "noise": noise_map,
     "lyapunov": lyapunov_map,
+    "floquet": floquet_map,
     "impacts": impacts_map,
     "status": status_map,
     "response": response_curves,

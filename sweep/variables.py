@@ -210,9 +210,46 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "largest Lyapunov exponents of the HHT map over the window, per unit time (exact "
         "tangent map, NOTES §9); > 0: chaos",
     ),
+    "floquet_modulus": (
+        (),
+        "f8",
+        "1",
+        "largest |Floquet multiplier| of the periodic orbit (n-period stroboscopic map); "
+        "NaN: not periodic",
+    ),
+    "floquet_argument": (
+        (),
+        "f8",
+        "rad",
+        "argument of that multiplier: pi at a period doubling, 0 at a fold, else a "
+        "Neimark-Sacker pair",
+    ),
+    "refined_tip_amplitude": ((), "f8", "1", "tip_amplitude of the same point run at time_step/2"),
+    "refined_period": ((), "i4", "1", "period of the same point run at time_step/2"),
+    "refined_lyapunov": (
+        (),
+        "f8",
+        "1/time",
+        "leading Lyapunov exponent of the same point run at time_step/2",
+    ),
+    "dt_sensitive": (
+        (),
+        "i1",
+        "1",
+        "1 where the run at time_step/2 moves tip_amplitude by more than refine_tol, changes "
+        "the period or the sign of the leading exponent: numerical, not physical, behaviour",
+    ),
 }
 # variables a sweep writes only when its numerics ask for them
-OPTIONAL_VARIABLES = {"lyapunov": lambda nm: nm["lyapunov_count"] > 0}
+OPTIONAL_VARIABLES = {
+    "refined_tip_amplitude": lambda nm: nm["refine"],
+    "refined_period": lambda nm: nm["refine"],
+    "refined_lyapunov": lambda nm: nm["refine"],
+    "dt_sensitive": lambda nm: nm["refine"],
+    "lyapunov": lambda nm: nm["lyapunov_count"] > 0,
+    "floquet_modulus": lambda nm: nm["floquet"],
+    "floquet_argument": lambda nm: nm["floquet"],
+}
 
 
 def map_variables(numerics: dict) -> dict:

@@ -64,6 +64,7 @@ def run(
         steady_tol=steady_tol,
         max_transient_periods=3 * transient if max_transient is None else max_transient,
         lyapunov_count=lyapunov,
+        step_divisor=1,
     )
     lines = singles(n) if lines is None else lines
     starts = no_starts(n) if starts is None else starts

@@ -189,3 +189,56 @@ def test_sweep_exponents_are_the_window_of_a_plain_run(tmp_path, warm_simulate):
         sums = run.lyapunov_running.values[:, 0] * run.lyapunov_time.values  # log growth
         window = (sums[31] - sums[7]) / (24 * steps * dt)
         assert lam[j] == pytest.approx(window, rel=1e-9)
+
+
+def test_floquet_multiplier_of_the_linear_case(tmp_path):
+    """Gaps of 0 (linear): the forced response is a period-1 orbit whose leading multiplier
+    is exp(λ₁·2π/ω), λ₁ the leading real part of the semi-discrete matrix."""
+    from sweep import maps_plot
+
+    fixed = {"E": 0.02, "g1": 0.0, "g2": 0.0, "d": 0.002, "kappa": 1e4, "m": 1.0}
+    ds = sweep.run({"omega": [30.0, 45.0]}, fixed, {"floquet": True}, store=tmp_path / "f.nc")
+    real = np.sort(np.linalg.eigvals(semi_discrete_matrix(300.0, 0.002, 1e4, 1.0)).real)[::-1]
+    expected = np.exp(real[0] * 2 * np.pi / np.array([30.0, 45.0]))  # 0.87327, 0.91362
+    assert list(ds.period.values.ravel()) == [1, 1]
+    np.testing.assert_allclose(ds.floquet_modulus.values.ravel(), expected, rtol=1e-3)
+    assert ds.floquet_argument.attrs["units"] == "rad"
+    fig = maps_plot.floquet_map(ds)
+    assert fig.axes[0].get_xlabel() == "ω [1]"
+
+
+def test_refine_tells_behaviour_from_numerical_noise(tmp_path):
+    """At Δt_p/2 the periodic figure-7 point moves by 1e-7 (not sensitive), the chaotic
+    figure-3 point changes its amplitude (sensitive) but keeps its exponent's sign."""
+    grid = {"omega": [10.0], "d": [0.0, 0.01]}
+    numerics = {
+        "refine": True, "dt": 2e-5, "transient_periods": 8, "record_periods": 24,
+        "max_transient_periods": 8,
+    }  # fmt: skip
+    ds = sweep.run(grid, {"E": 0.2, "m": 1.0, "kappa": 1e5}, numerics, store=tmp_path / "r.nc")
+    flat = {v: ds[v].values.ravel() for v in ds.data_vars if v.startswith(("refined", "dt_s"))}
+    amp = ds.tip_amplitude.values.ravel()
+    assert list(flat["dt_sensitive"]) == [1, 0]
+    assert abs(flat["refined_tip_amplitude"][1] / amp[1] - 1) < 1e-5
+    assert abs(flat["refined_tip_amplitude"][0] / amp[0] - 1) > 1e-2
+    lam = ds.lyapunov.values.ravel()
+    assert np.sign(flat["refined_lyapunov"][0]) == np.sign(lam[0]) == 1
+    assert flat["refined_lyapunov"][1] == pytest.approx(lam[1], rel=1e-2)
+
+
+@pytest.mark.parametrize(
+    "numerics,match",
+    [
+        ({"lyapunov_count": 80}, r"lyapunov_count must be an integer from 0 .* = 79, got 80"),
+        ({"lyapunov_count": -2}, r"lyapunov_count must be an integer .* got -2"),
+        ({"lyapunov_count": 1, "scheme": "staggered"}, r"needs scheme = 'monolithic'"),
+        ({"refine_tol": 0.0}, r"refine_tol must be a number > 0, got 0.0"),
+        ({"refine_tol": -1e-3}, r"refine_tol must be a number > 0, got -0.001"),
+        ({"floquet": 1}, r"floquet must be true or false, got 1"),
+        ({"refine": "yes"}, r"refine must be true or false, got 'yes'"),
+    ],
+)
+def test_bad_chaos_numerics_are_refused(tmp_path, numerics, match):
+    with pytest.raises(ValueError, match=match):
+        sweep.run({"omega": [30.0]}, numerics=numerics, store=tmp_path / "x.nc")
+    assert not list(tmp_path.iterdir())

@@ -19,7 +19,8 @@ def maps(tmp_path_factory):
     return store, ds
 
 
-@pytest.mark.parametrize("kind", sorted(set(maps_plot.PLOTS) - {"basin"}))  # basin: below
+# basin: tests/test_continuation.py; floquet: tests/test_lyapunov.py
+@pytest.mark.parametrize("kind", sorted(set(maps_plot.PLOTS) - {"basin", "floquet"}))
 def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
     store, ds = maps
     path = tmp_path / f"{kind}.png"
