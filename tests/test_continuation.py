@@ -146,7 +146,9 @@ def test_point_reproduces_the_file(hysteresis):
     for omega, direction in ((76.0, "down"), (40.0, "up"), (120.0, "down"), (44.0, "up")):
         run = sweep.point(store, omega=omega, direction=direction)
         file = ds.sel(omega=omega, direction=direction).squeeze(("m", "kappa", "d"))
-        for name in (*SUMMARIES, "final_u", "final_v", "final_a", "final_x", "final_xdot"):
+        names = [n for n in SUMMARIES if n in file]  # those this sweep's numerics write
+        assert "lyapunov" in names
+        for name in (*names, "final_u", "final_v", "final_a", "final_x", "final_xdot"):
             np.testing.assert_array_equal(run[name].values, file[name].values, err_msg=name)
         first = (omega, direction) in ((40.0, "up"), (120.0, "down"))
         assert run.attrs["started_from"] == (
