@@ -185,8 +185,9 @@ def floquet(spec: SweepSpec, rows: np.ndarray, result: dict) -> tuple[np.ndarray
     return modulus, argument
 
 
-def warm_kernels() -> tuple[float, bool]:
-    """Compile the sweep's kernels, or load them from Numba's on-disk cache, once.
+def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
+    """Compile the sweep's kernels, or load them from Numba's on-disk cache, once: the
+    step with tangent lanes (``lyapunov_count`` > 0) or the one without.
 
     Returns (seconds, loaded_from_cache). A tiny chunk exercises every kernel a sweep
     calls, so no task pays for compilation afterwards.
@@ -194,11 +195,8 @@ def warm_kernels() -> tuple[float, bool]:
     import time
 
     start = time.perf_counter()
-    spec = make_spec(
-        {"omega": [100.0]},
-        {},
-        {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2},
-    )
+    quick = {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2}
+    spec = make_spec({"omega": [100.0]}, {}, {**quick, "lyapunov_count": lyapunov_count})
     compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
     hits = sum(run_chunk_batched.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0

@@ -96,11 +96,11 @@ def _writing(what: Path, kept: _KeptChunks | None = None):
             ) from None
 
 
-def _warm_kernels() -> None:
+def _warm_kernels(lyapunov_count: int) -> None:
     """Compile the kernels once, or load them from Numba's cache, and say which."""
     from sweep.compute import warm_kernels
 
-    seconds, cached = warm_kernels()
+    seconds, cached = warm_kernels(min(lyapunov_count, 1))
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"
@@ -259,7 +259,7 @@ def run(
                             chunks.n_chunks,
                         )
                     if todo:
-                        _warm_kernels()
+                        _warm_kernels(spec.numerics["lyapunov_count"])
                         initial = spec.n_points - int(new_points)
                         with _progress_bar(spec.n_points, initial, progress) as bar:
                             elapsed = _compute(
