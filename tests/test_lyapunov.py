@@ -242,3 +242,14 @@ def test_bad_chaos_numerics_are_refused(tmp_path, numerics, match):
     with pytest.raises(ValueError, match=match):
         sweep.run({"omega": [30.0]}, numerics=numerics, store=tmp_path / "x.nc")
     assert not list(tmp_path.iterdir())
+
+
+def test_more_exponents_than_a_block_has_lanes(tmp_path, warm_simulate):
+    """k = 8 needs 9 lanes: such a sweep runs in the single-run kernel, the same numbers."""
+    numerics = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16,
+                "max_order": 4, "lyapunov_count": 8, "max_transient_periods": 2}  # fmt: skip
+    ds = sweep.run({"omega": [30.0]}, {"d": 0.01}, numerics, store=tmp_path / "k.nc")
+    lam = ds.lyapunov.values.ravel()
+    assert lam.shape == (8,) and np.isfinite(lam).all()
+    short = sweep.simulate(omega=30.0, d=0.01, T=0.1, dt=1e-4, output_dt=1e-2, lyapunov_count=8)
+    assert short.sizes["lyapunov_time"] == 0 and np.isnan(short.lyapunov.values).all()
