@@ -231,21 +231,27 @@ def resonance_map(ds, y=None, sel=None, path=None):
     )
 
 
-def period_map(ds, y=None, sel=None, path=None):
+def _period_scale(ds: xr.Dataset):
+    """(norm, cmap, (ticks, names)) of the categorical period colours: n/a, none, 1 … max."""
     vmax = max(int(ds.attrs.get("period_max", 8)), 1)
     bounds = np.arange(-1.5, vmax + 1.5)
     cmap = plt.get_cmap("tab10", len(bounds) - 1)
     ticks = list(range(-1, vmax + 1))
     names = ["n/a", "none"] + [str(t) for t in ticks[2:]]
+    return BoundaryNorm(bounds, cmap.N), cmap, (ticks, names)
+
+
+def period_map(ds, y=None, sel=None, path=None):
+    norm, cmap, categorical = _period_scale(ds)
     return _map(
         ds,
         "period",
         y,
         sel,
         path,
-        norm=BoundaryNorm(bounds, cmap.N),
+        norm=norm,
         cmap=cmap,
-        categorical=(ticks, names),
+        categorical=categorical,
         title="period (drive periods; none: not settled: quasi-periodic, chaotic or drifting)",
     )
 
@@ -456,10 +462,7 @@ def basin_map(ds, sel=None, path=None, variable="period"):
     panels = list(_panels(ds, (xa, ya)))
     fig, axes = _figure(len(panels))
     if variable == "period":
-        vmax = max(int(ds.attrs.get("period_max", 8)), 1)
-        bounds = np.arange(-1.5, vmax + 1.5)
-        cmap = plt.get_cmap("tab10", len(bounds) - 1)
-        norm = BoundaryNorm(bounds, cmap.N)
+        norm, cmap, categorical = _period_scale(ds)
     else:
         cmap, norm = "magma", None
     for ax, (text, sub) in zip(axes, panels, strict=False):
@@ -474,9 +477,8 @@ def basin_map(ds, sel=None, path=None, variable="period"):
             cmap=cmap,
         )
         if variable == "period":
-            ticks = list(range(-1, vmax + 1))
-            cbar = fig.colorbar(mesh, ax=ax, ticks=ticks)
-            cbar.ax.set_yticklabels(["n/a", "none"] + [str(t) for t in ticks[2:]], fontsize=7)
+            cbar = fig.colorbar(mesh, ax=ax, ticks=categorical[0])
+            cbar.ax.set_yticklabels(categorical[1], fontsize=7)
         else:
             fig.colorbar(mesh, ax=ax, label="tip amplitude [1]")
         ax.set(xlabel=_label(xa), ylabel=_label(ya), title=text)
