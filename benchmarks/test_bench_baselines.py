@@ -71,12 +71,9 @@ def benchmark_disabled(request):
     return config.getoption("benchmark_disable") and not config.getoption("benchmark_enable")
 
 
-@pytest.mark.parametrize("kernel", ["single-run", "batched"])
-def test_chunk_kernels(benchmark, sweep_points, kernel):
-    """The raw kernels over the default grid, one core, chunk by chunk as a sweep runs."""
-    points, spec = sweep_points
-    nm = spec.numerics
-    fn = reduce.run_chunk if kernel == "single-run" else run_chunk_batched
+def time_chunks(benchmark, fn, points, spec, name):
+    """Run ``fn`` over the points in the sweep's chunks of 64, once untimed (it also checks
+    the work), then timed; record point-steps/s under ``name``. Returns the chunks' args."""
     chunks = [
         chunk_args(np.ascontiguousarray(points[i : i + 64]), spec)
         for i in range(0, len(points), 64)
@@ -88,12 +85,22 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
 
     all_chunks()
     steps = sum(steps_run(args[0], spec, args[4]) for args in chunks)
+    nm = spec.numerics
     assert steps == window.total_steps(
         points, nm["dt"], nm["samples_per_period"], nm["M"], 0.0,
         nm["transient_periods"] + nm["record_periods"],
     ).sum()  # fmt: skip
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
-    record(benchmark, f"{kernel} kernel, default grid (point-steps/s)", steps, "point-steps/s")
+    record(benchmark, f"{name}, default grid (point-steps/s)", steps, "point-steps/s")
+    return chunks
+
+
+@pytest.mark.parametrize("kernel", ["single-run", "batched"])
+def test_chunk_kernels(benchmark, sweep_points, kernel):
+    """The raw kernels over the default grid, one core, chunk by chunk as a sweep runs."""
+    points, spec = sweep_points
+    fn = reduce.run_chunk if kernel == "single-run" else run_chunk_batched
+    chunks = time_chunks(benchmark, fn, points, spec, f"{kernel} kernel")
     assert all(np.isfinite(args[4].tip_amplitude).all() for args in chunks)
 
 
@@ -103,24 +110,8 @@ def test_lyapunov_cost(benchmark, sweep_points):
     2.2 ×)."""
     points, spec = sweep_points
     with_tangent = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**spec.numerics, "lyapunov_count": 1})
-    chunks = [
-        chunk_args(np.ascontiguousarray(points[i : i + 64]), with_tangent)
-        for i in range(0, len(points), 64)
-    ]
-
-    def all_chunks():
-        for args in chunks:
-            run_chunk_batched(*args)
-
-    all_chunks()
-    steps = sum(steps_run(args[0], with_tangent, args[4]) for args in chunks)
-    benchmark.pedantic(all_chunks, rounds=2, iterations=1)
-    record(
-        benchmark,
-        "batched kernel + 1 Lyapunov exponent, default grid (point-steps/s)",
-        steps,
-        "point-steps/s",
-    )
+    name = "batched kernel + 1 Lyapunov exponent"
+    chunks = time_chunks(benchmark, run_chunk_batched, points, with_tangent, name)
     assert all(np.isfinite(args[4].lyapunov).all() for args in chunks)
 
 
