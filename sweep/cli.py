@@ -68,6 +68,11 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
         "--direction", default=None, help="with --from on a continuation sweep: up or down"
     )
     p.add_argument("--snapshots", action="store_true", help="also record the whole beam u(y,t)")
+    p.add_argument(
+        "--energy",
+        action="store_true",
+        help="also record the energy terms and the work balance (NOTES §2; about half the speed)",
+    )
     p.add_argument("--out", default="run.nc", help="netCDF4 file to write [run.nc]")
     p.add_argument("--plot", default=None, help="PNG/SVG of the four panels (optional)")
     add_limit_option(p)
@@ -123,8 +128,8 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
                 f"--{sorted(given)[0]} cannot be combined with --from: the point's parameters "
                 "and numerics come from the sweep file; choose the point with --at NAME=VALUE"
             )
-        if args.snapshots:
-            raise ValueError("--snapshots cannot be combined with --from")
+        if args.snapshots or args.energy:
+            raise ValueError("--snapshots and --energy cannot be combined with --from")
         at = parse_pairs("--at", args.at, "omega=61")
         ds = point(args.source, direction=args.direction, **at)
     else:
@@ -132,7 +137,9 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
             raise ValueError("--at and --direction choose a point of a sweep file: give --from")
         defaults = {**params.MODEL_DEFAULTS, **params.RUN_NUMERICS_DEFAULTS}
         kwargs = {name: given.get(name, defaults[name]) for name in names}
-        ds = simulate(**kwargs, snapshots=args.snapshots, limits=parse_limits(args.limit))
+        ds = simulate(
+            **kwargs, snapshots=args.snapshots, energy=args.energy, limits=parse_limits(args.limit)
+        )
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
     with writing(out):

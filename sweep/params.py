@@ -113,6 +113,28 @@ def steps_of(name: str, duration: float, dt: float) -> int:
     return n
 
 
+def run_grid(T: float, dt: float, output_dt: float) -> tuple[float, int, int, float]:
+    """(step, steps, steps between samples, sample interval) of a run of duration T: dt
+    itself where T and output_dt are whole multiples of it (and T of output_dt); otherwise,
+    as a sweep point's Δt_p ≤ dt, round(T/output_dt) samples (at least 1) spread evenly up
+    to T, and the largest step ≤ dt that puts whole steps between them."""
+    n = round(T / dt)
+    every = round(output_dt / dt)
+    whole = (
+        n >= 1
+        and every >= 1
+        and abs(n * dt - T) <= 1e-9 * max(T, dt)
+        and abs(every * dt - output_dt) <= 1e-9 * max(output_dt, dt)
+        and n % every == 0
+    )
+    if whole:
+        return dt, n, every, output_dt
+    n_rec = max(1, round(T / output_dt))
+    interval = T / n_rec
+    every = max(1, math.ceil(interval / dt * (1.0 - 1e-12)))
+    return interval / every, n_rec * every, every, interval
+
+
 def validate_model(values: dict) -> dict:
     """Check every model parameter of ``values`` (a full set); return them as floats."""
     unknown = set(values) - set(MODEL_DEFAULTS)

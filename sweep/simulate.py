@@ -150,7 +150,7 @@ def simulate(
     forcing: str = params.RUN_NUMERICS_DEFAULTS["forcing"],
     output_dt: float = params.RUN_NUMERICS_DEFAULTS["output_dt"],
     snapshots: bool = False,
-    energy: bool = True,
+    energy: bool = False,
     limits: dict | None = None,
     initial_state: xr.Dataset | None = None,
     lyapunov_count: int = 0,
@@ -165,7 +165,8 @@ def simulate(
     sweep's continuation does (NOTES §10). The Dataset is on ``time`` = t0, t0 + output_dt,
     …, t0 + T (t0 = 0 but for a continued run) and holds ``tip``, ``slider``,
     ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
-    terms of NOTES §2 with the work of the support and of viscosity (if ``energy``), the
+    terms of NOTES §2 with the work of the support and of viscosity (with ``energy=True``:
+    opt-in, since their per-step work integrals halve the run's speed), the
     beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics and the final
     state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
     parameters and numerics are attributes. ``lyapunov_count`` = k > 0 carries k tangent
@@ -194,17 +195,14 @@ def simulate(
     scheme_code = params.check_choice("scheme", scheme, params.SCHEMES)
     forcing_code = params.check_choice("forcing", forcing, params.FORCINGS)
     bounds = check_limits(limits)
-    if dt > T:
-        raise ValueError(f"dt must be <= T = {T!r}, got {dt!r}")
-    if output_dt > T:
-        raise ValueError(f"output_dt must be <= T = {T!r}, got {output_dt!r}")
     # the cost first, in floating point: T/dt can exceed any integer the kernel counts in
     columns = len(COLUMN) + (M + 1 if snapshots else 0)
-    check_run(T / dt, T / output_dt + 1, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})")
-    n_steps = params.steps_of("T", T, dt)
-    record_every = params.steps_of("output_dt", output_dt, dt)
-    if n_steps % record_every:
-        raise ValueError(f"T must be a multiple of output_dt = {output_dt!r}, got {T!r}")
+    samples_estimate = max(T / output_dt, 1.0) + 1
+    check_run(T / dt, samples_estimate, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})")
+    # dt where T and output_dt are multiples of it; else the largest step <= dt that gives
+    # whole steps between samples up to T (as a sweep point's time step)
+    step, n_steps, record_every, interval = params.run_grid(T, dt, output_dt)
+    requested_dt, dt = dt, step  # from here on dt is the step the run takes
     n_rec = n_steps // record_every
     n_tangents = params.check_lyapunov_count(lyapunov_count, M, scheme)
     renorm_every = max(1, round(2 * np.pi / model["omega"] / dt))
@@ -254,9 +252,9 @@ def simulate(
     )
 
     if n_first % record_every == 0:  # on the output grid of the run it continues
-        time = (n_first // record_every + np.arange(n_rec + 1)) * output_dt
+        time = (n_first // record_every + np.arange(n_rec + 1)) * interval
     else:
-        time = n_first * dt + np.arange(n_rec + 1) * output_dt
+        time = n_first * dt + np.arange(n_rec + 1) * interval
     ds = run_dataset(samples, time, snaps if snapshots else None, energy)
     summaries = {
         "n_impacts": stats.impacts,
@@ -279,11 +277,12 @@ def simulate(
     ds.attrs.update(
         M=M,
         T=T,
-        dt=dt,
+        dt=requested_dt,
+        time_step=dt,
         alpha=alpha,
         scheme=scheme,
         forcing=forcing,
-        output_dt=output_dt,
+        output_dt=interval,
         steps=n_steps,
         contact_resolution=resolution,
         status=code,

@@ -144,8 +144,14 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
     start = Start(*beam, *scalars)
     if "final_step" not in ds:  # a sweep point: at drive phase 0 by construction
         return _restarted(start, run)
+    # the step the state's run took ("time_step"; "dt" in files written before it)
+    state_run = {
+        "omega": _attr(ds, "omega"),
+        "E": _attr(ds, "E"),
+        "dt": _attr(ds, "time_step") if _attr(ds, "time_step") is not None else _attr(ds, "dt"),
+    }
     same = all(
-        _attr(ds, name) is not None and float(_attr(ds, name)) == float(run[name])
+        state_run[name] is not None and float(state_run[name]) == float(run[name])
         for name in ("omega", "E", "dt")
     )
     if same and ds.attrs.get("forcing", run["forcing"]) == run["forcing"]:

@@ -225,7 +225,7 @@ SIGNALS = ("tip", "tip_velocity", "slider", "slider_velocity", "contact_force", 
     [("monolithic", "consistent"), ("staggered", "consistent"), ("monolithic", "paper")],
 )
 def test_a_run_continued_is_bitwise_the_longer_run(warm_simulate, scheme, forcing):
-    kw = dict(RUN, scheme=scheme, forcing=forcing, output_dt=1e-4)
+    kw = dict(RUN, scheme=scheme, forcing=forcing, output_dt=1e-4, energy=True)
     whole = sweep.simulate(**kw, T=0.3)
     first = sweep.simulate(**kw, T=0.1003)  # 10030 steps: not a multiple of the phase resync
     rest = sweep.simulate(**kw, T=0.1997, initial_state=first)

@@ -36,7 +36,7 @@ def gain(simulate, omega, forcing="consistent", periods=24, window=12, dt=1e-4):
 
 
 def test_dataset_layout(warm_simulate):
-    ds = warm_simulate(T=0.1, dt=1e-4, output_dt=1e-3, snapshots=True)
+    ds = warm_simulate(T=0.1, dt=1e-4, output_dt=1e-3, snapshots=True, energy=True)
     np.testing.assert_allclose(ds.time.values, np.arange(101) * 1e-3, atol=1e-15)
     for name in (
         "tip",
@@ -117,7 +117,9 @@ def test_agrees_with_independent_rk4(warm_simulate):
 def test_energy_conserved_over_many_impacts(warm_simulate):
     # α = 0 (trapezoidal), no damping, no drive: a light slider launched at the tip
     m = 0.01
-    ds = warm_simulate(alpha=0.0, d=0.0, E=0.0, m=m, kappa=1e4, xdot0=-1.0, T=5.0, dt=1e-5)
+    ds = warm_simulate(
+        alpha=0.0, d=0.0, E=0.0, m=m, kappa=1e4, xdot0=-1.0, T=5.0, dt=1e-5, energy=True
+    )
     assert int(ds.n_impacts) >= 10
     total = ds.total_energy.values
     assert abs(total - m / 2).max() < 1e-3 * (m / 2)
@@ -127,14 +129,14 @@ def test_energy_conserved_over_many_impacts(warm_simulate):
 @pytest.mark.parametrize("forcing", ["consistent", "paper"])
 def test_energy_balance_closes_with_viscosity_and_drive(warm_simulate, forcing):
     kw = dict(omega=10.0, E=0.2, m=1.0, kappa=1e4, d=0.01, T=2.0, dt=1e-5, forcing=forcing)
-    ds = warm_simulate(alpha=0.0, **kw)
+    ds = warm_simulate(alpha=0.0, **kw, energy=True)
     work = float(ds.support_work[-1])
     assert float(ds.viscous_dissipation[-1]) > 0.3 * work  # viscosity matters here
     assert abs(ds.energy_balance_error.values).max() < 1e-6 * work
     # HHT α < 0: the midpoint work integrals are the trapezoidal rule's own balance, so a
     # small mismatch is booked while the impulsive start-up rings in the stiffest modes;
     # after that the balance holds step by step
-    ds = warm_simulate(alpha=-0.01, **kw)
+    ds = warm_simulate(alpha=-0.01, **kw, energy=True)
     residual = ds.energy_balance_error.values
     assert abs(residual).max() < 2e-3 * work
     after_start = residual[ds.time.values >= 0.01]

@@ -47,24 +47,29 @@ def test_bad_M(value):
         sweep.simulate(M=value)
 
 
-def test_dt_larger_than_T():
-    with pytest.raises(ValueError, match=r"^dt must be <= T"):
-        sweep.simulate(T=1e-3, dt=2e-3, output_dt=2e-3)
+@pytest.mark.parametrize(
+    "T,dt,output_dt,samples,per_sample",
+    [
+        (1e-3, 2e-3, 2e-3, 1, 1),  # dt > T: one step of T
+        (1.00000301, 1e-5, 1e-3, 1000, 101),  # T not a multiple of dt
+        (2.0, 1e-5, 1.5e-5, 133333, 2),  # output_dt not a multiple of dt
+        (0.0105, 1e-4, 1e-3, 10, 11),  # T not a multiple of output_dt
+    ],
+)
+def test_any_positive_T_and_output_dt(T, dt, output_dt, samples, per_sample):
+    """The step is the largest <= dt that gives whole steps between evenly spread samples up
+    to T, and the Dataset says which (as a sweep point's time step)."""
+    ds = sweep.simulate(T=T, dt=dt, output_dt=output_dt, E=0.0)
+    step = ds.attrs["time_step"]
+    assert ds.sizes["time"] == samples + 1 and ds.attrs["steps"] == samples * per_sample
+    assert step <= dt and step == pytest.approx(T / (samples * per_sample), rel=1e-12)
+    assert ds.time.values[-1] == pytest.approx(T, rel=1e-12) and ds.attrs["dt"] == dt
+    assert ds.attrs["output_dt"] == pytest.approx(T / samples, rel=1e-12)
 
 
-def test_T_not_a_multiple_of_dt():
-    with pytest.raises(ValueError, match=r"^T must be a positive multiple of dt"):
-        sweep.simulate(T=1.00000301, dt=1e-5)
-
-
-def test_output_dt_not_a_multiple_of_dt():
-    with pytest.raises(ValueError, match=r"^output_dt must be a positive multiple of dt"):
-        sweep.simulate(dt=1e-5, output_dt=1.5e-5)
-
-
-def test_T_not_a_multiple_of_output_dt():
-    with pytest.raises(ValueError, match=r"^T must be a multiple of output_dt"):
-        sweep.simulate(T=0.0105, dt=1e-4, output_dt=1e-3)
+def test_whole_multiples_keep_dt_itself():
+    ds = sweep.simulate(T=0.01, dt=1e-4, output_dt=1e-3)
+    assert ds.attrs["time_step"] == 1e-4 and ds.attrs["steps"] == 100
 
 
 @pytest.mark.parametrize("x0", [0.2, -0.15])
