@@ -23,6 +23,7 @@ def pytest_terminal_summary(terminalreporter):
     pairs = [
         ("batched kernel, default grid", "single-run kernel, default grid"),
         ("single-run kernel, one run (", "NumPy + solve_banded HHT loop"),
+        ("sweep.simulate, whole call, defaults", "NumPy + solve_banded HHT loop"),
         ("kernel at equal accuracy", "solve_ivp Radau (analytic Jacobian)"),
         ("default sweep, 2 workers", "default sweep, 1 worker (points"),
         ("default sweep, 1 worker (point-steps", "batched kernel, default grid"),

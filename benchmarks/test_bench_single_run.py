@@ -65,10 +65,15 @@ def test_kernel_steps_per_second(benchmark, energy):
     record(benchmark, f"{name} (steps/s)", N_STEPS, "steps/s")
 
 
-def test_simulate_steps_per_second(benchmark):
-    """The whole ``sweep.simulate`` call: validation, setup, kernel, Dataset."""
-    kw = dict(T=N_STEPS * 1e-5, dt=1e-5, output_dt=1e-3, energy=False)
+@pytest.mark.parametrize("energy", [False, True])
+def test_simulate_steps_per_second(benchmark, energy):
+    """The whole ``sweep.simulate`` call with its defaults (validation, setup, kernel,
+    Dataset), and with the energy terms."""
+    kw = dict(T=N_STEPS * 1e-5, dt=1e-5, output_dt=1e-3)
+    if energy:
+        kw["energy"] = True
     sweep.simulate(**kw)
     ds = benchmark.pedantic(sweep.simulate, kwargs=kw, rounds=10, iterations=1)
     assert ds.attrs["steps"] == N_STEPS
-    record(benchmark, "sweep.simulate, whole call (steps/s)", N_STEPS, "steps/s")
+    name = "sweep.simulate, whole call" + (", energy=True" if energy else ", defaults")
+    record(benchmark, f"{name} (steps/s)", N_STEPS, "steps/s")
