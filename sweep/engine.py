@@ -25,6 +25,7 @@ from sweep.errors import SweepError
 from sweep.grid import SweepSpec, make_spec
 from sweep.io import (
     atomic_path,
+    call_text,
     check_writable,
     history_line,
     provenance,
@@ -235,7 +236,15 @@ def run(
         with _writing(parts_of(store)):
             if _finished(store, spec, overwrite):
                 return xr.open_dataset(store)
-            chunks = ChunkStore.open(store, spec, chunk_size, history_line(argv), overwrite)
+            api = call_text(
+                "sweep.run",
+                {
+                    "grid": grid, "fixed": fixed, "numerics": numerics, "store": store,
+                    "chunk_size": chunk_size, "continuation": continuation, "limits": limits,
+                },
+            )  # fmt: skip
+            history = history_line(argv, api)
+            chunks = ChunkStore.open(store, spec, chunk_size, history, overwrite)
         state = _KeptChunks(chunks)
         state.kept = chunks.recorded_count()  # until they are verified, what a rerun may reuse
         failed: dict[int, str] = {}

@@ -66,15 +66,61 @@ def atomic_write(path: Path, write) -> None:
         write(tmp)
 
 
+# attributes that change from one run of the same computation to the next (a file's
+# identity, as a resumed sweep's bitwise equality, is everything else)
+RUN_ATTRIBUTES = ("history", "date_created")
+
+
 def provenance() -> dict:
-    """Attributes that say how a file was made."""
+    """Attributes that say how a file was made: conventions, this package and the versions
+    of what computed and wrote it (ACDD's ``date_created``, UTC)."""
+    import platform
+
+    import dask
+    import netCDF4
+    import numba
+    import numpy
+    import xarray
+
     from sweep import __version__
 
-    return {"Conventions": "CF-1.11", "source": f"beam-slider-sweep {__version__}"}
+    return {
+        "Conventions": "CF-1.11",
+        "source": f"beam-slider-sweep {__version__}",
+        "python_version": platform.python_version(),
+        "numpy_version": numpy.__version__,
+        "numba_version": numba.__version__,
+        "xarray_version": xarray.__version__,
+        "netCDF4_version": netCDF4.__version__,
+        "hdf5_version": netCDF4.__hdf5libversion__,
+        "dask_version": dask.__version__,
+        "date_created": datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
+
+
+def _short(value: object) -> str:
+    """A call argument for ``history``: long sequences summarised, not spelled out."""
+    import numpy as np
+
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k!r}: {_short(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, (list, tuple, np.ndarray)) and len(value) > 8:
+        values = np.asarray(value, dtype=float)
+        return f"<{values.size} values from {values[0]:g} to {values[-1]:g}>"
+    if isinstance(value, np.ndarray):
+        return repr(value.tolist())
+    return repr(str(value) if isinstance(value, os.PathLike) else value)
+
+
+def call_text(function: str, arguments: dict) -> str:
+    """``function(name=value, …)`` of the arguments given (None ones left out)."""
+    given = ", ".join(f"{k}={_short(v)}" for k, v in arguments.items() if v is not None)
+    return f"{function}({given})"
 
 
 def history_line(argv: list[str] | None, api: str = "sweep.run(...)") -> str:
-    """A CF ``history`` entry: UTC time and the command (``api`` when called from Python)."""
+    """A CF ``history`` entry: UTC time and the command (``api``, the call with its
+    arguments, when called from Python)."""
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     command = "python -m sweep " + " ".join(argv) if argv is not None else api
     return f"{stamp}: {command}"
@@ -115,6 +161,8 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
         for name, var in ds.variables.items()
         if var.dtype.kind in "fiu" and var.ndim > 0
     }
+    for name in ds.coords:  # coordinates have no missing values: no _FillValue
+        encoding.setdefault(name, {})["_FillValue"] = None
     atomic_write(
         path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
     )

@@ -24,7 +24,7 @@ from kernels.containers import (
 from kernels.record import sample
 from kernels.tangent import new_tangents
 from sweep import params
-from sweep.io import provenance
+from sweep.io import call_text, history_line, provenance
 from sweep.limits import check_limits, check_run
 from sweep.state import final_state, node_coordinate, read_start
 from sweep.variables import LYAPUNOV_VARIABLES, RUN_SUMMARIES, run_dataset, with_attrs
@@ -273,6 +273,11 @@ def simulate(
     coords = {**ds.coords, "node": node_coordinate(M)}
     ds = xr.Dataset({**ds.data_vars, **extra}, coords=coords)
     ds.attrs.update(provenance())
+    arguments = {**model, "M": M, "T": T, "dt": requested_dt, "alpha": alpha, "scheme": scheme,
+                 "forcing": forcing, "output_dt": output_dt, "snapshots": snapshots,
+                 "energy": energy, "lyapunov_count": lyapunov_count,
+                 "initial_state": None if start is None else "<Dataset>"}  # fmt: skip
+    ds.attrs["history"] = history_line(None, call_text("sweep.simulate", arguments))
     ds.attrs.update(model)
     ds.attrs.update(
         M=M,

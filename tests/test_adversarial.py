@@ -29,6 +29,7 @@ from sweep import engine, limits
 from sweep.cli import main
 from sweep.compute import compute_points
 from sweep.grid import make_spec
+from sweep.io import RUN_ATTRIBUTES
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
@@ -47,7 +48,8 @@ def client():
 
 def clean(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.load()
-    ds.attrs.pop("history")
+    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
+        ds.attrs.pop(name)
     return ds
 
 

@@ -43,3 +43,43 @@ def test_unwritable_out_is_refused_before_running(tmp_path):
     )
     assert proc.returncode == 2
     assert "--out must be in an existing folder" in proc.stderr
+
+
+def test_files_read_everywhere_with_their_provenance(tmp_path):
+    """ncdump (netCDF-C) and xarray read a run's file and a continuation sweep's file; both
+    say what made them, when, and with which versions; coordinates have no fill value."""
+    import shutil
+    import subprocess
+
+    import xarray as xr
+
+    import sweep
+    from sweep.io import write_netcdf
+
+    run = tmp_path / "run.nc"
+    write_netcdf(sweep.simulate(T=0.01, dt=1e-4, output_dt=1e-3), run)
+    maps = tmp_path / "maps.nc"
+    numerics = {"transient_periods": 1, "record_periods": 2, "samples_per_period": 8,
+                "max_order": 2}  # fmt: skip
+    sweep.run({"omega": [40.0, 50.0]}, numerics=numerics, store=maps,
+              continuation={"axis": "omega"}, progress=False).close()  # fmt: skip
+    for path in (run, maps):
+        with xr.open_dataset(path) as ds:
+            for name in ("python_version", "numpy_version", "numba_version", "xarray_version",
+                         "netCDF4_version", "dask_version", "date_created", "history"):  # fmt: skip
+                assert ds.attrs[name], name
+            for coord in ds.coords:
+                assert (
+                    "_FillValue" not in ds[coord].encoding
+                    or ds[coord].encoding["_FillValue"] is None
+                ), coord
+        if shutil.which("ncdump"):
+            header = subprocess.run(["ncdump", "-h", str(path)], capture_output=True, text=True)
+            assert header.returncode == 0, header.stderr
+            assert ":date_created = " in header.stdout and ":numba_version = " in header.stdout
+            assert "\t\ttime:_FillValue" not in header.stdout  # the coordinate's
+    with xr.open_dataset(run) as ds:
+        assert "sweep.simulate(omega=10.0, E=0.2," in ds.attrs["history"]
+    with xr.open_dataset(maps) as ds:
+        assert "sweep.run(grid={'omega': [40.0, 50.0]}, numerics={" in ds.attrs["history"]
+        assert "continuation={'axis': 'omega'}" in ds.attrs["history"]

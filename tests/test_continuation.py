@@ -24,6 +24,7 @@ import sweep
 from kernels import status
 from kernels.constants import first_mode
 from sweep import engine
+from sweep.io import RUN_ATTRIBUTES
 from sweep.point import SUMMARIES
 from sweep.scheduler import local_client
 from tests.conftest import dense_H, failing_first_chunk
@@ -45,7 +46,8 @@ def continuation_run(store, **kw):
 def without_history(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.load()
     ds.close()  # in memory now: the file is free for the next reader
-    ds.attrs.pop("history")
+    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
+        ds.attrs.pop(name)
     return ds
 
 

@@ -18,6 +18,7 @@ from kernels.window import detect_period
 from sweep import engine
 from sweep.compute import compute_points
 from sweep.grid import make_spec
+from sweep.io import RUN_ATTRIBUTES
 from sweep.reductions import resonance_maps, resonance_peak_count, spectral_reductions
 from tests.conftest import failing_first_chunk
 
@@ -40,7 +41,8 @@ def small_run(tmp_path, name="maps.nc", **kw):
 
 def without_history(ds: xr.Dataset) -> xr.Dataset:
     ds = ds.load()
-    ds.attrs.pop("history")
+    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
+        ds.attrs.pop(name)
     return ds
 
 
