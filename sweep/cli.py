@@ -285,6 +285,11 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
         "omega) [the first of m, kappa, d, … with several values]",
     )
     p.add_argument("--svg", action="store_true", help="write SVG instead of PNG")
+    p.add_argument(
+        "--same-scale",
+        action="store_true",
+        help="one colour scale across the panels (resonance, spectral, noise, impacts maps)",
+    )
 
 
 def run_plot(args: argparse.Namespace) -> int:
@@ -319,6 +324,8 @@ def run_plot(args: argparse.Namespace) -> int:
             kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response", "basin") else {}
             if kind == "response":
                 kwargs = {"by": args.y}
+            if args.same_scale and kind in ("resonance", "spectral", "noise", "impacts"):
+                kwargs["same_scale"] = True
             PLOTS[kind](ds, sel=sel, path=path, **kwargs)
             print(f"wrote {path}")
     return 0

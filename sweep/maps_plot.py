@@ -18,7 +18,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
-from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, TwoSlopeNorm  # noqa: E402
+from matplotlib.colors import (  # noqa: E402
+    BoundaryNorm,
+    ListedColormap,
+    LogNorm,
+    Normalize,
+    TwoSlopeNorm,
+)
 
 from kernels import status as status_codes  # noqa: E402
 
@@ -158,6 +164,36 @@ def _second_axis(ds: xr.Dataset, y: str | None) -> str:
     return y
 
 
+def axis_layout(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None, bool]:
+    """(cell edges, category positions or None, log) of a map axis that fits its values:
+    logarithmic for positive values spanning a decade or more (or spaced in log), evenly
+    spaced categories for a short list spaced unevenly (m = 0.1, 1, 3: no negative masses,
+    no empty stretches), the values themselves otherwise."""
+    v = np.asarray(values, dtype=float)
+    if v.size >= 2 and np.all(v > 0) and (is_log_axis(v) or v[-1] / v[0] >= 10.0):
+        return edges(v, True), None, True
+    steps = np.diff(v)
+    if v.size >= 3 and v.size <= 12 and not np.allclose(steps, steps[0], rtol=1e-6):
+        positions = np.arange(v.size, dtype=float)
+        return np.arange(v.size + 1) - 0.5, positions, False
+    return edges(v, False), None, False
+
+
+def _scale(norm, values: list[np.ndarray], log: bool = False):
+    """One colour scale over all panels' values (``same_scale``), unless ``norm`` is set."""
+    if norm is not None:
+        return norm
+    finite = np.concatenate([v[np.isfinite(v)].ravel() for v in values] or [np.empty(0)])
+    if log:
+        finite = finite[finite > 0]
+    if finite.size == 0:
+        return None
+    lo, hi = float(finite.min()), float(finite.max())
+    if log:
+        return LogNorm(vmin=max(hi * 1e-6, lo), vmax=hi)
+    return Normalize(vmin=lo, vmax=hi if hi > lo else lo + 1.0)
+
+
 def _map(
     ds,
     variable,
@@ -171,19 +207,38 @@ def _map(
     peaks=False,
     title=None,
     categorical=None,
+    same_scale=False,
 ):
     ds = select(ds, sel)
     y = _second_axis(ds, y)
     panels = list(_panels(ds, ("omega", y)))
     fig, axes = _figure(len(panels))
     omega = ds["omega"].values
+    if same_scale and categorical is None:
+        norm = _scale(norm, [sub[variable].values.astype(float) for _, sub in panels])
     for ax, (text, sub) in zip(axes, panels, strict=False):
-        yv = sub[y].values
-        log_y = is_log_axis(yv)
+        yv = np.atleast_1d(sub[y].values)
         z = sub[variable].transpose(y, "omega").values.astype(float)
+        if yv.size == 1:  # one value: a curve over ω, not a band of made-up width
+            ax.plot(omega, z[0], "-o", ms=3, lw=1.2, color="C0")
+            ax.set(
+                xlabel=_label("omega"),
+                ylabel=label or f"{variable} [1]",
+                title=f"{text}, {SYMBOLS.get(y, y)} = {float(yv[0]):g}",
+            )
+            if peaks and "resonance_omega" in sub:
+                found = np.atleast_1d(sub["resonance_omega"].values.squeeze())
+                found = found[np.isfinite(found)]
+                at = np.interp(found, omega, z[0])
+                ax.plot(found, at, "x", color="red", ms=6, mew=1.5, label="resonance peaks")
+                if found.size:
+                    ax.legend(loc="upper right", fontsize=7)
+            continue
+        y_edges, categories, log_y = axis_layout(yv)
+        rows = categories if categories is not None else yv
         mesh = ax.pcolormesh(
             edges(omega, False),
-            edges(yv, log_y),
+            y_edges,
             np.ma.masked_invalid(z),
             shading="flat",
             norm=norm,
@@ -196,9 +251,11 @@ def _map(
             fig.colorbar(mesh, ax=ax, label=label or f"{variable} [1]")
         if log_y:
             ax.set_yscale("log")
+        if categories is not None:
+            ax.set_yticks(categories, [f"{v:g}" for v in yv])
         if peaks and "resonance_omega" in sub:
             res = sub["resonance_omega"].transpose(y, "peak").values
-            for j, yy in enumerate(yv):
+            for j, yy in enumerate(rows):
                 found = res[j][np.isfinite(res[j])]
                 ax.plot(
                     found,
@@ -216,7 +273,7 @@ def _map(
     return _save(fig, path)
 
 
-def resonance_map(ds, y=None, sel=None, path=None):
+def resonance_map(ds, y=None, sel=None, path=None, same_scale=False):
     """tip_amplitude over ω against m, κ or d, resonance peaks marked."""
     return _map(
         ds,
@@ -228,6 +285,7 @@ def resonance_map(ds, y=None, sel=None, path=None):
         cmap="magma",
         label="tip amplitude [1]",
         title="resonance map: tip amplitude",
+        same_scale=same_scale,
     )
 
 
@@ -310,7 +368,7 @@ def floquet_map(ds, y=None, sel=None, path=None):
     )
 
 
-def noise_map(ds, y=None, sel=None, path=None):
+def noise_map(ds, y=None, sel=None, path=None, same_scale=False):
     return _map(
         ds,
         "noise_fraction",
@@ -320,10 +378,11 @@ def noise_map(ds, y=None, sel=None, path=None):
         cmap="cividis",
         label="broadband fraction [1]",
         title="noise fraction",
+        same_scale=same_scale,
     )
 
 
-def impacts_map(ds, y=None, sel=None, path=None):
+def impacts_map(ds, y=None, sel=None, path=None, same_scale=False):
     return _map(
         ds,
         "impacts_per_period",
@@ -333,6 +392,7 @@ def impacts_map(ds, y=None, sel=None, path=None):
         cmap="viridis",
         label="impacts per period [1]",
         title="impacts per drive period",
+        same_scale=same_scale,
     )
 
 
@@ -355,7 +415,7 @@ def status_map(ds, y=None, sel=None, path=None):
     )
 
 
-def spectral_map(ds, sel=None, path=None):
+def spectral_map(ds, sel=None, path=None, same_scale=False):
     """|spectrum| over ω and frequency/ω (log colours), the lines f = kω and f = kω/2 drawn.
 
     On the frequency/ω axis the drive harmonics are horizontal lines at whole orders,
@@ -368,12 +428,15 @@ def spectral_map(ds, sel=None, path=None):
     omega = ds["omega"].values
     order = ds["order"].values
     top = float(order[-1])
+    shared = _scale(None, [sub["spectrum"].values for _, sub in panels], log=True)
     for ax, (text, sub) in zip(axes, panels, strict=False):
         spec = sub["spectrum"].transpose("order", "omega").values
         positive = spec[np.isfinite(spec) & (spec > 0)]
         if positive.size:
             vmax = float(positive.max())
             norm = LogNorm(vmin=max(vmax * 1e-6, float(positive.min())), vmax=vmax)
+            if same_scale and shared is not None:  # panels comparable with each other
+                norm = shared
             data = np.ma.masked_invalid(np.where(spec > 0, spec, np.nan))
             mesh = ax.pcolormesh(
                 edges(omega, False),

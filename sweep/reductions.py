@@ -71,6 +71,15 @@ def spectral_reductions(
     return {"spectrum": spectrum, "dominant_order": dominant, "noise_fraction": noise}
 
 
+def jitter(curve: np.ndarray) -> float:
+    """A curve's point-to-point noise: 1.4826 × the median |second difference| / √6, the
+    standard deviation of white noise on a smooth curve (0 for fewer than 3 points)."""
+    if curve.size < 3:
+        return 0.0
+    second = np.diff(curve, 2)
+    return float(1.4826 * np.median(np.abs(second - np.median(second))) / np.sqrt(6.0))
+
+
 def resonance_peak_count(n_omega: int) -> int:
     """Room for the peaks along ω: at most one per two ω values, capped at 8."""
     return max(1, min(8, n_omega // 2))
@@ -83,8 +92,9 @@ def resonance_maps(
     the ω of its interior peaks, the ``n_peaks`` strongest first, on the other dims and
     ``peak``.
 
-    A peak must stand out of its surroundings by 10 % of the curve's range (scipy's
-    prominence), so a flat or monotone curve, or one that only jitters, has none. Unused
+    A peak must stand out of its surroundings (scipy's prominence) by 10 % of the curve's
+    range and by 5 × its noise: the scatter of its second differences (a robust MAD
+    estimate), so a flat or monotone curve, or one that only jitters, has none. Unused
     slots are NaN.
     """
     rest = amplitude.shape[1:]
@@ -98,7 +108,7 @@ def resonance_maps(
             continue
         filled = np.where(finite, curve, np.nanmin(curve))
         spread = float(np.nanmax(curve) - np.nanmin(curve))
-        peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 1e-300))
+        peaks, _ = find_peaks(filled, prominence=max(0.1 * spread, 5.0 * jitter(filled), 1e-300))
         peaks = peaks[np.argsort(-filled[peaks], kind="stable")][:n_peaks]
         res_omega[c, : peaks.size] = omega[peaks]
         res_amp[c, : peaks.size] = filled[peaks]

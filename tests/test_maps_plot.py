@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 import sweep
@@ -82,3 +83,59 @@ def test_plot_cli(maps, tmp_path):
     proc = subprocess.run([*cmd, "--sel", "mass=1"], capture_output=True, text=True)
     assert proc.returncode == 2
     assert "sel: unknown name 'mass'" in proc.stderr
+
+
+@pytest.fixture(scope="module")
+def short_lists(tmp_path_factory):
+    """Short, unevenly spaced axes: m = 0.1, 10 (a decade apart), one κ, d = 0, 0.001, 0.01."""
+    grid = {"omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 10.0], "kappa": [1e5],
+            "d": [0.0, 0.001, 0.01]}  # fmt: skip
+    store = tmp_path_factory.mktemp("short") / "short.nc"
+    return sweep.run(grid, {"E": 0.2}, NUMERICS, store=store, progress=False).load()
+
+
+def test_axes_fit_short_lists_of_values(short_lists):
+    ds = short_lists
+    fig = maps_plot.resonance_map(ds, y="m")
+    ax = fig.axes[0]
+    assert ax.get_yscale() == "log" and ax.get_ylim()[0] > 0  # no negative masses
+    fig = maps_plot.resonance_map(ds, y="d", sel={"m": 0.1})
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["0", "0.001", "0.01"]  # categories
+    assert ax.get_ylim() == (-0.5, 2.5)
+    fig = maps_plot.resonance_map(ds, y="kappa", sel={"m": 0.1, "d": 0.01})  # one κ: a curve
+    ax = fig.axes[0]
+    assert not ax.collections and len(ax.get_lines()) >= 1
+    assert ax.get_title().endswith("κ = 100000") and ax.get_ylabel() == "tip amplitude [1]"
+
+
+def test_titles_fit_inside_the_figure(short_lists):
+    fig = maps_plot.resonance_map(short_lists, y="d", sel={"m": 0.1})
+    fig.canvas.draw()
+    box = fig._suptitle.get_window_extent()
+    width, height = fig.canvas.get_width_height()
+    assert box.x0 >= 0 and box.x1 <= width and box.y1 <= height
+
+
+def test_one_colour_scale_across_panels(short_lists):
+    fig = maps_plot.spectral_map(short_lists, sel={"d": 0.01}, same_scale=True)
+    meshes = [ax.collections[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
+    assert len(meshes) == 2
+    assert meshes[0].norm.vmin == meshes[1].norm.vmin and meshes[0].norm.vmax == meshes[1].norm.vmax
+    fig = maps_plot.spectral_map(short_lists, sel={"d": 0.01})
+    meshes = [ax.collections[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
+    assert meshes[0].norm.vmax != meshes[1].norm.vmax  # each panel its own by default
+
+
+def test_no_peak_on_a_flat_noisy_curve():
+    from sweep.reductions import resonance_maps
+
+    rng = np.random.default_rng(1)
+    omega = np.linspace(10, 100, 40)
+    flat = 0.1 + 0.002 * rng.standard_normal(40)  # jitter only
+    resonant = 0.1 + 1.0 / (1 + ((omega - 60) / 5) ** 2) + 0.002 * rng.standard_normal(40)
+    amp = np.stack([flat, resonant], axis=1)[:, None, None, :]  # (omega, m, kappa, d)
+    res_omega, _ = resonance_maps(amp, omega, 8)
+    assert np.isnan(res_omega[0, 0, 0]).all()
+    found = res_omega[0, 0, 1][np.isfinite(res_omega[0, 0, 1])]
+    assert found.size == 1 and abs(found[0] - 60) < 3
