@@ -61,6 +61,7 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "floquet": False,  # leading Floquet multiplier of the periodic points (3M + 4 tangents)
     "refine": False,  # every point again at Δt_p/2: refined_* and dt_sensitive
     "refine_tol": 1e-2,  # relative change of tip_amplitude that dt_sensitive flags
+    "window": "none",  # taper of the spectrum: "none" or "hann" (reductions.spectral_reductions)
 }
 _INT_NUMERICS = {
     "transient_periods": 0,
@@ -309,6 +310,8 @@ def _check_numerics(numerics: dict) -> dict:
         count = 1 if out["scheme"] == "monolithic" else 0
     count = params.check_lyapunov_count(count, out["M"], out["scheme"])
     out["lyapunov_count"] = count
+    if out["window"] not in ("none", "hann"):
+        raise ValueError(f"window must be one of ['hann', 'none'], got {out['window']!r}")
     for name in ("floquet", "refine"):
         if not isinstance(out[name], bool):
             raise ValueError(f"{name} must be true or false, got {out[name]!r}")

@@ -8,15 +8,19 @@ of the recorded windows; ``resonance_maps`` at the end of a sweep, on the whole
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import find_peaks
+from scipy.signal import find_peaks, get_window
 
 from sweep.variables import extra_size
 
 
-def _amplitudes(row: np.ndarray) -> np.ndarray:
-    """One-sided amplitude spectrum of a window (the Nyquist line not doubled)."""
+def _amplitudes(row: np.ndarray, taper: np.ndarray | None = None) -> np.ndarray:
+    """One-sided amplitude spectrum of a window: 2|FFT(w·u)|/Σw, w the taper (1 for none),
+    the constant and Nyquist lines not doubled; a sine of amplitude A on a bin reads A."""
     n_samples = row.size
-    amp = np.abs(np.fft.rfft(row)) / n_samples
+    if taper is None:
+        amp = np.abs(np.fft.rfft(row)) / n_samples
+    else:
+        amp = np.abs(np.fft.rfft(row * taper)) / taper.sum()
     amp[1:] *= 2.0
     if n_samples % 2 == 0:
         amp[-1] /= 2.0
@@ -53,6 +57,11 @@ def spectral_reductions(
     record_periods = numerics["record_periods"]
     n_points, n_samples = tips.shape
     n_keep = extra_size(numerics, "order")
+    # a Hann taper (scipy's periodic one) for the spectrum: lines off the bins (a period
+    # that does not divide the window) no longer leak into a floor; the noise fraction
+    # stays on the plain window, judged at the lines of the detected period
+    window = numerics.get("window", "none")
+    taper = get_window("hann", n_samples) if window == "hann" else None
     spectrum = np.full((n_points, n_keep), np.nan)
     dominant = np.full(n_points, np.nan)
     noise = np.full(n_points, np.nan)
@@ -61,7 +70,7 @@ def spectral_reductions(
         if not np.isfinite(row).all():
             continue
         amp = _amplitudes(row)
-        spectrum[p] = amp[:n_keep]
+        spectrum[p] = (amp if taper is None else _amplitudes(row, taper))[:n_keep]
         period = int(periods[p]) if periods is not None else 0
         noise[p] = _noise(row, record_periods, period)
         with np.errstate(over="ignore", invalid="ignore"):

@@ -124,7 +124,8 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         ("order",),
         "f8",
         "1",
-        "amplitude spectrum of u(0,t) over the window, on frequency / omega",
+        "one-sided amplitude spectrum of u(0,t) over the window, 2|FFT(w u)|/sum(w) with w "
+        "the taper of numerics window (1 for none), on frequency / omega",
     ),
     "dominant_frequency": (
         (),
