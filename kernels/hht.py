@@ -244,32 +244,47 @@ def staggered_refused(dt, m, kappa):
 
 
 # --- the loop ------------------------------------------------------------------------------
+@njit(nogil=True, cache=True, inline="always")
+def solve_free(k, factors, u, v, a, p2_w, g_w, fc, staggered, z, r):
+    """z ← ẑ = S⁻¹r, r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + the α-weighted forcing (drive
+    terms p2_w, g_w) + α(2/h)fc_n e₀ (monolithic): the acceleration if the new contact force
+    were 0 (module docstring). ``r``: scratch of M."""
+    M = u.shape[0]
+    for i in range(M):
+        z[i] = bracket(k.zu, u[i], k.zv, v[i], k.za, a[i])
+    h_matvec(z, 1.0, r)
+    fa, fb = factors.fa, factors.fb
+    for i in range(int(k.f_lo), M):
+        r[i] = add_forcing(r[i], fa[i], p2_w, fb[i], g_w)
+    if not staggered:
+        r[0] += contact_row(k.alpha, k.two_h, fc)
+    ul_solve(factors.ul, r, z)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def update_beam(k, w, u, v, a, z, fc_new):
+    """a_{n+1} = ẑ − cf·fc·w, then the Newmark updates of u and v, node by node."""
+    cfc = contact_factor(k.cf, fc_new)
+    for i in range(u.shape[0]):
+        an = new_acceleration(z[i], cfc, w[i])
+        u[i] = newmark_u(u[i], k.dt, v[i], k.c1, a[i], k.bdt2, an)
+        v[i] = newmark_v(v[i], k.c2, a[i], k.gdt, an)
+        a[i] = an
+
+
 @njit(nogil=True, cache=True)
 def tangent_step(k, factors, tangents, j, p, zt, rt):
     """Tangent vector j through the derivative of the step whose gap predictor was ``p``
     (NOTES §9): the same functions as the step, the drive removed (its forcing added as
     zeros, so that the arithmetic is the step's), the contact by :func:`tangent_contact`.
     ``zt``, ``rt``: scratch arrays of M."""
-    ul, w, fa, fb = factors.ul, factors.w, factors.fa, factors.fb
     du, dv, da = tangents.beam[j, 0], tangents.beam[j, 1], tangents.beam[j, 2]
     sl = tangents.slider[j]
-    M = du.shape[0]
-    for i in range(M):
-        zt[i] = bracket(k.zu, du[i], k.zv, dv[i], k.za, da[i])
-    h_matvec(zt, 1.0, rt)
-    for i in range(int(k.f_lo), M):
-        rt[i] = add_forcing(rt[i], fa[i], 0.0, fb[i], 0.0)
-    rt[0] += contact_row(k.alpha, k.two_h, sl[3])
-    ul_solve(ul, rt, zt)
+    solve_free(k, factors, du, dv, da, 0.0, 0.0, sl[3], False, zt, rt)
     u0_pred = tip_predictor(du[0], dv[0], da[0], zt[0], k.dt, k.c1, k.bdt2)
     dp = gap_monolithic(u0_pred, sl[0], sl[1], sl[2], sl[3], k.dt, k.c1, k.bdt2, k.alpha_m)
     _, dfc_new = tangent_contact(p, dp, k.q, k.inv_q_kappa, k.g1, k.g2)
-    cfc = contact_factor(k.cf, dfc_new)
-    for i in range(M):
-        an = new_acceleration(zt[i], cfc, w[i])
-        du[i] = newmark_u(du[i], k.dt, dv[i], k.c1, da[i], k.bdt2, an)
-        dv[i] = newmark_v(dv[i], k.c2, da[i], k.gdt, an)
-        da[i] = an
+    update_beam(k, factors.w, du, dv, da, zt, dfc_new)
     sl[0], sl[1], sl[2] = slider_monolithic(
         sl[0], sl[1], sl[2], dfc_new, sl[3], k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa,
         k.inv_m, k.alpha_m,
@@ -290,10 +305,9 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     (``kernels.tangent``).
     """
     u, v, a = state.u, state.v, state.a
-    ul, w, fa, fb = factors.ul, factors.w, factors.fa, factors.fb
+    w = factors.w
     M = u.shape[0]
     staggered = k.scheme == SCHEME_STAGGERED
-    f_lo = int(k.f_lo)
     if staggered and staggered_refused(k.dt, k.m, k.kappa):
         return state, stats, status.STAGGERED_UNSTABLE
     energy = record.energy
@@ -329,15 +343,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
         )
 
-        # r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + α-weighted forcing (module docstring)
-        for i in range(M):
-            z[i] = bracket(k.zu, u[i], k.zv, v[i], k.za, a[i])
-        h_matvec(z, 1.0, r)
-        for i in range(f_lo, M):
-            r[i] = add_forcing(r[i], fa[i], p2_w, fb[i], g_w)
-        if not staggered:
-            r[0] += contact_row(k.alpha, k.two_h, fc)
-        ul_solve(ul, r, z)  # z ← ẑ = S⁻¹r
+        # z ← ẑ = S⁻¹r, r the α-weighted known terms (module docstring)
+        solve_free(k, factors, u, v, a, p2_w, g_w, fc, staggered, z, r)
 
         # contact: one scalar equation for the new gap s = u₀ − x (NOTES §5)
         u0_pred = tip_predictor(u[0], v[0], a[0], z[0], k.dt, k.c1, k.bdt2)
@@ -358,12 +365,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
                 renormalise(tangents, norms)
 
         # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
-        cfc = contact_factor(k.cf, fc_new)
-        for i in range(M):
-            an = new_acceleration(z[i], cfc, w[i])
-            u[i] = newmark_u(u[i], k.dt, v[i], k.c1, a[i], k.bdt2, an)
-            v[i] = newmark_v(v[i], k.c2, a[i], k.gdt, an)
-            a[i] = an
+        update_beam(k, w, u, v, a, z, fc_new)
         if staggered:
             x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
         else:
