@@ -372,13 +372,8 @@ def _fill_tangents(B, l, n_tangents, M, pool, point):
         set_lane(B, ROW.E, t, 0.0)
         for i in range(M):
             o = (N_HEADER + i * NV) * L
-            B[o + NODE.u * L + t] = start.beam[j, 0, i]
-            B[o + NODE.v * L + t] = start.beam[j, 1, i]
-            B[o + NODE.a * L + t] = start.beam[j, 2, i]
             for c in (NODE.w, NODE.f0, NODE.f1, NODE.f2, NODE.f3, NODE.f4, NODE.fa, NODE.fb):
                 B[o + c * L + t] = B[o + c * L + l]
-        for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
-            set_lane(B, row, t, start.slider[j, c])
         for row in (ROW.xprev, ROW.g_old, ROW.p2_old, ROW.bad):
             set_lane(B, row, t, 0.0)
         set_lane(B, ROW.cos, t, lane(B, ROW.cos, l))
@@ -387,16 +382,15 @@ def _fill_tangents(B, l, n_tangents, M, pool, point):
         set_lane(B, ROW.tangent, t, 1.0)
         set_lane_stats(B, t, new_stats())
         pool.n[t] = 0
+    _put_tangents(B, l, M, start.beam, start.slider)
 
 
 @njit(nogil=True, cache=True)
-def _renormalise(B, l, M, pool, scratch):
-    """Lane l's tangent vectors (lanes l+1 … l+k) through kernels.tangent.renormalise, as
-    the single-run kernel renormalises its own; counted in the window only."""
+def _get_tangents(B, l, M, beam, slider):
+    """Lane l's tangent vectors, from its lanes l+1 … l+k into ``beam`` (k, 3, M) and
+    ``slider`` (k, 4) (containers.Tangents' layout)."""
     L = LANES
-    beam, slider, norms = scratch
-    k = beam.shape[0]
-    for j in range(k):
+    for j in range(beam.shape[0]):
         t = l + 1 + j
         for i in range(M):
             o = (N_HEADER + i * NV) * L + t
@@ -405,13 +399,13 @@ def _renormalise(B, l, M, pool, scratch):
             beam[j, 2, i] = B[o + NODE.a * L]
         for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
             slider[j, c] = lane(B, row, t)
-    flag = np.full(1, pool.window[l], dtype=np.int64)
-    t_all = Tangents(
-        beam, slider, 1, np.ones(1, dtype=np.int64), pool.lyapunov_sums[l], flag,
-        np.empty((0, k)), np.zeros(1, dtype=np.int64), pool.v_scale[l],
-    )  # fmt: skip
-    renormalise(t_all, norms)
-    for j in range(k):
+
+
+@njit(nogil=True, cache=True)
+def _put_tangents(B, l, M, beam, slider):
+    """:func:`_get_tangents` the other way: the vectors into lanes l+1 … l+k."""
+    L = LANES
+    for j in range(beam.shape[0]):
         t = l + 1 + j
         for i in range(M):
             o = (N_HEADER + i * NV) * L + t
@@ -420,6 +414,22 @@ def _renormalise(B, l, M, pool, scratch):
             B[o + NODE.a * L] = beam[j, 2, i]
         for c, row in enumerate((ROW.x, ROW.xd, ROW.xa, ROW.fc)):
             set_lane(B, row, t, slider[j, c])
+
+
+@njit(nogil=True, cache=True)
+def _renormalise(B, l, M, pool, scratch):
+    """Lane l's tangent vectors (lanes l+1 … l+k) through kernels.tangent.renormalise, as
+    the single-run kernel renormalises its own; counted in the window only."""
+    beam, slider, norms = scratch
+    k = beam.shape[0]
+    _get_tangents(B, l, M, beam, slider)
+    flag = np.full(1, pool.window[l], dtype=np.int64)
+    t_all = Tangents(
+        beam, slider, 1, np.ones(1, dtype=np.int64), pool.lyapunov_sums[l], flag,
+        np.empty((0, k)), np.zeros(1, dtype=np.int64), pool.v_scale[l],
+    )  # fmt: skip
+    renormalise(t_all, norms)
+    _put_tangents(B, l, M, beam, slider)
 
 
 @njit(nogil=True, cache=True)
