@@ -20,6 +20,11 @@ from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import chunk_config, no_starts, warm_kernels
 from sweep.grid import make_spec
 
+# The baselines take the same Δt = 1e-4 steps at κ = 1e5 (Δt·√(κ(2/h + 1/m)) = 0.26) to
+# time the same work, and the equal-accuracy test measures its error directly: the
+# under-resolution warning says nothing there.
+pytestmark = pytest.mark.filterwarnings("ignore:contact is under-resolved:RuntimeWarning")
+
 
 def chunk_args(points, spec):
     nm = spec.numerics
@@ -87,7 +92,7 @@ def time_chunks(benchmark, fn, points, spec, name):
     steps = sum(steps_run(args[0], spec, args[4]) for args in chunks)
     nm = spec.numerics
     assert steps == window.total_steps(
-        points, nm["dt"], nm["samples_per_period"], nm["M"], 0.0,
+        points, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"],
         nm["transient_periods"] + nm["record_periods"],
     ).sum()  # fmt: skip
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)

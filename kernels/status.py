@@ -9,7 +9,7 @@ NONFINITE = 1  # the state became NaN or ±inf: the run was stopped there
 STAGGERED_UNSTABLE = 2  # scheme="staggered" with Δt ≥ 2√(m/κ) (NOTES §5): refused, nothing run
 DEEP_PENETRATION = 3  # a stop was penetrated by more than its own gap: κ too soft (run completed)
 TASK_FAILED = 4  # the sweep could not run this point at all (its task raised); set by sweep/
-UNDER_RESOLVED = 5  # impacts happened with Δt·√(κ(2/h + 1/m)) > 1 (NOTES §8): inaccurate
+UNDER_RESOLVED = 5  # impacts with Δt·√(κ(2/h + 1/m)) > 0.1 (NOTES §8, window.RESOLVED_CONTACT)
 
 MEANINGS = {
     OK: "ok",
@@ -33,8 +33,8 @@ ADVICE = {
     DEEP_PENETRATION: "the tip went deeper into a stop than that stop's gap{at}: kappa is too "
     "soft for this drive; raise kappa",
     TASK_FAILED: "the sweep's task for this point raised; rerun the same sweep to retry it",
-    UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 1 (NOTES §8): inaccurate; lower dt "
-    "or set max_contact_resolution (<= 0.1 resolves impacts)",
+    UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 0.1 (NOTES §8): the numbers are "
+    "kept but their error grows as its square; lower dt or set max_contact_resolution <= 0.1",
 }
 
 

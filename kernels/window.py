@@ -19,11 +19,16 @@ from kernels.containers import PARAM, ChunkOutputs, max_contact_force, max_penet
 N_STROBE_COMPONENTS = 3
 # and kept in the maps: those and the slider x (a Poincaré section from the file alone)
 N_STROBE_KEPT = 4
+# Δt·√(κ(2/h + 1/m)) up to which impacts are resolved (NOTES §8: "keep ≲ 0.1 for accuracy").
+# The one threshold: the sweep's default cap on Δt_p, its contact_under_resolved flag,
+# simulate's warning and the contact_resolution long name all use it.
+RESOLVED_CONTACT = 0.1
 
 
 @njit(nogil=True, cache=True)
 def contact_resolution(kappa, m, M, dt):
-    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≲ 0.1 resolves impacts."""
+    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≤ RESOLVED_CONTACT resolves
+    impacts."""
     return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
 
 
@@ -108,7 +113,7 @@ def finish_point(p, point, config, window, stats, samples, out):
     R, S = config.record_periods, config.samples_per_period
     code = window.code
     resolution = contact_resolution(kappa, m, config.M, window.dt)
-    if code == status.OK and resolution > 1.0 and stats.contact_steps > 0:
+    if code == status.OK and resolution > RESOLVED_CONTACT and stats.contact_steps > 0:
         code = status.UNDER_RESOLVED
     out.codes[p] = code
     out.time_step[p] = window.dt

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from kernels.containers import PARAM, Lines
+from kernels.window import RESOLVED_CONTACT
 from sweep import params
 from sweep.limits import (
     NO_LIMITS,
@@ -52,7 +53,9 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
     "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to each signal's range
     "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
-    "max_contact_resolution": 0.0,  # > 0: cap Δt_p so Δt_p·√(κ(2/h + 1/m)) ≤ it; 0: off
+    # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (NOTES §8: 0.1 resolves impacts); 0: off,
+    # and points with impacts beyond 0.1 are flagged contact_under_resolved
+    "max_contact_resolution": RESOLVED_CONTACT,
     "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
     "max_transient_periods": None,  # the transient grows up to this; None: 10 × transient
     # largest Lyapunov exponents per point (tangent vectors); 0: off; None: 1 (0 for the

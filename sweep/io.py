@@ -128,6 +128,8 @@ def history_line(argv: list[str] | None, api: str = "sweep.run(...)") -> str:
 
 def check_writable(path: str | Path, name: str = "out") -> Path:
     """Refuse early a path whose folder does not exist or cannot be written."""
+    if not isinstance(path, (str, os.PathLike)) or not str(path):
+        raise ValueError(f"{name} must be a file path (str or Path), got {path!r}")
     path = Path(path)
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():

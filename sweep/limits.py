@@ -101,6 +101,9 @@ class SweepEstimate:
     longest_steps: float  # time steps of the longest point
     M: int
     lanes: int = 1  # kernel lanes a point takes: its own and one per tangent vector
+    # the longest point's Δt_p where max_contact_resolution (not dt) set it; 0 otherwise
+    contact_capped_dt: float = 0.0
+    max_contact_resolution: float = 0.0
 
     @property
     def seconds(self) -> float:
@@ -116,6 +119,13 @@ class SweepEstimate:
             f"max_transient_periods"
             + (f", {self.lanes} lanes a point with the tangent vectors" if self.lanes > 1 else "")
             + f"), longest point {format_number(self.longest_steps)} steps"
+            + (
+                f" (its Δt_p = {format_number(self.contact_capped_dt)} is set by "
+                f"max_contact_resolution = {self.max_contact_resolution:g}, NOTES §8; 0 turns "
+                "that cap off and flags under-resolved points instead)"
+                if self.contact_capped_dt > 0.0
+                else ""
+            )
         )
 
 
@@ -129,7 +139,13 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         m, kappa = samples["m"][None, :, None], samples["kappa"][None, None, :]
     else:  # on ω alone
         m, kappa = np.ones((1, 1, 1)), np.ones((1, 1, 1))
-    steps = periods * steps_per_period(om, m, kappa, numerics)  # over the samples
+    per_period = steps_per_period(om, m, kappa, numerics)  # over the samples
+    steps = periods * per_period
+    longest = np.unravel_index(np.argmax(steps), steps.shape)
+    uncapped = steps_per_period(om, m, kappa, dict(numerics, max_contact_resolution=0.0))
+    capped_dt = 0.0
+    if per_period[longest] > uncapped[longest]:
+        capped_dt = float(2.0 * math.pi / om[longest[0], 0, 0] / per_period[longest])
     point_steps = float(steps.mean()) * n_points
     n_extra = n_points // lengths["omega"]  # resonance curves along ω
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances
@@ -143,6 +159,8 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         longest_steps=float(steps.max()),
         M=numerics["M"],
         lanes=1 + numerics["lyapunov_count"],
+        contact_capped_dt=capped_dt,
+        max_contact_resolution=float(numerics["max_contact_resolution"]),
     )
 
 
@@ -178,7 +196,8 @@ def check_sweep(estimate: SweepEstimate, limits: dict) -> None:
             f"refused: the longest point needs {format_number(estimate.longest_steps)} time "
             f"steps, more than the kernels can count exactly (2^53 = "
             f"{format_number(HARD_MAX_STEPS)}); raise dt "
-            "(or max_contact_resolution), shorten the windows or raise omega"
+            "(or max_contact_resolution; 0 turns its cap on Δt_p off), shorten the windows or "
+            "raise omega"
         )
     checks = [
         ("max_points", estimate.n_points),

@@ -211,11 +211,11 @@ def simulate(
         drive = {"omega": model["omega"], "E": model["E"], "dt": dt, "forcing": forcing}
         start = read_start(initial_state, M, drive)
     resolution = window.contact_resolution(model["kappa"], model["m"], M, dt)
-    if resolution > 1.0:
+    if resolution > window.RESOLVED_CONTACT:
         warnings.warn(
-            f"contact is under-resolved: dt*sqrt(kappa*(2/h + 1/m)) = {resolution:.3g} > 1; the "
-            "monolithic scheme stays bounded but impacts are inaccurate and can gain energy "
-            "(NOTES §8 asks for <= 0.1)",
+            f"contact is under-resolved: dt*sqrt(kappa*(2/h + 1/m)) = {resolution:.3g} > "
+            f"{window.RESOLVED_CONTACT:g} (NOTES §8); impacts are inaccurate (the error grows as "
+            "its square) and far beyond it can gain energy; lower dt",
             RuntimeWarning,
             stacklevel=2,
         )

@@ -11,6 +11,7 @@ import numpy as np
 import xarray as xr
 
 from kernels.containers import COLUMN, SAMPLE_COLUMNS
+from kernels.window import RESOLVED_CONTACT
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
 # that column; the others are derived here
@@ -188,7 +189,9 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         (),
         "f8",
         "1",
-        "time step times the contact frequency sqrt(kappa (2/h + 1/m)); <= 0.1 resolves impacts",
+        "time step times the contact frequency sqrt(kappa (2/h + 1/m)); impacts are resolved "
+        f"up to {RESOLVED_CONTACT:g} (NOTES §8), beyond it with impacts status is "
+        "contact_under_resolved",
     ),
     "status": ((), "i1", "1", "kernel status of the grid point"),
     # the state at the window's end (drive phase 0): what a continuation carries (NOTES §10)

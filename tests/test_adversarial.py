@@ -17,6 +17,7 @@ import subprocess
 import sys
 import threading
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -614,7 +615,10 @@ def test_a_raised_limit_lets_the_sweep_run(tmp_path, client, reference):
 def test_time_step_never_exceeds_dt_at_extreme_inputs():
     """Δt_p ≤ dt (and ≤ the contact cap), with whole steps, at the edges of the inputs."""
     cases = [
-        ({"omega": [1e4, 1e6], "m": [1e-300, 1e300], "kappa": [1e-300, 1e300]}, {"dt": 1.0}),
+        (
+            {"omega": [1e4, 1e6], "m": [1e-300, 1e300], "kappa": [1e-300, 1e300]},
+            {"dt": 1.0, "max_contact_resolution": 0.0},
+        ),
         ({"omega": [1e3], "kappa": [1e8]}, {"dt": 1.0, "max_contact_resolution": 1.0}),
     ]
     for grid, numerics in cases:
@@ -646,12 +650,55 @@ def test_stops_hold_at_any_stiffness(warm_simulate, kappa):
 
 def test_sweep_flags_an_infinitely_stiff_stop_as_under_resolved_not_ok():
     spec = make_spec(
-        {"omega": [10.0], "kappa": [1e12, 1e300], "d": [0.01]}, {}, dict(NUMERICS, dt=1e-4)
+        {"omega": [10.0], "kappa": [1e12, 1e300], "d": [0.01]},
+        {},
+        dict(NUMERICS, dt=1e-4, max_contact_resolution=0.0),  # the cap off: Δt_p = 1e-4
     )
     out = compute_points(spec, spec.points(0, 2))
     assert list(out["status"]) == [status.UNDER_RESOLVED] * 2
     assert (out["max_penetration"] < 0.1).all()
     assert abs(out["tip_amplitude"][1] - out["tip_amplitude"][0]) < 1e-2
+
+
+def test_one_contact_resolution_threshold_for_flag_warning_cap_and_long_name(warm_simulate):
+    """NOTES §8's 0.1, once: the default cap keeps Δt_p·√(κ(2/h + 1/m)) at or below it, a
+    point with impacts beyond it is flagged (cap off), one just inside it is not; simulate
+    warns beyond it only; the long name states it."""
+    from kernels.window import RESOLVED_CONTACT
+    from sweep.variables import MAP_VARIABLES
+
+    assert RESOLVED_CONTACT == 0.1
+    grid = {"omega": [60.0], "m": [1.0], "kappa": [1e5], "d": [0.01]}
+    # contact frequency √(1e5·(50 + 1)) = 2258.3: 0.1 at Δt = 4.428e-5
+    capped = make_spec(grid, {}, dict(NUMERICS, dt=1e-4))
+    out = compute_points(capped, capped.points(0, 1))
+    assert 0.099 < out["contact_resolution"][0] <= 0.1 and out["impacts_per_period"][0] > 0
+    assert out["status"][0] == status.OK
+    for dt, code in ((4.6e-5, status.UNDER_RESOLVED), (4.3e-5, status.OK)):
+        spec = make_spec(grid, {}, dict(NUMERICS, dt=dt, max_contact_resolution=0.0))
+        out = compute_points(spec, spec.points(0, 1))
+        assert out["impacts_per_period"][0] > 0
+        assert out["status"][0] == code, (dt, out["contact_resolution"][0])
+    kw = dict(omega=60.0, m=1.0, kappa=1e5, d=0.01, T=0.01, output_dt=1e-3, energy=False)
+    with pytest.warns(RuntimeWarning, match=r"= 0\.103 > 0\.1 \(NOTES §8\)"):
+        warm_simulate(dt=4.6e-5, **kw)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warm_simulate(dt=4.3e-5, **kw)
+    assert "resolved up to 0.1 (NOTES §8)" in MAP_VARIABLES["contact_resolution"][3]
+
+
+def test_a_refusal_caused_by_the_contact_cap_says_so():
+    """κ = 1e12 at the default cap needs Δt_p = 0.1/√(1e12·51) = 1.4e-8: the refusal names
+    the cap and how to turn it off, and a sweep the cap does not bind on does not."""
+    with pytest.raises(
+        limits.LimitError,
+        match=r"its Δt_p = 1\.4e-8 is set by max_contact_resolution = 0\.1, NOTES §8; 0 turns",
+    ):
+        sweep.run({"omega": [10.0], "kappa": [1e12]}, store="unused.nc")
+    with pytest.raises(limits.LimitError) as refused:
+        sweep.run({"omega": [10.0]}, store="unused.nc", limits={"max_steps_per_point": 10})
+    assert "max_contact_resolution" not in str(refused.value)
 
 
 def test_simulate_limits(warm_simulate):

@@ -242,12 +242,14 @@ def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkey
 
 def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
     grid = {"omega": [30.0], "m": [0.001, 10.0], "kappa": [1e6], "d": [0.01]}
-    numerics = dict(SMALL_NUMERICS, scheme="staggered")
+    # the contact cap off: at Δt_p·√(κ(2/h + 1/m)) = 0.1 the staggered step would be stable
+    numerics = dict(SMALL_NUMERICS, scheme="staggered", max_contact_resolution=0.0)
     ds = sweep.run(grid, numerics=numerics, store=tmp_path / "s.nc")
     codes = ds.status.values.ravel()
     assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (
         status.OK,
         status.DEEP_PENETRATION,
+        status.UNDER_RESOLVED,  # computed, its impacts beyond NOTES §8's 0.1
     )
     amp = ds.tip_amplitude.values.ravel()
     assert np.isnan(amp[0]) and np.isfinite(amp[1])
