@@ -53,7 +53,8 @@ def detect_period(strobe, scale, period_max, tol):
     """Smallest n ≤ period_max with strobe[j] ≈ strobe[j + n] over the window's second half.
 
     ``strobe`` is (n_periods + 1, 3): tip, tip velocity and gap at each period boundary;
-    ``scale`` their ranges over the window; "≈" is within ``tol``·scale in every component.
+    ``scale`` their scales (``orbit_scale``: the orbit's size); "≈" is within ``tol``·scale in
+    every component.
     Returns 0 when no such n exists (quasi-periodic or chaotic motion).
     """
     n_rows = strobe.shape[0]
@@ -81,12 +82,19 @@ def settled(strobe, n_rows, omega, tip_range, period_max, tol):
     within ``tol`` × the tip's range over the block (× ω for the velocity): relative to the
     motion, so that a geometric approach to an orbit is judged by how close it has come,
     not by how fast it still moves."""
+    return detect_period(strobe[:n_rows], orbit_scale(omega, tip_range), period_max, tol) > 0
+
+
+@njit(nogil=True, cache=True)
+def orbit_scale(omega, tip_range):
+    """The scale of (tip, tip velocity, gap) in the period and steady tests: the orbit's
+    size, the tip's range, for all three (× ω for the velocity)."""
     scale = np.empty(N_STROBE_COMPONENTS)
     size = max(tip_range, 1e-12)
     scale[0] = size
     scale[1] = omega * size
     scale[2] = size
-    return detect_period(strobe[:n_rows], scale, period_max, tol) > 0
+    return scale
 
 
 @njit(nogil=True, cache=True)
@@ -161,17 +169,15 @@ def finish_point(p, point, config, window, stats, samples, out):
         strobe[j, 1] = row[1]
         strobe[j, 2] = row[0] - row[2]
         strobe[j, 3] = row[2]
-    # scales for the period test: each signal's range over the window's samples
-    scale = np.empty(N_STROBE_COMPONENTS)
-    lo = np.full(N_STROBE_COMPONENTS, np.inf)
-    hi = np.full(N_STROBE_COMPONENTS, -np.inf)
+    # the period test's scale is the orbit's size, the tip's range over the window (× ω for
+    # the velocity), for every component: "repeats" then means "within period_tol of the
+    # orbit", what the orbit diagram can show; a component's own range (the gap's grows with
+    # a drifting slider, a nearly still one's is tiny) would loosen or tighten it unseen
+    lo, hi = np.inf, -np.inf
     for i in range(n_samples + 1):
-        values = (samples[i, 0], samples[i, 1], samples[i, 0] - samples[i, 2])
-        for c in range(N_STROBE_COMPONENTS):
-            lo[c] = min(lo[c], values[c])
-            hi[c] = max(hi[c], values[c])
-    for c in range(N_STROBE_COMPONENTS):
-        scale[c] = max(hi[c] - lo[c], 1e-12)
+        lo = min(lo, samples[i, 0])
+        hi = max(hi, samples[i, 0])
+    scale = orbit_scale(omega, hi - lo)
     period = detect_period(strobe, scale, config.period_max, config.period_tol)
     out.periods[p] = period if window.steady else 0
 

@@ -141,11 +141,14 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         m, kappa = np.ones((1, 1, 1)), np.ones((1, 1, 1))
     per_period = steps_per_period(om, m, kappa, numerics)  # over the samples
     steps = periods * per_period
+    # did the contact cap, not dt, set the longest point's step? (only that point: the
+    # refusal's hint; the sampled grid can hold 257³ values)
     longest = np.unravel_index(np.argmax(steps), steps.shape)
-    uncapped = steps_per_period(om, m, kappa, dict(numerics, max_contact_resolution=0.0))
+    om_l = om[longest[0], 0, 0]
+    uncapped = steps_per_period(om_l, 1.0, 1.0, dict(numerics, max_contact_resolution=0.0))
     capped_dt = 0.0
-    if per_period[longest] > uncapped[longest]:
-        capped_dt = float(2.0 * math.pi / om[longest[0], 0, 0] / per_period[longest])
+    if per_period[longest] > float(uncapped):
+        capped_dt = float(2.0 * math.pi / om_l / per_period[longest])
     point_steps = float(steps.mean()) * n_points
     n_extra = n_points // lengths["omega"]  # resonance curves along ω
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances

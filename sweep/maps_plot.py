@@ -456,7 +456,11 @@ def spectral_map(ds, sel=None, path=None, same_scale=False):
 
 
 def orbit_diagram(ds, sel=None, path=None):
-    """Stroboscopic tip samples against ω: one dot per drive period (bifurcation diagram)."""
+    """Stroboscopic tip samples against ω: one dot per drive period (bifurcation diagram).
+
+    Points whose transient did not settle (``steady`` = 0: period "none" in the period map)
+    are drawn in grey, so the two figures tell the same story: a settled period-n point
+    shows n clusters, each within period_tol of the orbit's size."""
     ds = select(ds, sel)
     panels = list(_panels(ds, ("omega",)))
     fig, axes = _figure(len(panels))
@@ -465,13 +469,25 @@ def orbit_diagram(ds, sel=None, path=None):
     norm = _centred_norm(ds.lyapunov.isel(exponent=0).values) if coloured else None
     for ax, (text, sub) in zip(axes, panels, strict=False):
         strobe = sub["strobe_tip"].transpose("omega", "strobe").values
-        om = np.repeat(omega, strobe.shape[1])
+        count = strobe.shape[1]
+        om = np.repeat(omega, count)
+        settled = np.ones(omega.size, dtype=bool)
+        if "steady" in sub:
+            settled = sub["steady"].transpose("omega").values == 1
+        ok = np.repeat(settled, count)
+        tips = strobe.ravel()
         if coloured:  # each dot coloured by its point's leading exponent
-            lam = np.repeat(sub["lyapunov"].isel(exponent=0).values, strobe.shape[1])
-            dots = ax.scatter(om, strobe.ravel(), c=lam, s=2, cmap="RdBu_r", norm=norm)
+            lam = np.repeat(sub["lyapunov"].isel(exponent=0).values, count)
+            dots = ax.scatter(om[ok], tips[ok], c=lam[ok], s=2, cmap="RdBu_r", norm=norm)
             fig.colorbar(dots, ax=ax, label="leading Lyapunov exponent [1/time]")
         else:
-            ax.plot(om, strobe.ravel(), ".", color="k", ms=1.2, alpha=0.5)
+            ax.plot(om[ok], tips[ok], ".", color="k", ms=1.2, alpha=0.5)
+        if not ok.all():
+            ax.plot(
+                om[~ok], tips[~ok], ".", color="0.6", ms=1.2, alpha=0.5,
+                label="not settled (period none)",
+            )  # fmt: skip
+            ax.legend(loc="best", fontsize=7, markerscale=6)
         ax.set(xlabel=_label("omega"), ylabel="tip u(0, t_start + nT) [1]", title=text)
     fig.suptitle(title_of(ds, "orbit diagram: stroboscopic tip samples"), fontsize=10)
     return _save(fig, path)

@@ -21,6 +21,7 @@ from sweep.variables import (
     RESONANCE_VARIABLES,
     extra_size,
     map_variables,
+    numeric_attributes,
 )
 
 # HDF5 refuses chunks over 4 GiB and reads best around a MiB: the ω-extent of a variable's
@@ -133,6 +134,7 @@ class MapsWriter:
                 fill_value=np.nan if dtype == "f8" else None,
             )
             var.setncatts({"units": units, "long_name": long_name})
+            var.setncatts(numeric_attributes(name, nm))
             if name == "status":
                 codes = sorted(status.MEANINGS)
                 var.setncatts(

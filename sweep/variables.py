@@ -150,7 +150,9 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "i4",
         "1",
         "smallest n <= period_max with stroboscopic (tip, tip velocity, gap) repeating every "
-        "n drive periods; 0: none (quasi-periodic or chaotic); -1: not computed",
+        "n drive periods within period_tol times the orbit's size (the tip's range over the "
+        "window; omega times it for the velocity); 0: none or not steady (quasi-periodic, "
+        "chaotic or still settling); -1: not computed",
     ),
     "strobe_tip": (
         ("strobe",),
@@ -264,6 +266,19 @@ def map_variables(numerics: dict) -> dict:
         for name, spec in MAP_VARIABLES.items()
         if name not in OPTIONAL_VARIABLES or OPTIONAL_VARIABLES[name](numerics)
     }
+
+
+# attributes a map variable takes from the numerics: the tolerances its test used
+NUMERIC_ATTRIBUTES = {
+    "period": ("period_tol", "period_max"),
+    "steady": ("steady_tol", "max_transient_periods"),
+    "contact_resolution": ("max_contact_resolution",),
+}
+
+
+def numeric_attributes(name: str, numerics: dict) -> dict:
+    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values."""
+    return {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
 
 
 FINAL_VARIABLES = (

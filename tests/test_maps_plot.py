@@ -139,3 +139,44 @@ def test_no_peak_on_a_flat_noisy_curve():
     assert np.isnan(res_omega[0, 0, 0]).all()
     found = res_omega[0, 0, 1][np.isfinite(res_omega[0, 0, 1])]
     assert found.size == 1 and abs(found[0] - 60) < 3
+
+
+@pytest.fixture(scope="module")
+def near_doubling(tmp_path_factory):
+    """κ = 1e5, d = 0.01, m = 0.1 near ω = 43.75: a settled orbit whose stroboscopic tip
+    alternates by 1.7e-4 (1.65e-4 of the orbit's size), between points that do not settle."""
+    store = tmp_path_factory.mktemp("doubling") / "maps.nc"
+    grid = {"omega": [42.5, 43.75], "m": [0.1], "kappa": [1e5], "d": [0.01]}
+    numerics = {"transient_periods": 20, "record_periods": 40}
+    return sweep.run(grid, {"E": 0.2}, numerics, store=store).load()
+
+
+def test_period_and_orbit_panels_agree(near_doubling):
+    ds = near_doubling.isel(m=0, kappa=0, d=0)
+    settled = ds.sel(omega=43.75)
+    # its stroboscopic samples repeat every period within period_tol of the orbit's size
+    # (2 × tip_amplitude; × ω for the velocity), so period 1, as the orbit diagram shows
+    size = 2 * float(settled.tip_amplitude)
+    tip = settled.strobe_tip.values[-21:]
+    assert 1e-4 < np.abs(np.diff(tip)).max() / size < 1e-3
+    assert int(settled.period) == 1 and int(settled.steady) == 1
+    assert int(ds.sel(omega=42.5).period) == 0 and int(ds.sel(omega=42.5).steady) == 0
+    assert near_doubling.period.attrs["period_tol"] == 1e-3
+    assert "period_tol times the orbit's size" in near_doubling.period.attrs["long_name"]
+    # the unsettled point's dots are grey and labelled as the period map's "none"
+    fig = maps_plot.orbit_diagram(near_doubling)
+    lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
+    grey = lines["not settled (period none)"]
+    count = ds.sizes["strobe"]
+    assert np.all(grey.get_xdata() == 42.5) and len(grey.get_xdata()) == count
+    # the settled point's dots, coloured by its leading Lyapunov exponent
+    (dots,) = fig.axes[0].collections
+    assert np.all(dots.get_offsets()[:, 0] == 43.75) and len(dots.get_offsets()) == count
+
+
+def test_a_tighter_period_tol_resolves_the_alternation(tmp_path):
+    """At period_tol = 1e-4 (below the 1.65e-4 alternation) the same orbit is period 2."""
+    grid = {"omega": [43.75], "m": [0.1], "kappa": [1e5], "d": [0.01]}
+    numerics = {"transient_periods": 20, "record_periods": 40, "period_tol": 1e-4}
+    ds = sweep.run(grid, {"E": 0.2}, numerics, store=tmp_path / "tight.nc")
+    assert int(ds.period.squeeze()) == 2 and ds.period.attrs["period_tol"] == 1e-4
