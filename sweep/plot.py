@@ -43,8 +43,18 @@ def tip_spectrum(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     return freq, amp
 
 
+# a run of more drive periods than this is "long": its trace is a band at figure width, so the
+# detail panel shows its last DETAIL_PERIODS periods instead of a quarter period at an impact
+LONG_RUN_PERIODS = 40
+DETAIL_PERIODS = 3
+
+
 def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
-    """The four panels of the paper's Figures 2–8 for one run of ``sweep.simulate``."""
+    """The four panels of the paper's Figures 2–8 for one run of ``sweep.simulate``.
+
+    The tip is drawn over the stops (they are thin grey lines beneath it), so a long run's
+    tip band is not hidden under them; a long run's detail panel is its last
+    ``DETAIL_PERIODS`` drive periods."""
     time = ds["time"].values
     tip = ds["tip"].values
     lower = ds["slider"].values - ds.attrs["g1"]
@@ -52,12 +62,15 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
     omega = float(ds.attrs["omega"])
     fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), constrained_layout=True)
 
+    period = 2.0 * math.pi / omega
+    periods = (time[-1] - time[0]) / period
     ax = axes[0, 0]
-    ax.plot(time, tip, lw=0.8, label="tip u(0,t)")
-    ax.plot(time, lower, lw=0.8, color="0.45", label="stops x - g1, x + g2")
-    ax.plot(time, upper, lw=0.8, color="0.45")
-    ax.set(xlabel="time t [1]", ylabel="displacement [1]", title="tip and stops")
-    ax.legend(loc="upper left", fontsize=8)
+    _tip_and_stops(ax, time, tip, lower, upper, slice(None))
+    ax.set(
+        xlabel="time t [1]",
+        ylabel="displacement [1]",
+        title=f"tip and stops ({periods:.3g} drive periods)",
+    )
 
     ax = axes[0, 1]
     freq, amp = tip_spectrum(ds)
@@ -76,15 +89,20 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
 
     ax = axes[1, 0]
     fc = ds["contact_force"].values
-    steady = steady_window(time, omega)
-    centre = steady.start + int(np.argmax(np.abs(fc[steady])))
-    half = max(int(0.25 * (2.0 * math.pi / omega) / (time[1] - time[0])), 5)
-    detail = slice(max(centre - half, 0), min(centre + half, time.size))
-    ax.plot(time[detail], tip[detail], lw=1.0, label="tip")
-    ax.plot(time[detail], lower[detail], color="0.45", lw=1.0, label="stops")
-    ax.plot(time[detail], upper[detail], color="0.45", lw=1.0)
-    ax.set(xlabel="time t [1]", ylabel="displacement [1]", title="detail")
-    ax.legend(loc="upper left", fontsize=8)
+    if periods > LONG_RUN_PERIODS:
+        # from the last sample at or before T − 3 periods: the whole three are shown
+        start = time[-1] - DETAIL_PERIODS * period
+        first = max(int(np.searchsorted(time, start, side="right")) - 1, 0)
+        detail = slice(first, time.size)
+        title = f"last {DETAIL_PERIODS} drive periods"
+    else:  # a quarter period either side of the largest contact force of the steady half
+        steady = steady_window(time, omega)
+        centre = steady.start + int(np.argmax(np.abs(fc[steady])))
+        half = max(int(0.25 * period / (time[1] - time[0])), 5)
+        detail = slice(max(centre - half, 0), min(centre + half, time.size))
+        title = "detail at the largest contact force"
+    _tip_and_stops(ax, time, tip, lower, upper, detail)
+    ax.set(xlabel="time t [1]", ylabel="displacement [1]", title=title)
 
     ax = axes[1, 1]
     ax.plot(time, fc, lw=0.6, color="C2")
@@ -101,3 +119,11 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
         fig.savefig(path, dpi=110)
         plt.close(fig)
     return fig
+
+
+def _tip_and_stops(ax, time, tip, lower, upper, part: slice) -> None:
+    """The stops as thin grey lines under the tip (zorder), and a legend."""
+    ax.plot(time[part], lower[part], lw=0.6, color="0.55", zorder=2, label="stops x - g1, x + g2")
+    ax.plot(time[part], upper[part], lw=0.6, color="0.55", zorder=2)
+    ax.plot(time[part], tip[part], lw=0.7, color="C0", zorder=3, label="tip u(0,t)")
+    ax.legend(loc="upper left", fontsize=8)

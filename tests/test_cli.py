@@ -3,6 +3,7 @@
 import subprocess
 import sys
 
+import numpy as np
 import xarray as xr
 
 import sweep
@@ -83,3 +84,23 @@ def test_files_read_everywhere_with_their_provenance(tmp_path):
     with xr.open_dataset(maps) as ds:
         assert "sweep.run(grid={'omega': [40.0, 50.0]}, numerics={" in ds.attrs["history"]
         assert "continuation={'axis': 'omega'}" in ds.attrs["history"]
+
+
+def test_run_figure_of_a_long_run_shows_the_tip_over_the_stops_and_a_window(warm_simulate):
+    """The issue's 14.4 s run (ω = 40: 92 drive periods): the tip is drawn over the stops,
+    and the detail panel is the last 3 drive periods; a short run keeps the impact detail."""
+    from sweep.plot import run_figure
+
+    ds = warm_simulate(omega=40.0, m=0.1, kappa=1e4, d=0.01, T=14.4, dt=9.47e-05, energy=False)
+    fig = run_figure(ds)
+    whole, detail = fig.axes[0], fig.axes[2]
+    order = {line.get_label(): line.get_zorder() for line in whole.get_lines()}
+    assert order["tip u(0,t)"] > order["stops x - g1, x + g2"]
+    assert whole.get_title() == "tip and stops (91.7 drive periods)"
+    assert detail.get_title() == "last 3 drive periods"
+    shown = detail.get_lines()[-1].get_xdata()
+    period = 2 * np.pi / 40.0
+    assert shown[-1] == ds.time.values[-1]
+    assert 3 * period <= shown[-1] - shown[0] < 3 * period + float(ds.attrs["output_dt"])
+    short = run_figure(warm_simulate(omega=12.0, kappa=1e5, d=0.001, T=0.5, dt=1e-5))
+    assert short.axes[2].get_title() == "detail at the largest contact force"
