@@ -12,7 +12,7 @@ import sweep
 from benchmarks.conftest import record
 from kernels import hht
 from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import no_tangents
 
 N_STEPS = 200_000
@@ -44,7 +44,9 @@ NUMERICS = Numerics(**{name: CASE[name] for name in Numerics._fields})
 
 def fresh_state(energy):
     k, factors, state = prepare(MODEL, NUMERICS)
-    record = Record(100, np.empty((N_STEPS // 100, len(COLUMN))), np.empty((0, 26)), energy)
+    record = Record(
+        100, np.empty((N_STEPS // 100, len(COLUMN))), np.empty((0, 26)), energy, *no_events()
+    )
     return k, factors, state, N_STEPS, record, new_stats(), no_tangents(NUMERICS.M)
 
 

@@ -48,7 +48,7 @@ contact = lanewise(hht.contact, outputs=2)
 still_bad, contact_factor = lanewise(hht.still_bad), lanewise(hht.contact_factor)
 slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
-accumulate = lanewise(hht.accumulate, outputs=10)
+accumulate = lanewise(hht.accumulate, outputs=12)
 
 
 @njit(inline="always")
@@ -259,6 +259,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     cfc = contact_factor(_row(B, ROW.cf), fc_new)
     k_dt, k_c1, k_c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
     k_bdt2, k_gdt = _row(B, ROW.bdt2), _row(B, ROW.gdt)
+    tip_v_old = load(B, NB + NODE.v * L)  # the approach velocity of an onset (hht.accumulate)
     _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
     o = NB + S_
     x1 = back_row_next(load(B, o + NODE.y * L), _factor(B, o, 2), _factor(B, o, 3), x0)
@@ -273,6 +274,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
 
     # slider (hht.advance)
     fc_new, fc = _row(B, ROW.fc_new), _row(B, ROW.fc)
+    x_v_old = _row(B, ROW.xd)
     if staggered:
         x, xd, xa, xprev = slider_staggered(
             _row(B, ROW.x), _row(B, ROW.xprev), fc_new, _row(B, ROW.inv_m), k_dt
@@ -311,10 +313,14 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         _row(B, T + 7),
         _row(B, T + 8),
         _row(B, T + 9),
+        _row(B, T + 10),
+        _row(B, T + 11),
         load(B, NB + NODE.u * L),
         x,
         fc_new,
         fc,
+        tip_v_old,
+        x_v_old,
     )
     for j in range(N_STATS):
         _set_row(B, T + j, stats[j])

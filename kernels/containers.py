@@ -132,13 +132,16 @@ class Stats(NamedTuple):
     tip_sq: float  # Σ u₀²
     x_min: float
     x_max: float
+    # impact velocity: |u_t(0) − ẋ| at the last step before a contact onset (the approach)
+    impact_speed_sum: float
+    impact_speed_max: float
 
 
 @njit(nogil=True, cache=True)
 def new_stats() -> Stats:
-    """An empty accumulator: counts 0, extremes at ∓inf."""
+    """An empty accumulator: counts 0, extremes at ∓inf (speeds ≥ 0: their max at 0)."""
     inf = np.inf
-    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf)
+    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf, 0.0, 0.0)
 
 
 @njit(nogil=True, cache=True)
@@ -178,12 +181,39 @@ class Tangents(NamedTuple):
 
 
 class Record(NamedTuple):
-    """What hht.advance records: a sample row every ``every`` steps (and the beam)."""
+    """What hht.advance records: a sample row every ``every`` steps (and the beam), and
+    each impact as an event (``record.impact_event``)."""
 
     every: int
     samples: np.ndarray  # (rows, len(SAMPLE_COLUMNS)); zero rows: nothing recorded
     snaps: np.ndarray  # (rows, M + 1) for the whole beam, or zero rows
     energy: bool  # the energy terms, and the per-step work integrals
+    events: np.ndarray  # (rows, len(EVENT_COLUMNS)); zero rows: no events recorded
+    # (3,) int64: events closed in ``events``, 1 while events[closed] is an open contact,
+    # onsets not recorded for want of rows
+    event_count: np.ndarray
+
+
+# the columns of an impact event (a contact onset to its release), as the run's variables
+EVENT_COLUMNS = (
+    "impact_time",  # the onset: where the free-flight gap crosses the stop, within the step
+    "impact_stop",  # +1: the stop at x + g2 (fc > 0), −1: the stop at x − g1
+    "impact_tip_velocity",  # u_t(0) at the last step before the onset (the approach)
+    "impact_slider_velocity",  # ẋ there
+    "impact_duration",  # to where the gap crosses the stop back; NaN: in contact at the end
+    "impact_peak_force",  # largest |fc| over the contact
+)
+EventColumns = NamedTuple("EventColumns", [(name, int) for name in EVENT_COLUMNS])
+EVENT = EventColumns(*range(len(EVENT_COLUMNS)))
+
+
+N_EVENT_COLUMNS = len(EVENT_COLUMNS)
+
+
+@njit(cache=True)
+def no_events():
+    """(events, event_count) of a Record that records no impact events."""
+    return np.empty((0, N_EVENT_COLUMNS)), np.zeros(3, dtype=np.int64)
 
 
 # the columns of a recorded sample row, named as the run's output variables
@@ -255,6 +285,8 @@ class ChunkOutputs(NamedTuple):
     contact_fraction: np.ndarray
     max_penetration: np.ndarray
     max_contact_force: np.ndarray
+    mean_impact_velocity: np.ndarray  # over the window's onsets; 0 without impacts
+    max_impact_velocity: np.ndarray
     time_step: np.ndarray
     contact_resolution: np.ndarray
     tips: np.ndarray  # (n, record_periods·samples_per_period) tip samples of the window

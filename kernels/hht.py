@@ -39,7 +39,7 @@ from kernels.containers import (
     Stats,
     too_deep,
 )
-from kernels.record import sample, work_increments
+from kernels.record import impact_event, sample, work_increments
 from kernels.tangent import renormalise
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
@@ -204,18 +204,26 @@ def accumulate(
     tip_sq,
     x_lo,
     x_hi,
+    speed_sum,
+    speed_max,
     tip,
     x,
     fc_new,
     fc,
+    tip_v_old,
+    x_v_old,
 ):  # noqa: E501
     """The fields of ``Stats`` after one more step (a contact onset: fc_new ≠ 0 after
-    fc = 0), from those before and the step's tip, slider and forces."""
+    fc = 0), from those before and the step's tip, slider and forces; the impact velocity
+    of an onset is |u_t(0) − ẋ| at the step's start, the last free state (the approach
+    velocity: first order in Δt, as the onset lies within the step)."""
     touching = 1.0 if fc_new != 0.0 else 0.0
     was_free = 1.0 if fc == 0.0 else 0.0
+    onset = touching * was_free
+    speed = abs(tip_v_old - x_v_old)
     return (
         steps + 1.0,
-        impacts + touching * was_free,
+        impacts + onset,
         contact_steps + touching,
         max(fc_pos, fc_new),
         max(fc_neg, -fc_new),
@@ -224,17 +232,20 @@ def accumulate(
         tip_sq + tip * tip,
         min(x_lo, x),
         max(x_hi, x),
+        speed_sum + onset * speed,
+        max(speed_max, onset * speed),
     )
 
 
 @njit(nogil=True, cache=True, inline="always")
-def add_step(s, tip, x, fc_new, fc):
+def add_step(s, tip, x, fc_new, fc, tip_v_old, x_v_old):
     """``Stats`` ``s`` after one more step (:func:`accumulate`)."""
     r = accumulate(
         s.steps, s.impacts, s.contact_steps, s.fc_pos_max, s.fc_neg_max,
-        s.tip_min, s.tip_max, s.tip_sq, s.x_min, s.x_max, tip, x, fc_new, fc,
+        s.tip_min, s.tip_max, s.tip_sq, s.x_min, s.x_max, s.impact_speed_sum,
+        s.impact_speed_max, tip, x, fc_new, fc, tip_v_old, x_v_old,
     )  # fmt: skip
-    return Stats(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9])
+    return Stats(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11])
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -311,6 +322,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     if staggered and staggered_refused(k.dt, k.m, k.kappa):
         return state, stats, status.STAGGERED_UNSTABLE
     energy = record.energy
+    events = record.events.shape[0] > 0
     n, x, xd, xa, fc, xprev = state.n, state.x, state.xd, state.xa, state.fc, state.xprev
     cs, sn, g_old, p2_old = state.cos, state.sin, state.g_old, state.p2_old
     w_sup, w_vis = state.support_work, state.viscous_loss
@@ -365,6 +377,13 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
                 renormalise(tangents, norms)
 
         # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
+        tip_v_old, x_v_old = v[0], xd  # the approach velocities of an onset (accumulate)
+        if events and (fc_new != 0.0 or fc != 0.0):
+            t_old = (n - 1) * k.dt
+            impact_event(
+                record.events, record.event_count, t_old, k.dt, u[0] - x, p, s, fc_new, fc,
+                tip_v_old, x_v_old, k.g1, k.g2,
+            )  # fmt: skip
         update_beam(k, w, u, v, a, z, fc_new)
         if staggered:
             x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
@@ -372,7 +391,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             x, xd, xa = slider_monolithic(
                 x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m
             )
-        stats = add_step(stats, u[0], x, fc_new, fc)
+        stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old)
         fc = fc_new
         g_old, p2_old = g_new, phi_dd
 

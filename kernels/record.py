@@ -10,7 +10,13 @@ import numpy as np
 from numba import njit
 
 from kernels.banded import h_matvec
-from kernels.containers import COLUMN, FIRST_ENERGY_COLUMN, FORCING_CONSISTENT, FORCING_PAPER
+from kernels.containers import (
+    COLUMN,
+    EVENT,
+    FIRST_ENERGY_COLUMN,
+    FORCING_CONSISTENT,
+    FORCING_PAPER,
+)
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -122,3 +128,51 @@ def sample(k, factors, state, energy, row, snap, scratch):
     else:
         for j in range(FIRST_ENERGY_COLUMN, row.shape[0]):
             row[j] = np.nan
+
+
+@njit(nogil=True, cache=True, inline="always")
+def crossing(a, b, level):
+    """Where in [0, 1] the line from a to b crosses ``level`` (0 if a = b)."""
+    if a == b:
+        return 0.0
+    return min(max((level - a) / (b - a), 0.0), 1.0)
+
+
+@njit(nogil=True, cache=True)
+def impact_event(events, count, t_old, dt, s_old, p, s, fc_new, fc, tip_v, x_v, g1, g2):
+    """Advance the impact events over one step from t_old that had contact at either end.
+
+    ``s_old``, ``tip_v`` and ``x_v`` are the gap u₀ − x and the velocities at the step's
+    start, ``p`` the free-flight gap at its end (hht.gap_*), ``s`` and ``fc_new`` the gap
+    and contact force there. An onset (fc = 0 → fc_new ≠ 0) opens an event at the time the
+    free-flight gap crosses the stop (linear within the step: exact for any κ, where the
+    contact gap stays at the stop for κ → ∞), with the approach velocities; the release
+    (fc ≠ 0 → 0) closes it where the gap crosses back. ``count``: Record.event_count.
+    """
+    if fc == 0.0:  # onset
+        i = count[0]
+        if i >= events.shape[0]:
+            count[2] += 1
+            return
+        upper = fc_new > 0.0
+        stop = g2 if upper else -g1
+        frac = crossing(s_old, p, stop)
+        events[i, EVENT.impact_time] = t_old + frac * dt
+        events[i, EVENT.impact_stop] = 1.0 if upper else -1.0
+        events[i, EVENT.impact_tip_velocity] = tip_v
+        events[i, EVENT.impact_slider_velocity] = x_v
+        events[i, EVENT.impact_duration] = np.nan
+        events[i, EVENT.impact_peak_force] = abs(fc_new)
+        count[1] = 1
+    elif count[1] == 1:  # an open event: in contact since its onset
+        i = count[0]
+        if fc_new != 0.0:
+            events[i, EVENT.impact_peak_force] = max(
+                events[i, EVENT.impact_peak_force], abs(fc_new)
+            )
+        else:  # release
+            stop = g2 if events[i, EVENT.impact_stop] > 0.0 else -g1
+            frac = crossing(s_old, s, stop)
+            events[i, EVENT.impact_duration] = t_old + frac * dt - events[i, EVENT.impact_time]
+            count[0] = i + 1
+            count[1] = 0

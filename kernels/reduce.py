@@ -14,7 +14,16 @@ from numba import njit
 
 from kernels import cancel, hht, status
 from kernels.constants import prepare, restart
-from kernels.containers import COLUMN, PARAM, Model, Numerics, Record, Window, new_stats
+from kernels.containers import (
+    COLUMN,
+    PARAM,
+    Model,
+    Numerics,
+    Record,
+    Window,
+    new_stats,
+    no_events,
+)
 from kernels.tangent import new_tangents
 from kernels.window import (
     N_STROBE_COMPONENTS,
@@ -96,7 +105,7 @@ def run_chunk(points, config, lines, starts, out, stop):
                 nb = min(B, cap - used)
                 strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
                 strobe[0, 2] = state.u[0] - state.x
-                block = Record(steps, block_rows[:nb], no_snaps, False)
+                block = Record(steps, block_rows[:nb], no_snaps, False, *no_events())
                 state, st, c = hht.advance(
                     k, factors, state, nb * steps, block, new_stats(), tangents
                 )
@@ -119,7 +128,7 @@ def run_chunk(points, config, lines, starts, out, stop):
             hht.sample(k, factors, state, False, first, no_row, scratch)
             fatal = code in (status.NONFINITE, status.STAGGERED_UNSTABLE)
             if not fatal:
-                window = Record(steps // S, rows, no_snaps, False)
+                window = Record(steps // S, rows, no_snaps, False, *no_events())
                 tangents.counting[0] = 1  # the exponents are the window's
                 state, stats, code2 = hht.advance(
                     k, factors, state, n_samples * (steps // S), window, stats, tangents

@@ -138,6 +138,8 @@ def finish_point(p, point, config, window, stats, samples, out):
             out.contact_fraction,
             out.max_penetration,
             out.max_contact_force,
+            out.mean_impact_velocity,
+            out.max_impact_velocity,
         ):
             values[p] = np.nan
         out.tips[p, :] = np.nan
@@ -157,6 +159,8 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.contact_fraction[p] = stats.contact_steps / n_steps
     out.max_penetration[p] = max_penetration(stats, kappa)
     out.max_contact_force[p] = max_contact_force(stats)
+    out.mean_impact_velocity[p] = stats.impact_speed_sum / max(stats.impacts, 1.0)
+    out.max_impact_velocity[p] = stats.impact_speed_max
     n_samples = R * S
     # tip samples t_start + iP/S, i = 0 … n_samples − 1: exactly record_periods periods
     for i in range(n_samples):

@@ -266,10 +266,18 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     from sweep.maps_plot import PLOTS
 
     p = sub.add_parser("plot", help="draw the maps of a sweep's netCDF file")
-    p.add_argument("store", help="netCDF file written by `python -m sweep run`")
+    p.add_argument(
+        "store",
+        help="netCDF file written by `python -m sweep run` (or by `simulate`, for --kind impact)",
+    )
     p.add_argument("--out", default=None, help="folder for the figures [next to the store]")
     p.add_argument(
-        "--kind", nargs="+", default=list(PLOTS), choices=sorted(PLOTS), help="which plots [all]"
+        "--kind",
+        nargs="+",
+        default=list(PLOTS),
+        choices=sorted([*PLOTS, "impact"]),
+        help="which plots [all maps]; impact: the impact map of the point that --sel names "
+        "(rerun with sweep.point), or of a simulate run's file",
     )
     p.add_argument(
         "--sel",
@@ -297,7 +305,8 @@ def run_plot(args: argparse.Namespace) -> int:
 
     import xarray as xr
 
-    from sweep.maps_plot import PLOTS, select
+    from sweep.maps_plot import PLOTS, impact_map, select
+    from sweep.point import point as sweep_point
 
     store = Path(args.store)
     if not store.is_file():
@@ -316,10 +325,27 @@ def run_plot(args: argparse.Namespace) -> int:
             f"store {str(store)!r} is not a readable netCDF file ({type(err).__name__}: {err})"
         ) from None
     with ds, writing(out_dir):
+        if "tip_amplitude" not in ds and "impact_time" in ds:  # a simulate run's file
+            if args.kind != ["impact"] or sel:
+                raise ValueError(
+                    f"store {str(store)!r} is one run (sweep simulate): it has only --kind "
+                    "impact, without --sel"
+                )
+            path = out_dir / f"{store.stem}_impact.{fmt}"
+            impact_map(ds, path=path)
+            print(f"wrote {path}")
+            return 0
         if "tip_amplitude" not in ds:
             raise ValueError(f"store {str(store)!r} is not a sweep's maps (no tip_amplitude)")
         select(ds, sel)  # refuse a bad selection before drawing anything
         for kind in args.kind:
+            if kind == "impact":  # one point, rerun: its events are not in the maps
+                at = {k: float(v) for k, v in sel.items() if k != "direction"}
+                run = sweep_point(store, direction=sel.get("direction"), **at)
+                path = out_dir / f"{store.stem}_impact.{fmt}"
+                impact_map(run, path=path)
+                print(f"wrote {path}")
+                continue
             path = out_dir / f"{store.stem}_{kind}.{fmt}"
             kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response", "basin") else {}
             if kind == "response":

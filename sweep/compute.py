@@ -21,6 +21,7 @@ from kernels.containers import (
     Record,
     Starts,
     new_stats,
+    no_events,
 )
 from kernels.layout import LANES
 from kernels.reduce import point_model, run_chunk
@@ -175,7 +176,9 @@ def floquet(spec: SweepSpec, rows: np.ndarray, result: dict) -> tuple[np.ndarray
             result["final_contact_force"][p],
         )  # fmt: skip
         tangents = identity_tangents(nm["M"], period * steps)
-        record = Record(steps, np.empty((0, len(COLUMN))), np.empty((0, nm["M"] + 1)), False)
+        record = Record(
+            steps, np.empty((0, len(COLUMN))), np.empty((0, nm["M"] + 1)), False, *no_events()
+        )
         _, _, code = hht.advance(k, factors, state, period * steps, record, new_stats(), tangents)
         if code in status.FATAL:
             continue

@@ -213,6 +213,12 @@ def check_sweep(estimate: SweepEstimate, limits: dict) -> None:
     refuse(f"this sweep ({estimate.describe()})", exceeded, limits)
 
 
+def run_memory(n_samples: float, columns: int, M: int) -> float:
+    """Bytes of one run: its samples and the Dataset built on them, and the kernel's ~20
+    vectors of M (its impact events come out of what ``max_memory`` leaves)."""
+    return 2.0 * 8.0 * n_samples * columns + 8.0 * 20 * M
+
+
 def check_run(
     n_steps: float, n_samples: float, columns: int, M: int, limits: dict, what: str
 ) -> None:
@@ -223,8 +229,7 @@ def check_run(
             f"refused: {what} needs {format_number(n_steps)} time steps, more than the kernel "
             f"can count exactly (2^53 = {format_number(HARD_MAX_STEPS)}); shorten T or raise dt"
         )
-    # the samples and the Dataset built on them, and the kernel's ~20 vectors of M
-    memory = 2.0 * 8.0 * n_samples * columns + 8.0 * 20 * M
+    memory = run_memory(n_samples, columns, M)
     seconds = n_steps * (M / 25.0) / STEPS_PER_SECOND
     exceeded = [
         (n, v, limits[n])

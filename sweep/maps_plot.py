@@ -459,7 +459,7 @@ def orbit_diagram(ds, sel=None, path=None):
     """Stroboscopic tip samples against ω: one dot per drive period (bifurcation diagram).
 
     Points whose transient did not settle (``steady`` = 0: period "none" in the period map)
-    are drawn in grey, so the two figures tell the same story: a settled period-n point
+    are grey crosses, so the two figures tell the same story: a settled period-n point
     shows n clusters, each within period_tol of the orbit's size."""
     ds = select(ds, sel)
     panels = list(_panels(ds, ("omega",)))
@@ -484,10 +484,10 @@ def orbit_diagram(ds, sel=None, path=None):
             ax.plot(om[ok], tips[ok], ".", color="k", ms=1.2, alpha=0.5)
         if not ok.all():
             ax.plot(
-                om[~ok], tips[~ok], ".", color="0.6", ms=1.2, alpha=0.5,
+                om[~ok], tips[~ok], "x", color="0.5", ms=2.5, mew=0.5, alpha=0.6,
                 label="not settled (period none)",
             )  # fmt: skip
-            ax.legend(loc="best", fontsize=7, markerscale=6)
+            ax.legend(loc="best", fontsize=7, markerscale=2)
         ax.set(xlabel=_label("omega"), ylabel="tip u(0, t_start + nT) [1]", title=text)
     fig.suptitle(title_of(ds, "orbit diagram: stroboscopic tip samples"), fontsize=10)
     return _save(fig, path)
@@ -562,6 +562,42 @@ def basin_map(ds, sel=None, path=None, variable="period"):
             fig.colorbar(mesh, ax=ax, label="tip amplitude [1]")
         ax.set(xlabel=_label(xa), ylabel=_label(ya), title=text)
     fig.suptitle(title_of(ds, f"basin map: {variable} by initial state"), fontsize=10)
+    return _save(fig, path)
+
+
+def impact_map(run: xr.Dataset, path=None):
+    """The impact map of one run (``sweep.simulate``, or a sweep point by ``sweep.point``):
+    each impact's velocity |u_t − ẋ| against the drive phase ωt mod 2π at its onset, the
+    two stops in two colours. Only the steady part is drawn: a sweep point's window
+    (``window_start``), or a run's second half. A period-n orbit with k impacts a period
+    shows at most n·k points; chatter, a cloud along the phase axis."""
+    if "impact_time" not in run:
+        raise ValueError(
+            "the impact map needs a run's impact events (impact_time): rerun it with this "
+            "version's sweep.simulate or sweep.point"
+        )
+    t = run["impact_time"].values
+    end = float(run["time"].values[-1])
+    start = float(run.attrs.get("window_start", 0.5 * (float(run["time"].values[0]) + end)))
+    keep = t >= start
+    fig, (ax,) = _figure(1, width=6.0, height=4.4)
+    stops = run["impact_stop"].values[keep]
+    phase, speed = run["impact_phase"].values[keep], run["impact_velocity"].values[keep]
+    for code, label, colour in ((1, "upper stop x + g2", "C3"), (-1, "lower stop x − g1", "C0")):
+        hit = stops == code
+        ax.plot(phase[hit], speed[hit], ".", ms=4, color=colour, label=f"{label} ({hit.sum()})")
+    ax.set(
+        xlim=(0.0, 2.0 * np.pi),
+        xticks=np.linspace(0.0, 2.0 * np.pi, 5),
+        xticklabels=["0", "π/2", "π", "3π/2", "2π"],
+        xlabel="drive phase ωt mod 2π at impact [rad]",
+        ylabel="impact velocity |u_t(0) − x'| [1]",
+        title=f"{keep.sum()} impacts in t = {start:.4g} … {end:.4g}",
+    )
+    ax.legend(loc="best", fontsize=8)
+    a = run.attrs
+    text = ", ".join(f"{SYMBOLS.get(n, n)} = {a[n]:g}" for n in ("omega", "m", "kappa", "d"))
+    fig.suptitle(f"E = {a['E']:g}, {text}\nimpact map", fontsize=10)
     return _save(fig, path)
 
 

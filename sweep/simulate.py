@@ -14,20 +14,28 @@ from kernels import hht, status, window
 from kernels.constants import prepare, restart, resume
 from kernels.containers import (
     COLUMN,
+    EVENT_COLUMNS,
     Model,
     Numerics,
     Record,
     max_contact_force,
     max_penetration,
     new_stats,
+    no_events,
 )
 from kernels.record import sample
 from kernels.tangent import new_tangents
 from sweep import params
 from sweep.io import call_text, history_line, provenance
-from sweep.limits import check_limits, check_run
+from sweep.limits import check_limits, check_run, run_memory
 from sweep.state import final_state, node_coordinate, read_start
-from sweep.variables import LYAPUNOV_VARIABLES, RUN_SUMMARIES, run_dataset, with_attrs
+from sweep.variables import (
+    LYAPUNOV_VARIABLES,
+    RUN_SUMMARIES,
+    impact_variables,
+    run_dataset,
+    with_attrs,
+)
 
 
 class SimulationError(RuntimeError):
@@ -73,14 +81,60 @@ def held_interrupts():
 # Steps per kernel call (about 40 ms): Python sees Ctrl-C only between calls, since the
 # kernel runs without the GIL. The state the kernel carries makes the slices bitwise one run.
 SLICE_STEPS = 1 << 18
+# An onset follows a free step, so a slice holds at most SLICE_STEPS/2 + 1 of them: a
+# buffer of this many rows, emptied after each slice, never overflows
+EVENT_ROWS = SLICE_STEPS // 2 + 2
+EVENT_BYTES = 8 * len(EVENT_COLUMNS)
 
 
-def advance_in_slices(k, factors, state, n_steps, record, stats, tangents):
+class ImpactLog:
+    """The impact events of a run, gathered slice by slice from the kernel's buffer
+    (``Record.events``), up to ``max_events`` of them (the rest are counted, not kept)."""
+
+    def __init__(self, n_steps: int, max_events: int):
+        rows = min(EVENT_ROWS, n_steps // 2 + 2, max(max_events, 1))
+        self.buffer = np.empty((rows, len(EVENT_COLUMNS)))
+        self.count = np.zeros(3, dtype=np.int64)
+        self.parts: list[np.ndarray] = []
+        self.kept = 0
+        self.max_events = max_events
+        self.full = False
+
+    def rows(self) -> np.ndarray:
+        """The buffer for the next slice: none once max_events are kept."""
+        return self.buffer[:0] if self.full else self.buffer
+
+    def collect(self) -> None:
+        """Keep the events the slice closed; an open one moves to row 0 for the next."""
+        closed = int(self.count[0])
+        if closed:
+            self.parts.append(self.buffer[:closed].copy())
+            self.kept += closed
+            if self.count[1]:
+                self.buffer[0] = self.buffer[closed]
+            self.count[0] = 0
+        if self.kept + self.buffer.shape[0] > self.max_events and not self.full:
+            self.full = True  # the next slice could pass the cap: stop recording
+            if self.count[1]:  # the open event, as it stands
+                self.parts.append(self.buffer[:1].copy())
+                self.kept += 1
+                self.count[1] = 0
+
+    def events(self) -> np.ndarray:
+        """(n, len(EVENT_COLUMNS)): every kept event, an open one last (duration NaN)."""
+        open_row = [self.buffer[:1].copy()] if self.count[1] and not self.full else []
+        parts = self.parts + open_row
+        return np.concatenate(parts) if parts else np.empty((0, len(EVENT_COLUMNS)))
+
+
+def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, impacts=None):
     """``hht.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
     same as one call: each slice ends on a sample (or, for samples further apart than a
-    slice, runs unrecorded up to the step before one). Returns (state, stats, status)."""
+    slice, runs unrecorded up to the step before one); ``impacts`` (an ImpactLog) gathers
+    the impact events. Returns (state, stats, status)."""
     every, samples, snaps = record.every, record.samples, record.snaps
     no_samples, no_snaps = samples[:0], snaps[:0]
+    log = impacts
     done = 0
     row = 0
     code = status.OK
@@ -95,9 +149,12 @@ def advance_in_slices(k, factors, state, n_steps, record, stats, tangents):
             step_every = count if rows else every
         recorded = samples[row : row + rows] if rows else no_samples
         snapped = snaps[row : row + rows] if rows and snaps.shape[0] else no_snaps
-        part = Record(step_every, recorded, snapped, record.energy)
+        events, event_count = (log.rows(), log.count) if log is not None else no_events()
+        part = Record(step_every, recorded, snapped, record.energy, events, event_count)
         with held_interrupts():
             state, stats, code = hht.advance(k, factors, state, count, part, stats, tangents)
+        if log is not None:
+            log.collect()
         done += count
         row += rows
         if code in status.FATAL:
@@ -240,11 +297,14 @@ def simulate(
     snaps = np.empty((n_rec + 1, M + 1)) if snapshots else np.empty((0, M + 1))
     first_snap = snaps[0] if snapshots else np.empty(0)
     sample(k, factors, state, energy, samples[0], first_snap, (np.empty(M), np.empty(M)))
-    record = Record(record_every, samples[1:], snaps[1:], energy)
+    record = Record(record_every, samples[1:], snaps[1:], energy, *no_events())
+    # the events may take what the limit leaves beside the samples (check_run counted those)
+    room = bounds["max_memory"] - run_memory(n_rec + 1, columns, M)
+    log = ImpactLog(n_steps, int(min(max(room, 0.0) / EVENT_BYTES, 2**62)))
     with held_interrupts():
         tangents = new_tangents(n_tangents, M, renorm_every, n_steps // renorm_every, model["a2"])
     tangents.counting[0] = 1
-    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, stats, tangents)
+    state, stats, code = advance_in_slices(k, factors, state, n_steps, record, stats, tangents, log)
     raise_for_status(
         code,
         f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})",
@@ -267,6 +327,16 @@ def simulate(
         for name, value in summaries.items()
     }
     extra.update(final_state(state, M, dt))
+    events = log.events()
+    extra.update(impact_variables(events, model["omega"]))
+    if events.shape[0] < stats.impacts:
+        warnings.warn(
+            f"{int(stats.impacts - events.shape[0])} of {int(stats.impacts)} impacts were not "
+            f"kept as events: max_memory = {bounds['max_memory']:.3g} bytes holds "
+            f"{events.shape[0]} (n_impacts counts them all); raise limits={{'max_memory': …}}",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     if n_tangents:
         extra.update(lyapunov_variables(tangents, n_first * dt, renorm_every * dt))
     # one Dataset built at once: each assign would align every variable again (ms a call)

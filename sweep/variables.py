@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from kernels.containers import COLUMN, SAMPLE_COLUMNS
+from kernels.containers import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
 from kernels.window import RESOLVED_CONTACT
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
@@ -115,6 +115,53 @@ def run_dataset(
     return xr.Dataset(data, coords=coords)
 
 
+# --- a run's impacts: one entry per contact onset (kernels.record.impact_event) ---------------
+IMPACT_VARIABLES: dict[str, tuple[str, str]] = {
+    "impact_time": (
+        "1",
+        "time of the contact onset, where the free-flight gap u(0,t) - x(t) crosses the stop",
+    ),
+    "impact_stop": ("1", "stop struck: 1 the stop at x + g2 (upper), -1 the stop at x - g1"),
+    "impact_tip_velocity": ("1", "tip velocity u_t(0,t) at the last step before the onset"),
+    "impact_slider_velocity": ("1", "slider velocity x'(t) at the last step before the onset"),
+    "impact_velocity": (
+        "1",
+        "impact velocity |u_t(0,t) - x'(t)| at the last step before the onset (the approach)",
+    ),
+    "impact_phase": ("rad", "drive phase omega t mod 2 pi at the onset"),
+    "impact_duration": (
+        "1",
+        "time from the onset to where the gap crosses the stop back; NaN: in contact at the "
+        "run's end",
+    ),
+    "impact_peak_force": ("1", "largest |contact force| over the contact"),
+}
+
+
+def impact_variables(events: np.ndarray, omega: float) -> dict:
+    """The ``impact``-dimension variables of a run from its events (rows of
+    ``containers.EVENT_COLUMNS``), for an ``xr.Dataset`` constructor."""
+    col = {name: events[:, j] for j, name in enumerate(EVENT_COLUMNS)}
+    values = {
+        "impact_time": col["impact_time"],
+        "impact_stop": col["impact_stop"].astype(np.int8),
+        "impact_tip_velocity": col["impact_tip_velocity"],
+        "impact_slider_velocity": col["impact_slider_velocity"],
+        "impact_velocity": np.abs(col["impact_tip_velocity"] - col["impact_slider_velocity"]),
+        "impact_phase": np.mod(omega * col["impact_time"], 2.0 * np.pi),
+        "impact_duration": col["impact_duration"],
+        "impact_peak_force": col["impact_peak_force"],
+    }
+    out = {}
+    for name, data in values.items():
+        units, long_name = IMPACT_VARIABLES[name]
+        attrs = {"units": units, "long_name": long_name}
+        if name == "impact_stop":
+            attrs.update(flag_values=np.array([-1, 1], dtype=np.int8), flag_meanings="lower upper")
+        out[name] = (("impact",), data, attrs)
+    return out
+
+
 # --- sweep maps: name → (dims beyond the grid's, dtype, units, long_name) ------------------
 MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "tip_amplitude": ((), "f8", "1", "tip amplitude, half the peak-to-peak u(0,t) over the window"),
@@ -145,6 +192,20 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "contact_fraction": ((), "f8", "1", "fraction of the window with the tip in contact"),
     "max_penetration": ((), "f8", "1", "largest penetration of the tip into a stop in the window"),
     "max_contact_force": ((), "f8", "1", "largest |contact force| in the window"),
+    "mean_impact_velocity": (
+        (),
+        "f8",
+        "1",
+        "mean impact velocity |u_t(0,t) - x'(t)| over the window's contact onsets, at the "
+        "last step before each (the approach); 0 without impacts",
+    ),
+    "max_impact_velocity": (
+        (),
+        "f8",
+        "1",
+        "largest impact velocity |u_t(0,t) - x'(t)| over the window's contact onsets; 0 "
+        "without impacts",
+    ),
     "period": (
         (),
         "i4",

@@ -5,7 +5,7 @@ import pytest
 
 from kernels import hht
 from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import no_tangents
 
 MODEL = Model(
@@ -20,7 +20,7 @@ def test_advance_python_body_matches_compiled(scheme, forcing):
     for fn in (hht.advance, hht.advance.py_func):
         k, factors, state = prepare(MODEL, numerics)
         samples = np.zeros((30, len(COLUMN)))
-        record = Record(10, samples, np.zeros((0, 8)), True)
+        record = Record(10, samples, np.zeros((0, 8)), True, *no_events())
         state, stats, code = fn(k, factors, state, 300, record, new_stats(), no_tangents(7))
         runs.append((code, samples, stats, state.u))
     (c1, s1, t1, u1), (c2, s2, t2, u2) = runs

@@ -10,7 +10,7 @@ import pytest
 import sweep
 from kernels import hht
 from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats
+from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import new_tangents, no_tangents, reference_frequency
 from tests.conftest import dense_H
 
@@ -80,7 +80,7 @@ def benettin(case: dict, dt: float, periods: int, delta: float = 1e-9) -> float:
     _, _, other = prepare(model, numerics)
     steps = round(2 * math.pi / case["omega"] / dt)
     c = 1.0 / reference_frequency(case.get("a2", 300.0))
-    record = Record(steps, np.empty((0, len(COLUMN))), np.empty((0, M + 1)), False)
+    record = Record(steps, np.empty((0, len(COLUMN))), np.empty((0, M + 1)), False, *no_events())
     none = no_tangents(M)
 
     def difference(a, b):
