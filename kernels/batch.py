@@ -257,6 +257,18 @@ def _finish_lane(B, l, points, config, pool, out):
 
 
 @njit(nogil=True, cache=True)
+def _clear_group(B, l, G, M):
+    """Zero lanes l … l+G−1, as lanes that never ran: an idle lane still steps with the
+    others, and the state it had left would decay into subnormal floats (a tangent lane
+    no longer renormalised, a free beam's modes), whose arithmetic takes microcode assists
+    on x86: one idle chunk tail ran 60 × slower. Zeros and the NaN of Δt = 0 cost nothing."""
+    L = LANES
+    for row in range(N_HEADER + NV * M):
+        for t in range(l, l + G):
+            B[row * L + t] = 0.0
+
+
+@njit(nogil=True, cache=True)
 def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, out):
     """Load lane ``l``'s next point: the next of its line, which carries the state the lane
     holds (NOTES §10, as ``constants.restart``), or the first of the next line, from its
@@ -280,6 +292,7 @@ def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool,
         if at >= pool.line_end[l]:
             if next_line >= line_order.shape[0]:
                 pool.point[l] = -1
+                _clear_group(B, l, 1 + config.lyapunov_count, M)
                 return next_line, 0
             j = line_order[next_line]
             next_line += 1

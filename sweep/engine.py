@@ -111,6 +111,44 @@ def _warm_kernels(lyapunov_count: int) -> None:
     )
 
 
+# beyond this many chunks the submission order is left as it is: the tail of a long queue
+# is a small part of its time, and estimating every chunk would cost a pass over the grid
+MAX_ORDERED_CHUNKS = 20_000
+
+
+def longest_first(spec: SweepSpec, chunks: ChunkStore, todo: list[int]) -> list[int]:
+    """The chunks ``todo`` in decreasing estimated cost, so that the last tasks are short
+    and no worker idles long at the end (longest-processing-time-first scheduling).
+
+    A chunk's cost is its kernel's block steps: its points' steps (the kernels' own count,
+    window.total_steps, with the nominal transient) shared by the lanes, or its longest
+    line, whichever is more (a line runs in one lane). With chunks of unequal cost (the
+    contact cap makes the stiff points' steps shorter) the order alone took the default
+    sweep on 2 workers from 1.70 × one worker to 1.98 × (README, Performance)."""
+    from kernels.layout import LANES
+    from kernels.window import total_steps
+
+    if len(todo) > MAX_ORDERED_CHUNKS or len(todo) < 3:
+        return list(todo)
+    nm = spec.numerics
+    periods = nm["transient_periods"] + nm["record_periods"]
+    lanes = max(LANES // (1 + nm["lyapunov_count"]), 1)
+    cost = {}
+    for i in todo:
+        lo, hi = chunks.chunk_range(i)
+        steps = total_steps(
+            spec.points(lo, hi), nm["dt"], nm["samples_per_period"], nm["M"],
+            nm["max_contact_resolution"], periods,
+        )  # fmt: skip
+        lines = spec.lines(lo, hi)
+        longest = max(
+            steps[lines.order[a:b]].sum()
+            for a, b in zip(lines.first[:-1], lines.first[1:], strict=True)
+        )
+        cost[i] = max(steps.sum() / lanes, longest)
+    return sorted(todo, key=lambda i: -cost[i])
+
+
 def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -> float:
     """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
     seconds it took (the kernels are warm already).
@@ -270,6 +308,7 @@ def run(
                     if todo:
                         _warm_kernels(spec.numerics["lyapunov_count"])
                         initial = spec.n_points - int(new_points)
+                        todo = longest_first(spec, chunks, todo)
                         with _progress_bar(spec.n_points, initial, progress) as bar:
                             elapsed = _compute(
                                 spec, chunks, todo, scheduler, timeout, state, bar, maps, failed

@@ -326,3 +326,22 @@ def test_hann_window_keeps_amplitudes_and_cuts_the_leak():
     assert leak_hann < 1e-3 * leak_plain
     with pytest.raises(ValueError, match=r"window must be one of \['hann', 'none'\], got 'box'"):
         make_spec({"omega": [10.0]}, {}, {"window": "box"})
+
+
+def test_chunks_are_submitted_longest_first(tmp_path, monkeypatch):
+    """With the contact cap, a κ = 1e5 line takes 2.3 × the steps of a κ = 1e4 one, and a
+    low ω line more than a high one: the costliest chunks go first, so the last tasks of a
+    sweep are short; beyond MAX_ORDERED_CHUNKS the order is left alone."""
+    from kernels.containers import PARAM
+    from sweep.parts import ChunkStore
+
+    grid = {"omega": [10.0, 20.0], "m": [1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
+    spec = make_spec(grid, {}, {"transient_periods": 2, "record_periods": 2})
+    chunks = ChunkStore.open(tmp_path / "o.nc", spec, 2, "test")  # a chunk is one ω line
+    lines = [spec.points(*chunks.chunk_range(i))[0] for i in range(chunks.n_chunks)]
+    kappas = [float(row[PARAM.kappa]) for row in lines]
+    assert kappas == [1e4, 1e4, 1e5, 1e5]  # in grid order (κ before d)
+    order = engine.longest_first(spec, chunks, list(range(4)))
+    assert [kappas[i] for i in order] == [1e5, 1e5, 1e4, 1e4]
+    monkeypatch.setattr(engine, "MAX_ORDERED_CHUNKS", 3)
+    assert engine.longest_first(spec, chunks, list(range(4))) == [0, 1, 2, 3]

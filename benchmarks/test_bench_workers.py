@@ -1,0 +1,69 @@
+"""Two workers against what this machine gives two independent processes (issue 13 item 6).
+
+One run measures the default sweep on one worker and on two (this process's local
+cluster), and two processes each running it on one worker at the same time. The machine's
+factor is 2 × t(1 worker) / t(each of the pair); the sweep's is t(1) / t(2 workers); the
+ratio of the two, t(pair) / (2 t(2 workers)), is the share of the machine two workers get.
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import sweep
+from benchmarks.conftest import RESULTS
+from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.compute import warm_kernels
+from sweep.scheduler import local_client
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def sweep_times(grid, numerics, workers, rounds, tmp_path) -> list[float]:
+    import time
+
+    times = []
+    with local_client(workers) as client:
+        for i in range(rounds + 1):  # the first round warms the workers up
+            start = time.perf_counter()
+            store = tmp_path / f"w{workers}_{i}.nc"
+            sweep.run(grid, DEFAULT_FIXED, numerics, store, DEFAULT_CHUNK_SIZE, client).close()
+            times.append(time.perf_counter() - start)
+    return times[1:]
+
+
+def pair_times(grid, numerics, rounds) -> list[list[float]]:
+    """Each of two processes' sweep times, both started at once."""
+    spec = {"grid": grid, "fixed": DEFAULT_FIXED, "numerics": numerics,
+            "chunk_size": DEFAULT_CHUNK_SIZE, "rounds": rounds}  # fmt: skip
+    args = [sys.executable, "-m", "benchmarks.one_sweep", json.dumps(spec)]
+    procs = [subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, text=True) for _ in "ab"]
+    outs = [p.communicate(timeout=1800)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0]
+    return [json.loads(out.strip().splitlines()[-1])["times"] for out in outs]
+
+
+def test_two_workers_against_two_processes(benchmark, tmp_path):
+    grid, numerics, rounds = DEFAULT_GRID, DEFAULT_NUMERICS, 3
+    if benchmark.disabled:  # a quick pass through the same code
+        grid = dict(DEFAULT_GRID, omega=[60.0, 90.0, 120.0])
+        numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
+        rounds = 1
+    warm_kernels()
+    one = min(sweep_times(grid, numerics, 1, rounds, tmp_path))
+    two = min(sweep_times(grid, numerics, 2, rounds, tmp_path))
+    pair = pair_times(grid, numerics, rounds)
+    # the pair's rounds overlap (both started at once): each one's mean is its share
+    each = float(np.mean([np.mean(times) for times in pair]))
+    assert one > 0 and two > 0 and each > 0
+    machine, workers = 2 * one / each, one / two
+    share = workers / machine
+    benchmark.extra_info.update(machine=machine, workers=workers, share=share)
+    if not benchmark.disabled:
+        RESULTS["default sweep: 1 worker / 2 workers (x)"] = (workers, "x")
+        RESULTS["default sweep: two 1-worker processes at once (x)"] = (machine, "x")
+        RESULTS["default sweep: 2 workers' share of the machine (ratio)"] = (share, "")
+    benchmark.pedantic(lambda: None, rounds=1, iterations=1)  # the figures are above
