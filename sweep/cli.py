@@ -324,6 +324,12 @@ def run_plot(args: argparse.Namespace) -> int:
         raise ValueError(
             f"store {str(store)!r} is not a readable netCDF file ({type(err).__name__}: {err})"
         ) from None
+
+    def draw_impacts(run: xr.Dataset) -> None:
+        path = out_dir / f"{store.stem}_impact.{fmt}"
+        impact_map(run, path=path)
+        print(f"wrote {path}")
+
     with ds, writing(out_dir):
         if "tip_amplitude" not in ds and "impact_time" in ds:  # a simulate run's file
             if args.kind != ["impact"] or sel:
@@ -331,9 +337,7 @@ def run_plot(args: argparse.Namespace) -> int:
                     f"store {str(store)!r} is one run (sweep simulate): it has only --kind "
                     "impact, without --sel"
                 )
-            path = out_dir / f"{store.stem}_impact.{fmt}"
-            impact_map(ds, path=path)
-            print(f"wrote {path}")
+            draw_impacts(ds)
             return 0
         if "tip_amplitude" not in ds:
             raise ValueError(f"store {str(store)!r} is not a sweep's maps (no tip_amplitude)")
@@ -341,10 +345,7 @@ def run_plot(args: argparse.Namespace) -> int:
         for kind in args.kind:
             if kind == "impact":  # one point, rerun: its events are not in the maps
                 at = {k: float(v) for k, v in sel.items() if k != "direction"}
-                run = sweep_point(store, direction=sel.get("direction"), **at)
-                path = out_dir / f"{store.stem}_impact.{fmt}"
-                impact_map(run, path=path)
-                print(f"wrote {path}")
+                draw_impacts(sweep_point(store, direction=sel.get("direction"), **at))
                 continue
             path = out_dir / f"{store.stem}_{kind}.{fmt}"
             kwargs = {"y": args.y} if kind not in ("spectral", "orbit", "response", "basin") else {}
