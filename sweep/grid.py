@@ -37,7 +37,9 @@ from sweep.limits import (
 )
 
 AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
-SPEC_FORMAT = 2  # bump when the meaning of a stored spec changes
+# bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
+# contact cap by default, impact velocities): a store of an older format is another sweep
+SPEC_FORMAT = 3
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
