@@ -1,6 +1,9 @@
-"""One process running the default sweep on one worker, ``rounds`` times after a warm-up;
-prints its times as JSON. ``benchmarks/test_bench_workers.py`` starts two at once: what
-the machine gives two independent processes."""
+"""The default sweep timed on a local cluster, ``rounds`` times after a warm-up round.
+
+Run as ``python -m benchmarks.one_sweep SPEC`` it is one process running the sweep on one
+worker and printing its times as JSON: ``benchmarks/test_bench_workers.py`` starts two at
+once, what the machine gives two independent processes, and times the same sweep on one and
+two workers in its own process with :func:`sweep_times`."""
 
 import json
 import sys
@@ -13,19 +16,26 @@ from sweep.compute import warm_kernels
 from sweep.scheduler import local_client
 
 
-def main(argv: list[str]) -> None:
-    spec = json.loads(argv[0])  # {"grid", "fixed", "numerics", "chunk_size", "rounds"}
-    warm_kernels()
+def sweep_times(spec: dict, workers: int, folder: Path) -> list[float]:
+    """Seconds of each of ``spec["rounds"]`` sweeps (``spec``: grid, fixed, numerics,
+    chunk_size, rounds) on ``workers`` threads, after one that warms the workers up."""
     times = []
-    with tempfile.TemporaryDirectory() as tmp, local_client(1) as client:
-        for i in range(spec["rounds"] + 1):  # the first round warms the worker up
+    with local_client(workers) as client:
+        for i in range(spec["rounds"] + 1):
             start = time.perf_counter()
             sweep.run(
-                spec["grid"], spec["fixed"], spec["numerics"], Path(tmp) / f"m{i}.nc",
+                spec["grid"], spec["fixed"], spec["numerics"], folder / f"w{workers}_{i}.nc",
                 spec["chunk_size"], client, progress=False,
             ).close()  # fmt: skip
             times.append(time.perf_counter() - start)
-    print(json.dumps({"times": times[1:]}))
+    return times[1:]
+
+
+def main(argv: list[str]) -> None:
+    spec = json.loads(argv[0])
+    warm_kernels()
+    with tempfile.TemporaryDirectory() as tmp:
+        print(json.dumps({"times": sweep_times(spec, 1, Path(tmp))}))
 
 
 if __name__ == "__main__":

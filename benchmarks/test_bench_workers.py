@@ -13,32 +13,16 @@ from pathlib import Path
 
 import numpy as np
 
-import sweep
 from benchmarks.conftest import RESULTS
+from benchmarks.one_sweep import sweep_times
 from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
-from sweep.scheduler import local_client
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def sweep_times(grid, numerics, workers, rounds, tmp_path) -> list[float]:
-    import time
-
-    times = []
-    with local_client(workers) as client:
-        for i in range(rounds + 1):  # the first round warms the workers up
-            start = time.perf_counter()
-            store = tmp_path / f"w{workers}_{i}.nc"
-            sweep.run(grid, DEFAULT_FIXED, numerics, store, DEFAULT_CHUNK_SIZE, client).close()
-            times.append(time.perf_counter() - start)
-    return times[1:]
-
-
-def pair_times(grid, numerics, rounds) -> list[list[float]]:
+def pair_times(spec: dict) -> list[list[float]]:
     """Each of two processes' sweep times, both started at once."""
-    spec = {"grid": grid, "fixed": DEFAULT_FIXED, "numerics": numerics,
-            "chunk_size": DEFAULT_CHUNK_SIZE, "rounds": rounds}  # fmt: skip
     args = [sys.executable, "-m", "benchmarks.one_sweep", json.dumps(spec)]
     procs = [subprocess.Popen(args, cwd=ROOT, stdout=subprocess.PIPE, text=True) for _ in "ab"]
     outs = [p.communicate(timeout=1800)[0] for p in procs]
@@ -52,10 +36,12 @@ def test_two_workers_against_two_processes(benchmark, tmp_path):
         grid = dict(DEFAULT_GRID, omega=[60.0, 90.0, 120.0])
         numerics = dict(DEFAULT_NUMERICS, transient_periods=1, record_periods=2)
         rounds = 1
+    spec = {"grid": grid, "fixed": DEFAULT_FIXED, "numerics": numerics,
+            "chunk_size": DEFAULT_CHUNK_SIZE, "rounds": rounds}  # fmt: skip
     warm_kernels()
-    one = min(sweep_times(grid, numerics, 1, rounds, tmp_path))
-    two = min(sweep_times(grid, numerics, 2, rounds, tmp_path))
-    pair = pair_times(grid, numerics, rounds)
+    one = min(sweep_times(spec, 1, tmp_path))
+    two = min(sweep_times(spec, 2, tmp_path))
+    pair = pair_times(spec)
     # the pair's rounds overlap (both started at once): each one's mean is its share
     each = float(np.mean([np.mean(times) for times in pair]))
     assert one > 0 and two > 0 and each > 0

@@ -224,7 +224,10 @@ def simulate(
     ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
     terms of NOTES §2 with the work of the support and of viscosity (with ``energy=True``:
     opt-in, since their per-step work integrals halve the run's speed), the
-    beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics and the final
+    beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics, every impact
+    as an event on the ``impact`` dimension (``variables.IMPACT_VARIABLES``: onset time,
+    stop, approach velocities, phase, duration, peak force; as many as ``max_memory``
+    leaves room for, the rest counted with a warning) and the final
     state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
     parameters and numerics are attributes. ``lyapunov_count`` = k > 0 carries k tangent
     vectors through the exact derivative of the step (NOTES §9, monolithic scheme),
