@@ -15,13 +15,23 @@ BANDWIDTH = 2  # ℍ is pentadiagonal: two sub- and two super-diagonals
 
 @njit(nogil=True, cache=True)
 def h_band(M: int) -> np.ndarray:
-    """ℍ·h⁴ in band storage, shape (5, M), for M unknowns u_0 … u_{M-1} (NOTES §2).
+    """ℍ·h⁴ in band storage, shape (5, M), for M unknowns u_0 … u_{M-1} (NOTES §2)
+    (:func:`fill_h_band`)."""
+    ab = np.empty((5, M))
+    fill_h_band(ab)
+    return ab
+
+
+@njit(nogil=True, cache=True)
+def fill_h_band(ab: np.ndarray) -> None:
+    """ab (5, M) ← ℍ·h⁴ in band storage.
 
     Row 0 (free end, zero moment and shear eliminated by two ghost points): (−2, 4, −2);
     row 1: (2, −5, 4, −1); interior: (−1, 4, −6, 4, −1); row M−2 has its u_M = clamp
     column moved to the forcing; last row (…, −1, 4, −7) from the ghost u_{M+1} = u_{M−1}.
     """
-    ab = np.zeros((5, M))
+    M = ab.shape[1]
+    ab[:, :] = 0.0
     for i in range(M):
         for off, val in ((-2, -1.0), (-1, 4.0), (0, -6.0), (1, 4.0), (2, -1.0)):
             j = i + off
@@ -35,7 +45,6 @@ def h_band(M: int) -> np.ndarray:
     ab[2, 1] = -5.0
     # clamp, last row: ghost u_{M+1} = u_{M-1} adds −1 to the diagonal
     ab[2, M - 1] = -7.0
-    return ab
 
 
 # --- the rows of h⁴ℍz (h_band): free end, interior, clamp ---------------------------------
@@ -96,17 +105,25 @@ def band_matvec(ab: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 @njit(nogil=True, cache=True)
 def lu_factor(ab: np.ndarray) -> np.ndarray:
-    """Doolittle LU of a (5, n) band matrix without pivoting.
+    """Doolittle LU of a (5, n) band matrix without pivoting (:func:`lu_factor_into`)."""
+    lu = np.empty_like(ab)
+    lu_factor_into(ab.copy(), lu)
+    return lu
+
+
+@njit(nogil=True, cache=True)
+def lu_factor_into(a: np.ndarray, lu: np.ndarray) -> None:
+    """Doolittle LU of the (5, n) band matrix ``a`` without pivoting, into ``lu``; ``a`` is
+    overwritten (no allocation: the split step of ``kernels.events`` factors here).
 
     Safe for S = I − c·ℍ with c > 0 because W·S is symmetric positive definite
-    (NOTES §4). Returns ``lu`` of shape (5, n): ``lu[0, i]``, ``lu[1, i]``: the
-    multipliers of y_{i−2}, y_{i−1} in the forward sweep; ``lu[2, i]`` = 1/U_ii;
-    ``lu[3, i]``, ``lu[4, i]`` = U_{i,i+1}/U_ii, U_{i,i+2}/U_ii, so the back sweep needs no
-    division. The kernels use it through :func:`ul_factor`.
+    (NOTES §4). ``lu[0, i]``, ``lu[1, i]``: the multipliers of y_{i−2}, y_{i−1} in the
+    forward sweep; ``lu[2, i]`` = 1/U_ii; ``lu[3, i]``, ``lu[4, i]`` = U_{i,i+1}/U_ii,
+    U_{i,i+2}/U_ii, so the back sweep needs no division. The kernels use it through
+    :func:`ul_factor`.
     """
-    n = ab.shape[1]
-    a = ab.copy()
-    lu = np.zeros((5, n))
+    n = a.shape[1]
+    lu[:, :] = 0.0
     for k in range(n):
         piv = a[2, k]
         for i in range(k + 1, min(n, k + BANDWIDTH + 1)):
@@ -119,24 +136,38 @@ def lu_factor(ab: np.ndarray) -> np.ndarray:
         lu[2, i] = inv
         lu[3, i] = a[1, i + 1] * inv if i + 1 < n else 0.0
         lu[4, i] = a[0, i + 2] * inv if i + 2 < n else 0.0
-    return lu
 
 
 @njit(nogil=True, cache=True)
 def ul_factor(ab: np.ndarray) -> np.ndarray:
-    """S = U·L (U unit upper, L lower, both with two off-diagonals), without pivoting.
+    """S = U·L (U unit upper, L lower, both with two off-diagonals), without pivoting
+    (:func:`ul_factor_into`)."""
+    f = np.empty_like(ab)
+    ul_factor_into(ab, f, np.empty_like(ab), np.empty_like(ab))
+    return f
+
+
+@njit(nogil=True, cache=True)
+def ul_factor_into(ab: np.ndarray, f: np.ndarray, a: np.ndarray, lu: np.ndarray) -> None:
+    """The UL factors of the band matrix ``ab`` into ``f``; ``a`` and ``lu``: scratch (5, n).
 
     The LU of :func:`lu_factor` taken from the last row up: the Doolittle LU of the
     reversed matrix, its columns put back in node order. Safe for the same reason (W·S is
     symmetric positive definite, NOTES §4, and so is its reversal). The point of the order
     is the solve: its second sweep runs from the tip (node 0) to the clamp, so the tip's
     acceleration, which the contact needs, comes first and the rest of the step can follow
-    the sweep row by row. Returns ``f`` (5, n) for :func:`ul_solve`: ``f[0, i]``,
-    ``f[1, i]``: multipliers of y_{i+2}, y_{i+1} in the first sweep; ``f[2, i]`` = 1/L_ii;
+    the sweep row by row. ``f`` is for :func:`ul_solve`: ``f[0, i]``, ``f[1, i]``:
+    multipliers of y_{i+2}, y_{i+1} in the first sweep; ``f[2, i]`` = 1/L_ii;
     ``f[3, i]``, ``f[4, i]`` = L_{i,i−1}/L_ii, L_{i,i−2}/L_ii.
     """
-    lu = lu_factor(ab[::-1, ::-1].copy())
-    return lu[:, ::-1].copy()
+    rows, n = ab.shape
+    for r in range(rows):
+        for j in range(n):
+            a[r, j] = ab[rows - 1 - r, n - 1 - j]
+    lu_factor_into(a, lu)
+    for r in range(rows):
+        for j in range(n):
+            f[r, j] = lu[r, n - 1 - j]
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -187,11 +218,22 @@ def ul_solve(f: np.ndarray, r: np.ndarray, x: np.ndarray) -> None:
 
 @njit(nogil=True, cache=True)
 def hht_matrix_band(M: int, c: float) -> np.ndarray:
-    """S = I − c·(h⁴ℍ) in band storage.
+    """S = I − c·(h⁴ℍ) in band storage (:func:`fill_hht_band`)."""
+    ab = np.empty((5, M))
+    fill_hht_band(c, ab)
+    return ab
+
+
+@njit(nogil=True, cache=True)
+def fill_hht_band(c: float, ab: np.ndarray) -> None:
+    """ab (5, M) ← S = I − c·(h⁴ℍ) in band storage.
 
     ``c`` multiplies the integer stencil of :func:`h_band`, so the HHT matrix of NOTES §4,
     S = I − (1+α)(βΔt²a² + γΔt·d̄)ℍ, needs c = (1+α)(βΔt²a² + γΔt·d̄)/h⁴.
     """
-    ab = -c * h_band(M)
-    ab[2, :] += 1.0
-    return ab
+    fill_h_band(ab)
+    for r in range(ab.shape[0]):
+        for j in range(ab.shape[1]):
+            ab[r, j] = -c * ab[r, j]
+    for j in range(ab.shape[1]):
+        ab[2, j] += 1.0

@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from kernels import cancel, hht, status
-from kernels.block import last_step, step
+from kernels.block import event_step, lane_events, last_step, redo_events, step
 from kernels.constants import carried_xprev, prepare
 from kernels.containers import (
     FORCING_CONSISTENT,
@@ -79,11 +79,13 @@ class LanePool(NamedTuple):
     samples: np.ndarray  # (LANES, record_periods·S + 1, 3): tip, tip velocity, slider
     strobe: np.ndarray  # (LANES, transient_periods + 1, 3): a block's tip, velocity, gap
     lyapunov_sums: np.ndarray  # (LANES, k): Σ log-norms of its tangent vectors (window)
+    lyapunov_history: np.ndarray  # (LANES, record_periods, k): the sums after each period
+    lyapunov_written: np.ndarray  # (LANES,): rows of it written
     v_scale: np.ndarray  # its tangent norm's velocity weight (kernels.tangent)
 
 
 @njit(nogil=True, cache=True)
-def new_pool(n_samples, block_periods, k):
+def new_pool(n_samples, block_periods, k, record_periods):
     """An empty pool: no lane runs a point yet."""
 
     def counters():
@@ -109,6 +111,8 @@ def new_pool(n_samples, block_periods, k):
         np.zeros((LANES, n_samples + 1, 3)),
         np.zeros((LANES, block_periods + 1, N_STROBE_COMPONENTS)),
         np.zeros((LANES, k)),
+        np.zeros((LANES, record_periods, k)),
+        counters(),
         np.ones(LANES),
     )
 
@@ -150,8 +154,10 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
     n_tangents = config.lyapunov_count
     G = 1 + n_tangents  # lanes a point takes
     tangents = n_tangents > 0
-    pool = new_pool(config.record_periods * S, config.transient_periods, n_tangents)
+    R = config.record_periods
+    pool = new_pool(R * S, config.transient_periods, n_tangents, R)
     scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
+    events = lane_events(M)  # the fix-up pass's flat scratch (block.LaneEvents)
     next_line = 0
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
     u_tip, v_tip = (N_HEADER + NODE.u) * L, (N_HEADER + NODE.v) * L
@@ -219,14 +225,22 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
             l = group * G
             if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
+        # after a step in which some lane's contact began or ended, the fix-up pass redoes
+        # its lanes as the single-run kernel's split step (NOTES §11, block.redo_events)
         if tangents:
             for _ in range(k - 1):
                 step(B, M, staggered, f_lo, True)
+                if event_step(B):
+                    redo_events(B, M, events)
             last_step(B, M, staggered, f_lo, pool.n, k, True)
         else:  # the step compiled without the tangent lanes' branch
             for _ in range(k - 1):
                 step(B, M, staggered, f_lo, None)
+                if event_step(B):
+                    redo_events(B, M, events)
             last_step(B, M, staggered, f_lo, pool.n, k, None)
+        if event_step(B):
+            redo_events(B, M, events)
         for l in range(L):
             pool.n[l] += k
 
@@ -243,8 +257,9 @@ def _finish_lane(B, l, points, config, pool, out):
     finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
     if pool.code[l] in (status.NONFINITE, status.STAGGERED_UNSTABLE):
         return
-    R = config.record_periods
-    lyapunov_exponents(out, p, pool.lyapunov_sums[l], R, pool.steps[l], pool.dt[l])
+    written = pool.lyapunov_written[l]
+    history, steps, dt = pool.lyapunov_history[l], pool.steps[l], pool.dt[l]
+    lyapunov_exponents(out, p, history, written, steps, dt, out.periods[p])
     for i in range(config.M):
         o = (N_HEADER + i * NV) * L + l
         out.final_beam[p, 0, i] = B[o + NODE.u * L]
@@ -377,6 +392,7 @@ def _fill_tangents(B, l, n_tangents, M, pool, point):
     L = LANES
     start = new_tangents(n_tangents, M, pool.steps[l], 0, point[PARAM.a2])
     pool.lyapunov_sums[l, :] = 0.0
+    pool.lyapunov_written[l] = 0
     pool.v_scale[l] = start.v_scale
     for j in range(n_tangents):
         t = l + 1 + j
@@ -434,12 +450,11 @@ def _renormalise(B, l, M, pool, scratch):
     """Lane l's tangent vectors (lanes l+1 … l+k) through kernels.tangent.renormalise, as
     the single-run kernel renormalises its own; counted in the window only."""
     beam, slider, norms = scratch
-    k = beam.shape[0]
     _get_tangents(B, l, M, beam, slider)
     flag = np.full(1, pool.window[l], dtype=np.int64)
     t_all = Tangents(
         beam, slider, 1, np.ones(1, dtype=np.int64), pool.lyapunov_sums[l], flag,
-        np.empty((0, k)), np.zeros(1, dtype=np.int64), pool.v_scale[l],
+        pool.lyapunov_history[l], pool.lyapunov_written[l : l + 1], pool.v_scale[l],
     )  # fmt: skip
     renormalise(t_all, norms)
     _put_tangents(B, l, M, beam, slider)

@@ -14,11 +14,28 @@ tip, ẑ₀ and the contact, and the second sweep with each node's update as its
 drive phase can be recomputed exactly (``hht.PHASE_RESYNC``).
 """
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
 
-from kernels import banded, hht, lanes
+from kernels import banded, events, hht, lanes
+from kernels.containers import Factors, Tangents
 from kernels.lanes import lanewise, load, store
-from kernels.layout import FIRST_STATS, LANES, N_HEADER, N_STATS, NODE, NV, ROW, lane, set_lane
+from kernels.layout import (
+    FIRST_STATS,
+    LANES,
+    N_HEADER,
+    N_SAVED_HEADER,
+    N_STATS,
+    NODE,
+    NV,
+    ROW,
+    lane,
+    lane_constants,
+    saved_offset,
+    set_lane,
+)
 
 # the step's per-node arithmetic (kernels.banded, kernels.hht) on eight lanes
 row_free0, row_free1, row_interior, row_clamp, row_last = (
@@ -49,6 +66,79 @@ still_bad, contact_factor = lanewise(hht.still_bad), lanewise(hht.contact_factor
 slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
+event_candidate = lanewise(events.event_candidate)
+
+# the rows of a lane's start state that an event step saves: u, v, a of every node, then
+# x, ẋ, ẍ, fc (kernels.block.LaneEvents)
+SAVED_NODE_ROWS = (NODE.u, NODE.v, NODE.a)
+SAVED_HEADER_ROWS = (ROW.x, ROW.xd, ROW.xa, ROW.fc, *range(FIRST_STATS, FIRST_STATS + N_STATS))
+assert len(SAVED_HEADER_ROWS) == N_SAVED_HEADER
+
+
+class LaneEvents(NamedTuple):
+    """Scratch of the fix-up pass that redoes the lanes whose step crosses a stop as the
+    single-run kernel's split step (NOTES §11, :func:`redo_events`): views into one flat
+    array (:func:`lane_events`, :func:`event_views`), used by the pass only, which runs
+    after the step (``batch.run_chunk_batched``). The step itself never sees it: a tuple of
+    some thirty arrays passed to every step halved the batched kernel's speed, and a store
+    to a second array in the step, even on a branch seldom taken, cost a third (LLVM must
+    then assume it aliases the block, ``kernels.layout``); what the pass needs of a step
+    (drive phase, old drive terms, start states) goes into the block's own rows."""
+
+    u: np.ndarray  # (M,) one lane's beam, for hht.split_step
+    v: np.ndarray
+    a: np.ndarray
+    fa: np.ndarray  # (M,) its forcing shapes
+    fb: np.ndarray
+    beam: np.ndarray  # (LANES − 1, 3, M), (LANES − 1, 4): its tangent vectors
+    slider: np.ndarray
+    split: events.SplitWork
+    sums: np.ndarray  # (LANES,) and the history: Tangents fields the split step ignores
+    history: np.ndarray
+
+
+@njit(nogil=True, cache=True)
+def lane_events(M):
+    """The fix-up pass's scratch for an M-node beam: one flat array (:class:`LaneEvents`)."""
+    n = 5 * M + (LANES - 1) * (3 * M + 4) + 29 * M + LANES
+    return np.zeros(n)
+
+
+@njit(nogil=True, cache=True)
+def event_views(E, M):
+    """:class:`LaneEvents`: the parts of the flat array ``E`` (:func:`lane_events`)."""
+    L = LANES
+    o = 0
+    u, v, a, fa, fb = (
+        E[o : o + M],
+        E[o + M : o + 2 * M],
+        E[o + 2 * M : o + 3 * M],
+        E[o + 3 * M : o + 4 * M],
+        E[o + 4 * M : o + 5 * M],
+    )
+    o += 5 * M
+    beam = E[o : o + (L - 1) * 3 * M].reshape((L - 1, 3, M))
+    o += (L - 1) * 3 * M
+    slider = E[o : o + (L - 1) * 4].reshape((L - 1, 4))
+    o += (L - 1) * 4
+    band = 5 * M
+    s = o  # the split step's four band matrices, then its nine vectors
+    q = s + 4 * band
+
+    def vector(j):
+        return E[q + j * M : q + (j + 1) * M]
+
+    def matrix(j):
+        return E[s + j * band : s + (j + 1) * band].reshape((5, M))
+
+    split = events.SplitWork(
+        matrix(0), vector(0), matrix(1), matrix(2), matrix(3), vector(1), vector(2), vector(3),
+        vector(4), vector(5), vector(6), vector(7), vector(8),
+    )  # fmt: skip
+    end = q + 9 * M
+    return LaneEvents(
+        u, v, a, fa, fb, beam, slider, split, E[end : end + L], E[:0].reshape((0, L)),
+    )  # fmt: skip
 
 
 @njit(inline="always")
@@ -101,9 +191,10 @@ def step(B, M, staggered, f_lo, tangents):
     advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: True where some lanes
     carry tangent vectors of others (:func:`_tangent_contacts`), None where none do (a
     version of its own, as fast as the step without tangents)."""
-    cs, sn = rotate_phase(
-        _row(B, ROW.cos), _row(B, ROW.sin), _row(B, ROW.cos_dt), _row(B, ROW.sin_dt)
-    )
+    cs0, sn0 = _row(B, ROW.cos), _row(B, ROW.sin)
+    _set_row(B, ROW.cos0, cs0)
+    _set_row(B, ROW.sin0, sn0)
+    cs, sn = rotate_phase(cs0, sn0, _row(B, ROW.cos_dt), _row(B, ROW.sin_dt))
     _set_row(B, ROW.cos, cs)
     _set_row(B, ROW.sin, sn)
     _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents)
@@ -134,9 +225,10 @@ def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
     whose count ``n_lane`` + ``steps`` reaches a multiple of PHASE_RESYNC take the exact
     drive phase instead of the rotation (no other step of a block can). A function of its
     own, so that the plain step is not slowed by merging the two phases lane by lane."""
-    cs, sn = rotate_phase(
-        _row(B, ROW.cos), _row(B, ROW.sin), _row(B, ROW.cos_dt), _row(B, ROW.sin_dt)
-    )
+    cs0, sn0 = _row(B, ROW.cos), _row(B, ROW.sin)
+    _set_row(B, ROW.cos0, cs0)
+    _set_row(B, ROW.sin0, sn0)
+    cs, sn = rotate_phase(cs0, sn0, _row(B, ROW.cos_dt), _row(B, ROW.sin_dt))
     _set_row(B, ROW.cos, cs)
     _set_row(B, ROW.sin, sn)
     for l in range(LANES):
@@ -150,10 +242,14 @@ def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
 
 @njit(nogil=True, cache=True, error_model="numpy")
 def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
-    """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too)."""
+    """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too;
+    at its start in rows cos0, sin0 for the fix-up pass)."""
     L = LANES
     S_ = NV * L
     NB = N_HEADER * L
+    g_old, p2_old = _row(B, ROW.g_old), _row(B, ROW.p2_old)
+    _set_row(B, ROW.g_prev, g_old)  # what the fix-up pass needs, through memory
+    _set_row(B, ROW.p2_prev, p2_old)
     _, _, phi_dd, g_new, g_w, p2_w = drive(
         _row(B, ROW.E),
         _row(B, ROW.omega),
@@ -163,8 +259,8 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         _row(B, ROW.alpha),
         cs,
         sn,
-        _row(B, ROW.g_old),
-        _row(B, ROW.p2_old),
+        g_old,
+        p2_old,
     )
     # the old values are read: this step's become the next step's old ones at once (kept in
     # registers across the node passes they would crowd the banded solve's)
@@ -253,6 +349,13 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))
     _set_row(B, ROW.fc_new, fc_new)  # through memory, as the ones above
+    # a lane whose gap may cross a stop this step: its start state is kept, the vector step
+    # below runs as for all, and the fix-up pass redoes it as hht.split_step (NOTES §11)
+    candidates = event_candidate(_row(B, ROW.split), _row(B, ROW.tangent), _row(B, ROW.fc), fc_new)
+    _set_row(B, ROW.candidate, candidates)
+    if _any(candidates):
+        _set_row(B, ROW.p, p)
+        _save_lanes(B, M)
 
     # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
     # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (hht.advance)
@@ -325,3 +428,146 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     for j in range(N_STATS):
         _set_row(B, T + j, stats[j])
     _set_row(B, ROW.fc, fc_new)
+
+
+@njit(inline="always")
+def _any(flags):
+    """True if any lane's flag is non-zero."""
+    f = flags
+    return (f[0] + f[1] + f[2] + f[3]) + (f[4] + f[5] + f[6] + f[7]) != 0.0
+
+
+@njit(inline="always")
+def _save_lanes(B, M):
+    """Every lane's start state (SAVED_NODE_ROWS of each node, SAVED_HEADER_ROWS) into
+    the buffer's saved rows (``layout.saved_offset``), lane innermost: an event step is
+    rare, so it copies all lanes.
+    Inline and call-free: a call inside the step, even one never taken, cost a third of
+    its speed."""
+    L = LANES
+    saved = saved_offset(M)
+    j = 0
+    for i in range(M):
+        o = (N_HEADER + i * NV) * L
+        for f in SAVED_NODE_ROWS:
+            for c in range(L):
+                B[saved + j * L + c] = B[o + f * L + c]
+            j += 1
+    for row in SAVED_HEADER_ROWS:
+        for c in range(L):
+            B[saved + j * L + c] = B[row * L + c]
+        j += 1
+
+
+@njit(inline="always")
+def event_step(B):
+    """True after a step in which some lane's contact began or ended (row ``candidate``):
+    the pool then calls :func:`redo_events`."""
+    return _any(_row(B, ROW.candidate))
+
+
+@njit(nogil=True, cache=True)
+def redo_events(B, M, E):
+    """The fix-up pass, after the step: each lane whose gap crossed a stop this step (by
+    ``events.crossed_stop`` from its saved start state), in lane order, redone from that
+    state by ``hht.split_step`` — the single-run kernel's own split step, so both stay
+    bitwise equal — with its tangent lanes; the vector step's results for it replaced.
+    The block's rows hold every lane's candidate flag, free-flight gap and drive terms of
+    the step and their start states (:func:`_save_lanes`), ``E`` the pass's scratch."""
+    L = LANES
+    work = event_views(E, M)
+    saved = B[saved_offset(M) :]
+
+    base = 3 * M  # the saved header rows' first index
+    for l in range(L):
+        if lane(B, ROW.candidate, l) == 0.0:
+            continue
+        k = lane_constants(B, l)
+        x = saved[base * L + l]
+        fc = saved[(base + 3) * L + l]
+        u0 = saved[l]
+        p = lane(B, ROW.p, l)
+        level = events.crossed_stop(u0 - x, p, fc, lane(B, ROW.fc_new, l), k.g1, k.g2)
+        if level != level:
+            continue  # no crossing: the vector step's result is the single-run one
+        for i in range(M):
+            o = (N_HEADER + i * NV) * L + l
+            work.u[i] = saved[(3 * i) * L + l]
+            work.v[i] = saved[(3 * i + 1) * L + l]
+            work.a[i] = saved[(3 * i + 2) * L + l]
+            work.fa[i] = B[o + NODE.fa * L]
+            work.fb[i] = B[o + NODE.fb * L]
+        n_t = 0
+        for t in range(L):  # its tangent lanes, in order (batch._fill_tangents)
+            if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
+                _saved_tangent(saved, M, t, work.beam[n_t], work.slider[n_t])
+                n_t += 1
+        c = np.ones(1, dtype=np.int64)  # counters the split step does not read
+        tangents = Tangents(
+            work.beam[:n_t], work.slider[:n_t], 1, c, work.sums, c, work.history, c, 1.0
+        )
+        factors = Factors(work.split.ul, work.split.w, work.fa, work.fb)
+        phase = (
+            lane(B, ROW.cos0, l), lane(B, ROW.sin0, l), lane(B, ROW.cos, l),
+            lane(B, ROW.sin, l), lane(B, ROW.g_prev, l), lane(B, ROW.p2_prev, l),
+        )  # fmt: skip
+        xd = saved[(base + 1) * L + l]
+        xa = saved[(base + 2) * L + l]
+        x, xd, xa, fc_new, _, _, _, tip_v, x_v, _, _ = hht.split_step(
+            k, factors, work.u, work.v, work.a, x, xd, xa, fc, level, p, phase, tangents,
+            work.split, False,
+        )  # fmt: skip
+        for i in range(M):
+            o = (N_HEADER + i * NV) * L + l
+            B[o + NODE.u * L] = work.u[i]
+            B[o + NODE.v * L] = work.v[i]
+            B[o + NODE.a * L] = work.a[i]
+        set_lane(B, ROW.x, l, x)
+        set_lane(B, ROW.xd, l, xd)
+        set_lane(B, ROW.xa, l, xa)
+        set_lane(B, ROW.fc_new, l, fc_new)
+        set_lane(B, ROW.fc, l, fc_new)
+        # its statistics again from the step's start, with the split step's results and
+        # approach velocities (the vector step had added its own)
+        s = base + 4  # the saved stats rows
+        stats = hht.accumulate(
+            saved[s * L + l], saved[(s + 1) * L + l], saved[(s + 2) * L + l],
+            saved[(s + 3) * L + l], saved[(s + 4) * L + l], saved[(s + 5) * L + l],
+            saved[(s + 6) * L + l], saved[(s + 7) * L + l], saved[(s + 8) * L + l],
+            saved[(s + 9) * L + l], saved[(s + 10) * L + l], saved[(s + 11) * L + l],
+            work.u[0], x, fc_new, fc, tip_v, x_v,
+        )  # fmt: skip
+        for j in range(N_STATS):
+            set_lane(B, FIRST_STATS + j, l, stats[j])
+        n_t = 0
+        for t in range(L):
+            if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
+                _put_tangent_lane(B, M, t, work.beam[n_t], work.slider[n_t])
+                n_t += 1
+
+
+@njit(inline="always")
+def _saved_tangent(saved, M, t, beam, slider):
+    """Lane t's saved start state as a tangent vector: beam (3, M), slider (4)."""
+    L = LANES
+    for i in range(M):
+        for c in range(3):
+            beam[c, i] = saved[(3 * i + c) * L + t]
+    for c in range(4):
+        slider[c] = saved[(3 * M + c) * L + t]
+
+
+@njit(inline="always")
+def _put_tangent_lane(B, M, t, beam, slider):
+    """A tangent vector into lane t: its nodes' u, v, a, its x, ẋ, ẍ and new fc."""
+    L = LANES
+    for i in range(M):
+        o = (N_HEADER + i * NV) * L + t
+        B[o + NODE.u * L] = beam[0, i]
+        B[o + NODE.v * L] = beam[1, i]
+        B[o + NODE.a * L] = beam[2, i]
+    set_lane(B, ROW.x, t, slider[0])
+    set_lane(B, ROW.xd, t, slider[1])
+    set_lane(B, ROW.xa, t, slider[2])
+    set_lane(B, ROW.fc_new, t, slider[3])
+    set_lane(B, ROW.fc, t, slider[3])

@@ -5,12 +5,11 @@ step's coefficients folded into a ``containers.Constants``; ``kernels.hht`` then
 step with them.
 """
 
-import math
-
 import numpy as np
 from numba import njit
 
 from kernels.banded import h_matvec, hht_matrix_band, ul_factor, ul_solve
+from kernels.coefficients import matrix_coefficient, with_step
 from kernels.containers import (
     FORCING_CONSISTENT,
     FORCING_PAPER,
@@ -19,16 +18,8 @@ from kernels.containers import (
     Factors,
     State,
 )
+from kernels.events import splits_events
 from kernels.hht import drive
-
-
-@njit(nogil=True, cache=True)
-def hht_parameters(alpha: float) -> tuple:
-    """(γ, β) of the second-order HHT family for α ∈ [−⅓, 0] (seed §3.2)."""
-    gamma = 0.5 - alpha
-    beta = 0.25 * (1.0 - alpha) ** 2
-    return gamma, beta
-
 
 # inverse iterations of first_mode: each divides the other modes by ≥ 60 (see there)
 MODE_ITERATIONS = 40
@@ -108,12 +99,9 @@ def prepare(model, numerics):
     h = 1.0 / M
     h4 = h**4
     dbar = a2 * model.d
-    gamma, beta = hht_parameters(alpha)
-    c1 = dt * dt * (0.5 - beta)
-    c2 = dt * (1.0 - gamma)
     opa = 1.0 + alpha
 
-    ul = ul_factor(hht_matrix_band(M, opa * (beta * dt * dt * a2 + gamma * dt * dbar) / h4))
+    ul = ul_factor(hht_matrix_band(M, matrix_coefficient(alpha, a2, dbar, h, dt)))
     e0 = np.zeros(M)
     e0[0] = 1.0
     w = np.zeros(M)
@@ -135,24 +123,19 @@ def prepare(model, numerics):
         f_lo = 0
 
     two_h = 2.0 / h
-    if scheme == SCHEME_MONOLITHIC:
-        q = beta * dt * dt * opa * (1.0 / m + two_h * w[0])
-        cf = opa * two_h
-    else:
-        q = beta * dt * dt * two_h * w[0]  # slider frozen at x_n, contact unweighted (seed)
-        cf = two_h
-    k = Constants(
-        dt=dt, c1=c1, c2=c2, bdt2=beta * dt * dt, gdt=gamma * dt,
-        zu=a2 / h4,
-        zv=(opa * (a2 * dt + dbar) - alpha * dbar) / h4,
-        za=opa * (a2 * c1 + dbar * c2) / h4,
+    monolithic = scheme == SCHEME_MONOLITHIC
+    split = 1.0 if monolithic and splits_events(kappa, m, M, dt) else 0.0
+    # the fields that do not depend on Δt here; those that do by coefficients.with_step
+    base = Constants(
+        dt=dt, c1=0.0, c2=0.0, bdt2=0.0, gdt=0.0, zu=a2 / h4, zv=0.0, za=0.0,
         alpha=alpha, opa=opa, two_h=two_h, a2=a2, dbar=dbar, E=E, omega=omega,
-        kappa=kappa, g1=model.g1, g2=model.g2, inv_m=1.0 / m, alpha_m=alpha / m,
-        # 1/(q + 1/κ), not 1/(1 + qκ): NOTES §5's stable form, exact up to κ = ∞ (contact)
-        q=q, inv_q_kappa=1.0 / (q + 1.0 / kappa), cf=cf,
-        cos_dt=math.cos(omega * dt), sin_dt=math.sin(omega * dt),
-        scheme=float(scheme), forcing=float(forcing), f_lo=float(f_lo), h=h, m=m,
+        kappa=kappa, g1=model.g1, g2=model.g2, inv_m=1.0 / m, alpha_m=0.0,
+        q=0.0, inv_q_kappa=0.0, cf=0.0,
+        cos_dt=1.0, sin_dt=0.0, scheme=float(scheme), forcing=float(forcing),
+        f_lo=float(f_lo), h=h, m=m,
+        split=split,
     )  # fmt: skip
+    k = with_step(base, dt, w[0], alpha)
 
     # initial state: u = u0·φ₁ in true coordinates (0: at rest), v = v0·φ₁; the support at
     # φ(0) = 0 moves at φ'(0) = Eω

@@ -56,7 +56,8 @@ class Numerics(NamedTuple):
 
 
 class Constants(NamedTuple):
-    """Everything a step needs that does not change during a run (built by hht.prepare)."""
+    """Everything a step needs that does not change during a run (``constants.prepare``;
+    ``coefficients.with_step`` gives those of a step of another length)."""
 
     dt: float
     c1: float  # Δt²(½ − β)
@@ -88,6 +89,7 @@ class Constants(NamedTuple):
     f_lo: float  # the first row the support forcing touches
     h: float
     m: float
+    split: float  # 1.0: contact onsets and releases located inside the step (kernels.events)
 
 
 class Factors(NamedTuple):
@@ -298,6 +300,7 @@ class ChunkOutputs(NamedTuple):
     final_beam: np.ndarray  # (n, 3, M) u, v, a at the window's end (drive phase 0)
     final_slider: np.ndarray  # (n, 4) x, ẋ, ẍ, fc there
     lyapunov: np.ndarray  # (n, lyapunov_count) the largest exponents over the window, 1/time
+    lyapunov_error: np.ndarray  # (n, lyapunov_count) their standard errors (block means)
 
 
 class Window(NamedTuple):

@@ -138,16 +138,28 @@ def crossing(a, b, level):
     return min(max((level - a) / (b - a), 0.0), 1.0)
 
 
+@njit(nogil=True, cache=True, inline="always")
+def linear_fraction(s_old, p, s, fc, fc_new, g1, g2):
+    """Where in a step that is not split (``kernels.events``) the gap crosses the stop of
+    an onset (fc = 0 → fc_new ≠ 0: the free-flight gap from ``s_old`` to ``p``) or of a
+    release (fc ≠ 0 → 0: from ``s_old`` to ``s``), linearly; 0 for any other step."""
+    if fc == 0.0 and fc_new != 0.0:
+        return crossing(s_old, p, g2 if fc_new > 0.0 else -g1)
+    if fc != 0.0 and fc_new == 0.0:
+        return crossing(s_old, s, g2 if fc > 0.0 else -g1)
+    return 0.0
+
+
 @njit(nogil=True, cache=True)
-def impact_event(events, count, t_old, dt, s_old, p, s, fc_new, fc, tip_v, x_v, g1, g2):
+def impact_event(events, count, t_old, dt, frac, fc_new, fc, tip_v, x_v):
     """Advance the impact events over one step from t_old that had contact at either end.
 
-    ``s_old``, ``tip_v`` and ``x_v`` are the gap u₀ − x and the velocities at the step's
-    start, ``p`` the free-flight gap at its end (hht.gap_*), ``s`` and ``fc_new`` the gap
-    and contact force there. An onset (fc = 0 → fc_new ≠ 0) opens an event at the time the
-    free-flight gap crosses the stop (linear within the step: exact for any κ, where the
-    contact gap stays at the stop for κ → ∞), with the approach velocities; the release
-    (fc ≠ 0 → 0) closes it where the gap crosses back. ``count``: Record.event_count.
+    ``frac`` is where in the step the gap crosses the stop (an onset or a release): the
+    located crossing of a split step (``hht.split_step``), else ``linear_fraction``;
+    ``tip_v`` and ``x_v`` the approach velocities of an onset, at that crossing (at the
+    step's start where not split); ``fc_new`` and ``fc`` the contact force at the step's
+    end and start. An onset (fc = 0 → fc_new ≠ 0) opens an event at t_old + frac·dt; the
+    release (fc ≠ 0 → 0) closes it there. ``count``: Record.event_count.
     """
     if fc == 0.0:  # onset
         i = count[0]
@@ -155,8 +167,6 @@ def impact_event(events, count, t_old, dt, s_old, p, s, fc_new, fc, tip_v, x_v, 
             count[2] += 1
             return
         upper = fc_new > 0.0
-        stop = g2 if upper else -g1
-        frac = crossing(s_old, p, stop)
         events[i, EVENT.impact_time] = t_old + frac * dt
         events[i, EVENT.impact_stop] = 1.0 if upper else -1.0
         events[i, EVENT.impact_tip_velocity] = tip_v
@@ -171,8 +181,6 @@ def impact_event(events, count, t_old, dt, s_old, p, s, fc_new, fc, tip_v, x_v, 
                 events[i, EVENT.impact_peak_force], abs(fc_new)
             )
         else:  # release
-            stop = g2 if events[i, EVENT.impact_stop] > 0.0 else -g1
-            frac = crossing(s_old, s, stop)
             events[i, EVENT.impact_duration] = t_old + frac * dt - events[i, EVENT.impact_time]
             count[0] = i + 1
             count[1] = 0

@@ -97,7 +97,7 @@ def run_chunk(points, config, lines, starts, out, stop):
                 g = starts.index[p]
                 beam, sl = starts.beam[g], starts.slider[g]
                 state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
-            tangents = new_tangents(config.lyapunov_count, M, steps, 0, point[PARAM.a2])
+            tangents = new_tangents(config.lyapunov_count, M, steps, R, point[PARAM.a2])
             code = status.OK
             used = 0
             steady = 0
@@ -144,7 +144,9 @@ def run_chunk(points, config, lines, starts, out, stop):
             have = code not in (status.NONFINITE, status.STAGGERED_UNSTABLE)
             if have:
                 write_final(out, p, state)
-                lyapunov_exponents(out, p, tangents.sums, R, steps, dtp)
+                lyapunov_exponents(
+                    out, p, tangents.history, tangents.written[0], steps, dtp, out.periods[p]
+                )
                 carried[0][:] = state.u
                 carried[1][:] = state.v
                 carried[2][:] = state.a

@@ -97,12 +97,57 @@ def orbit_scale(omega, tip_range):
     return scale
 
 
+# blocks of the window whose exponent estimates give the standard error of the whole's (a
+# chaotic window's scatter: 4 blocks of 6 periods gave 0.25 for Figure 3's exponent, whose
+# estimates at Δt, Δt/2, Δt/4 spread by 1.1; 8 gave 0.85)
+LYAPUNOV_BLOCKS = 8
+
+
 @njit(nogil=True, cache=True)
-def lyapunov_exponents(out, p, sums, record_periods, steps, dt):
-    """Row p of the exponents: the log-norm sums over the window, per unit time."""
-    duration = record_periods * steps * dt
-    for j in range(sums.shape[0]):
-        out.lyapunov[p, j] = sums[j] / duration
+def lyapunov_exponents(out, p, history, written, steps, dt, period):
+    """Row p of the exponents and of their errors, from ``history``: the log-norm sums after
+    each of the window's ``written`` renormalisations (one a drive period of ``steps``
+    steps of ``dt``). The exponent is the last row per unit time. Its error is the larger of
+
+    - the standard error of a mean of block means: the spread of the estimates of up to
+      LYAPUNOV_BLOCKS consecutive blocks of the window over √blocks (each block whole orbits
+      of a point found periodic with ``period`` n > 1, whose growth alternates with it);
+    - half the range of the running estimate (the sums over the time so far) over the
+      window's last block: where a complex pair of multipliers turns the tangent vector, its
+      norm swings with the turn and the window's estimate carries the swing at its end,
+      which blocks whose length is a whole number of half-turns all share unseen.
+
+    NaN with fewer than two blocks."""
+    span = period if period > 1 else 1
+    orbits = written // span
+    blocks = min(LYAPUNOV_BLOCKS, orbits)
+    unit = steps * dt
+    for j in range(history.shape[1]):
+        if written == 0:
+            out.lyapunov[p, j] = np.nan
+            out.lyapunov_error[p, j] = np.nan
+            continue
+        final = history[written - 1, j] / (written * unit)
+        out.lyapunov[p, j] = final
+        if blocks < 2:
+            out.lyapunov_error[p, j] = np.nan
+            continue
+        mean = 0.0
+        square = 0.0
+        for b in range(blocks):
+            lo, hi = span * ((b * orbits) // blocks), span * (((b + 1) * orbits) // blocks)
+            before = history[lo - 1, j] if lo > 0 else 0.0
+            rate = (history[hi - 1, j] - before) / ((hi - lo) * unit)
+            mean += rate
+            square += rate * rate
+        mean /= blocks
+        spread = max(square / blocks - mean * mean, 0.0) * blocks / (blocks - 1)
+        error = math.sqrt(spread / blocks)
+        low = high = final
+        for row in range(max(span * (((blocks - 1) * orbits) // blocks), 1) - 1, written - 1):
+            running = history[row, j] / ((row + 1) * unit)
+            low, high = min(low, running), max(high, running)
+        out.lyapunov_error[p, j] = max(error, 0.5 * (high - low))
 
 
 @njit(nogil=True, cache=True)
@@ -148,6 +193,7 @@ def finish_point(p, point, config, window, stats, samples, out):
         out.final_beam[p, :, :] = np.nan
         out.final_slider[p, :] = np.nan
         out.lyapunov[p, :] = np.nan
+        out.lyapunov_error[p, :] = np.nan
         return
     duration = R * 2.0 * math.pi / omega
     n_steps = stats.steps
@@ -202,6 +248,7 @@ def chunk_outputs(
         final_beam=np.empty((n, 3, M)),
         final_slider=np.empty((n, 4)),
         lyapunov=np.empty((n, lyapunov_count)),
+        lyapunov_error=np.empty((n, lyapunov_count)),
     )
 
 

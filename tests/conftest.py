@@ -25,6 +25,24 @@ def dense_H(M: int) -> np.ndarray:
     return H / h**4
 
 
+def semi_discrete_matrix(a2, d, kappa, m, M=25):
+    """The first-order matrix of NOTES §9 for g1 = g2 = 0: beam [[0, I], [a²ℍ, a²dℍ]], the
+    tip row −(2/h)κ(u₀ − x), the slider ẍ = κ(u₀ − x)/m; written from the notes with NumPy."""
+    h = 1.0 / M
+    H = dense_H(M)
+    n = 2 * M + 2
+    A = np.zeros((n, n))
+    A[:M, M : 2 * M] = np.eye(M)
+    A[M : 2 * M, :M] = a2 * H
+    A[M : 2 * M, M : 2 * M] = a2 * d * H
+    A[M, 0] -= 2.0 / h * kappa
+    A[M, 2 * M] += 2.0 / h * kappa
+    A[2 * M, 2 * M + 1] = 1.0
+    A[2 * M + 1, 0] = kappa / m
+    A[2 * M + 1, 2 * M] = -kappa / m
+    return A
+
+
 def transmissibility(omega: float, a2: float = A2) -> float:
     """Tip/support amplitude of the continuum cantilever, no contact (NOTES §6)."""
     lam = math.sqrt(omega / math.sqrt(a2))

@@ -30,19 +30,20 @@ def first_omega(M: int = 25) -> float:
 def test_first_impact_of_a_free_mode_is_the_analytic_one(warm_simulate):
     """No drive, no damping, the beam started in its first mode with tip velocity v0 =
     0.2 ω₁: u(0,t) = 0.2 sin ω₁t reaches the stop at g2 = 0.1 at t* = asin(½)/ω₁ with
-    velocity 0.2 ω₁ cos(π/6), the slider at rest. The time is second order in Δt, the
-    velocity (the approach, the step before) first order."""
+    velocity 0.2 ω₁ cos(π/6), the slider at rest. The step that crosses the stop is split
+    there (NOTES §11): the time and the velocity at the crossing are the flow's to 1e-8."""
     w1 = first_omega()
     t_star, v_star = math.asin(0.5) / w1, 0.2 * w1 * math.cos(math.pi / 6)
     errors = []
     for dt in (1e-5, 5e-6, 2.5e-6):
         ds = warm_simulate(omega=10.0, E=0.0, d=0.0, v0=0.2 * w1, T=0.012, dt=dt, energy=False)
         assert ds.sizes["impact"] == 1 and int(ds.impact_stop[0]) == 1
-        assert float(ds.impact_slider_velocity[0]) == 0.0
+        assert abs(float(ds.impact_slider_velocity[0])) < 1e-12  # at rest until the crossing
         assert abs(float(ds.impact_time[0]) - t_star) < 5e-9
         errors.append(abs(float(ds.impact_velocity[0]) - v_star) / v_star)
-    assert errors[-1] < 1e-4
-    assert 1.8 < errors[0] / errors[1] < 2.5 and 1.8 < errors[1] / errors[2] < 2.5
+    # within 1e-8 at every step (the approach one step before the onset was 4e-5 off at the
+    # finest): the located crossing's velocity, second order and below 4e-10 here
+    assert max(errors) < 1e-8
     assert float(ds.impact_phase[0]) == pytest.approx(10.0 * float(ds.impact_time[0]))
 
 
@@ -63,8 +64,12 @@ def test_events_agree_with_the_per_step_record(every_step):
         event = ds.isel(impact=j)
         assert t[n] < float(event.impact_time) <= t[n + 1]
         assert int(event.impact_stop) == (1 if fc[n + 1] > 0 else -1)
-        assert float(event.impact_tip_velocity) == ds.tip_velocity.values[n]
-        assert float(event.impact_slider_velocity) == ds.slider_velocity.values[n]
+        # the velocities at the located crossing inside the step (NOTES §11): the free
+        # slider keeps its velocity up to there; the tip's is within the step's change
+        xd = ds.slider_velocity.values[n : n + 2]
+        assert abs(float(event.impact_slider_velocity) - xd[0]) <= 1e-9 * (abs(xd[0]) + 1.0)
+        v = ds.tip_velocity.values[n : n + 2]
+        assert abs(float(event.impact_tip_velocity) - v[0]) <= abs(v[1] - v[0])
         end = releases[releases > n]
         if end.size:
             m = end[0]
@@ -76,6 +81,18 @@ def test_events_agree_with_the_per_step_record(every_step):
     assert ds.impact_stop.attrs["flag_meanings"] == "lower upper"
     phase = np.mod(40.0 * ds.impact_time.values, 2 * np.pi)
     np.testing.assert_allclose(ds.impact_phase.values, phase, rtol=0, atol=1e-12)
+
+
+def test_events_converge_with_the_step(every_step, warm_simulate):
+    """The located crossings at Δt against those at Δt/4: the same impacts, at times 1e-6
+    apart (a tenth of Δt) and velocities within 1e-4 of their size."""
+    fine = warm_simulate(**CHAOTIC, T=0.6, dt=2.5e-6, output_dt=1e-3, energy=False)
+    ds = every_step
+    assert ds.sizes["impact"] == fine.sizes["impact"] >= 10
+    np.testing.assert_allclose(ds.impact_time.values, fine.impact_time.values, rtol=0, atol=1e-6)
+    v, v_fine = ds.impact_velocity.values, fine.impact_velocity.values
+    np.testing.assert_allclose(v, v_fine, rtol=0, atol=1e-4 * np.abs(v_fine).max())
+    np.testing.assert_array_equal(ds.impact_stop.values, fine.impact_stop.values)
 
 
 def test_events_are_the_same_across_kernel_slices(every_step, warm_simulate, monkeypatch):
