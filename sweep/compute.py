@@ -8,25 +8,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from kernels import cancel, hht, status, window
+from kernels import cancel, status, window
 from kernels.batch import run_chunk_batched
-from kernels.constants import prepare, restart
 from kernels.containers import (
-    COLUMN,
     PARAM,
     ChunkConfig,
     ChunkOutputs,
     Lines,
     Numerics,
-    Record,
     Starts,
-    new_stats,
-    no_events,
 )
 from kernels.layout import LANES
-from kernels.reduce import point_model, run_chunk
-from kernels.tangent import identity_tangents, jacobian
-from sweep import params
+from kernels.reduce import run_chunk
+from sweep import params, verdict
+from sweep.floquet import true_period_orbit
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
 from sweep.variables import extra_size
@@ -103,11 +98,11 @@ def compute_points(
     if kernel(rows, config, lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
     result = {name: getattr(out, name) for name in PER_POINT}
-    spectral = spectral_reductions(out.tips, nm, out.periods)
+    result.update(chaos(spec, rows, out))  # the period, Floquet-confirmed with floquet
+    spectral = spectral_reductions(out.tips, nm, result["period"])
     result["spectrum"] = spectral["spectrum"]
     result["noise_fraction"] = spectral["noise_fraction"]
     result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]
-    result["period"] = out.periods
     kept = slice(R + 1 - extra_size(nm, "strobe"), None)
     for name, component in (("strobe_tip", 0), ("strobe_tip_velocity", 1), ("strobe_slider", 3)):
         result[name] = out.strobe[:, kept, component].copy()
@@ -119,73 +114,91 @@ def compute_points(
     for name, j in (("final_x", 0), ("final_xdot", 1), ("final_xddot", 2)):
         result[name] = out.final_slider[:, j].copy()
     result["final_contact_force"] = out.final_slider[:, 3].copy()
-    if nm["lyapunov_count"]:
-        result["lyapunov"] = out.lyapunov
-    if nm["floquet"]:
-        result["floquet_modulus"], result["floquet_argument"] = floquet(spec, rows, result)
-    if nm["refine"]:  # the same points again at Δt_p/2: behaviour or numerical noise?
-        fine = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
-        if kernel(rows, config._replace(step_divisor=2), lines, starts, fine, flag):
-            raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
-        result.update(refined(nm, out, fine))
+    if nm["refine"]:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
+        levels = []
+        for level in range(1, nm["refine_levels"] + 1):
+            fine = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
+            divided = config._replace(step_divisor=2**level)
+            if kernel(rows, divided, lines, starts, fine, flag):
+                raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
+            levels.append({"tip_amplitude": fine.tip_amplitude, **chaos(spec, rows, fine)})
+        result.update(refined(nm, result, levels))
+    result["regime"] = verdict.regime(result)
     return result
 
 
-def refined(nm: dict, out: ChunkOutputs, fine: ChunkOutputs) -> dict:
-    """The refined run's amplitude, period and leading exponent, and ``dt_sensitive``: 1
-    where the amplitude moves by more than refine_tol (relative), the period changes, the
-    leading exponent changes sign, or only one of the two runs failed."""
-    amp, amp2 = out.tip_amplitude, fine.tip_amplitude
-    with np.errstate(invalid="ignore", divide="ignore"):
-        moved = np.abs(amp2 - amp) > nm["refine_tol"] * np.abs(amp)
-    sensitive = moved | (out.periods != fine.periods)
-    sensitive |= np.isnan(amp) != np.isnan(amp2)
-    lam = out.lyapunov[:, 0] if nm["lyapunov_count"] else np.full(amp.shape, np.nan)
-    lam2 = fine.lyapunov[:, 0] if nm["lyapunov_count"] else np.full(amp.shape, np.nan)
-    sensitive |= (np.sign(lam) != np.sign(lam2)) & np.isfinite(lam) & np.isfinite(lam2)
-    return {
-        "refined_tip_amplitude": amp2,
-        "refined_period": fine.periods,
-        "refined_lyapunov": lam2,
-        "dt_sensitive": sensitive.astype(np.int8),
-    }
-
-
-def floquet(spec: SweepSpec, rows: np.ndarray, result: dict) -> tuple[np.ndarray, np.ndarray]:
-    """The leading Floquet multiplier μ (modulus, argument) of each point found periodic
-    (period n ≥ 1, steady, status not fatal): the eigenvalues of the Jacobian of its
-    n-period stroboscopic map, by the tangent map over n periods from the window's final
-    state, restarted at drive phase 0 as a continuation would (NOTES §9–10). NaN elsewhere.
-    Redundant directions of the HHT state give multipliers near 0: the largest |μ| is the
-    orbit's."""
+def chaos(spec: SweepSpec, rows: np.ndarray, out: ChunkOutputs) -> dict:
+    """The exponents of a chunk's run sorted by decreasing value (with their errors) and,
+    with numerics floquet, the Floquet variables and the period they confirm (``floquet``);
+    ``period`` from the run's test otherwise."""
     nm = spec.numerics
+    got = {"period": out.periods}
+    if nm["lyapunov_count"]:
+        order = np.argsort(-out.lyapunov, axis=1, kind="stable")
+        got["lyapunov"] = np.take_along_axis(out.lyapunov, order, axis=1)
+        got["lyapunov_error"] = np.take_along_axis(out.lyapunov_error, order, axis=1)
+    else:
+        got["lyapunov"] = got["lyapunov_error"] = np.full((rows.shape[0], 0), np.nan)
+    if nm["floquet"]:
+        got.update(floquet(nm, rows, out))
+    return got
+
+
+def refined(nm: dict, result: dict, levels: list[dict]) -> dict:
+    """The refined runs' amplitude, period, leading exponent (and leading |μ|) on the
+    ``refinement`` dimension, and ``dt_sensitive`` (``verdict.dt_sensitive``)."""
+
+    def stack(name):
+        return np.stack([lv[name] for lv in levels], axis=1)
+
+    lead = [lv["lyapunov"][:, 0] if lv["lyapunov"].shape[1] else
+            np.full(lv["period"].shape, np.nan) for lv in levels]  # fmt: skip
+    out = {
+        "refined_tip_amplitude": stack("tip_amplitude"),
+        "refined_period": stack("period"),
+        "refined_lyapunov": np.stack(lead, axis=1),
+        "dt_sensitive": verdict.dt_sensitive(result, levels, nm["refine_tol"]),
+    }
+    if nm["floquet"]:
+        out["refined_floquet_modulus"] = stack("floquet_modulus")
+    return out
+
+
+def floquet(nm: dict, rows: np.ndarray, out: ChunkOutputs) -> dict:
+    """The leading Floquet multiplier μ (modulus, argument) of each point found periodic
+    (period n ≥ 1, steady, status not fatal) on its true period, and the residual of its
+    fixed point: Newton on its n-period stroboscopic map from the window's final state,
+    restarted at drive phase 0 (``sweep.floquet``, NOTES §9–11); ``period`` corrected where
+    the n-period orbit is unstable and the 2n-period one is the point's. NaN where not
+    periodic or where Newton does not converge (the residual says how far it got)."""
     n = rows.shape[0]
-    modulus, argument = np.full(n, np.nan), np.full(n, np.nan)
+    modulus, argument, residual = np.full(n, np.nan), np.full(n, np.nan), np.full(n, np.nan)
+    periods = out.periods.copy()
+    M = nm["M"]
     for p in range(n):
-        period = int(result["period"][p])
-        if period < 1 or result["status"][p] in status.FATAL:
+        period = int(out.periods[p])
+        if period < 1 or out.codes[p] in status.FATAL:
             continue
-        dt = float(result["time_step"][p])
+        dt = float(out.time_step[p])
         steps = round(2 * np.pi / rows[p, PARAM.omega] / dt)
-        numerics = Numerics(nm["M"], dt, nm["alpha"], params.SCHEMES[nm["scheme"]],
+        numerics = Numerics(M, dt, nm["alpha"], params.SCHEMES[nm["scheme"]],
                             params.FORCINGS[nm["forcing"]])  # fmt: skip
-        k, factors, state = prepare(point_model(rows[p]), numerics)
-        state = restart(
-            k, state, result["final_u"][p], result["final_v"][p], result["final_a"][p],
-            result["final_x"][p], result["final_xdot"][p], result["final_xddot"][p],
-            result["final_contact_force"][p],
-        )  # fmt: skip
-        tangents = identity_tangents(nm["M"], period * steps)
-        record = Record(
-            steps, np.empty((0, len(COLUMN))), np.empty((0, nm["M"] + 1)), False, *no_events()
-        )
-        _, _, code = hht.advance(k, factors, state, period * steps, record, new_stats(), tangents)
-        if code in status.FATAL:
+        z0 = np.concatenate((out.final_beam[p].ravel(), out.final_slider[p]))
+        orbit = true_period_orbit(rows[p], numerics, steps, period, z0, nm["period_max"])
+        if orbit is None:
             continue
-        mu = np.linalg.eigvals(jacobian(tangents))
-        lead = mu[int(np.argmax(np.abs(mu)))]
+        residual[p] = orbit.residual
+        if not orbit.converged:
+            continue
+        lead = orbit.multipliers[0]
         modulus[p], argument[p] = abs(lead), float(np.angle(lead))
-    return modulus, argument
+        periods[p] = orbit.period
+    return {
+        "floquet_modulus": modulus,
+        "floquet_argument": argument,
+        "floquet_residual": residual,
+        "period": periods,
+    }
 
 
 def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:

@@ -38,8 +38,10 @@ from sweep.limits import (
 
 AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
 # bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
-# contact cap by default, impact velocities): a store of an older format is another sweep
-SPEC_FORMAT = 3
+# contact cap by default, impact velocities; 4: contact events located inside the step,
+# Floquet on the Newton-corrected orbit, lyapunov_error, regime): a store of an older format
+# is another sweep
+SPEC_FORMAT = 4
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
@@ -53,7 +55,7 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "samples_per_period": 64,  # tip samples per drive period in the window
     "max_order": 16,  # spectrum kept up to this multiple of ω
     "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
-    "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to each signal's range
+    "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to the orbit's size
     "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
     # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (NOTES §8: 0.1 resolves impacts); 0: off,
     # and points with impacts beyond 0.1 are flagged contact_under_resolved
@@ -64,8 +66,10 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     # staggered scheme, which has no tangent map here)
     "lyapunov_count": None,
     "floquet": False,  # leading Floquet multiplier of the periodic points (3M + 4 tangents)
-    "refine": False,  # every point again at Δt_p/2: refined_* and dt_sensitive
-    "refine_tol": 1e-2,  # relative change of tip_amplitude that dt_sensitive flags
+    "refine": False,  # every point again at Δt_p/2 (…/2^refine_levels): refined_*, dt_sensitive
+    "refine_levels": 1,  # refined runs at Δt_p/2, Δt_p/4, …: 1 to 3 of them
+    # an exponent moving by more than its error plus this, relative, is flagged dt_sensitive
+    "refine_tol": 1e-2,
     "window": "none",  # taper of the spectrum: "none" or "hann" (reductions.spectral_reductions)
 }
 _INT_NUMERICS = {
@@ -320,10 +324,22 @@ def _check_numerics(numerics: dict) -> dict:
     for name in ("floquet", "refine"):
         if not isinstance(out[name], bool):
             raise ValueError(f"{name} must be true or false, got {out[name]!r}")
+    if out["floquet"] and out["scheme"] != "monolithic":
+        raise ValueError(
+            "floquet = true needs scheme = 'monolithic' (the tangent map of NOTES §9: the "
+            f"staggered scheme has none), got scheme = {out['scheme']!r}"
+        )
     tol = out["refine_tol"]
     if isinstance(tol, bool) or not isinstance(tol, Real) or not 0 < float(tol) < math.inf:
         raise ValueError(f"refine_tol must be a number > 0, got {tol!r}")
     out["refine_tol"] = float(tol)
+    levels = out["refine_levels"]
+    if isinstance(levels, bool) or not isinstance(levels, Integral) or not 1 <= levels <= 3:
+        raise ValueError(
+            "refine_levels must be an integer from 1 to 3 (refined runs at time_step/2, /4, "
+            f"/8), got {levels!r}"
+        )
+    out["refine_levels"] = int(levels)
     if 2 * out["max_order"] > out["samples_per_period"]:
         raise ValueError(
             f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "

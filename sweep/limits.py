@@ -141,6 +141,9 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         m, kappa = np.ones((1, 1, 1)), np.ones((1, 1, 1))
     per_period = steps_per_period(om, m, kappa, numerics)  # over the samples
     steps = periods * per_period
+    # numerics refine: each point again at Δt_p/2, …, Δt_p/2^refine_levels
+    finest = 2 ** numerics["refine_levels"] if numerics["refine"] else 1
+    runs = 2 * finest - 1  # 1 + 2 + … + finest
     # did the contact cap, not dt, set the longest point's step? (only that point: the
     # refusal's hint; the sampled grid can hold 257³ values)
     longest = np.unravel_index(np.argmax(steps), steps.shape)
@@ -149,7 +152,7 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
     capped_dt = 0.0
     if per_period[longest] > float(uncapped):
         capped_dt = float(2.0 * math.pi / om_l / per_period[longest])
-    point_steps = float(steps.mean()) * n_points
+    point_steps = float(steps.mean()) * n_points * runs
     n_extra = n_points // lengths["omega"]  # resonance curves along ω
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances
     # the tip amplitudes kept for the resonance maps, and the axes
@@ -159,7 +162,7 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         file_bytes=float(file_bytes),
         maps_bytes=maps_bytes,
         point_steps=point_steps,
-        longest_steps=float(steps.max()),
+        longest_steps=float(steps.max()) * finest,
         M=numerics["M"],
         lanes=1 + numerics["lyapunov_count"],
         contact_capped_dt=capped_dt,

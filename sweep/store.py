@@ -20,6 +20,7 @@ from sweep.variables import (
     MAP_COORDINATES,
     RESONANCE_VARIABLES,
     extra_size,
+    flag_attributes,
     map_variables,
     numeric_attributes,
 )
@@ -86,10 +87,12 @@ class MapsWriter:
         nc, nm = self.nc, spec.numerics
         dims = spec.dims
         sizes = dict(zip(dims, spec.shape, strict=True))
-        for extra in ("order", "strobe", "node", "exponent"):
+        for extra in ("order", "strobe", "node", "exponent", "refinement"):
             sizes[extra] = extra_size(nm, extra)
         if sizes["exponent"] == 0:
             del sizes["exponent"]  # a dimension of 0 would be netCDF's unlimited one
+        if not nm["refine"]:
+            del sizes["refinement"]
         sizes["peak"] = self.n_peaks = resonance_peak_count(spec.size("omega"))
         for dim, size in sizes.items():
             nc.createDimension(dim, size)
@@ -101,6 +104,8 @@ class MapsWriter:
         coords["node"] = np.arange(sizes["node"]) / nm["M"]
         if "exponent" in sizes:
             coords["exponent"] = np.arange(1, sizes["exponent"] + 1)
+        if "refinement" in sizes:
+            coords["refinement"] = 2 ** np.arange(1, sizes["refinement"] + 1)
         coords["peak"] = np.arange(sizes["peak"])
         for name, values in coords.items():
             if values.dtype == object:
@@ -135,19 +140,7 @@ class MapsWriter:
             )
             var.setncatts({"units": units, "long_name": long_name})
             var.setncatts(numeric_attributes(name, nm))
-            if name == "status":
-                codes = sorted(status.MEANINGS)
-                var.setncatts(
-                    {
-                        "flag_values": np.array(codes, dtype=np.int8),
-                        "flag_meanings": " ".join(status.MEANINGS[c] for c in codes),
-                        "comment": "; ".join(status.explain(c) for c in codes),
-                    }
-                )
-            if name == "steady":
-                var.setncatts(
-                    {"flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "no yes"}
-                )
+            var.setncatts(flag_attributes(name))
             self.variables[name] = var
         # tip_amplitude as written, for the resonance maps (8 bytes a point)
         self.amplitude = np.full(spec.shape, np.nan)

@@ -10,8 +10,10 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from kernels import status
 from kernels.containers import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
 from kernels.window import RESOLVED_CONTACT
+from sweep.verdict import REGIME_RULES, REGIMES
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
 # that column; the others are derived here
@@ -274,15 +276,33 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         ("exponent",),
         "f8",
         "1/time",
-        "largest Lyapunov exponents of the HHT map over the window, per unit time (exact "
-        "tangent map, NOTES §9); > 0: chaos",
+        "largest Lyapunov exponents of the HHT map over the window per unit time, by "
+        "decreasing value (exact tangent map, contact events located inside the step, NOTES "
+        "§9, §11); judge their sign with lyapunov_error, or read regime",
+    ),
+    "lyapunov_error": (
+        ("exponent",),
+        "f8",
+        "1/time",
+        "error of each exponent: the standard error of the means of 8 consecutive blocks of "
+        "the window (whole orbits of a periodic point), or half the range of the running "
+        "estimate over the last block where larger (a tangent vector turned by a complex "
+        "pair of multipliers)",
+    ),
+    "regime": (
+        (),
+        "i1",
+        "1",
+        "what the point is, from status, dt_sensitive, impacts, period and the leading "
+        "exponent with its error (never the sign of a raw exponent alone); see comment",
     ),
     "floquet_modulus": (
         (),
         "f8",
         "1",
-        "largest |Floquet multiplier| of the periodic orbit (n-period stroboscopic map); "
-        "NaN: not periodic",
+        "largest |Floquet multiplier| of the periodic orbit: eigenvalues of the Jacobian of "
+        "the period-n stroboscopic map at its Newton-corrected fixed point, n the true period; "
+        "NaN: not periodic or Newton did not converge",
     ),
     "floquet_argument": (
         (),
@@ -291,20 +311,39 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "argument of that multiplier: pi at a period doubling, 0 at a fold, else a "
         "Neimark-Sacker pair",
     ),
-    "refined_tip_amplitude": ((), "f8", "1", "tip_amplitude of the same point run at time_step/2"),
-    "refined_period": ((), "i4", "1", "period of the same point run at time_step/2"),
-    "refined_lyapunov": (
+    "floquet_residual": (
         (),
         "f8",
+        "1",
+        "relative residual |P^n(z) - z| / |z| of the fixed point the multipliers belong to, "
+        "in the norm (u, v/omega_ref, x, x'/omega_ref); converged <= 1e-10",
+    ),
+    "refined_tip_amplitude": (
+        ("refinement",),
+        "f8",
+        "1",
+        "tip_amplitude of the same point run at time_step / refinement",
+    ),
+    "refined_period": (("refinement",), "i4", "1", "period of the same point run there"),
+    "refined_lyapunov": (
+        ("refinement",),
+        "f8",
         "1/time",
-        "leading Lyapunov exponent of the same point run at time_step/2",
+        "leading Lyapunov exponent of the same point run there",
+    ),
+    "refined_floquet_modulus": (
+        ("refinement",),
+        "f8",
+        "1",
+        "floquet_modulus of the same point run there",
     ),
     "dt_sensitive": (
         (),
         "i1",
         "1",
-        "1 where the run at time_step/2 moves tip_amplitude by more than refine_tol, changes "
-        "the period or the sign of the leading exponent: numerical, not physical, behaviour",
+        "1 where a refined run changes the period, takes |mu| across 1, or moves an exponent "
+        "by more than its error plus refine_tol of its size: numerical, not physical, "
+        "behaviour (an amplitude that jitters, as chaos does, is not a flag)",
     ),
 }
 # variables a sweep writes only when its numerics ask for them
@@ -312,10 +351,13 @@ OPTIONAL_VARIABLES = {
     "refined_tip_amplitude": lambda nm: nm["refine"],
     "refined_period": lambda nm: nm["refine"],
     "refined_lyapunov": lambda nm: nm["refine"],
+    "refined_floquet_modulus": lambda nm: nm["refine"] and nm["floquet"],
     "dt_sensitive": lambda nm: nm["refine"],
     "lyapunov": lambda nm: nm["lyapunov_count"] > 0,
+    "lyapunov_error": lambda nm: nm["lyapunov_count"] > 0,
     "floquet_modulus": lambda nm: nm["floquet"],
     "floquet_argument": lambda nm: nm["floquet"],
+    "floquet_residual": lambda nm: nm["floquet"],
 }
 
 
@@ -334,12 +376,36 @@ NUMERIC_ATTRIBUTES = {
     "period": ("period_tol", "period_max"),
     "steady": ("steady_tol", "max_transient_periods"),
     "contact_resolution": ("max_contact_resolution",),
+    "dt_sensitive": ("refine_tol", "refine_levels"),
 }
 
 
 def numeric_attributes(name: str, numerics: dict) -> dict:
     """``name``'s NUMERIC_ATTRIBUTES with this sweep's values."""
     return {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
+
+
+def flag_attributes(name: str) -> dict:
+    """The CF flag attributes (flag_values, flag_meanings, and what each means) of a flag
+    variable; {} for any other."""
+    if name == "status":
+        codes = sorted(status.MEANINGS)
+        meanings, comment = status.MEANINGS, "; ".join(status.explain(c) for c in codes)
+    elif name == "regime":
+        codes = sorted(REGIMES)
+        meanings = REGIMES
+        comment = "; ".join(f"{REGIMES[c]}: {REGIME_RULES[c]}" for c in codes)
+    elif name in ("steady", "dt_sensitive"):
+        codes, meanings, comment = [0, 1], {0: "no", 1: "yes"}, None
+    else:
+        return {}
+    attrs = {
+        "flag_values": np.array(codes, dtype=np.int8),
+        "flag_meanings": " ".join(meanings[c] for c in codes),
+    }
+    if comment:
+        attrs["comment"] = comment
+    return attrs
 
 
 FINAL_VARIABLES = (
@@ -358,6 +424,7 @@ EXTRA_DIM_SIZES = {
     "strobe": lambda nm: nm["strobe_count"],
     "node": lambda nm: nm["M"],  # the beam's unknowns u_0 … u_{M−1}
     "exponent": lambda nm: nm["lyapunov_count"],
+    "refinement": lambda nm: nm["refine_levels"],
 }
 
 
@@ -393,6 +460,7 @@ MAP_COORDINATES: dict[str, tuple[str, str]] = {
     "direction": ("1", "continuation direction along its axis: up (ascending) or down"),
     "node": ("1", "beam node position y_i = i/M (0 = free end)"),
     "exponent": ("1", "Lyapunov exponent, by decreasing value"),
+    "refinement": ("1", "time step divisor of a refined run (time_step / refinement)"),
     "order": ("1", "frequency / omega (harmonic order)"),
     "strobe": ("1", "stroboscopic sample, counted back from the last (-1 = last)"),
     "peak": ("1", "resonance peak, by decreasing tip amplitude"),

@@ -212,6 +212,7 @@ def test_response_plot_shows_both_directions(hysteresis, tmp_path):
     assert [p.name for p in written] == [
         "hyst_resonance.png",
         "hyst_spectral.png",
+        "hyst_regime.png",
         "hyst_lyapunov.png",
         "hyst_response.png",
     ]

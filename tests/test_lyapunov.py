@@ -12,27 +12,9 @@ from kernels import hht
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import new_tangents, no_tangents, reference_frequency
-from tests.conftest import dense_H
+from tests.conftest import semi_discrete_matrix
 
 M = 25
-
-
-def semi_discrete_matrix(a2, d, kappa, m):
-    """The first-order matrix of NOTES §9 for g1 = g2 = 0: beam [[0, I], [a²ℍ, a²dℍ]], the
-    tip row −(2/h)κ(u₀ − x), the slider ẍ = κ(u₀ − x)/m; written from the notes with NumPy."""
-    h = 1.0 / M
-    H = dense_H(M)
-    n = 2 * M + 2
-    A = np.zeros((n, n))
-    A[:M, M : 2 * M] = np.eye(M)
-    A[M : 2 * M, :M] = a2 * H
-    A[M : 2 * M, M : 2 * M] = a2 * d * H
-    A[M, 0] -= 2.0 / h * kappa
-    A[M, 2 * M] += 2.0 / h * kappa
-    A[2 * M, 2 * M + 1] = 1.0
-    A[2 * M + 1, 0] = kappa / m
-    A[2 * M + 1, 2 * M] = -kappa / m
-    return A
 
 
 def test_linear_case_matches_the_eigenvalues(warm_simulate):
@@ -208,22 +190,25 @@ def test_floquet_multiplier_of_the_linear_case(tmp_path):
 
 
 def test_refine_tells_behaviour_from_numerical_noise(tmp_path):
-    """At Δt_p/2 the periodic figure-7 point moves by 1e-7 (not sensitive), the chaotic
-    figure-3 point changes its amplitude (sensitive) but keeps its exponent's sign."""
+    """At Δt_p/2 and Δt_p/4 the periodic figure-7 point moves by 1e-7; the chaotic figure-3
+    point changes its amplitude, as chaos does, but its exponent moves by less than the
+    exponent's own error: neither is flagged (the rules that flag: tests/test_verdict.py)."""
     grid = {"omega": [10.0], "d": [0.0, 0.01]}
     numerics = {
-        "refine": True, "dt": 2e-5, "transient_periods": 8, "record_periods": 24,
-        "max_transient_periods": 8,
+        "refine": True, "refine_levels": 2, "dt": 2e-5, "transient_periods": 8,
+        "record_periods": 24, "max_transient_periods": 8,
     }  # fmt: skip
     ds = sweep.run(grid, {"E": 0.2, "m": 1.0, "kappa": 1e5}, numerics, store=tmp_path / "r.nc")
-    flat = {v: ds[v].values.ravel() for v in ds.data_vars if v.startswith(("refined", "dt_s"))}
-    amp = ds.tip_amplitude.values.ravel()
-    assert list(flat["dt_sensitive"]) == [1, 0]
-    assert abs(flat["refined_tip_amplitude"][1] / amp[1] - 1) < 1e-5
-    assert abs(flat["refined_tip_amplitude"][0] / amp[0] - 1) > 1e-2
-    lam = ds.lyapunov.values.ravel()
-    assert np.sign(flat["refined_lyapunov"][0]) == np.sign(lam[0]) == 1
-    assert flat["refined_lyapunov"][1] == pytest.approx(lam[1], rel=1e-2)
+    ds = ds.squeeze(("omega", "m", "kappa"))
+    assert list(ds.refinement.values) == [2, 4]
+    assert list(ds.dt_sensitive.values) == [0, 0]
+    amp, fine = ds.tip_amplitude.values, ds.refined_tip_amplitude.values
+    assert (abs(fine[1] / amp[1] - 1) < 1e-5).all()
+    assert (abs(fine[0] / amp[0] - 1) > 1e-3).all()
+    lam = ds.lyapunov.values[:, 0]
+    moved = np.abs(ds.refined_lyapunov.values - lam[:, None])
+    assert lam[0] > 0 and (ds.refined_lyapunov.values[0] > 0).all()
+    assert (moved[1] < 1e-2 * abs(lam[1])).all()
 
 
 @pytest.mark.parametrize(
@@ -236,6 +221,13 @@ def test_refine_tells_behaviour_from_numerical_noise(tmp_path):
         ({"refine_tol": -1e-3}, r"refine_tol must be a number > 0, got -0.001"),
         ({"floquet": 1}, r"floquet must be true or false, got 1"),
         ({"refine": "yes"}, r"refine must be true or false, got 'yes'"),
+        (
+            {"floquet": True, "scheme": "staggered", "lyapunov_count": 0},
+            r"floquet = true needs scheme = 'monolithic' .* got scheme = 'staggered'",
+        ),
+        ({"refine_levels": 0}, r"refine_levels must be an integer from 1 to 3 .* got 0"),
+        ({"refine_levels": 2.0}, r"refine_levels must be an integer from 1 to 3 .* got 2.0"),
+        ({"refine_levels": 4}, r"refine_levels must be an integer from 1 to 3 .* got 4"),
     ],
 )
 def test_bad_chaos_numerics_are_refused(tmp_path, numerics, match):

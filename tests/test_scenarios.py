@@ -46,5 +46,8 @@ def test_hysteresis_script_draws_both_directions(tmp_path, capsys):
     module.main(["--out", str(tmp_path / "h.nc")])
     table = capsys.readouterr().out.splitlines()
     assert table[0].split() == ["omega", "up", "down", "|up-down|/max"]
-    assert table[11].split()[:3] == ["80", "0.163281", "0.053094"]
+    omega, up, down = table[11].split()[:3]
+    assert omega == "80"  # the two branches of tests/test_continuation.py
+    assert float(up) == pytest.approx(0.163281, rel=1e-4)
+    assert float(down) == pytest.approx(0.053094, rel=1e-4)
     assert (tmp_path / "h_response.png").stat().st_size > 10_000

@@ -203,8 +203,11 @@ def test_asymmetric_gaps_set_the_contact_thresholds(warm_simulate):
     fc = ds.contact_force.values
     kappa = ds.attrs["kappa"]
     assert (fc > 0).any() and (fc < 0).any()
-    np.testing.assert_allclose(fc[fc > 0], kappa * (s[fc > 0] - g2), rtol=1e-8)
-    np.testing.assert_allclose(fc[fc < 0], kappa * (s[fc < 0] + g1), rtol=1e-8)
+    # fc = κ(s − g) exactly in the solve; s read back as u₀ − x carries a few ulps of the
+    # gap (the tiny penetrations just after an onset located inside a step show them)
+    ulps = kappa * 4 * np.spacing(g2)
+    np.testing.assert_allclose(fc[fc > 0], kappa * (s[fc > 0] - g2), rtol=1e-8, atol=ulps)
+    np.testing.assert_allclose(fc[fc < 0], kappa * (s[fc < 0] + g1), rtol=1e-8, atol=ulps)
     free = fc == 0
     assert ((s[free] <= g2 + 1e-12) & (s[free] >= -g1 - 1e-12)).all()
 

@@ -1,0 +1,140 @@
+"""Floquet multipliers on the true period: Newton on the n-period stroboscopic map (NOTES §9–11).
+
+A point found periodic (period n) ended its window at drive phase 0 on, or very near, its
+orbit. Its multipliers are those of the orbit itself: Newton on F(z) = Φⁿ(z) − z from that
+state, Φ the HHT map over n drive periods restarted at phase 0 (NOTES §10) and DΦⁿ the
+3M + 4 columns of the identity carried by the tangent map (``kernels.tangent``), split at
+every contact event (NOTES §11). The residual of the fixed point is kept
+(``floquet_residual``). A settled point whose n-period fixed point is unstable is not on it:
+its orbit has a longer period (a period-2n orbit split by less than ``period_tol``); then
+the 2n-period map is tried and, when its fixed point is stable, the period corrected.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from kernels import hht, status
+from kernels.constants import prepare, restart
+from kernels.containers import COLUMN, PARAM, Numerics, Record, new_stats, no_events
+from kernels.reduce import point_model
+from kernels.tangent import identity_tangents, jacobian, no_tangents, reference_frequency
+
+NEWTON_ITERATIONS = 8
+# the relative residual (in the norm of ``scaled``) of a fixed point called converged
+FLOQUET_TOL = 1e-10
+# Newton moved the state by more than this (relative): the Jacobian is taken again there
+REEVALUATE = 1e-6
+# |μ| up to 1 + this is not unstable: a heavy slider's near-neutral mode reads 1.0000 (NOTES §12)
+NEUTRAL_MARGIN = 1e-3
+
+
+class Orbit(NamedTuple):
+    """A fixed point of the n-period map and its multipliers."""
+
+    state: np.ndarray  # z = (u, v, a, x, ẋ, ẍ, fc) at drive phase 0
+    residual: float  # |Φⁿ(z) − z| / |z| in the physical norm (``scaled``)
+    multipliers: np.ndarray  # eigenvalues of DΦⁿ, by decreasing modulus
+    period: int
+    converged: bool
+
+
+def scaled(z: np.ndarray, M: int, v_scale: float) -> np.ndarray:
+    """The physical components of a state or a difference of states, as the Lyapunov norm
+    weighs them (``kernels.tangent``): u, v·v_scale, x, ẋ·v_scale. a, ẍ and fc follow from
+    them after one step (the HHT state's redundant parts, multipliers near 0)."""
+    return np.concatenate((z[:M], v_scale * z[M : 2 * M], z[3 * M : 3 * M + 1],
+                           v_scale * z[3 * M + 1 : 3 * M + 2]))  # fmt: skip
+
+
+class _Map:
+    """Φⁿ and DΦⁿ of one point: the HHT map over n drive periods from phase 0."""
+
+    def __init__(self, row: np.ndarray, numerics: Numerics, steps: int, period: int):
+        self.model, self.numerics = point_model(row), numerics
+        self.n_steps = period * steps
+        self.record = Record(
+            steps, np.empty((0, len(COLUMN))), np.empty((0, numerics.M + 1)), False,
+            *no_events(),
+        )  # fmt: skip
+
+    def __call__(self, z: np.ndarray, jacobian_too: bool = True):
+        """(Φⁿ(z), DΦⁿ(z) or None, status)."""
+        M = self.numerics.M
+        k, factors, state = prepare(self.model, self.numerics)
+        state = restart(
+            k, state, z[:M], z[M : 2 * M], z[2 * M : 3 * M], z[3 * M], z[3 * M + 1],
+            z[3 * M + 2], z[3 * M + 3],
+        )  # fmt: skip
+        tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
+        state, _, code = hht.advance(
+            k, factors, state, self.n_steps, self.record, new_stats(), tangents
+        )
+        end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))
+        return end, jacobian(tangents) if jacobian_too else None, code
+
+
+def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
+                z0: np.ndarray) -> Orbit | None:  # fmt: skip
+    """Newton on Φⁿ(z) − z from ``z0``: least-squares steps (the free slider's neutral
+    direction makes DΦⁿ − I singular), halved while they do not lower the residual, with the
+    Jacobian of ``z0`` (a chord method: a settled point starts within steady_tol of the
+    orbit, and each Jacobian costs 3M + 4 runs of the map), evaluated again at the fixed
+    point if Newton moved it by more than REEVALUATE of its size. None if a run fails."""
+    M = numerics.M
+    v_scale = 1.0 / reference_frequency(row[PARAM.a2])
+    phi = _Map(row, numerics, steps, period)
+    eye = np.eye(z0.size)
+    z = z0.copy()
+    end, J, code = phi(z)
+    if code in status.FATAL:
+        return None
+
+    def size(dz):
+        return float(np.linalg.norm(scaled(dz, M, v_scale)))
+
+    norm = max(size(z), 1e-300)
+    res = size(end - z) / norm
+    moved = 0.0
+    for _ in range(NEWTON_ITERATIONS):
+        if not np.isfinite(res) or res <= FLOQUET_TOL * 1e-2:
+            break
+        step = np.linalg.lstsq(J - eye, -(end - z), rcond=None)[0]
+        for _ in range(6):
+            trial = z + step
+            t_end, _, t_code = phi(trial, jacobian_too=False)
+            t_res = size(t_end - trial) / norm if t_code not in status.FATAL else np.inf
+            if t_res < res:
+                break
+            step = 0.5 * step
+        else:
+            break  # no step lowers the residual: as close as Newton gets
+        z, end, res = trial, t_end, t_res
+        moved += size(step) / norm
+    if moved > REEVALUATE:
+        _, J, code = phi(z)
+        if code in status.FATAL:
+            return None
+    mu = np.linalg.eigvals(J)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    return Orbit(z, res, mu, period, bool(res <= FLOQUET_TOL))
+
+
+def unstable(orbit: Orbit) -> bool:
+    return bool(np.abs(orbit.multipliers[0]) > 1.0 + NEUTRAL_MARGIN)
+
+
+def true_period_orbit(row: np.ndarray, numerics: Numerics, steps: int, period: int,
+                      z0: np.ndarray, period_max: int) -> Orbit | None:  # fmt: skip
+    """The orbit of a settled point found periodic with ``period`` n from its final state
+    ``z0``: the n-period fixed point, or, when that one is unstable (the point cannot have
+    settled on it), the 2n-period one if it is stable and 2n ≤ ``period_max``."""
+    orbit = fixed_point(row, numerics, steps, period, z0)
+    if orbit is None or not orbit.converged or not unstable(orbit) or 2 * period > period_max:
+        return orbit
+    double = fixed_point(row, numerics, steps, 2 * period, z0)
+    if double is not None and double.converged and not unstable(double):
+        return double
+    return orbit
