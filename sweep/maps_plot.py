@@ -27,6 +27,15 @@ from matplotlib.colors import (  # noqa: E402
 )
 
 from kernels import status as status_codes  # noqa: E402
+from sweep.verdict import (  # noqa: E402
+    CHAOTIC,
+    INVALID,
+    NEUTRAL,
+    NOT_SETTLED,
+    PERIODIC,
+    REGIMES,
+    UNRESOLVED,
+)
 
 GRID_AXES = ("omega", "m", "kappa", "d")  # the dims of every sweep file
 SYMBOLS = {
@@ -45,6 +54,15 @@ SYMBOLS = {
     "direction": "direction",
 }
 INITIAL_STATE_AXES = ("u0", "v0", "x0", "xdot0")
+# the regime flag's colours (sweep.verdict): the verdict, not the sign of an exponent
+REGIME_COLOURS = {
+    PERIODIC: "#377eb8",
+    NEUTRAL: "#b0b0b0",
+    CHAOTIC: "#e41a1c",
+    NOT_SETTLED: "#ff7f00",
+    UNRESOLVED: "#984ea3",
+    INVALID: "#000000",
+}
 MAX_PANELS = 16
 
 
@@ -208,7 +226,10 @@ def _map(
     title=None,
     categorical=None,
     same_scale=False,
+    marks=(),
 ):
+    """One panel per combination of the other dims: ``variable`` over ω against ``y``.
+    ``marks``: (flag variable, marker, colour, label) drawn over the cells where it is set."""
     ds = select(ds, sel)
     y = _second_axis(ds, y)
     panels = list(_panels(ds, ("omega", y)))
@@ -221,6 +242,11 @@ def _map(
         z = sub[variable].transpose(y, "omega").values.astype(float)
         if yv.size == 1:  # one value: a curve over ω, not a band of made-up width
             ax.plot(omega, z[0], "-o", ms=3, lw=1.2, color="C0")
+            for flag, marker, colour, name in marks:
+                on = sub[flag].transpose(y, "omega").values[0].astype(bool)
+                ax.plot(omega[on], np.zeros(on.sum()), marker, color=colour, ms=6, label=name)
+            if any(sub[flag].values.any() for flag, *_ in marks):
+                ax.legend(loc="best", fontsize=7)
             ax.set(
                 xlabel=_label("omega"),
                 ylabel=label or f"{variable} [1]",
@@ -253,6 +279,16 @@ def _map(
             ax.set_yscale("log")
         if categories is not None:
             ax.set_yticks(categories, [f"{v:g}" for v in yv])
+        marked = False
+        for flag, marker, colour, name in marks:
+            on = sub[flag].transpose(y, "omega").values.astype(bool)
+            j, i = np.nonzero(on)
+            if j.size:
+                ax.plot(omega[i], np.asarray(rows)[j], marker, color=colour, ms=3.5, mew=0.9,
+                        label=name)  # fmt: skip
+                marked = True
+        if marked:
+            ax.legend(loc="upper right", fontsize=7)
         if peaks and "resonance_omega" in sub:
             res = sub["resonance_omega"].transpose(y, "peak").values
             for j, yy in enumerate(rows):
@@ -331,10 +367,61 @@ def _leading_exponent(ds: xr.Dataset) -> xr.Dataset:
     return ds.assign(leading_lyapunov=ds.lyapunov.isel(exponent=0, drop=True))
 
 
+def _regime_scale():
+    """(norm, cmap, (ticks, names)) of the categorical regime colours."""
+    codes = sorted(REGIMES)
+    cmap = ListedColormap([REGIME_COLOURS[c] for c in codes])
+    names = [REGIMES[c].replace("_", " ") for c in codes]
+    return BoundaryNorm(np.arange(-0.5, len(codes) + 0.5), cmap.N), cmap, (codes, names)
+
+
+def _require_regime(ds: xr.Dataset) -> None:
+    if "regime" not in ds:
+        raise ValueError(
+            "this sweep file has no regime variable (it was written before spec format 4, when "
+            "exponents were read by their sign alone); rerun its sweep"
+        )
+
+
+def regime_map(ds, y=None, sel=None, path=None):
+    """What each point is (``sweep.verdict``): periodic, quasi-periodic or neutral, chaotic,
+    not settled, numerically unresolved, invalid."""
+    _require_regime(ds)
+    norm, cmap, categorical = _regime_scale()
+    return _map(
+        ds,
+        "regime",
+        y,
+        sel,
+        path,
+        norm=norm,
+        cmap=cmap,
+        categorical=categorical,
+        title="regime (chaotic: not settled, impacts, leading exponent > 3 errors)",
+    )
+
+
 def lyapunov_map(ds, y=None, sel=None, path=None):
     """The leading Lyapunov exponent over ω against another axis, on a diverging scale
-    centred on 0: > 0 (red) is chaos, < 0 (blue) an attracting orbit."""
+    centred on 0, drawn where the regime is periodic, neutral or chaotic; points not
+    settled, numerically unresolved or invalid are left blank and marked, so that no colour
+    is read as a verdict the refinement or the status does not support (``regime_map``)."""
     ds = _leading_exponent(select(ds, sel))
+    _require_regime(ds)
+    judged = ds.regime.isin([PERIODIC, NEUTRAL, CHAOTIC])
+    ds = ds.assign(
+        leading_lyapunov=ds.leading_lyapunov.where(judged),
+        chaotic=ds.regime == CHAOTIC,
+        not_settled=ds.regime == NOT_SETTLED,
+        unresolved=ds.regime == UNRESOLVED,
+        invalid=ds.regime == INVALID,
+    )
+    marks = (
+        ("chaotic", ".", "black", "chaotic (regime)"),
+        ("not_settled", "+", REGIME_COLOURS[NOT_SETTLED], "not settled"),
+        ("unresolved", "x", REGIME_COLOURS[UNRESOLVED], "numerically unresolved"),
+        ("invalid", "x", REGIME_COLOURS[INVALID], "invalid (status)"),
+    )
     return _map(
         ds,
         "leading_lyapunov",
@@ -344,7 +431,8 @@ def lyapunov_map(ds, y=None, sel=None, path=None):
         norm=_centred_norm(ds.leading_lyapunov.values),
         cmap="RdBu_r",
         label="leading Lyapunov exponent [1/time]",
-        title="Lyapunov map: leading exponent (> 0: chaos)",
+        title="Lyapunov map: leading exponent (the verdict: marks, regime map)",
+        marks=marks,
     )
 
 
@@ -456,40 +544,41 @@ def spectral_map(ds, sel=None, path=None, same_scale=False):
 
 
 def orbit_diagram(ds, sel=None, path=None):
-    """Stroboscopic tip samples against ω: one dot per drive period (bifurcation diagram).
-
-    Points whose transient did not settle (``steady`` = 0: period "none" in the period map)
-    are grey crosses, so the two figures tell the same story: a settled period-n point
-    shows n clusters, each within period_tol of the orbit's size."""
+    """Stroboscopic tip samples against ω: one dot per drive period (bifurcation diagram),
+    coloured by the point's regime (``sweep.verdict``; a file without one: black where the
+    transient settled, grey crosses where not), so the orbit and period figures agree and a
+    dot's colour is a verdict, not the sign of an exponent."""
     ds = select(ds, sel)
     panels = list(_panels(ds, ("omega",)))
     fig, axes = _figure(len(panels))
     omega = ds["omega"].values
-    coloured = "lyapunov" in ds
-    norm = _centred_norm(ds.lyapunov.isel(exponent=0).values) if coloured else None
     for ax, (text, sub) in zip(axes, panels, strict=False):
         strobe = sub["strobe_tip"].transpose("omega", "strobe").values
         count = strobe.shape[1]
         om = np.repeat(omega, count)
-        settled = np.ones(omega.size, dtype=bool)
-        if "steady" in sub:
-            settled = sub["steady"].transpose("omega").values == 1
-        ok = np.repeat(settled, count)
         tips = strobe.ravel()
-        if coloured:  # each dot coloured by its point's leading exponent
-            lam = np.repeat(sub["lyapunov"].isel(exponent=0).values, count)
-            dots = ax.scatter(om[ok], tips[ok], c=lam[ok], s=2, cmap="RdBu_r", norm=norm)
-            fig.colorbar(dots, ax=ax, label="leading Lyapunov exponent [1/time]")
+        if "regime" in sub:
+            regime = np.repeat(sub["regime"].transpose("omega").values, count)
+            for code in sorted(REGIMES):
+                on = regime == code
+                if on.any():
+                    ax.plot(
+                        om[on], tips[on], "x" if code == NOT_SETTLED else ".",
+                        color=REGIME_COLOURS[code], ms=2.5 if code == NOT_SETTLED else 1.6,
+                        mew=0.5, alpha=0.7, label=REGIMES[code].replace("_", " "),
+                    )  # fmt: skip
+            ax.legend(loc="best", fontsize=7, markerscale=3)
         else:
-            ax.plot(om[ok], tips[ok], ".", color="k", ms=1.2, alpha=0.5)
-        if not ok.all():
-            ax.plot(
-                om[~ok], tips[~ok], "x", color="0.5", ms=2.5, mew=0.5, alpha=0.6,
-                label="not settled (period none)",
-            )  # fmt: skip
-            ax.legend(loc="best", fontsize=7, markerscale=2)
+            settled = np.repeat(sub["steady"].transpose("omega").values == 1, count)
+            ax.plot(om[settled], tips[settled], ".", color="k", ms=1.2, alpha=0.5)
+            if not settled.all():
+                ax.plot(
+                    om[~settled], tips[~settled], "x", color="0.5", ms=2.5, mew=0.5,
+                    alpha=0.6, label="not settled (period none)",
+                )  # fmt: skip
+                ax.legend(loc="best", fontsize=7, markerscale=2)
         ax.set(xlabel=_label("omega"), ylabel="tip u(0, t_start + nT) [1]", title=text)
-    fig.suptitle(title_of(ds, "orbit diagram: stroboscopic tip samples"), fontsize=10)
+    fig.suptitle(title_of(ds, "orbit diagram: stroboscopic tip samples, by regime"), fontsize=10)
     return _save(fig, path)
 
 
@@ -608,6 +697,7 @@ PLOTS = {
     "period": period_map,
     "noise": noise_map,
     "lyapunov": lyapunov_map,
+    "regime": regime_map,
     "floquet": floquet_map,
     "impacts": impacts_map,
     "status": status_map,
@@ -628,8 +718,10 @@ def default_figures(
     store = Path(store)
     out_dir = Path(out_dir) if out_dir is not None else store.parent
     written = []
-    if "lyapunov" in ds and "lyapunov" not in kinds:
-        kinds = (*kinds, "lyapunov")  # chaos or not, beside the resonance and spectral maps
+    if "regime" in ds and "regime" not in kinds:
+        kinds = (*kinds, "regime")  # what each point is, beside the resonance and spectral maps
+    if "lyapunov" in ds and "regime" in ds and "lyapunov" not in kinds:
+        kinds = (*kinds, "lyapunov")
     if "direction" in ds.dims and "response" not in kinds:
         kinds = (*kinds, "response")  # a continuation: its up/down curves
     for kind in kinds:

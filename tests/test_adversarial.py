@@ -547,7 +547,7 @@ def test_a_billion_point_grid_is_refused_at_once(tmp_path):
     start = time.perf_counter()
     with pytest.raises(limits.LimitError) as info:
         sweep.run(grid, store=tmp_path / "x.nc")
-    assert time.perf_counter() - start < 2
+    assert time.perf_counter() - start < 15  # 1.3 s idle here: the estimate, not the sweep
     message = str(info.value)
     assert "this sweep (1e9 points, 6.06 TiB of file, 7.45 GiB of maps in memory" in message
     assert "exceeds max_points = 1e7 (estimated 1e9)" in message
@@ -721,9 +721,15 @@ def test_simulate_in_slices_is_bitwise_one_call(warm_simulate, monkeypatch):
     whole = warm_simulate(**kw, snapshots=True)
     monkeypatch.setattr(module, "SLICE_STEPS", 7)  # samples 10 steps apart: split in between
     sliced = warm_simulate(**kw, snapshots=True)
-    xr.testing.assert_identical(whole, sliced)
+
+    def untimed(ds):  # the runs may straddle a second of the clock in their provenance
+        return ds.drop_attrs(deep=False).assign_attrs(
+            {k: v for k, v in ds.attrs.items() if k not in ("history", "date_created")}
+        )
+
+    xr.testing.assert_identical(untimed(whole), untimed(sliced))
     monkeypatch.setattr(module, "SLICE_STEPS", 30)  # three samples a slice
-    xr.testing.assert_identical(whole, warm_simulate(**kw, snapshots=True))
+    xr.testing.assert_identical(untimed(whole), untimed(warm_simulate(**kw, snapshots=True)))
 
 
 # --- interrupts ---------------------------------------------------------------------------

@@ -34,6 +34,7 @@ def test_each_plot_writes_a_labelled_image(maps, tmp_path, kind):
         "period": "m [1]",
         "noise": "m [1]",
         "lyapunov": "m [1]",
+        "regime": "m [1]",
         "impacts": "m [1]",
         "status": "m [1]",
         "spectral": "frequency / ω [1]",
@@ -143,40 +144,56 @@ def test_no_peak_on_a_flat_noisy_curve():
 
 @pytest.fixture(scope="module")
 def near_doubling(tmp_path_factory):
-    """κ = 1e5, d = 0.01, m = 0.1 near ω = 43.75: a settled orbit whose stroboscopic tip
-    alternates by 1.7e-4 (1.65e-4 of the orbit's size), between points that do not settle."""
+    """κ = 1e5, d = 0.01, m = 0.1 near ω = 43.75: a settled period-1 orbit beside a point
+    that does not settle. With the contact decided once per step, the orbit's stroboscopic
+    tip alternated by a steady 1.65e-4 of its size: a period-2 orbit of the discrete map,
+    below period_tol, that the ODE does not have (NOTES §11). Located inside the step, what
+    is left is the decaying transient of a multiplier near −1 (the RK4's −0.9655; the HHT
+    map's 0.932 at Δt, 0.958, 0.964, 0.965 at Δt/2, /4, /8)."""
     store = tmp_path_factory.mktemp("doubling") / "maps.nc"
     grid = {"omega": [42.5, 43.75], "m": [0.1], "kappa": [1e5], "d": [0.01]}
-    numerics = {"transient_periods": 20, "record_periods": 40}
+    numerics = {"transient_periods": 20, "record_periods": 40, "floquet": True}
     return sweep.run(grid, {"E": 0.2}, numerics, store=store).load()
 
 
 def test_period_and_orbit_panels_agree(near_doubling):
+    from sweep.verdict import NOT_SETTLED, PERIODIC, REGIMES
+
     ds = near_doubling.isel(m=0, kappa=0, d=0)
     settled = ds.sel(omega=43.75)
-    # its stroboscopic samples repeat every period within period_tol of the orbit's size
-    # (2 × tip_amplitude; × ω for the velocity), so period 1, as the orbit diagram shows
+    # its stroboscopic samples repeat every period to 1e-5 of the orbit's size (2 ×
+    # tip_amplitude), 100 times period_tol: period 1, as the orbit diagram shows; what is
+    # left alternates in sign and shrinks every period (measured 6.5e-6 → 4.7e-6 over the
+    # last 21 periods): the transient of a stable multiplier at argument π, not a split orbit
     size = 2 * float(settled.tip_amplitude)
-    tip = settled.strobe_tip.values[-21:]
-    assert 1e-4 < np.abs(np.diff(tip)).max() / size < 1e-3
+    step = np.diff(settled.strobe_tip.values[-21:])
+    assert np.abs(step).max() / size < 1e-5
+    assert (np.sign(step[1:]) == -np.sign(step[:-1])).all()
+    assert (np.abs(step[1:]) < np.abs(step[:-1])).all()
     assert int(settled.period) == 1 and int(settled.steady) == 1
-    assert int(ds.sel(omega=42.5).period) == 0 and int(ds.sel(omega=42.5).steady) == 0
+    assert float(settled.floquet_modulus) < 1 and float(settled.floquet_residual) < 1e-10
+    assert float(settled.floquet_argument) == pytest.approx(np.pi)
+    assert int(settled.regime) == PERIODIC
+    unsettled = ds.sel(omega=42.5)
+    assert int(unsettled.period) == 0 and int(unsettled.steady) == 0
     assert near_doubling.period.attrs["period_tol"] == 1e-3
     assert "period_tol times the orbit's size" in near_doubling.period.attrs["long_name"]
-    # the unsettled point's dots are grey and labelled as the period map's "none"
+    # each point's dots in its regime's colour, labelled as the regime map labels it
     fig = maps_plot.orbit_diagram(near_doubling)
     lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
-    grey = lines["not settled (period none)"]
     count = ds.sizes["strobe"]
-    assert np.all(grey.get_xdata() == 42.5) and len(grey.get_xdata()) == count
-    # the settled point's dots, coloured by its leading Lyapunov exponent
-    (dots,) = fig.axes[0].collections
-    assert np.all(dots.get_offsets()[:, 0] == 43.75) and len(dots.get_offsets()) == count
+    dots = lines[REGIMES[PERIODIC]]
+    assert np.all(dots.get_xdata() == 43.75) and len(dots.get_xdata()) == count
+    other = lines[REGIMES[int(unsettled.regime)].replace("_", " ")]
+    assert np.all(other.get_xdata() == 42.5) and len(other.get_xdata()) == count
+    assert int(unsettled.regime) in (NOT_SETTLED, 1, 2)  # not settled, a torus or chaos
 
 
-def test_a_tighter_period_tol_resolves_the_alternation(tmp_path):
-    """At period_tol = 1e-4 (below the 1.65e-4 alternation) the same orbit is period 2."""
+def test_a_tighter_period_tol_finds_no_alternation(tmp_path):
+    """At period_tol = 1e-4, below the 1.65e-4 alternation the step showed when it decided
+    the contact once per step, the orbit is still period 1: the alternation was the
+    discrete map's (NOTES §11)."""
     grid = {"omega": [43.75], "m": [0.1], "kappa": [1e5], "d": [0.01]}
     numerics = {"transient_periods": 20, "record_periods": 40, "period_tol": 1e-4}
     ds = sweep.run(grid, {"E": 0.2}, numerics, store=tmp_path / "tight.nc")
-    assert int(ds.period.squeeze()) == 2 and ds.period.attrs["period_tol"] == 1e-4
+    assert int(ds.period.squeeze()) == 1 and ds.period.attrs["period_tol"] == 1e-4
