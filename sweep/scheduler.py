@@ -18,9 +18,10 @@ from contextlib import contextmanager
 
 from sweep.errors import SweepError
 
-# The in-process cluster has no dashboard; its worker's statistical profiler (a stack sample
-# every 10 ms) and its monitors only cost CPU that the kernels would use: on 2 cores they
-# took 5 % of one, and a 2-worker sweep shares that with its kernels.
+# The in-process cluster listens on the loopback interface only (local_client); its worker's
+# statistical profiler (a stack sample every 10 ms) and its monitors only cost CPU that the
+# kernels would use: on 2 cores they took 5 % of one, and a 2-worker sweep shares that with
+# its kernels.
 LOCAL_CLUSTER_CONFIG = {
     "distributed.worker.profile.enabled": False,
     "distributed.admin.system-monitor.interval": "10s",
@@ -36,11 +37,16 @@ def local_client(threads: int | None = None):
     from distributed import Client, LocalCluster
 
     with dask.config.set(LOCAL_CLUSTER_CONFIG):
+        # inproc transport, and the scheduler's and worker's HTTP servers (which start even
+        # without a dashboard) on the loopback interface at a free port: dask's default
+        # :8787 served the scheduler's pages on every interface and printed "Port 8787 is
+        # already in use" whenever another sweep ran (issue 19)
         cluster = LocalCluster(
             n_workers=1,
             threads_per_worker=threads or os.cpu_count() or 1,
             processes=False,
-            dashboard_address=None,
+            dashboard_address="127.0.0.1:0",
+            worker_dashboard_address="127.0.0.1:0",
         )
         with cluster, Client(cluster) as client:
             yield client

@@ -403,6 +403,28 @@ def test_a_netcdf_write_failure_is_a_message(tmp_path, client, reference, monkey
 # --- schedulers that do not answer ----------------------------------------------------------
 
 
+def test_the_local_cluster_listens_on_loopback_only():
+    """The in-process cluster's scheduler and worker HTTP servers (dask starts them even
+    without a dashboard) bound to 127.0.0.1 at free ports: dask's default :8787 listened on
+    every interface and printed "Port 8787 is already in use" beside any other sweep."""
+    import psutil
+
+    with socket.socket() as other:  # a sweep already holding dask's default port
+        other.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            other.bind(("127.0.0.1", 8787))
+            other.listen()
+        except OSError:
+            pass  # another process holds it already: the same case
+        with local_client(1):
+            listening = [
+                c.laddr for c in psutil.Process().net_connections(kind="inet")
+                if c.status == psutil.CONN_LISTEN and c.laddr.port != 8787
+            ]  # fmt: skip
+    assert len(listening) >= 1
+    assert {address.ip for address in listening} <= {"127.0.0.1", "::1"}, listening
+
+
 def test_closed_port(tmp_path):
     sock = socket.socket()
     sock.bind(("127.0.0.1", 0))
