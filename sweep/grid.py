@@ -213,6 +213,10 @@ class AxisPlan:
         return axis_sample(self.values, self.length, self.build)
 
 
+# the most values of a table axis: beyond 2**53 its count is no longer exact in float64
+MAX_NUM = 2**53
+
+
 def plan_axis(name: str, value: object) -> AxisPlan:
     """Validate an axis given as a list, a scalar or {start, stop, num, log}, building
     nothing: every value obeys the model's rule for ``name`` and the axis increases."""
@@ -227,14 +231,24 @@ def plan_axis(name: str, value: object) -> AxisPlan:
         start = params.check_real(name, value["start"])
         stop = params.check_real(name, value["stop"])
         num = value["num"]
-        if isinstance(num, bool) or not isinstance(num, Integral) or num < 1:
-            raise ValueError(f"grid axis {name}: num must be an integer >= 1, got {num!r}")
+        if isinstance(num, bool) or not isinstance(num, Integral) or not 1 <= num <= MAX_NUM:
+            big = isinstance(num, Integral) and abs(num) >= 10**20  # its digits, not a float
+            shown = f"an integer of {len(str(abs(int(num))))} digits" if big else repr(num)
+            raise ValueError(
+                f"grid axis {name}: num must be an integer from 1 to 2**53 "
+                f"(9.0e15; a limit refuses far fewer points first), got {shown}"
+            )
         log = value.get("log", False)
         if not isinstance(log, bool):
             raise ValueError(f"grid axis {name}: log must be true or false, got {log!r}")
         if log and (start <= 0 or stop <= 0):
             raise ValueError(
                 f"grid axis {name}: a log axis needs start, stop > 0, got {start!r}, {stop!r}"
+            )
+        if num == 1 and start != stop:
+            raise ValueError(
+                f"grid axis {name}: a table with num = 1 is the one value start = stop, got "
+                f"start = {start!r}, stop = {stop!r} (give num >= 2, or the value alone)"
             )
         if num > 1 and not start < stop:
             raise ValueError(
@@ -457,7 +471,7 @@ def _check_continuation(continuation: object, plans: dict, numerics: dict) -> di
             f"{sorted(continuation)}"
         )
     axis = continuation["axis"]
-    if axis not in plans:
+    if not isinstance(axis, str) or axis not in plans:  # a list is no axis (not a TypeError)
         raise ValueError(
             f"continuation axis must be one of the grid's axes {list(plans)}, got {axis!r}"
         )
@@ -467,7 +481,7 @@ def _check_continuation(continuation: object, plans: dict, numerics: dict) -> di
             "continuation needs an axis of at least two values"
         )
     direction = continuation.get("direction", "both")
-    if direction not in DIRECTIONS:
+    if not isinstance(direction, str) or direction not in DIRECTIONS:
         raise ValueError(
             f"continuation direction must be one of {sorted(DIRECTIONS)}, got {direction!r}"
         )

@@ -91,7 +91,8 @@ def check_M(value: object) -> int:
 
 
 def check_choice(name: str, value: object, choices: dict) -> int:
-    if value not in choices:
+    # a list or any other unhashable value is not a choice either (not a TypeError)
+    if not isinstance(value, str) or value not in choices:
         raise ValueError(f"{name} must be one of {sorted(choices)}, got {value!r}")
     return choices[value]
 

@@ -265,7 +265,9 @@ def simulate(
     requested_dt, dt = dt, step  # from here on dt is the step the run takes
     n_rec = n_steps // record_every
     n_tangents = params.check_lyapunov_count(lyapunov_count, M, scheme)
-    renorm_every = max(1, round(2 * np.pi / model["omega"] / dt))
+    # once a drive period; a period longer than the run is never reached (and past 2**63
+    # steps, at ω 1e-14 or T 1e-300, it would not fit the kernel's int64)
+    renorm_every = max(1, min(round(2 * np.pi / model["omega"] / dt), n_steps + 1))
     start = None
     if initial_state is not None:
         drive = {"omega": model["omega"], "E": model["E"], "dt": dt, "forcing": forcing}

@@ -564,6 +564,41 @@ def test_failed_chunks_make_the_cli_exit_3(tmp_path, monkeypatch, capsys):
 # --- limits, and extreme values -----------------------------------------------------------
 
 
+@pytest.mark.parametrize(
+    "grid,numerics,continuation,match",
+    [
+        ({"omega": [10.0]}, {"scheme": ["monolithic"]}, None,
+         r"scheme must be one of \['monolithic', 'staggered'\], got \['monolithic'\]"),
+        ({"omega": [10.0, 11.0]}, None, {"axis": ["omega"]},
+         r"continuation axis must be one of the grid's axes .* got \['omega'\]"),
+        ({"omega": [10.0, 11.0]}, None, {"axis": "omega", "direction": ["up"]},
+         r"continuation direction must be one of \['both', 'down', 'up'\], got \['up'\]"),
+        ({"omega": {"start": 1.0, "stop": 2.0, "num": 10**400}}, None, None,
+         r"num must be an integer from 1 to 2\*\*53 .* got an integer of 401 digits"),
+        ({"omega": {"start": 10.0, "stop": 5.0, "num": 1}}, None, None,
+         r"a table with num = 1 is the one value start = stop, got start = 10.0, stop = 5.0"),
+    ],
+)  # fmt: skip
+def test_a_list_or_a_huge_count_where_a_name_or_number_belongs(
+    tmp_path, grid, numerics, continuation, match
+):
+    """Issue 19: a list where a string belongs was a TypeError (unhashable), num = 10**400
+    an OverflowError, and {start 10, stop 5, num 1} ran with its stop ignored."""
+    with pytest.raises(ValueError, match=match):
+        sweep.run(grid, {}, numerics, store=tmp_path / "x.nc", continuation=continuation)
+    with pytest.raises(ValueError, match=r"scheme must be one of .* got \['monolithic'\]"):
+        sweep.simulate(scheme=["monolithic"])
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_a_drive_period_longer_than_the_run(warm_simulate):
+    """Issue 19: ω 1e-14 (a period of 6e14) or T 1e-300 made the renormalisation interval
+    overflow int64 in Numba (a TypingError); the run has no renormalisation in it."""
+    slow = warm_simulate(omega=1e-14, T=0.01, lyapunov_count=1)
+    assert slow.attrs["status"] == 0 and slow.attrs["steps"] == 1000
+    assert warm_simulate(T=1e-300, output_dt=1e-300).attrs["steps"] == 1
+
+
 def test_a_billion_point_grid_is_refused_at_once(tmp_path):
     grid = {a: {"start": 1.0, "stop": 100.0, "num": 1000} for a in ("omega", "m", "kappa")}
     start = time.perf_counter()
