@@ -74,6 +74,9 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
         help="also record the energy terms and the work balance (NOTES §2; about half the speed)",
     )
     p.add_argument("--out", default="run.nc", help="netCDF4 file to write [run.nc]")
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace a sweep's store given as --out"
+    )
     p.add_argument("--plot", default=None, help="PNG/SVG of the four panels (optional)")
     add_limit_option(p)
 
@@ -110,6 +113,36 @@ def parse_pairs(option: str, items: list[str], example: str) -> dict:
     return pairs
 
 
+def check_run_output(path, option: str, overwrite: bool) -> None:
+    """simulate writes one run's file, by the rules ``run`` keeps for its store: never onto
+    something that is not a regular file (a FIFO, a device: the write would replace the
+    node), and onto a sweep's store or beside its parts folder only with --overwrite (it
+    would replace the sweep with one run)."""
+    from sweep.engine import finished_store
+    from sweep.parts import parts_of
+
+    if path is None:
+        return
+    if path.exists() and not path.is_file():
+        raise ValueError(
+            f"{option} {str(path)!r} exists and is not a regular file (a FIFO, socket or "
+            "device); choose a file path"
+        )
+    if overwrite:
+        return
+    if path.is_file() and finished_store(path)[0] is not None:
+        raise ValueError(
+            f"{option} {str(path)!r} is a sweep's store (spec hash {finished_store(path)[0]}); "
+            "a run would replace it: choose another file, or pass --overwrite"
+        )
+    if parts_of(path).exists():
+        raise ValueError(
+            f"{option} {str(path)!r} has a sweep's parts folder beside it "
+            f"({str(parts_of(path))!r}: an unfinished sweep); choose another file, or pass "
+            "--overwrite"
+        )
+
+
 def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     from sweep.io import check_writable, history_line, write_netcdf
     from sweep.plot import run_figure
@@ -117,6 +150,8 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
 
     out = check_writable(args.out, "--out")
     plot = check_writable(args.plot, "--plot") if args.plot else None
+    for path, option in ((out, "--out"), (plot, "--plot")):
+        check_run_output(path, option, args.overwrite)
     names = (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
     given = {name: getattr(args, name) for name in names if getattr(args, name) is not None}
     start = time.perf_counter()

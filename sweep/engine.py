@@ -41,7 +41,7 @@ from sweep.store import MapsWriter, failed_chunk
 log = logging.getLogger("sweep")
 
 
-def _finished_store(path: Path) -> tuple[str | None, int]:
+def finished_store(path: Path) -> tuple[str | None, int]:
     """(spec_hash, failed_chunks) of a finished sweep file; (None, 0) if it is not one."""
     try:
         with netCDF4.Dataset(path) as nc:
@@ -374,7 +374,7 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
     refuse a store of anything else unless ``overwrite``."""
     if not store.exists():
         return False
-    previous, previous_failed = _finished_store(store)
+    previous, previous_failed = finished_store(store)
     if previous == spec.hash and previous_failed == 0:
         remove_parts(parts_of(store))
         log.info("%s already holds this sweep (spec %s): nothing to compute", store, spec.hash)

@@ -13,6 +13,7 @@ import re
 import shutil
 import signal
 import socket
+import stat
 import subprocess
 import sys
 import threading
@@ -902,3 +903,32 @@ def test_a_full_disk_at_resume_counts_the_chunks_kept(tmp_path, client, referenc
         run(store, client)
     monkeypatch.setattr(MapsWriter, "__init__", real)
     xr.testing.assert_identical(clean(run(store, client)), reference)
+
+
+def test_simulate_out_keeps_the_rules_of_a_store(tmp_path, capsys, warm_simulate):
+    """Issue 19: simulate --out onto a finished sweep store exited 0 and replaced the sweep
+    with one run's file, and onto a FIFO or a device replaced the node with a file."""
+    store = tmp_path / "maps.nc"
+    numerics = {"transient_periods": 2, "max_transient_periods": 2, "record_periods": 2}
+    sweep.run({"omega": [30.0]}, {}, numerics, store=store, progress=False)
+    before = store.read_bytes()
+    quick = ["--T", "0.01", "--dt", "1e-4", "--output_dt", "1e-3"]
+    code, err = exits(["simulate", *quick, "--out", store], capsys)
+    assert code == 2 and "is a sweep's store (spec hash" in err and "--overwrite" in err
+    code, err = exits(["simulate", "--from", store, "--at", "omega=30", "--out", store], capsys)
+    assert code == 2 and "is a sweep's store" in err
+    assert store.read_bytes() == before
+    unfinished = tmp_path / "half.nc"
+    (tmp_path / "half.nc.parts").mkdir()
+    code, err = exits(["simulate", *quick, "--out", unfinished], capsys)
+    assert code == 2 and "has a sweep's parts folder beside it" in err
+    fifo = tmp_path / "pipe.nc"
+    os.mkfifo(fifo)
+    code, err = exits(["simulate", *quick, "--out", fifo], capsys)
+    assert code == 2 and "exists and is not a regular file (a FIFO" in err
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    code, err = exits(["simulate", *quick, "--out", "/dev/null"], capsys)
+    assert code == 2 and "'/dev/null' exists and is not a regular file" in err
+    assert exits(["simulate", *quick, "--out", store, "--overwrite"], capsys)[0] == 0
+    with xr.open_dataset(store) as ds:
+        assert "spec_hash" not in ds.attrs  # replaced, as asked
