@@ -33,7 +33,7 @@ from sweep.io import (
     writing,
 )
 from sweep.limits import check_limits
-from sweep.parts import ChunkStore, check_store_path, parts_of, remove_parts
+from sweep.parts import ChunkStore, check_store_path, parts_of, read_manifest, remove_parts
 from sweep.reductions import resonance_maps
 from sweep.scheduler import dask_client, identify, total_threads
 from sweep.store import MapsWriter, failed_chunk
@@ -369,6 +369,19 @@ def _check_chunk_memory(spec: SweepSpec, chunk_size: int, scheduler, bounds: dic
         )
 
 
+def _other_sweeps_parts(parts: Path, spec: SweepSpec) -> str:
+    """What a parts folder beside a finished store holds if it is not that sweep's own
+    leftovers ("" if it is, or has no manifest): the chunks of an interrupted run of another
+    spec (an --overwrite that was stopped) are not this sweep's to delete."""
+    try:
+        manifest = read_manifest(parts) if parts.is_dir() else None
+    except ValueError:
+        return "a damaged manifest"
+    if manifest is None or manifest["spec_hash"] == spec.hash:
+        return ""
+    return f"the chunks of another sweep (spec {manifest['spec_hash']})"
+
+
 def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
     """True if ``store`` already holds this sweep complete (leftover parts are removed);
     refuse a store of anything else unless ``overwrite``."""
@@ -376,7 +389,15 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
         return False
     previous, previous_failed = finished_store(store)
     if previous == spec.hash and previous_failed == 0:
-        remove_parts(parts_of(store))
+        parts = parts_of(store)
+        other = _other_sweeps_parts(parts, spec)
+        if other:
+            log.warning(
+                "left %s in place: it holds %s, not this finished sweep's leftovers; rerun "
+                "that sweep to finish it, or remove the folder", parts, other,
+            )  # fmt: skip
+        else:
+            remove_parts(parts)
         log.info("%s already holds this sweep (spec %s): nothing to compute", store, spec.hash)
         return True
     if previous != spec.hash and not overwrite:

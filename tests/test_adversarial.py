@@ -118,6 +118,19 @@ def test_leftover_parts_of_a_finished_store_are_cleaned(tmp_path, client, refere
     assert not parts_of(store).exists()
 
 
+def test_another_sweeps_parts_beside_a_finished_store_are_kept(tmp_path, client, caplog):
+    """Issue 19: a finished store of spec A rerun beside the parts of an interrupted
+    --overwrite run of spec B deleted B's chunks without a word; they are B's to resume."""
+    store = tmp_path / "maps.nc"
+    run(store, client).close()
+    write_parts(store, OTHER)
+    kept = sorted(p.name for p in parts_of(store).iterdir())
+    with caplog.at_level("WARNING", logger="sweep"):
+        run(store, client).close()
+    assert sorted(p.name for p in parts_of(store).iterdir()) == kept
+    assert "it holds the chunks of another sweep (spec" in caplog.text
+
+
 def test_chunks_without_manifest_are_recomputed_not_reused(tmp_path, client, reference, caplog):
     """Another spec's chunk files in a manifest-less folder: none is reused (E = 0.5's
     numbers must not appear under E = 0.2)."""
