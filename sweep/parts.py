@@ -349,9 +349,19 @@ def remove_parts(parts: Path) -> None:
     """Remove a parts folder's own files, then the folder unless it holds files of others."""
     if not parts.is_dir():
         return
+    stuck = []
     for path in parts.iterdir():
         if _is_ours(path):
-            path.unlink()
+            try:
+                path.unlink()
+            except OSError as err:  # the store is complete: a leftover is no failure
+                stuck.append(f"{path.name} ({err.strerror or err})")
+    if stuck:
+        log.warning(
+            "left %s in place: could not remove %s; the store is complete, remove them "
+            "when you can", parts, _listing(stuck),
+        )  # fmt: skip
+        return
     try:
         parts.rmdir()
     except OSError:

@@ -131,6 +131,25 @@ def test_another_sweeps_parts_beside_a_finished_store_are_kept(tmp_path, client,
     assert "it holds the chunks of another sweep (spec" in caplog.text
 
 
+def test_an_undeletable_chunk_after_a_complete_sweep(tmp_path, client, reference, caplog,
+                                                    monkeypatch):  # fmt: skip
+    """Issue 19: one chunk file that cannot be removed after an otherwise complete sweep
+    was a PermissionError and exit 1; the store is complete, so it is a warning."""
+    real_unlink = Path.unlink
+
+    def unlink(path, *args, **kw):
+        if path.name == "chunk-000001.npz":
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_unlink(path, *args, **kw)
+
+    monkeypatch.setattr(Path, "unlink", unlink)
+    store = tmp_path / "maps.nc"
+    with caplog.at_level("WARNING", logger="sweep"):
+        xr.testing.assert_identical(clean(run(store, client)), reference)
+    assert "could not remove chunk-000001.npz (Permission denied)" in caplog.text
+    assert (parts_of(store) / "chunk-000001.npz").exists()
+
+
 def test_chunks_without_manifest_are_recomputed_not_reused(tmp_path, client, reference, caplog):
     """Another spec's chunk files in a manifest-less folder: none is reused (E = 0.5's
     numbers must not appear under E = 0.2)."""
