@@ -424,6 +424,12 @@ def make_spec(
         raise ValueError(f"parameter(s) {sorted(both)} given both as a grid axis and as fixed")
     names = (*AXES, *(name for name in grid if name not in AXES))
     plans = {}
+    for name, value in fixed.items():  # a list there is no axis, whichever parameter
+        if isinstance(value, (list, tuple, dict, np.ndarray)):
+            raise ValueError(
+                f"fixed {name} must be one number, got {value!r}; to sweep {name}, give it "
+                "in the grid"
+            )
     for name in names:
         value = grid[name] if name in grid else fixed.get(name, params.MODEL_DEFAULTS[name])
         plans[name] = plan_axis(name, value)
