@@ -36,6 +36,7 @@ from sweep.limits import check_limits
 from sweep.parts import ChunkStore, check_store_path, parts_of, read_manifest, remove_parts
 from sweep.reductions import resonance_maps
 from sweep.scheduler import dask_client, identify, total_threads
+from sweep.simulate import held_interrupts
 from sweep.store import MapsWriter, failed_chunk
 
 log = logging.getLogger("sweep")
@@ -195,12 +196,15 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
                         failed[i] = f"{type(err).__name__}: {err}"
                         log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
                         result = failed_chunk(spec, lo, hi)
-                    else:
-                        with _writing(chunks.chunk_path(i), state):
-                            chunks.write_chunk(i, result)
-                        state.kept += 1
-                    with _writing(chunks.parts, state):
-                        maps.add(lo, hi, result)
+                    # a Ctrl-C during the writes is held until they are done: landing inside
+                    # netCDF4's C calls it was swallowed and the sweep ran on (issue 19)
+                    with held_interrupts():
+                        if i not in failed:
+                            with _writing(chunks.chunk_path(i), state):
+                                chunks.write_chunk(i, result)
+                            state.kept += 1
+                        with _writing(chunks.parts, state):
+                            maps.add(lo, hi, result)
                     bar.update(hi - lo)
                     fut.release()
                     submit_next()

@@ -213,8 +213,9 @@ class AxisPlan:
         return axis_sample(self.values, self.length, self.build)
 
 
-# the most values of a table axis: beyond 2**53 its count is no longer exact in float64
-MAX_NUM = 2**53
+# the most values of a table axis: an int64 (the limits then refuse far fewer points, with
+# the sweep's estimate); beyond it the count no longer fits the arrays that index points
+MAX_NUM = 2**63 - 1
 
 
 def plan_axis(name: str, value: object) -> AxisPlan:
@@ -235,8 +236,8 @@ def plan_axis(name: str, value: object) -> AxisPlan:
             big = isinstance(num, Integral) and abs(num) >= 10**20  # its digits, not a float
             shown = f"an integer of {len(str(abs(int(num))))} digits" if big else repr(num)
             raise ValueError(
-                f"grid axis {name}: num must be an integer from 1 to 2**53 "
-                f"(9.0e15; a limit refuses far fewer points first), got {shown}"
+                f"grid axis {name}: num must be an integer from 1 to 2**63 - 1 "
+                f"(9.2e18; a limit refuses far fewer points first), got {shown}"
             )
         log = value.get("log", False)
         if not isinstance(log, bool):

@@ -607,7 +607,7 @@ def test_failed_chunks_make_the_cli_exit_3(tmp_path, monkeypatch, capsys):
         ({"omega": [10.0, 11.0]}, None, {"axis": "omega", "direction": ["up"]},
          r"continuation direction must be one of \['both', 'down', 'up'\], got \['up'\]"),
         ({"omega": {"start": 1.0, "stop": 2.0, "num": 10**400}}, None, None,
-         r"num must be an integer from 1 to 2\*\*53 .* got an integer of 401 digits"),
+         r"num must be an integer from 1 to 2\*\*63 - 1 .* got an integer of 401 digits"),
         ({"omega": {"start": 10.0, "stop": 5.0, "num": 1}}, None, None,
          r"a table with num = 1 is the one value start = stop, got start = 10.0, stop = 5.0"),
     ],
