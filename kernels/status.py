@@ -10,6 +10,10 @@ STAGGERED_UNSTABLE = 2  # scheme="staggered" with Δt ≥ 2√(m/κ) (NOTES §5)
 DEEP_PENETRATION = 3  # a stop was penetrated by more than its own gap: κ too soft (run completed)
 TASK_FAILED = 4  # the sweep could not run this point at all (its task raised); set by sweep/
 UNDER_RESOLVED = 5  # impacts with Δt·√(κ(2/h + 1/m)) > 0.1 (NOTES §8, window.RESOLVED_CONTACT)
+# the state stayed finite but a sum of squares or the spectrum left float64's range (a tip
+# beyond ~1e154 overflows, one below ~1e-154 underflows): those numbers are NaN, the rest
+# kept; set by sweep/ after the kernel (sweep.compute.out_of_range)
+OUT_OF_RANGE = 6
 
 MEANINGS = {
     OK: "ok",
@@ -18,6 +22,7 @@ MEANINGS = {
     DEEP_PENETRATION: "penetration_beyond_stop_gap",
     TASK_FAILED: "task_failed",
     UNDER_RESOLVED: "contact_under_resolved",
+    OUT_OF_RANGE: "reduction_out_of_float64_range",
 }
 
 # codes whose numbers must not be used (the run stopped or never started)
@@ -35,6 +40,10 @@ ADVICE = {
     TASK_FAILED: "the sweep's task for this point raised; rerun the same sweep to retry it",
     UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 0.1 (NOTES §8): the numbers are "
     "kept but their error grows as its square; lower dt or set max_contact_resolution <= 0.1",
+    OUT_OF_RANGE: "the state stayed finite but the squares of the tip's motion left float64's "
+    "range (beyond ~1e154 they overflow, below ~1e-154 they underflow): tip_rms, the spectrum, "
+    "dominant_frequency and noise_fraction are NaN, the other numbers are kept; scale E (or "
+    "the parameter that sets the motion's size) into that range",
 }
 
 

@@ -24,6 +24,7 @@ from sweep import params, verdict
 from sweep.floquet import true_period_orbit
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
+from sweep.stability import squares_out_of_range
 from sweep.variables import extra_size
 
 
@@ -114,6 +115,7 @@ def compute_points(
     for name, j in (("final_x", 0), ("final_xdot", 1), ("final_xddot", 2)):
         result[name] = out.final_slider[:, j].copy()
     result["final_contact_force"] = out.final_slider[:, 3].copy()
+    out_of_range(nm, rows, out.tips, result)
     if nm["refine"]:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
         levels = []
         for level in range(1, nm["refine_levels"] + 1):
@@ -125,6 +127,42 @@ def compute_points(
         result.update(refined(nm, result, levels))
     result["regime"] = verdict.regime(result)
     return result
+
+
+# the map variables computed from squares of the tip: NaN where those left float64's range
+SQUARED = ("tip_rms", "spectrum", "dominant_frequency", "noise_fraction")
+
+
+def out_of_range(nm: dict, rows: np.ndarray, tips: np.ndarray, result: dict) -> None:
+    """Give status OUT_OF_RANGE, and NaN in :data:`SQUARED`, to the points whose state stayed
+    finite but whose tip's squares float64 cannot hold (``stability.squares_out_of_range``
+    over the window's steps): E 1e155 gave tip_rms inf, ω 1e12 (a tip of 3e-197) tip_rms 0
+    and dominant frequency 0, each with status ok. The kernel's own sums cannot be scaled
+    afterwards, so the status says what is lost and the other numbers are kept."""
+    codes = result["status"]
+    live = ~np.isin(codes, status.FATAL)
+    if not live.any():
+        return
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        sampled = np.abs(tips).max(axis=1) if tips.shape[1] else np.zeros(tips.shape[0])
+        peak = np.fmax(sampled, result["tip_amplitude"])
+        # the kernel sums tip² over every step of the window, the FFT over its samples
+        steps = nm["record_periods"] * 2.0 * np.pi / rows[:, PARAM.omega] / result["time_step"]
+        terms = np.fmax(steps, tips.shape[1])
+    bad = squares_out_of_range(peak, terms) | ~np.isfinite(result["tip_amplitude"])
+    for name in SQUARED:
+        values = result[name]
+        bad |= ~np.isfinite(values.reshape(values.shape[0], -1)).all(axis=1)
+    bad &= live
+    if not bad.any():
+        return
+    for name in (*SQUARED, "tip_amplitude"):
+        values = result[name]
+        if name == "tip_amplitude":
+            values[bad & ~np.isfinite(values)] = np.nan
+        else:
+            values[bad] = np.nan
+    codes[bad] = status.OUT_OF_RANGE
 
 
 def chaos(spec: SweepSpec, rows: np.ndarray, out: ChunkOutputs) -> dict:

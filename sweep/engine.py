@@ -187,7 +187,7 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
             for _ in range(4 * total_threads(client) + 4):
                 submit_next()
             try:
-                for fut in running:
+                for fut in _completed(running, client, timeout, state):
                     i = futures.pop(fut)
                     lo, hi = chunks.chunk_range(i)
                     try:
@@ -216,6 +216,74 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
     finally:
         stop[0] = 1
         STOP_FLAGS.pop(token, None)
+
+
+# how often the scheduler is asked whether it still has workers while no result comes
+WORKERS_POLL = 1.0
+
+
+def _completed(running, client, timeout: float, state: _KeptChunks):
+    """The futures of ``running`` (an ``as_completed``) as they finish, like iterating it,
+    but raising :class:`SweepError` once the scheduler has had no worker for ``timeout``
+    seconds: dask keeps a task whose workers are all gone waiting for ever for one to join
+    (every worker killed mid-sweep: no message and no progress, issue 19)."""
+    gone_since = None
+    asked = -math.inf
+    while running.count():
+        if running.has_ready():
+            yield next(running)
+            gone_since = None
+            continue
+        now = time.monotonic()
+        if now - asked >= WORKERS_POLL:
+            asked = now
+            try:
+                workers = len(client.nthreads())
+            except Exception:  # noqa: BLE001 (a scheduler that does not answer has none)
+                workers = 0
+            if workers:
+                gone_since = None
+            elif gone_since is None:
+                gone_since = now
+            elif now - gone_since >= timeout:
+                address = getattr(client.scheduler, "address", "the scheduler")
+                raise SweepError(
+                    f"the dask workers are gone: the scheduler at {address} has had none for "
+                    f"{timeout:g} s (the scheduler timeout) with chunks still to compute. "
+                    f"{state.kept_message()}; start workers (`dask worker {address}`) and "
+                    "rerun the same command to resume, or pass a longer timeout (--timeout) "
+                    "to wait for them"
+                )
+        # as_completed itself waits on this condition, 0.1 s at a time
+        condition = getattr(running, "thread_condition", None)
+        if condition is None:
+            time.sleep(0.05)
+        else:
+            with condition:
+                condition.wait(timeout=0.1)
+
+
+def _check_code(identity, client, fut, i: int, state: _KeptChunks) -> None:
+    """Refuse the result of a task whose worker runs other code (``sweep.code``): it is not
+    written, and the sweep stops (with its chunks kept) rather than mixing two codes' numbers
+    in one file. A result without an identity is from a version before tasks reported one."""
+    theirs = identity.get("code_hash") if isinstance(identity, dict) else None
+    if theirs == code_hash():
+        return
+    try:  # the worker that holds the result: the one that computed it
+        worker = ", ".join(client.who_has([fut]).get(fut.key, ())) or "unknown"
+    except Exception:  # noqa: BLE001 (only to name it)
+        worker = "unknown"
+    folder = identity.get("folder") if isinstance(identity, dict) else None
+    where = f", its sweep package in {folder!r}" if folder else ""
+    raise SweepError(
+        f"the dask worker {worker} runs other code than this client (code "
+        f"{theirs or 'unknown: a version before tasks reported it'}{where}; this client's "
+        f"code {code_hash()}, from {str(FOLDER)!r}): its result for chunk {i} is not written, "
+        f"so that no file mixes two codes' numbers. {state.kept_message()}; install the same "
+        "version of the package (and of NumPy, SciPy, Numba) on every worker, then rerun the "
+        "same sweep to resume"
+    )
 
 
 def run(

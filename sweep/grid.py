@@ -35,6 +35,7 @@ from sweep.limits import (
     check_sweep,
     sweep_estimate,
 )
+from sweep.stability import check_offset, check_sweep_step
 
 AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
 # bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
@@ -449,6 +450,7 @@ def make_spec(
     samples = {a: p.sample() for a, p in plans.items()}
     estimate = sweep_estimate(lengths, samples, checked)
     check_sweep(estimate, bounds)
+    _check_resolution(plans, fixed_values, checked, estimate)
     axes = {}
     for name, plan in plans.items():
         axes[name] = plan.build()
@@ -518,6 +520,28 @@ def _check_initial_tips(plans: dict, fixed: dict) -> None:
         params.check_initial_tip(x_hi, g1_lo, g2_lo, u_lo)
     if u_hi > x_lo + g2_lo:
         params.check_initial_tip(x_lo, g1_lo, g2_lo, u_hi)
+
+
+def _check_resolution(plans: dict, fixed: dict, numerics: dict, estimate: SweepEstimate) -> None:
+    """The grid's steps against the beam and the drive, and its slider offsets against
+    float64 (``sweep.stability``), at the extremes of the axes: points beyond them would run
+    with status ok and wrong numbers. Checked whatever the limits (NO_LIMITS too): these are
+    bounds of the method, not costs."""
+
+    def extremes(name: str) -> tuple[float, float]:
+        if name in fixed:
+            return fixed[name], fixed[name]
+        sample = plans[name].sample()
+        return float(sample.min()), float(sample.max())
+
+    check_sweep_step(estimate, extremes("a2")[1], extremes("omega")[1], numerics)
+    (x_lo, x_hi), (g1_lo, _), (g2_lo, _), (u_lo, u_hi), (e_lo, _) = (
+        extremes(n) for n in ("x0", "g1", "g2", "u0", "E")
+    )
+    # the largest offset with the smallest clearances that the grid's axes allow
+    x0 = x_hi if abs(x_hi) >= abs(x_lo) else x_lo
+    u0 = u_hi if abs(u_hi) >= abs(u_lo) else u_lo
+    check_offset(x0, u0, g1_lo, g2_lo, e_lo, estimate.longest_steps, "this sweep's ")
 
 
 def spec_from_json(text: str) -> SweepSpec:

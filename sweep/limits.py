@@ -10,7 +10,10 @@ Limits are not part of a sweep's spec: raising one does not change the store's h
 
 The step counts are those of ``kernels.window.point_time_step`` (whole steps and samples per
 drive period), in floating point so that nothing overflows; they are exact for grids whose
-axes have at most ``SAMPLE`` values and a sample-based average beyond.
+axes have at most ``SAMPLE`` values and a sample-based average beyond. A step's work grows
+with the beam's nodes and the lanes (tangent vectors) it carries, so the work is limited as
+node-steps, M × steps × lanes, beside the steps themselves. The numerical bounds on the step
+and the slider's offset are not limits (``sweep.stability``).
 """
 
 from __future__ import annotations
@@ -29,6 +32,11 @@ LIMITS_DEFAULTS: dict[str, float] = {
     "max_points": 1e7,  # grid points of one sweep
     "max_point_steps": 1e12,  # time steps summed over the grid (≈ 7 h on one core)
     "max_steps_per_point": 1e9,  # time steps of the longest point, or of one simulate run
+    # the work: beam nodes M × time steps × lanes (a point's own and one per tangent vector),
+    # which the step counts above miss (simulate --M 1000000 ran 50 minutes unrefused): the
+    # defaults are the step limits' at M = 25 and one lane
+    "max_node_steps": 2.5e13,  # summed over the grid (≈ 7 h on one core)
+    "max_node_steps_per_point": 2.5e10,  # of the longest point, or of one simulate run
     "max_memory": 8 * 2.0**30,  # bytes this process holds for the maps and kernels
     "max_file_size": 32 * 2.0**30,  # bytes of the netCDF file, uncompressed
 }
@@ -104,6 +112,20 @@ class SweepEstimate:
     # the longest point's Δt_p where max_contact_resolution (not dt) set it; 0 otherwise
     contact_capped_dt: float = 0.0
     max_contact_resolution: float = 0.0
+    # over the sampled points (sweep.stability): the largest Δt_p, and the fewest steps a
+    # drive period with the ω where they are
+    largest_step: float = 0.0
+    fewest_steps_per_period: float = math.inf
+    fewest_steps_omega: float = 0.0
+
+    @property
+    def node_steps(self) -> float:
+        """The work summed over the grid: nodes × steps × lanes."""
+        return self.lanes * self.M * self.point_steps
+
+    @property
+    def longest_node_steps(self) -> float:
+        return self.lanes * self.M * self.longest_steps
 
     @property
     def seconds(self) -> float:
@@ -118,6 +140,8 @@ class SweepEstimate:
             f"{format_number(POINT_STEPS_PER_SECOND)} point-steps/s (every transient at "
             f"max_transient_periods"
             + (f", {self.lanes} lanes a point with the tangent vectors" if self.lanes > 1 else "")
+            + f"), {format_number(self.node_steps)} node-steps (M = {self.M} nodes × steps"
+            + (f" × {self.lanes} lanes" if self.lanes > 1 else "")
             + f"), longest point {format_number(self.longest_steps)} steps"
             + (
                 f" (its Δt_p = {format_number(self.contact_capped_dt)} is set by "
@@ -153,6 +177,9 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
     if per_period[longest] > float(uncapped):
         capped_dt = float(2.0 * math.pi / om_l / per_period[longest])
     point_steps = float(steps.mean()) * n_points * runs
+    fewest = np.unravel_index(np.argmin(per_period), per_period.shape)
+    with np.errstate(over="ignore", divide="ignore"):  # ω 1e-300: inf, refused as steps
+        largest_step = float((2.0 * math.pi / om / per_period).max())
     n_extra = n_points // lengths["omega"]  # resonance curves along ω
     file_bytes = n_points * map_bytes_per_point(numerics) + n_extra * 16 * 8  # + resonances
     # the tip amplitudes kept for the resonance maps, and the axes
@@ -167,6 +194,9 @@ def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimat
         lanes=1 + numerics["lyapunov_count"],
         contact_capped_dt=capped_dt,
         max_contact_resolution=float(numerics["max_contact_resolution"]),
+        largest_step=largest_step,
+        fewest_steps_per_period=float(per_period[fewest]),
+        fewest_steps_omega=float(om[fewest[0], 0, 0]),
     )
 
 
@@ -211,6 +241,8 @@ def check_sweep(estimate: SweepEstimate, limits: dict) -> None:
         ("max_memory", estimate.maps_bytes),
         ("max_point_steps", estimate.point_steps),
         ("max_steps_per_point", estimate.longest_steps),
+        ("max_node_steps", estimate.node_steps),
+        ("max_node_steps_per_point", estimate.longest_node_steps),
     ]
     exceeded = [(n, v, limits[n]) for n, v in checks if v > limits[n]]
     refuse(f"this sweep ({estimate.describe()})", exceeded, limits)
@@ -223,25 +255,33 @@ def run_memory(n_samples: float, columns: int, M: int) -> float:
 
 
 def check_run(
-    n_steps: float, n_samples: float, columns: int, M: int, limits: dict, what: str
+    n_steps: float, n_samples: float, columns: int, M: int, limits: dict, what: str, lanes: int = 1
 ) -> None:
-    """Refuse one run of ``n_steps`` of an M-node beam recording ``n_samples`` rows of
-    ``columns`` floats."""
+    """Refuse one run of ``n_steps`` of an M-node beam (``lanes``: its own and one per
+    tangent vector) recording ``n_samples`` rows of ``columns`` floats."""
     if n_steps > HARD_MAX_STEPS:
         raise LimitError(
             f"refused: {what} needs {format_number(n_steps)} time steps, more than the kernel "
             f"can count exactly (2^53 = {format_number(HARD_MAX_STEPS)}); shorten T or raise dt"
         )
     memory = run_memory(n_samples, columns, M)
-    seconds = n_steps * (M / 25.0) / STEPS_PER_SECOND
+    node_steps = float(n_steps) * M * lanes
+    seconds = node_steps / 25.0 / STEPS_PER_SECOND
     exceeded = [
         (n, v, limits[n])
-        for n, v in (("max_steps_per_point", n_steps), ("max_memory", memory))
+        for n, v in (
+            ("max_steps_per_point", n_steps),
+            ("max_memory", memory),
+            ("max_node_steps_per_point", node_steps),
+        )
         if v > limits[n]
     ]
+    lanes_text = f" × {lanes} lanes" if lanes > 1 else ""
     refuse(
         f"{what} ({format_number(n_steps)} steps ≈ {format_seconds(seconds)} at "
-        f"{format_number(STEPS_PER_SECOND)} steps/s, {format_bytes(memory)} of memory)",
+        f"{format_number(STEPS_PER_SECOND)} steps/s of M = 25 nodes, "
+        f"{format_number(node_steps)} node-steps (M = {M} nodes × steps{lanes_text}), "
+        f"{format_bytes(memory)} of memory)",
         exceeded,
         limits,
     )

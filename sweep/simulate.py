@@ -28,8 +28,10 @@ from kernels.tangent import new_tangents
 from sweep import params
 from sweep.io import call_text, history_line, provenance
 from sweep.limits import check_limits, check_run, run_memory
+from sweep.stability import check_offset, check_run_step
 from sweep.state import final_state, node_coordinate, read_start
 from sweep.variables import (
+    ENERGY_VARIABLES,
     LYAPUNOV_VARIABLES,
     RUN_SUMMARIES,
     impact_variables,
@@ -76,6 +78,28 @@ def held_interrupts():
         signal.signal(signal.SIGINT, previous)
         if caught:
             previous(signal.SIGINT, caught[0])
+
+
+def energies_in_range(ds: xr.Dataset, code: int, where: str) -> int:
+    """The energy terms are squares (½v², the elastic form, ½κδ², ½mẋ²) and their work
+    integrals: with a finite state they can still overflow (E 1e155 without contact gave
+    kinetic_energy inf with status ok). Such values become NaN and the status OUT_OF_RANGE,
+    with a warning that names them; returns the status."""
+    bad = [name for name in ENERGY_VARIABLES if not np.isfinite(ds[name].values).all()]
+    if not bad or code in status.FATAL:
+        return code
+    for name in bad:
+        ds[name].values[~np.isfinite(ds[name].values)] = np.nan
+    warnings.warn(
+        f"{where}: {', '.join(bad)} overflowed float64 and are NaN, status "
+        f"{status.OUT_OF_RANGE} ({status.MEANINGS[status.OUT_OF_RANGE]}): the state stayed "
+        "finite but these squares of it (beyond ~1e154) did not; the signals are kept. Lower E "
+        "(or the initial state) so that the motion's squares fit in float64, or run without "
+        "energy",
+        RuntimeWarning,
+        stacklevel=3,
+    )
+    return status.OUT_OF_RANGE
 
 
 # Steps per kernel call (about 40 ms): Python sees Ctrl-C only between calls, since the
@@ -234,8 +258,9 @@ def simulate(
     renormalised once a drive period (the nearest whole number of steps), and adds the k
     largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (1/time), and their
     running estimate ``lyapunov_running(lyapunov_time, exponent)``. Raises ``ValueError``
-    for bad input, ``LimitError`` (a
-    ValueError) for a run beyond ``limits`` (``max_steps_per_point``, ``max_memory`` of
+    for bad input (a step the beam or the drive cannot follow, a slider offset float64
+    cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
+    ``limits`` (``max_steps_per_point``, ``max_node_steps_per_point``, ``max_memory`` of
     ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
     the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), NOTES
     §5), and KeyboardInterrupt promptly on Ctrl-C (the kernel runs in slices of
@@ -255,16 +280,26 @@ def simulate(
     scheme_code = params.check_choice("scheme", scheme, params.SCHEMES)
     forcing_code = params.check_choice("forcing", forcing, params.FORCINGS)
     bounds = check_limits(limits)
-    # the cost first, in floating point: T/dt can exceed any integer the kernel counts in
+    n_tangents = params.check_lyapunov_count(lyapunov_count, M, scheme)
+    # the cost first, in floating point: T/dt can exceed any integer the kernel counts in;
+    # the work is nodes × steps (× lanes), so M = 1e6 is refused, not run for an hour
     columns = len(COLUMN) + (M + 1 if snapshots else 0)
     samples_estimate = max(T / output_dt, 1.0) + 1
-    check_run(T / dt, samples_estimate, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})")
+    check_run(
+        T / dt, samples_estimate, columns, M, bounds, f"simulate(T={T!r}, dt={dt!r})",
+        lanes=1 + n_tangents,
+    )  # fmt: skip
     # dt where T and output_dt are multiples of it; else the largest step <= dt that gives
     # whole steps between samples up to T (as a sweep point's time step)
     step, n_steps, record_every, interval = params.run_grid(T, dt, output_dt)
+    # a step the beam or the drive cannot follow, or an offset float64 cannot resolve,
+    # would run to the end with status ok and wrong numbers (sweep.stability)
+    check_run_step(model["omega"], model["a2"], dt, step)
+    check_offset(
+        model["x0"], model["u0"], model["g1"], model["g2"], model["E"], n_steps, "simulate: "
+    )
     requested_dt, dt = dt, step  # from here on dt is the step the run takes
     n_rec = n_steps // record_every
-    n_tangents = params.check_lyapunov_count(lyapunov_count, M, scheme)
     # once a drive period; a period longer than the run is never reached (and past 2**63
     # steps, at ω 1e-14 or T 1e-300, it would not fit the kernel's int64)
     renorm_every = max(1, min(round(2 * np.pi / model["omega"] / dt), n_steps + 1))
@@ -347,6 +382,8 @@ def simulate(
     # one Dataset built at once: each assign would align every variable again (ms a call)
     coords = {**ds.coords, "node": node_coordinate(M)}
     ds = xr.Dataset({**ds.data_vars, **extra}, coords=coords)
+    if energy:
+        code = energies_in_range(ds, code, f"simulate(omega={omega!r}, E={E!r})")
     ds.attrs.update(provenance())
     arguments = {**model, "M": M, "T": T, "dt": requested_dt, "alpha": alpha, "scheme": scheme,
                  "forcing": forcing, "output_dt": output_dt, "snapshots": snapshots,
