@@ -11,7 +11,8 @@ factors, state, statistics, chunk configuration and outputs);
 ``block``, ``layout``, ``lanes``: the same step for eight points at once, in one flat buffer
 and in vector registers; ``batch``: the lane pool that runs a chunk through ``block``;
 ``cancel``: the stop flag the chunk kernels read between blocks of steps; ``status``: status
-codes, with what each means and what to change.
+codes, with what each means and what to change; ``version``: the kernels' hash, which names
+the folder of Numba's on-disk cache.
 """
 
 import numba as _numba
@@ -19,3 +20,11 @@ import numba as _numba
 # The batched kernel (kernels/block.py) relies on LLVM's SLP vectoriser, which Numba leaves
 # off by default. It changes no result: without fastmath LLVM keeps every IEEE operation.
 _numba.config.SLP_VECTORIZE = 1
+
+# Numba's cache checks only a function's own file, so a kernel inlining one from an edited
+# file would load stale: each version of the kernels (a hash of all their files) compiles
+# into a folder of its own. Numba reads the folder when a cache=True function is decorated,
+# so this runs before any kernel module is imported (kernels/version.py).
+from kernels import version as _version  # noqa: E402
+
+_version.use_keyed_cache()

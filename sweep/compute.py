@@ -20,7 +20,7 @@ from kernels.containers import (
 )
 from kernels.layout import LANES
 from kernels.reduce import run_chunk
-from sweep import params, verdict
+from sweep import code, params, verdict
 from sweep.floquet import true_period_orbit
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
@@ -256,16 +256,23 @@ def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
     return time.perf_counter() - start, hits > 0
 
 
+# the key of a task's result that says which code computed it (``sweep.code.identity``)
+CODE_KEY = "__code__"
+
+
 def compute_chunk(spec_json: str, start: int, stop: int, run_token: str = "") -> dict:
     """Task body: rebuild the spec from its JSON, compute points start … stop−1.
 
     ``run_token`` names the sweep's stop flag in :data:`STOP_FLAGS` (if this task runs in
-    the sweep's own process).
+    the sweep's own process). The result holds, under :data:`CODE_KEY`, the code hash of the
+    process that ran it: the client refuses results of other code (``sweep.engine``).
     """
     import numba
 
     numba.set_num_threads(1)  # one core per task: dask already runs tasks in parallel
     spec = spec_from_json(spec_json)
-    return compute_points(
+    result = compute_points(
         spec, spec.points(start, stop), spec.lines(start, stop), None, STOP_FLAGS.get(run_token)
     )
+    result[CODE_KEY] = code.identity()
+    return result

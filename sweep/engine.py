@@ -20,7 +20,8 @@ import xarray as xr
 
 from kernels import cancel
 from sweep import limits as limits_mod
-from sweep.compute import compute_chunk
+from sweep.code import FOLDER, code_hash
+from sweep.compute import CODE_KEY, compute_chunk
 from sweep.errors import SweepError
 from sweep.grid import SweepSpec, make_spec
 from sweep.io import (
@@ -196,6 +197,8 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
                         failed[i] = f"{type(err).__name__}: {err}"
                         log.warning("chunk %d (points %d-%d) failed: %s", i, lo, hi - 1, failed[i])
                         result = failed_chunk(spec, lo, hi)
+                    else:
+                        _check_code(result.pop(CODE_KEY, None), client, fut, i, state)
                     # a Ctrl-C during the writes is held until they are done: landing inside
                     # netCDF4's C calls it was swallowed and the sweep ran on (issue 19)
                     with held_interrupts():
@@ -322,9 +325,11 @@ def run(
     sweep goes on; rerunning retries it. A finished store of the same spec is returned as it
     is; one of another spec is only replaced with ``overwrite=True``. Two sweeps cannot
     write one store at once. Raises ValueError for bad input or a store that would mix
-    results, ``sweep.SweepError`` when the store cannot be written or the scheduler does not
-    answer, and KeyboardInterrupt (within a second or two) on Ctrl-C; the finished chunks
-    are kept in every case.
+    results, ``sweep.SweepError`` when the store cannot be written, the scheduler does not
+    answer or has had no worker for ``timeout`` seconds mid-sweep (all gone), or a worker
+    or the store's unfinished chunks run other code (``sweep.code``),
+    and KeyboardInterrupt (within a second or two) on Ctrl-C; the finished chunks are kept
+    in every case.
     """
     bounds = check_limits(limits)
     spec = make_spec(grid, fixed, numerics, bounds, continuation)
@@ -489,6 +494,7 @@ def _file_attributes(spec: SweepSpec, history: str) -> dict:
         "history": history,
         "spec": spec.to_json(),
         "spec_hash": spec.hash,
+        "code_hash": code_hash(),  # the code every chunk was computed by (sweep.code)
         "grid_axes": " ".join(spec.dims),
     }
     if spec.continuation:

@@ -2,20 +2,26 @@
 
 ``<store>.parts/`` holds, for one spec:
 
-- ``manifest.json``: the spec, its hash, the chunking and the history, with a SHA-256 of
-  all of that (``checksum``), written once through an atomic rename;
-- ``chunk-NNNNNN.npz``: chunk N's results, with the spec hash and the chunk's (index,
-  first point, end point) inside (``__spec_hash__``, ``__range__``), written to a temporary
-  name and renamed, so a chunk file is either whole or absent;
+- ``manifest.json``: the spec, its hash, the hash of the code that computes it
+  (``sweep.code``), the chunking and the history, with a SHA-256 of all of that
+  (``checksum``), written once through an atomic rename;
+- ``chunk-NNNNNN.npz``: chunk N's results, with the spec hash, the code hash and the
+  chunk's (index, first point, end point) inside (``__spec_hash__``, ``__code_hash__``,
+  ``__range__``), written to a temporary name and renamed, so a chunk file is either whole
+  or absent;
 - ``checksums.sha256``: one line per chunk file, its SHA-256 (``sha256sum -c`` reads it),
   appended before the file is renamed into place.
 
 A resume reuses a chunk file only if its checksum is the one recorded, its header names
-this spec and this chunk, and its arrays have the expected names, shapes and types; any
-other chunk file is recomputed with a warning that names it. A manifest that is missing is
-a fresh start (with a warning naming the files that will not be reused); one that is
-damaged, edited or of another spec is refused with what to remove (``overwrite`` discards
-it instead). Files whose names a sweep does not write are never read and never removed.
+this spec, this code and this chunk, and its arrays have the expected names, shapes and
+types; any other chunk file is recomputed with a warning that names it. A manifest of this
+spec but of other code (an edited kernel, another NumPy) is refused (SweepError) rather than
+its chunks recomputed: a comment edited or a library upgraded changes the hash too, and a
+long sweep's chunks are not thrown away unless asked (``overwrite``), while going back to
+the code that wrote them resumes. A manifest that is missing is a fresh start (with a
+warning naming the files that will not be reused); one that is damaged, edited or of another
+spec is refused with what to remove (``overwrite`` discards it instead). Files whose names
+a sweep does not write are never read and never removed.
 
 Two sweeps cannot write one store at once: ``io.store_lock`` holds ``<store>.lock``.
 """
@@ -33,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sweep.code import code_hash, differs
+from sweep.errors import SweepError
 from sweep.grid import SweepSpec
 from sweep.io import atomic_path, lock_of
 from sweep.variables import extra_size, map_variables
@@ -41,7 +49,7 @@ log = logging.getLogger("sweep")
 
 MANIFEST = "manifest.json"
 JOURNAL = "checksums.sha256"
-MANIFEST_FORMAT = 2
+MANIFEST_FORMAT = 3  # 3 records the code hash; 2 (before it) is read, to be refused as other code
 _MANIFEST_KEYS = {"format", "spec", "spec_hash", "chunk_size", "n_points", "n_chunks", "history"}
 _CHUNK_NAME = re.compile(r"chunk-(\d{6,})\.npz")
 _JOURNAL_LINE = re.compile(r"([0-9a-f]{64})  (\S+)")
@@ -68,8 +76,6 @@ def _manifest_checksum(body: dict) -> str:
 def read_manifest(parts: Path) -> dict | None:
     """The manifest of ``parts`` (None if it has none); ValueError if it cannot be trusted."""
     path = parts / MANIFEST
-    if not path.exists():
-        return None
 
     def damaged(reason: str) -> ValueError:
         return ValueError(
@@ -77,6 +83,11 @@ def read_manifest(parts: Path) -> dict | None:
             f"trusted: remove the folder {str(parts)!r} to start this sweep again (or pass "
             "overwrite=True, --overwrite)"
         )
+
+    if not path.exists():
+        if path.is_symlink():  # a damaged manifest, not a missing one ("has no manifest")
+            raise damaged(f"a link to {os.readlink(path)!r}, which does not exist")
+        return None
 
     try:
         manifest = json.loads(path.read_text())
@@ -90,8 +101,12 @@ def read_manifest(parts: Path) -> dict | None:
     body = {k: v for k, v in manifest.items() if k != "checksum"}
     if manifest["checksum"] != _manifest_checksum(body):
         raise damaged("its checksum does not match its contents")
-    if manifest["format"] != MANIFEST_FORMAT:
+    if manifest["format"] not in (2, MANIFEST_FORMAT):
         raise damaged(f"format {manifest['format']!r}, this version reads {MANIFEST_FORMAT}")
+    if manifest["format"] == 2:
+        manifest["code_hash"] = None  # its chunks' code is unknown (ChunkStore.open)
+    elif not isinstance(manifest.get("code_hash"), str):
+        raise damaged(f"code_hash {manifest.get('code_hash')!r}")
     size, n_points, n_chunks = manifest["chunk_size"], manifest["n_points"], manifest["n_chunks"]
     if not all(type(v) is int and v >= 1 for v in (size, n_points, n_chunks)) or (
         n_chunks != -(-n_points // size)
@@ -109,6 +124,7 @@ class ChunkStore:
         self.spec = spec
         self.chunk_size = chunk_size
         self.history = history
+        self.code_hash = code_hash()  # of this process: what its chunks are computed by
 
     @property
     def n_chunks(self) -> int:
@@ -131,20 +147,33 @@ class ChunkStore:
     ) -> ChunkStore:
         """Reopen the parts folder of this spec (resume) or start a fresh one.
 
-        Refuses (ValueError) a folder of another spec or with a damaged manifest unless
-        ``overwrite``, which discards it.
+        Refuses (ValueError) a folder of another spec or with a damaged manifest, and
+        (SweepError) one of this spec computed by other code, unless ``overwrite``, which
+        discards it.
         """
         parts = parts_of(store)
         _refuse_non_folder(parts)
+        damaged = False  # then its chunks are discarded as such, not as "no manifest"
         try:
             manifest = read_manifest(parts)
         except ValueError:
             if not overwrite:
                 raise
             log.warning("overwrite: discarding %s (its manifest is damaged)", parts)
-            manifest = None
-        if manifest is not None:
-            if manifest["spec_hash"] == spec.hash and manifest["spec"] == spec.canonical():
+            manifest, damaged = None, True
+        same_spec = manifest is not None and (
+            manifest["spec_hash"] == spec.hash and manifest["spec"] == spec.canonical()
+        )
+        if same_spec and manifest["code_hash"] != code_hash():
+            if not overwrite:
+                raise SweepError(_other_code_message(store, parts, manifest["code_hash"]))
+            log.warning(
+                "overwrite: discarding the unfinished sweep in %s, computed by other code (%s)",
+                parts,
+                differs(manifest["code_hash"]),
+            )
+        elif manifest is not None:
+            if same_spec:
                 self = cls(store, spec, int(manifest["chunk_size"]), manifest["history"])
                 if self.chunk_size != chunk_size:
                     log.info(
@@ -156,24 +185,21 @@ class ChunkStore:
                 self._remove_leftovers()
                 return self
             if not overwrite:
-                raise ValueError(
-                    f"store {str(store)!r} holds an unfinished sweep of a different spec "
-                    f"(hash {manifest['spec_hash']}, this spec {spec.hash}); refusing to mix "
-                    f"results: remove {str(parts)!r}, choose another store or pass "
-                    "overwrite=True (--overwrite)"
-                )
+                raise ValueError(_different_spec_message(store, parts, manifest, spec))
             log.warning(
                 "overwrite: discarding the unfinished sweep %s in %s", manifest["spec_hash"], parts
             )
         self = cls(store, spec, chunk_size, history)
-        self._start_fresh(had_manifest=manifest is not None)
+        self._start_fresh(had_manifest=manifest is not None, damaged=damaged)
         return self
 
-    def _start_fresh(self, had_manifest: bool) -> None:
+    def _start_fresh(self, had_manifest: bool, damaged: bool = False) -> None:
         """A new manifest and an empty journal; chunk files already there are removed."""
         old = sorted(p.name for p in self.parts.glob("chunk-*.npz") if _is_ours(p))
         if old:
             why = "discarded by overwrite" if had_manifest else "the folder has no manifest"
+            if damaged:
+                why = "its manifest is damaged or unreadable, discarded by overwrite"
             log.warning(
                 "%s: %d chunk file(s) that cannot be verified (%s) will be recomputed: %s",
                 self.parts,
@@ -189,6 +215,7 @@ class ChunkStore:
             "format": MANIFEST_FORMAT,
             "spec": self.spec.canonical(),
             "spec_hash": self.spec.hash,
+            "code_hash": self.code_hash,
             "chunk_size": self.chunk_size,
             "n_points": self.spec.n_points,
             "n_chunks": self.n_chunks,
@@ -296,6 +323,10 @@ class ChunkStore:
         header_hash = arrays.pop("__spec_hash__", None)
         if header_hash is None or str(header_hash) != self.spec.hash:
             raise ValueError(f"made by another spec ({header_hash}, this spec {self.spec.hash})")
+        header_code = arrays.pop("__code_hash__", None)
+        if header_code is None or str(header_code) != self.code_hash:
+            theirs = None if header_code is None else str(header_code)
+            raise ValueError(f"computed by other code ({differs(theirs)})")
         span = arrays.pop("__range__", None)
         if span is None or span.tolist() != [i, lo, hi]:
             got = None if span is None else span.tolist()
@@ -313,7 +344,11 @@ class ChunkStore:
         place, so every chunk file in the folder has its line (module docstring)."""
         lo, hi = self.chunk_range(i)
         buffer = io.BytesIO()
-        header = {"__spec_hash__": np.array(self.spec.hash), "__range__": np.array([i, lo, hi])}
+        header = {
+            "__spec_hash__": np.array(self.spec.hash),
+            "__code_hash__": np.array(self.code_hash),
+            "__range__": np.array([i, lo, hi]),
+        }
         np.savez(buffer, **header, **result)
         data = buffer.getvalue()
         path = self.chunk_path(i)
@@ -336,6 +371,60 @@ class ChunkStore:
         except OSError:
             return False
         return not self.parts.exists()
+
+
+def _other_code_message(store: Path, parts: Path, theirs: str | None) -> str:
+    kept = sum(1 for _ in parts.glob("chunk-*.npz"))
+    return (
+        f"store {str(store)!r} has an unfinished sweep of this spec ({kept} chunk file(s) in "
+        f"{str(parts)!r}) computed by other code ({differs(theirs)}: the kernels, the sweep's "
+        "computing modules or the NumPy, SciPy or Numba versions differ); refusing to mix "
+        "their results with this code's: rerun with --overwrite (overwrite=True) to "
+        "recompute them all, or resume with the code that wrote them"
+    )
+
+
+def _different_spec_message(store: Path, parts: Path, manifest: dict, spec: SweepSpec) -> str:
+    """Why the manifest's sweep is not this one: its hash, and what differs. Equal hashes
+    with different specs (a manifest edited, its checksum forged) were shown as
+    "different spec (hash X, this spec X)" (issue 19)."""
+    differences = _differences(manifest["spec"], spec.canonical())
+    if manifest["spec_hash"] == spec.hash:
+        return (
+            f"{str(parts / MANIFEST)!r} records this spec's hash {spec.hash} but another spec "
+            f"({differences}): it was edited; the chunks beside it cannot be trusted: remove "
+            f"the folder {str(parts)!r} to start this sweep again (or pass overwrite=True, "
+            "--overwrite)"
+        )
+    return (
+        f"store {str(store)!r} holds an unfinished sweep of a different spec (hash "
+        f"{manifest['spec_hash']}, this spec {spec.hash}; {differences}); refusing to mix "
+        f"results: remove {str(parts)!r}, choose another store or pass overwrite=True "
+        "(--overwrite)"
+    )
+
+
+def _differences(theirs, ours) -> str:
+    """The entries of two canonical specs that differ: "fixed.E 0.5 there, 0.2 here"."""
+    found: list[str] = []
+
+    def walk(a, b, key: str) -> None:
+        if isinstance(a, dict) and isinstance(b, dict):
+            for name in sorted(set(a) | set(b), key=str):
+                walk(a.get(name, "(none)"), b.get(name, "(none)"), f"{key}.{name}".lstrip("."))
+        elif a != b:
+            found.append(f"{key or 'spec'} {_brief(a)} there, {_brief(b)} here")
+
+    walk(theirs, ours, "")
+    if not found:
+        return "the same entries, in another form"
+    shown = "; ".join(found[:4])
+    return shown + (f"; and {len(found) - 4} more" if len(found) > 4 else "")
+
+
+def _brief(value) -> str:
+    text = value if value == "(none)" else json.dumps(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _is_ours(path: Path) -> bool:
