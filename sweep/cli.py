@@ -130,16 +130,52 @@ def check_run_output(path, option: str, overwrite: bool) -> None:
         )
     if overwrite:
         return
-    if path.is_file() and finished_store(path)[0] is not None:
+    if path.is_file() and _is_sweep_store(path):
         raise ValueError(
             f"{option} {str(path)!r} is a sweep's store (spec hash {finished_store(path)[0]}); "
             "a run would replace it: choose another file, or pass --overwrite"
         )
-    if parts_of(path).exists():
+    if _exists(parts_of(path)):
         raise ValueError(
             f"{option} {str(path)!r} has a sweep's parts folder beside it "
             f"({str(parts_of(path))!r}: an unfinished sweep); choose another file, or pass "
             "--overwrite"
+        )
+
+
+def _is_sweep_store(path) -> bool:
+    """A sweep's store has its spec; a point's run (simulate --from) has only the spec hash
+    of its sweep, and was refused as a store when written again (issue 19)."""
+    import netCDF4
+
+    try:
+        with netCDF4.Dataset(path) as nc:
+            return {"spec", "spec_hash"} <= set(nc.ncattrs())
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def _exists(path) -> bool:
+    """Path.exists, False for a name too long to exist (OSError ENAMETOOLONG from a stat)."""
+    try:
+        return path.exists()
+    except OSError:
+        return False
+
+
+def check_figure_path(path) -> None:
+    """Refuse a --plot path whose suffix matplotlib cannot write, before the run: it was
+    refused after the run and its file were done, or, without a suffix, written as PNG
+    under another name than the one printed."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    formats = FigureCanvasBase.get_supported_filetypes()
+    suffix = path.suffix[1:].lower()
+    if suffix not in formats:
+        got = f"the suffix {path.suffix!r}" if suffix else "no suffix"
+        raise ValueError(
+            f"--plot {str(path)!r} has {got}: it must name an image format, one of "
+            f"{', '.join('.' + f for f in sorted(formats))}"
         )
 
 
@@ -150,6 +186,8 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
 
     out = check_writable(args.out, "--out")
     plot = check_writable(args.plot, "--plot") if args.plot else None
+    if plot is not None:
+        check_figure_path(plot)
     for path, option in ((out, "--out"), (plot, "--plot")):
         check_run_output(path, option, args.overwrite)
     names = (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
@@ -179,6 +217,7 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     ds.attrs["history"] = history_line(argv)
     with writing(out):
         write_netcdf(ds, out)
+    args.written.append(out)
     print(
         f"wrote {out} ({ds.attrs['steps']} steps in {elapsed:.2f} s, "
         f"{int(ds['n_impacts'])} impacts)"
@@ -186,6 +225,7 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     if plot:
         with writing(plot):
             run_figure(ds, plot)
+        args.written.append(plot)
         print(f"wrote {plot}")
     return 0
 
@@ -255,6 +295,8 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
         continuation = tables["continuation"]
         default_chunk = 64
     limits = {**limits, **parse_limits(args.limit)}  # the command line over the file
+    if not args.no_figures:
+        check_figure_names(args.out)
     ds = run(
         grid,
         fixed,
@@ -270,12 +312,14 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
         continuation=continuation,
     )
     failed = int(ds.attrs.get("failed_chunks", 0))
+    args.written.append(args.out)  # complete: a Ctrl-C in the figures says it is kept
     print(f"wrote {args.out} ({int(ds['status'].size)} grid points)")
     if not args.no_figures:
         from sweep.maps_plot import default_figures
 
         with writing(args.out):
             for path in default_figures(ds, args.out):
+                args.written.append(path)
                 print(f"wrote {path}")
     ds.close()
     if failed:
@@ -286,6 +330,28 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
         )
         return EXIT_FAILED_CHUNKS
     return 0
+
+
+# the longest suffix of the figures the main job draws (maps_plot.default_figures)
+FIGURE_SUFFIX = "_resonance.png"
+
+
+def check_figure_names(store) -> None:
+    """Refuse before the sweep a store whose figures' names the file system cannot take:
+    the sweep would finish and its figures fail with "File name too long"."""
+    from pathlib import Path
+
+    from sweep.io import name_limits, shown_path
+
+    store = Path(store)
+    name_max = name_limits(store.parent if str(store.parent) else Path("."))[0]
+    size = len(store.stem.encode()) + len(FIGURE_SUFFIX)
+    if size > name_max:
+        raise ValueError(
+            f"--out {shown_path(str(store))}: its figures' names ({store.stem[:20]}…"
+            f"{FIGURE_SUFFIX}) would be {size} bytes, beyond this file system's limit of "
+            f"{name_max} (NAME_MAX); use a shorter name, or pass --no-figures"
+        )
 
 
 def parse_sel(items: list[str]) -> dict:
@@ -309,10 +375,10 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--kind",
         nargs="+",
-        default=list(PLOTS),
+        default=None,
         choices=sorted([*PLOTS, "impact"]),
-        help="which plots [all maps]; impact: the impact map of the point that --sel names "
-        "(rerun with sweep.point), or of a simulate run's file",
+        help="which plots [all the maps the file has]; impact: the impact map of the point "
+        "that --sel names (rerun with sweep.point), or of a simulate run's file",
     )
     p.add_argument(
         "--sel",
@@ -335,13 +401,18 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     )
 
 
+# what the impact map of a simulate run's file reads (maps_plot.impact_map)
+RUN_FILE_NEEDS = ("time", "impact_time", "impact_stop", "impact_phase", "impact_velocity")
+RUN_FILE_ATTRIBUTES = ("omega", "E", "m", "kappa", "d")
+
+
 def run_plot(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    import xarray as xr
-
-    from sweep.maps_plot import PLOTS, impact_map, select
+    from sweep.io import open_netcdf
+    from sweep.maps_plot import PLOTS, impact_map, select, unavailable
     from sweep.point import point as sweep_point
+    from sweep.point import sweep_spec
 
     store = Path(args.store)
     if not store.is_file():
@@ -353,31 +424,42 @@ def run_plot(args: argparse.Namespace) -> int:
         out_dir.mkdir(parents=True, exist_ok=True)
     sel = parse_sel(args.sel)
     fmt = "svg" if args.svg else "png"
-    try:
-        ds = xr.open_dataset(store)
-    except Exception as err:  # noqa: BLE001 (a truncated or foreign file raises many types)
-        raise ValueError(
-            f"store {str(store)!r} is not a readable netCDF file ({type(err).__name__}: {err})"
-        ) from None
+    ds = open_netcdf(store, f"store {str(store)!r} is not a readable netCDF file")
 
-    def draw_impacts(run: xr.Dataset) -> None:
+    def draw_impacts(run) -> None:
         path = out_dir / f"{store.stem}_impact.{fmt}"
         impact_map(run, path=path)
+        args.written.append(path)
         print(f"wrote {path}")
 
     with ds, writing(out_dir):
         if "tip_amplitude" not in ds and "impact_time" in ds:  # a simulate run's file
-            if args.kind != ["impact"] or sel:
+            if (args.kind or []) != ["impact"] or sel:
                 raise ValueError(
                     f"store {str(store)!r} is one run (sweep simulate): it has only --kind "
                     "impact, without --sel"
                 )
+            lacks = [n for n in RUN_FILE_NEEDS if n not in ds]
+            lacks += [f"attribute {n}" for n in RUN_FILE_ATTRIBUTES if n not in ds.attrs]
+            if lacks:
+                raise ValueError(
+                    f"store {str(store)!r} is not a complete run file of this package (sweep "
+                    f"simulate): it lacks {', '.join(lacks)}; rerun it"
+                )
             draw_impacts(ds)
             return 0
-        if "tip_amplitude" not in ds:
-            raise ValueError(f"store {str(store)!r} is not a sweep's maps (no tip_amplitude)")
+        sweep_spec(ds, store)  # another tool's file: refused, naming what it lacks
         select(ds, sel)  # refuse a bad selection before drawing anything
-        for kind in args.kind:
+        kinds = args.kind
+        if kinds is None:  # every map the file has; the others named, not an error
+            kinds = []
+            for kind in PLOTS:
+                why = unavailable(ds, kind)
+                if why:
+                    print(f"skipped the {kind} map: {why}")
+                else:
+                    kinds.append(kind)
+        for kind in kinds:
             if kind == "impact":  # one point, rerun: its events are not in the maps
                 at = {k: float(v) for k, v in sel.items() if k != "direction"}
                 draw_impacts(sweep_point(store, direction=sel.get("direction"), **at))
@@ -389,6 +471,7 @@ def run_plot(args: argparse.Namespace) -> int:
             if args.same_scale and kind in ("resonance", "spectral", "noise", "impacts"):
                 kwargs["same_scale"] = True
             PLOTS[kind](ds, sel=sel, path=path, **kwargs)
+            args.written.append(path)
             print(f"wrote {path}")
     return 0
 
@@ -441,6 +524,15 @@ def main(argv: list[str] | None = None) -> int:
         warnings.formatwarning = shown
 
 
+def _written_before(args: argparse.Namespace) -> str:
+    """What a Ctrl-C leaves: an interrupted plot said "nothing was written" after three of
+    its figures were (issue 19). A sweep has said what it keeps (its chunks) already."""
+    if args.written:
+        names = ", ".join(str(p) for p in args.written)
+        return f"; {len(args.written)} file(s) written before it are kept: {names}"
+    return "" if args.command == "run" else ": nothing was written"
+
+
 def _main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -448,6 +540,7 @@ def _main(argv: list[str]) -> int:
     add_simulate(sub)
     add_plot(sub)
     args = parser.parse_args(join_negative_values(argv))
+    args.written = []  # the files a command has written, for the message of a Ctrl-C
     from sweep.simulate import SimulationError
 
     try:
@@ -461,7 +554,6 @@ def _main(argv: list[str]) -> int:
         parser.exit(EXIT_REFUSED, f"error: {err}\n")
     except (SweepError, SimulationError) as err:
         parser.exit(EXIT_FAILED, f"error: {err}\n")
-    except KeyboardInterrupt:  # a sweep has said what it keeps; a run or a plot keeps nothing
-        done = "" if args.command == "run" else ": nothing was written"
-        parser.exit(EXIT_INTERRUPTED, f"interrupted{done}\n")
+    except KeyboardInterrupt:  # a sweep has said what it keeps; the files written are kept
+        parser.exit(EXIT_INTERRUPTED, f"interrupted{_written_before(args)}\n")
     return 1

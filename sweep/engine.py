@@ -85,18 +85,27 @@ class _KeptChunks:
 def _writing(what: Path, kept: _KeptChunks | None = None):
     """``io.writing`` for the store: a failure says what is kept and how to resume. HDF5's
     failed writes reach here as RuntimeError from netCDF4 (disk full in the file itself)."""
-    so_far = f" {kept.kept_message()};" if kept is not None else ""
     resume = "then rerun the same sweep to resume"
-    with writing(what, f"{so_far} free some space or fix the permissions, {resume}"):
+
+    def so_far() -> str:  # counted at the failure: the count at the block's start said
+        # "the 0 of 100 chunks" of a disk that filled once all 100 were kept (issue 19)
+        return f" {kept.kept_message()};" if kept is not None else ""
+
+    with writing(what, lambda: f"{so_far()} free some space or fix the permissions, {resume}"):
         try:
             yield
         except RuntimeError as err:
             if isinstance(err, SweepError):
                 raise
             raise SweepError(
-                f"cannot write {str(what)!r}: {err}.{so_far} check the disk (space, "
+                f"cannot write {str(what)!r}: {err}.{so_far()} check the disk (space, "
                 f"permissions), {resume}"
             ) from None
+
+
+# what a sweep writes beside its store (parts.parts_of, io.lock_of): the store's name with
+# each suffix must fit the file system's NAME_MAX
+STORE_BESIDE = {".parts": "its parts folder", ".lock": "its lock file"}
 
 
 def _warm_kernels(lyapunov_count: int) -> None:
@@ -336,7 +345,7 @@ def run(
     chunk_size = _check_run_arguments(chunk_size, timeout, scheduler)
     if spec.continuation:  # whole lines: a line's points run one after the other
         chunk_size = -(-chunk_size // spec.line_length) * spec.line_length
-    store = check_writable(store, "store")
+    store = check_writable(store, "store", STORE_BESIDE, inside=".parts")
     check_store_path(store)
     _check_chunk_memory(spec, chunk_size, scheduler, bounds)
     if isinstance(scheduler, str):

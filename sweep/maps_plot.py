@@ -486,7 +486,10 @@ def impacts_map(ds, y=None, sel=None, path=None, same_scale=False):
 
 def status_map(ds, y=None, sel=None, path=None):
     codes = sorted(status_codes.MEANINGS)
-    colours = ["#4daf4a", "#e41a1c", "#984ea3", "#ff7f00", "#000000", "#377eb8"][: len(codes)]
+    # one colour a status code: a seventh code (out of float64's range) had none, and every
+    # status map failed with "7 color bins ... ncolors = 6"
+    colours = ["#4daf4a", "#e41a1c", "#984ea3", "#ff7f00", "#000000", "#377eb8", "#a65628"]
+    colours = (colours * (len(codes) // len(colours) + 1))[: len(codes)]
     bounds = np.arange(min(codes) - 0.5, max(codes) + 1.5)
     cmap = ListedColormap(colours)
     names = [status_codes.MEANINGS[c].replace("_", " ") for c in codes]
@@ -704,6 +707,21 @@ PLOTS = {
     "response": response_curves,
     "basin": basin_map,
 }
+
+
+def unavailable(ds: xr.Dataset, kind: str) -> str | None:
+    """Why the sweep file ``ds`` has no ``kind`` map (None if it has): the command line's
+    default, every map, skips these with a note instead of stopping at the first (a sweep
+    without Floquet multipliers exited 2 after drawing seven maps)."""
+    if kind == "floquet" and "floquet_modulus" not in ds:
+        return "it ran with floquet = false"
+    if kind in ("regime", "lyapunov") and "regime" not in ds:
+        return "it has no regime variable"
+    if kind == "basin":
+        found = [a for a in grid_dims(ds) if a in INITIAL_STATE_AXES and ds.sizes[a] > 1]
+        if len(found) < 2:
+            return f"it has {len(found)} of the two initial-state axes a basin map needs"
+    return None
 
 
 def default_figures(

@@ -10,6 +10,7 @@ the sweep's own kernel recomputes from the same start: equal to the file's, bit 
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -21,8 +22,9 @@ from kernels.containers import PARAM, Starts
 from sweep import params
 from sweep.compute import compute_points
 from sweep.grid import SweepSpec, spec_from_json
+from sweep.io import open_netcdf
 from sweep.state import CORE, FORCE
-from sweep.variables import MAP_VARIABLES, with_attrs
+from sweep.variables import MAP_VARIABLES, RESONANCE_VARIABLES, map_variables, with_attrs
 
 # the summaries a point's Dataset takes from the sweep's kernel (the final state comes
 # from its run, which the tests check equal)
@@ -34,17 +36,67 @@ def open_sweep(store: str | Path) -> tuple[xr.Dataset, SweepSpec]:
     path = Path(store)
     if not path.is_file():
         raise ValueError(f"store must be an existing sweep file (netCDF), got {str(path)!r}")
+    ds = open_netcdf(path, f"store {str(path)!r} cannot be read as netCDF")
     try:
-        ds = xr.open_dataset(path)
-    except (OSError, ValueError, RuntimeError) as err:
-        raise ValueError(f"store {str(path)!r} cannot be read as netCDF: {err}") from None
-    if "spec" not in ds.attrs or "final_u" not in ds:
+        spec = sweep_spec(ds, path)
+    except ValueError:
         ds.close()
+        raise
+    return ds, spec
+
+
+def sweep_spec(ds: xr.Dataset, path: Path) -> SweepSpec:
+    """The spec of the sweep file ``ds`` (read from ``path``), after checking that it holds
+    what this package writes: its ``spec`` attribute, the grid's coordinates at the spec's
+    sizes, and every variable of the spec's maps. ValueError naming the file and what is
+    missing otherwise: another tool's netCDF raised KeyError 'axes' or 'omega' (issue 19)."""
+    where = f"store {str(path)!r}"
+    lacks = ["the spec attribute"] if "spec" not in ds.attrs else []
+    lacks += ["the final state (variable final_u)"] if "final_u" not in ds else []
+    if lacks:
         raise ValueError(
-            f"store {str(path)!r} is not a sweep file of this version (no spec attribute or "
-            "final state): rerun its sweep"
+            f"{where} is not a sweep file of this version: it lacks {' and '.join(lacks)}; "
+            "it was not written by `python -m sweep run` of this package, or by an older "
+            "version; rerun its sweep"
         )
-    return ds, spec_from_json(ds.attrs["spec"])
+    text = ds.attrs["spec"]
+    try:
+        spec = spec_from_json(text)
+    except json.JSONDecodeError as err:
+        raise ValueError(
+            f"{where}: its spec attribute is not JSON ({err}; it starts {str(text)[:40]!r}): "
+            "the file was not written by this package, or was edited; rerun its sweep"
+        ) from None
+    except (KeyError, TypeError, AttributeError, ValueError) as err:
+        what = f"no {err}" if isinstance(err, KeyError) else f"{type(err).__name__}: {err}"
+        raise ValueError(
+            f"{where}: its spec attribute is not a sweep's spec ({what}): the file was not "
+            "written by this version of the package, or was edited; rerun its sweep"
+        ) from None
+    wrong = [
+        f"{d} (no coordinate)"
+        if d not in ds.coords
+        else f"{d} ({ds.sizes[d]} values, its spec {spec.size(d)})"
+        for d in spec.dims
+        if d not in ds.coords or ds.sizes[d] != spec.size(d)
+    ]
+    names = (*map_variables(spec.numerics), *RESONANCE_VARIABLES)
+    missing = [name for name in names if name not in ds]
+    # strings where numbers belong: np.isfinite raised TypeError, naming no variable
+    text = [f"{n} ({ds[n].dtype})" for n in names if n in ds and ds[n].dtype.kind not in "fiub"]
+    if text:
+        raise ValueError(
+            f"{where}: variable(s) {', '.join(text)} hold no numbers: the file was edited or "
+            "not written by this package; rerun its sweep"
+        )
+    if wrong or missing:
+        lacks = [f"the grid dims {', '.join(wrong)}"] if wrong else []
+        lacks += [f"the variable(s) {missing}"] if missing else []
+        raise ValueError(
+            f"{where} is not a complete sweep file of this package: it lacks "
+            f"{' and '.join(lacks)}, which its spec calls for; rerun its sweep"
+        )
+    return spec
 
 
 def locate(spec: SweepSpec, at: dict, direction: str | None) -> dict[str, int]:
@@ -102,7 +154,7 @@ def point_start(ds: xr.Dataset, spec: SweepSpec, flat: int) -> xr.Dataset | None
     where = {d: int(index[d][0]) for d in spec.dims}
     state = ds[[*CORE, FORCE]].isel(where).load()
     if not all(np.isfinite(state[name].values).all() for name in state.data_vars):
-        return None
+        return None  # the previous point failed: the kernel starts from its own state
     return state
 
 

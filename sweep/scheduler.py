@@ -52,15 +52,26 @@ def local_client(threads: int | None = None):
             yield client
 
 
+# dask's protocols that run over a TCP port: a refused one is told apart before dask's
+# connect, which retries until the timeout (ws:// was then "accepted a connection", issue 19)
+OVER_TCP = ("tcp", "tls", "ws", "wss")
+
+
 def _tcp_host_port(address: str) -> tuple[str, int] | None:
-    """(host, port) of a ``tcp://host:port`` or ``host:port`` address, None for another
-    protocol dask knows; ValueError for one it does not."""
+    """(host, port) of an address over TCP (``tcp://host:port``, ``host:port``, tls, ws,
+    wss), None for another protocol dask knows; ValueError for one it does not, and for
+    inproc, which no other process can reach."""
     from distributed.comm import parse_address, parse_host_port
     from distributed.comm.registry import get_backend
 
     scheme, location = parse_address(address)
     get_backend(scheme)  # ValueError: unknown address scheme
-    if scheme != "tcp":
+    if scheme == "inproc":
+        raise ValueError(
+            "an inproc:// address names a scheduler inside the process that started it; "
+            "give its tcp:// address, or pass its Client from Python"
+        )
+    if scheme not in OVER_TCP:
         return None
     return parse_host_port(location)
 
@@ -88,8 +99,20 @@ def identify(address: str, timeout: float) -> dict:
                 f"up to {timeout:g} s); check that the scheduler runs and the address is right"
             ) from None
 
+    from distributed.security import Security
+
     async def ask() -> dict:
-        comm = await connect(address, timeout=timeout)
+        # dask's TLS settings (distributed.comm.tls.*) as a Client would use them: without
+        # them tls:// failed as "not dask's protocol" (TypeError: TLS expects ssl_context)
+        try:
+            comm = await connect(
+                address, timeout=timeout, **Security().get_connection_args("client")
+            )
+        except (TypeError, ImportError, NotImplementedError) as err:
+            # raised before a byte was read (no TLS settings, a transport not installed):
+            # a foreign reply's errors (frames of exabytes, bad headers) are told below
+            outcome["connect"] = err
+            raise
         try:
             await comm.write({"op": "identity", "reply": True})
             return await comm.read()
@@ -109,9 +132,25 @@ def identify(address: str, timeout: float) -> dict:
     thread.join(timeout + 2.0)
     error = outcome.get("error")
     if thread.is_alive() or isinstance(error, (asyncio.TimeoutError, TimeoutError)):
+        if host_port is None:  # no TCP connect tried first: nothing known to have accepted
+            raise SweepError(
+                f"the dask scheduler at {address} did not answer within {timeout:g} s; check "
+                "that it runs and the address is right"
+            )
         raise SweepError(
             f"{address} accepted a connection but did not answer as a dask scheduler within "
             f"{timeout:g} s; check the address (is it the scheduler's port, not its dashboard?)"
+        )
+    if "connect" in outcome:  # dask's connect could not begin: a setting or a transport lacks
+        err = outcome["connect"]
+        hint = (
+            " (tls:// and wss:// need dask's TLS settings, distributed.comm.tls.*)"
+            if address.startswith(("tls://", "wss://"))
+            else ""
+        )
+        raise SweepError(
+            f"cannot connect to the dask scheduler at {address}: {type(err).__name__}: "
+            f"{err!s:.160}{hint}; check the protocol and dask's settings"
         )
     info = outcome.get("info")
     if error is not None or not isinstance(info, dict) or info.get("type") != "Scheduler":

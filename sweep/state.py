@@ -112,7 +112,7 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
         )
     beam = []
     for name in CORE[:3]:
-        values = np.asarray(ds[name].values, dtype=float)
+        values = _numbers(ds, name)
         if values.ndim != 1:
             raise ValueError(
                 f"initial_state {name} must be one point's beam (dims node), got dims "
@@ -126,7 +126,7 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
         beam.append(values.copy())
     scalars = []
     for name in (*CORE[3:], FORCE):
-        values = np.asarray(ds[name].values, dtype=float)
+        values = _numbers(ds, name)
         if values.size != 1:
             raise ValueError(
                 f"initial_state {name} must be a single value, got shape {values.shape}: "
@@ -144,6 +144,7 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
     start = Start(*beam, *scalars)
     if "final_step" not in ds:  # a sweep point: at drive phase 0 by construction
         return _restarted(start, run)
+    _check_clock(ds)
     # the step the state's run took ("time_step"; "dt" in files written before it)
     state_run = {
         "omega": _attr(ds, "omega"),
@@ -184,6 +185,46 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
             "(run T = N*2*pi/omega with dt dividing the period)"
         )
     return _restarted(start, run)
+
+
+def _numbers(ds: xr.Dataset, name: str) -> np.ndarray:
+    """Variable ``name`` of an initial state as float64; ValueError naming it if it holds
+    anything else (a string raised "could not convert string to float", unnamed)."""
+    try:
+        return np.asarray(ds[name].values, dtype=float)
+    except (TypeError, ValueError):
+        first = np.asarray(ds[name].values).ravel()[:1].tolist()
+        raise ValueError(
+            f"initial_state {name} must hold numbers, got {ds[name].dtype} values (e.g. "
+            f"{first}): pass a run's Dataset (sweep.simulate) or one point of a sweep file"
+        ) from None
+
+
+def _check_clock(ds: xr.Dataset) -> None:
+    """The clock variables of a run's state: present, single finite numbers, a whole
+    final_step. A NaN there raised "cannot convert float NaN to integer", or ran into a
+    non-finite state blamed on the drive (issue 19)."""
+    missing = [name for name in CLOCK if name not in ds]
+    if missing:
+        raise ValueError(
+            f"initial_state has final_step but lacks {missing}: pass the Dataset "
+            "sweep.simulate returned, with all its final_* variables"
+        )
+    bad = []
+    for name in CLOCK:
+        values = _numbers(ds, name)
+        if values.size != 1:
+            raise ValueError(f"initial_state {name} must be a single value, got {values.shape}")
+        if not math.isfinite(float(values.reshape(()))):
+            bad.append(name)
+    if bad:
+        raise ValueError(
+            f"initial_state has non-finite values in {bad}: its run's clock is lost; start "
+            "from another state"
+        )
+    step = float(_numbers(ds, "final_step").reshape(()))
+    if step != round(step) or step < 0:
+        raise ValueError(f"initial_state final_step must be a whole count >= 0, got {step!r}")
 
 
 def _restarted(start: Start, run: dict) -> Start:
