@@ -216,6 +216,92 @@ def ul_solve(f: np.ndarray, r: np.ndarray, x: np.ndarray) -> None:
         x[i] = back_row(r[i], f[2, i], f[4, i], x[i - 2], f[3, i], x[i - 1])
 
 
+@njit(nogil=True, cache=True, inline="always")
+def _eliminate_row(k, c, H, f, d, l1, d1, u1, l11):
+    """Row k (≥ 2) of :func:`factor_hht_pair`'s elimination of S = I − c·H (H = h⁴ℍ in band
+    storage, ab[2 + i − j, j] = H[i, j]). Row k is final: its pivot ``d`` and its entry
+    S[k, k−1] ``l1`` (S[k, k−2] is untouched by the rows below); ``d1``, ``u1``, ``l11``:
+    row k−1's S[k−1, k−1], S[k−1, k], S[k−1, k−2] so far. Writes row k's factors and the
+    multipliers of rows k−1, k−2 into ``f``; returns the same five for row k−1."""
+    inv = 1.0 / d
+    f[2, k] = inv
+    f[3, k] = l1 * inv
+    l2 = -c * H[4, k - 2]  # S[k, k−2]
+    f[4, k] = l2 * inv
+    mult = u1 * inv
+    f[1, k - 1] = mult
+    d1 -= mult * l1
+    l11 -= mult * l2
+    mult = (-c * H[0, k]) * inv  # S[k−2, k] / pivot
+    f[0, k - 2] = mult
+    u2 = (-c * H[1, k - 1]) - mult * l1  # S[k−2, k−1]
+    d2 = (-c * H[2, k - 2] + 1.0) - mult * l2
+    l21 = -c * H[3, k - 3] if k >= 3 else 0.0  # S[k−2, k−3]
+    return d1, l11, d2, u2, l21
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _first_rows(c, H, f, n):
+    """:func:`_eliminate_row`'s carry at the last row, k = n − 1: S's own entries."""
+    f[0, n - 1] = f[0, n - 2] = f[1, n - 1] = 0.0
+    f[3, 0] = f[4, 0] = f[4, 1] = 0.0
+    d = -c * H[2, n - 1] + 1.0
+    l1 = -c * H[3, n - 2]
+    d1 = -c * H[2, n - 2] + 1.0
+    u1 = -c * H[1, n - 1]
+    l11 = -c * H[3, n - 3]
+    return d, l1, d1, u1, l11
+
+
+@njit(nogil=True, cache=True, inline="always")
+def _last_rows(f, d, l1, d1, u1):
+    """Rows 1 and 0 of :func:`factor_hht_pair`'s elimination."""
+    inv = 1.0 / d
+    f[2, 1] = inv
+    f[3, 1] = l1 * inv
+    mult = u1 * inv
+    f[1, 0] = mult
+    f[2, 0] = 1.0 / (d1 - mult * l1)
+
+
+@njit(nogil=True, cache=True)
+def factor_hht_pair(c1, c2, H, f1, f2):
+    """The UL factors of S = I − c·(h⁴ℍ) (:func:`fill_hht_band`) for c = ``c1`` into
+    ``f1`` and c = ``c2`` into ``f2``, as :func:`ul_factor_into` gives them (to rounding);
+    ``H``: h⁴ℍ in band storage (:func:`h_band`), n ≥ 4.
+
+    The same pivot-free elimination, written for the pentadiagonal band in node order,
+    from the clamp up, with S's entries made on the fly from H and the two rows in play
+    carried in registers: one reciprocal per pivot, no copies. The split step of
+    ``kernels.events`` needs both parts' factors at every contact event; each elimination
+    is one chain of dependent divisions, and the two chains side by side take about the
+    time of one. Safe without pivoting for the reason given there (W·S symmetric positive
+    definite)."""
+    n = H.shape[1]
+    a = _first_rows(c1, H, f1, n)
+    b = _first_rows(c2, H, f2, n)
+    for k in range(n - 1, 1, -1):
+        a = _eliminate_row(k, c1, H, f1, a[0], a[1], a[2], a[3], a[4])
+        b = _eliminate_row(k, c2, H, f2, b[0], b[1], b[2], b[3], b[4])
+    _last_rows(f1, a[0], a[1], a[2], a[3])
+    _last_rows(f2, b[0], b[1], b[2], b[3])
+
+
+@njit(nogil=True, cache=True)
+def tip_response_pair(f1, f2, w1, w2):
+    """w = S⁻¹e₀ for both factors of :func:`factor_hht_pair` (``f1`` into ``w1``, ``f2``
+    into ``w2``): :func:`ul_solve` of e₀, whose first sweep leaves e₀ as it is, so only the
+    second remains, the two side by side."""
+    n = f1.shape[1]
+    w1[0] = back_row_tip(1.0, f1[2, 0])
+    w2[0] = back_row_tip(1.0, f2[2, 0])
+    w1[1] = back_row_next(0.0, f1[2, 1], f1[3, 1], w1[0])
+    w2[1] = back_row_next(0.0, f2[2, 1], f2[3, 1], w2[0])
+    for i in range(2, n):
+        w1[i] = back_row(0.0, f1[2, i], f1[4, i], w1[i - 2], f1[3, i], w1[i - 1])
+        w2[i] = back_row(0.0, f2[2, i], f2[4, i], w2[i - 2], f2[3, i], w2[i - 1])
+
+
 @njit(nogil=True, cache=True)
 def hht_matrix_band(M: int, c: float) -> np.ndarray:
     """S = I − c·(h⁴ℍ) in band storage (:func:`fill_hht_band`)."""

@@ -158,6 +158,7 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
     pool = new_pool(R * S, config.transient_periods, n_tangents, R)
     scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
     events = lane_events(M)  # the fix-up pass's flat scratch (block.LaneEvents)
+    split_counters = np.ones(1, dtype=np.int64)  # redo_events: Tangents counters it ignores
     next_line = 0
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
     u_tip, v_tip = (N_HEADER + NODE.u) * L, (N_HEADER + NODE.v) * L
@@ -231,16 +232,16 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
             for _ in range(k - 1):
                 step(B, M, staggered, f_lo, True)
                 if event_step(B):
-                    redo_events(B, M, events)
+                    redo_events(B, M, events, split_counters)
             last_step(B, M, staggered, f_lo, pool.n, k, True)
         else:  # the step compiled without the tangent lanes' branch
             for _ in range(k - 1):
                 step(B, M, staggered, f_lo, None)
                 if event_step(B):
-                    redo_events(B, M, events)
+                    redo_events(B, M, events, split_counters)
             last_step(B, M, staggered, f_lo, pool.n, k, None)
         if event_step(B):
-            redo_events(B, M, events)
+            redo_events(B, M, events, split_counters)
         for l in range(L):
             pool.n[l] += k
 

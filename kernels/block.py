@@ -100,8 +100,10 @@ class LaneEvents(NamedTuple):
 @njit(nogil=True, cache=True)
 def lane_events(M):
     """The fix-up pass's scratch for an M-node beam: one flat array (:class:`LaneEvents`)."""
-    n = 5 * M + (LANES - 1) * (3 * M + 4) + 29 * M + LANES
-    return np.zeros(n)
+    n = 5 * M + (LANES - 1) * (3 * M + 4) + 25 * M + LANES
+    E = np.zeros(n)
+    banded.fill_h_band(event_views(E, M).split.H)  # set once: the split step only reads it
+    return E
 
 
 @njit(nogil=True, cache=True)
@@ -122,8 +124,8 @@ def event_views(E, M):
     slider = E[o : o + (L - 1) * 4].reshape((L - 1, 4))
     o += (L - 1) * 4
     band = 5 * M
-    s = o  # the split step's four band matrices, then its nine vectors
-    q = s + 4 * band
+    s = o  # the split step's three band matrices, then its ten vectors
+    q = s + 3 * band
 
     def vector(j):
         return E[q + j * M : q + (j + 1) * M]
@@ -132,10 +134,10 @@ def event_views(E, M):
         return E[s + j * band : s + (j + 1) * band].reshape((5, M))
 
     split = events.SplitWork(
-        matrix(0), vector(0), matrix(1), matrix(2), matrix(3), vector(1), vector(2), vector(3),
-        vector(4), vector(5), vector(6), vector(7), vector(8),
+        matrix(0), vector(0), matrix(1), matrix(2), vector(1), vector(2), vector(3), vector(4),
+        vector(5), vector(6), vector(7), vector(8), vector(9),
     )  # fmt: skip
-    end = q + 9 * M
+    end = q + 10 * M
     return LaneEvents(
         u, v, a, fa, fb, beam, slider, split, E[end : end + L], E[:0].reshape((0, L)),
     )  # fmt: skip
@@ -467,13 +469,14 @@ def event_step(B):
 
 
 @njit(nogil=True, cache=True)
-def redo_events(B, M, E):
+def redo_events(B, M, E, counters):
     """The fix-up pass, after the step: each lane whose gap crossed a stop this step (by
     ``events.crossed_stop`` from its saved start state), in lane order, redone from that
     state by ``hht.split_step`` — the single-run kernel's own split step, so both stay
     bitwise equal — with its tangent lanes; the vector step's results for it replaced.
     The block's rows hold every lane's candidate flag, free-flight gap and drive terms of
-    the step and their start states (:func:`_save_lanes`), ``E`` the pass's scratch."""
+    the step and their start states (:func:`_save_lanes`), ``E`` the pass's scratch,
+    ``counters`` an int64 array of one (no allocation per event)."""
     L = LANES
     work = event_views(E, M)
     saved = B[saved_offset(M) :]
@@ -502,7 +505,7 @@ def redo_events(B, M, E):
             if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
                 _saved_tangent(saved, M, t, work.beam[n_t], work.slider[n_t])
                 n_t += 1
-        c = np.ones(1, dtype=np.int64)  # counters the split step does not read
+        c = counters  # Tangents' counters, which the split step does not read
         tangents = Tangents(
             work.beam[:n_t], work.slider[:n_t], 1, c, work.sums, c, work.history, c, 1.0
         )

@@ -13,7 +13,8 @@ equal). Here:
   its end, the root of the quadratic through them (exact for a constant relative
   acceleration; a graze, where the rate vanishes, stays bracketed);
 - :func:`substep_factors`: the constants (``coefficients.with_step``) and the banded UL of
-  S(θΔt) and its w = S⁻¹e₀, into preallocated work arrays (:class:`SplitWork`): O(M);
+  S(θΔt) and S((1−θ)Δt) and their w = S⁻¹e₀, into preallocated work arrays
+  (:class:`SplitWork`): O(M);
 - :func:`switch_branch`: the tangent's force components at the crossing, moved to the new
   branch (below).
 
@@ -36,7 +37,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from kernels.banded import fill_hht_band, ul_factor_into, ul_solve
+from kernels.banded import factor_hht_pair, fill_h_band, tip_response_pair
 from kernels.coefficients import matrix_coefficient, with_step
 from kernels.containers import Factors
 from kernels.window import contact_resolution
@@ -118,11 +119,11 @@ def crossing_fraction(s0, slope, s1, level):
 class SplitWork(NamedTuple):
     """Preallocated arrays of the split step (no allocation inside a kernel's loop)."""
 
-    ul: np.ndarray  # (5, M) the UL factors of S for the current part
+    ul: np.ndarray  # (5, M) the UL factors of S for the first part
     w: np.ndarray  # (M,) its S⁻¹e₀
-    band: np.ndarray  # (5, M) scratch: S in band storage
-    rev: np.ndarray  # (5, M) scratch of the factorisation
-    lu: np.ndarray  # (5, M) scratch of the factorisation
+    H: np.ndarray  # (5, M) h⁴ℍ in band storage (banded.h_band), set once
+    ul2: np.ndarray  # (5, M), (M,): the same for the second part
+    w2: np.ndarray
     z: np.ndarray  # (M,) the step's ẑ and r
     r: np.ndarray
     zt: np.ndarray  # (M,) the tangent step's
@@ -141,25 +142,30 @@ def new_split_work(M):
     def band():
         return np.empty((5, M))
 
+    H = band()
+    fill_h_band(H)
     return SplitWork(
-        band(), vector(), band(), band(), band(), vector(), vector(), vector(), vector(),
+        band(), vector(), H, band(), vector(), vector(), vector(), vector(), vector(),
         vector(), vector(), vector(), vector(),
     )  # fmt: skip
 
 
 @njit(nogil=True, cache=True)
-def substep_factors(k, dt, fa, fb, work):
-    """(Constants, Factors) of a part of length ``dt`` of a split step (trapezoidal:
-    PART_ALPHA) of the run whose constants are ``k`` and forcing shapes ``fa``, ``fb``:
-    S(dt) factored into ``work.ul``, w = S⁻¹e₀ into ``work.w`` (NOTES §4), the contact
-    equation's q from its w₀ (NOTES §5)."""
-    fill_hht_band(matrix_coefficient(PART_ALPHA, k.a2, k.dbar, k.h, dt), work.band)
-    ul_factor_into(work.band, work.ul, work.rev, work.lu)
-    e0 = work.r
-    e0[:] = 0.0
-    e0[0] = 1.0
-    ul_solve(work.ul, e0, work.w)
-    return with_step(k, dt, work.w[0], PART_ALPHA), Factors(work.ul, work.w, fa, fb)
+def substep_factors(k, first, fa, fb, work):
+    """(Constants, Factors) of both parts of a split step, of lengths ``first`` and
+    Δt − ``first`` (trapezoidal: PART_ALPHA), for the run whose constants are ``k`` and
+    forcing shapes ``fa``, ``fb``: S factored into ``work.ul`` and ``work.ul2``, w = S⁻¹e₀
+    into ``work.w`` and ``work.w2`` (NOTES §4), the contact equation's q from its w₀
+    (NOTES §5). Both at once: each factorisation is one chain of dependent divisions,
+    and the two chains side by side take the time of one (``banded.factor_hht_pair``)."""
+    second = k.dt - first
+    c1 = matrix_coefficient(PART_ALPHA, k.a2, k.dbar, k.h, first)
+    c2 = matrix_coefficient(PART_ALPHA, k.a2, k.dbar, k.h, second)
+    factor_hht_pair(c1, c2, work.H, work.ul, work.ul2)
+    tip_response_pair(work.ul, work.ul2, work.w, work.w2)
+    k1 = with_step(k, first, work.w[0], PART_ALPHA)
+    k2 = with_step(k, second, work.w2[0], PART_ALPHA)
+    return k1, Factors(work.ul, work.w, fa, fb), k2, Factors(work.ul2, work.w2, fa, fb)
 
 
 @njit(nogil=True, cache=True, inline="always")

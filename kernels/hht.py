@@ -340,7 +340,7 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
     E, omega = k.E, k.omega
     cm, sm = rotate_phase(cs0, sn0, math.cos(omega * first), math.sin(omega * first))
     # the first part, to the crossing, on the branch the step started on
-    k1, f1 = substep_factors(k, first, factors.fa, factors.fb, work)
+    k1, f1, k2, f2 = substep_factors(k, first, factors.fa, factors.fb, work)
     if energy:
         work.u_old[:] = u
         work.v_old[:] = v
@@ -358,7 +358,6 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
         work.v_old[:] = v
     tip_v, x_v = v[0], xd
     # the second part, from the crossing, on the branch its own contact solve finds
-    k2, f2 = substep_factors(k, k.dt - first, factors.fa, factors.fb, work)
     x, xd, xa, fc_new, p2, s2, _, p2_new = monolithic_part(
         k2, f2, u, v, a, x, xd, xa, fc1, cs1, sn1, g_mid, p2_mid, work.z, work.r
     )

@@ -94,3 +94,24 @@ def test_python_bodies_agree_with_compiled():
     banded.h_matvec.py_func(rhs, 1.0, out_py)
     np.testing.assert_array_equal(out_py, out_jit)
     np.testing.assert_array_equal(banded.h_band.py_func(M), banded.h_band(M))
+
+
+@pytest.mark.parametrize("M", [4, 5, 6, 25, 60])
+def test_split_steps_pair_of_factors_solves_both_matrices(M):
+    """banded.factor_hht_pair (the split step's two parts, NOTES §11) against
+    scipy.linalg.solve_banded for both matrices, and its tip responses w = S⁻¹e₀."""
+    c1, c2 = 3e-4 * M**4 / 25**4, 0.9
+    f1, f2 = np.full((5, M), np.nan), np.full((5, M), np.nan)
+    banded.factor_hht_pair(c1, c2, banded.h_band(M), f1, f2)
+    w1, w2 = np.empty(M), np.empty(M)
+    banded.tip_response_pair(f1, f2, w1, w2)
+    rhs = np.random.default_rng(M).standard_normal(M)
+    e0 = np.eye(M)[0]
+    for c, f, w in ((c1, f1, w1), (c2, f2, w2)):
+        assert np.all(np.isfinite(f))
+        ab = banded.hht_matrix_band(M, c)
+        x = np.empty(M)
+        banded.ul_solve(f, rhs.copy(), x)
+        np.testing.assert_allclose(x, scipy.linalg.solve_banded((2, 2), ab, rhs), rtol=1e-12)
+        np.testing.assert_allclose(w, scipy.linalg.solve_banded((2, 2), ab, e0), rtol=1e-12)
+        np.testing.assert_allclose(f, banded.ul_factor(ab), rtol=1e-13, atol=1e-300)
