@@ -76,3 +76,20 @@ def failing_first_chunk(real):
         return real(spec_json, start, stop, token)
 
     return flaky
+
+
+@pytest.fixture(scope="module")
+def client():
+    """An in-process cluster of two workers, one per test module that asks for it."""
+    from sweep.scheduler import local_client
+
+    with local_client(2) as c:
+        yield c
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, client):
+    """A clean sweep of tests.adversary's grid, to compare resumed and recovered files with."""
+    from tests.adversary import clean, run
+
+    return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))

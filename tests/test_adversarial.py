@@ -31,38 +31,13 @@ from sweep import engine, limits
 from sweep.cli import main
 from sweep.compute import compute_points
 from sweep.grid import make_spec
-from sweep.io import RUN_ATTRIBUTES
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
+from tests.adversary import GRID, NUMERICS, clean, run
 from tests.conftest import failing_first_chunk
 
-GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
-NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
 OTHER = {"E": 0.5}  # another spec on the same grid
-
-
-@pytest.fixture(scope="module")
-def client():
-    with local_client(2) as c:
-        yield c
-
-
-def clean(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.load()
-    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
-        ds.attrs.pop(name)
-    return ds
-
-
-def run(store, client, fixed=None, **kw):
-    kw.setdefault("chunk_size", 1)
-    return sweep.run(GRID, fixed, NUMERICS, store=store, scheduler=client, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory, client):
-    return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))
 
 
 @pytest.fixture(scope="module")

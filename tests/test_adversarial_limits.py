@@ -23,36 +23,10 @@ from sweep import engine, limits, stability, verdict
 from sweep.cli import main
 from sweep.compute import compute_chunk, compute_points
 from sweep.grid import make_spec
-from sweep.io import RUN_ATTRIBUTES
 from sweep.parts import parts_of
-from sweep.scheduler import local_client
+from tests.adversary import NUMERICS, clean, run
 
-GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
-NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
 FAR_STOPS = {"g1": 1e300, "g2": 1e300}  # no contact, whatever the tip does
-
-
-@pytest.fixture(scope="module")
-def client():
-    with local_client(2) as c:
-        yield c
-
-
-def clean(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.load()
-    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
-        ds.attrs.pop(name)
-    return ds
-
-
-def run(store, client, fixed=None, **kw):
-    kw.setdefault("chunk_size", 1)
-    return sweep.run(GRID, fixed, NUMERICS, store=store, scheduler=client, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory, client):
-    return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))
 
 
 def exits(argv, capsys) -> tuple[int, str]:

@@ -19,14 +19,11 @@ import xarray as xr
 import sweep
 from sweep import maps_plot
 from sweep.cli import main
-from sweep.io import RUN_ATTRIBUTES
 from sweep.parts import MANIFEST, _manifest_checksum
-from sweep.scheduler import local_client
 from sweep.store import MapsWriter
+from tests.adversary import GRID, NUMERICS, clean, run
 from tests.test_adversarial import write_parts
 
-GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
-NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
 OTHER = {"E": 0.5}  # another spec on the same grid
 QUICK = ["--T", "0.01", "--dt", "1e-4", "--output_dt", "1e-3"]  # a simulate of 100 steps
 TOML = """[grid]
@@ -38,29 +35,6 @@ record_periods = 2
 samples_per_period = 16
 max_order = 4
 """
-
-
-@pytest.fixture(scope="module")
-def client():
-    with local_client(2) as c:
-        yield c
-
-
-def clean(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.load()
-    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
-        ds.attrs.pop(name)
-    return ds
-
-
-def run(store, client, fixed=None, **kw):
-    kw.setdefault("chunk_size", 1)
-    return sweep.run(GRID, fixed, NUMERICS, store=store, scheduler=client, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory, client):
-    return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))
 
 
 @pytest.fixture(scope="module")

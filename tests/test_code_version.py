@@ -27,12 +27,9 @@ from sweep import code, engine, parts
 from sweep.cli import main
 from sweep.compute import CODE_KEY, compute_points
 from sweep.grid import make_spec
-from sweep.io import RUN_ATTRIBUTES
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
-from sweep.scheduler import local_client
+from tests.adversary import GRID, NUMERICS, clean, run
 
-GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
-NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
 TOML = """[grid]
 omega = [40.0, 60.0, 80.0]
 m = [1.0]
@@ -44,29 +41,6 @@ max_order = 4
 """
 FOREIGN = "f0f0f0f0f0f0f0f0"  # the code hash of "another version of the package"
 REPO = Path(__file__).resolve().parents[1]
-
-
-@pytest.fixture(scope="module")
-def client():
-    with local_client(2) as c:
-        yield c
-
-
-def clean(ds: xr.Dataset) -> xr.Dataset:
-    ds = ds.load()
-    for name in RUN_ATTRIBUTES:  # the time it ran: all else is the file's identity
-        ds.attrs.pop(name)
-    return ds
-
-
-def run(store, client, **kw):
-    kw.setdefault("chunk_size", 1)
-    return sweep.run(GRID, None, NUMERICS, store=store, scheduler=client, **kw)
-
-
-@pytest.fixture(scope="module")
-def reference(tmp_path_factory, client):
-    return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))
 
 
 def parts_of(store: Path) -> Path:
