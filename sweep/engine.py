@@ -18,7 +18,7 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from kernels import cancel
+from kernels import cancel, status
 from sweep import limits as limits_mod
 from sweep.code import FOLDER, code_hash
 from sweep.compute import CODE_KEY, compute_chunk
@@ -421,7 +421,29 @@ def run(
             warnings.warn(message, RuntimeWarning, stacklevel=2)
         else:
             chunks.remove()
-    return xr.open_dataset(store)
+    ds = xr.open_dataset(store)
+    _warn_if_not_ok(ds)
+    return ds
+
+
+def _warn_if_not_ok(ds: xr.Dataset) -> None:
+    """Say how many points of the file are not ok, by status and with each status's advice:
+    a sweep whose every point had its squares out of float64's range exited 0 and its log
+    never said so (issue 19); the file flags them, the log now does too."""
+    codes = ds["status"].values.ravel()
+    flagged = codes[codes != status.OK]
+    if flagged.size == 0:
+        return
+    values, counts = np.unique(flagged, return_counts=True)
+    named = zip(values.tolist(), counts.tolist(), strict=True)
+    parts = [f"{n} {status.MEANINGS[c]} (status {c})" for c, n in named]
+    advice = "; ".join(
+        f"{status.MEANINGS[c]}: {status.ADVICE[c].format(at='')}" for c in values.tolist()
+    )
+    log.warning(
+        "%d of %d points are not ok: %s (variable status). %s",
+        flagged.size, codes.size, ", ".join(parts), advice,
+    )  # fmt: skip
 
 
 def _check_run_arguments(chunk_size, timeout, scheduler) -> int:
@@ -480,7 +502,8 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
         if other:
             log.warning(
                 "left %s in place: it holds %s, not this finished sweep's leftovers; rerun "
-                "that sweep to finish it, or remove the folder", parts, other,
+                "that sweep with --overwrite (overwrite=True), as it was started, to finish it "
+                "in place of this store, or remove the folder", parts, other,
             )  # fmt: skip
         else:
             remove_parts(parts)

@@ -104,6 +104,8 @@ def test_another_sweeps_parts_beside_a_finished_store_are_kept(tmp_path, client,
         run(store, client).close()
     assert sorted(p.name for p in parts_of(store).iterdir()) == kept
     assert "it holds the chunks of another sweep (spec" in caplog.text
+    # and the advice works: that sweep resumes with --overwrite, as it was started
+    assert "rerun that sweep with --overwrite" in caplog.text
 
 
 def test_an_undeletable_chunk_after_a_complete_sweep(tmp_path, client, reference, caplog,

@@ -150,9 +150,15 @@ def test_squares_beyond_float64_are_a_status_not_ok(omega, fixed):
     assert ok["tip_rms"][0] / ok["tip_amplitude"][0] == pytest.approx(0.5897, abs=1e-3)
 
 
-def test_a_sweep_file_flags_out_of_range_points(tmp_path):
+def test_a_sweep_file_flags_out_of_range_points(tmp_path, caplog):
+    """... and its log says how many points are not ok (it exited 0 without a word)."""
     spec_grid = {"omega": [10.0], "E": [0.2, 1e155]}
-    ds = sweep.run(spec_grid, FAR_STOPS, NUMERICS, store=tmp_path / "m.nc", progress=False)
+    with caplog.at_level("WARNING", logger="sweep"):
+        ds = sweep.run(spec_grid, FAR_STOPS, NUMERICS, store=tmp_path / "m.nc", progress=False)
+    said = [r.getMessage() for r in caplog.records if "points are not ok" in r.getMessage()]
+    assert len(said) == 1
+    assert said[0].startswith("1 of 2 points are not ok: 1 reduction_out_of_float64_range")
+    assert "scale E" in said[0]
     assert ds.status.squeeze().values.tolist() == [status.OK, status.OUT_OF_RANGE]
     assert "reduction_out_of_float64_range" in ds.status.attrs["flag_meanings"]
     assert np.isnan(ds.tip_rms.squeeze().values[1]) and np.isfinite(ds.tip_rms.values).sum() == 1
