@@ -8,13 +8,23 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0+unknown"
 
-from sweep.simulate import SimulationError, simulate  # noqa: E402
+import sys  # noqa: E402
 
-__all__ = ["SimulationError", "simulate", "__version__"]
+try:  # NumPy, xarray, dask and the kernels take seconds to import
+    from sweep.engine import run
+    from sweep.errors import SweepError
+    from sweep.limits import LIMITS_DEFAULTS, LimitError
+    from sweep.point import point
+    from sweep.simulate import SimulationError, simulate
+except KeyboardInterrupt:
+    # `python -m sweep` (argv[0] is "-m" while the package is found) stopped before its CLI
+    # could catch Ctrl-C: a message, not a traceback of the imports (issue 19)
+    if sys.argv[:1] == ["-m"]:
+        sys.stderr.write("interrupted while starting: nothing was done\n")
+        raise SystemExit(130) from None
+    raise
 
-from sweep.engine import run  # noqa: E402
-from sweep.errors import SweepError  # noqa: E402
-from sweep.limits import LIMITS_DEFAULTS, LimitError  # noqa: E402
-from sweep.point import point  # noqa: E402
-
-__all__ += ["run", "point", "SweepError", "LimitError", "LIMITS_DEFAULTS"]
+__all__ = [
+    "SimulationError", "simulate", "__version__", "run", "point", "SweepError", "LimitError",
+    "LIMITS_DEFAULTS",
+]  # fmt: skip

@@ -520,6 +520,9 @@ def main(argv: list[str] | None = None) -> int:
     warnings.formatwarning = _warning_line
     try:
         return _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:  # before _main's own handler: its parser imports matplotlib
+        sys.stderr.write("interrupted while starting: nothing was done\n")
+        return EXIT_INTERRUPTED
     finally:
         warnings.formatwarning = shown
 

@@ -9,7 +9,11 @@ minute.
 import errno
 import json
 import os
+import signal
 import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -371,3 +375,19 @@ def test_plot_by_default_skips_the_maps_a_sweep_has_not(tmp_path, capsys, maps, 
 def test_every_status_code_has_a_colour(reference):
     """A seventh status code left the status map with six colours: every map raised."""
     assert maps_plot.status_map(reference) is not None
+
+
+@pytest.mark.parametrize("delay", [0.3, 1.0])
+def test_ctrl_c_while_the_cli_starts_is_a_message(tmp_path, delay):
+    """A Ctrl-C in the first seconds (NumPy, xarray, dask, matplotlib being imported) gave a
+    KeyboardInterrupt traceback of the imports; it is one line now, whenever it lands."""
+    (tmp_path / "g.toml").write_text("[grid]\nomega = [40.0, 60.0]\nm = [1.0]\n")
+    cmd = [sys.executable, "-m", "sweep", "run", "g.toml", "--no-figures", "--no-progress"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stderr=subprocess.PIPE, start_new_session=True)
+    time.sleep(delay)
+    os.kill(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    err = err.decode()
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("interrupted")
+    assert proc.returncode in (130, -signal.SIGINT)  # -2: Python's own exit on SIGINT
