@@ -98,9 +98,25 @@ def _writing(what: Path, kept: _KeptChunks | None = None):
             if isinstance(err, SweepError):
                 raise
             raise SweepError(
-                f"cannot write {str(what)!r}: {err}.{so_far()} check the disk (space, "
-                f"permissions), {resume}"
+                f"cannot write {str(what)!r}: {err}{_free_space(what)}.{so_far()} check the disk "
+                f"(space, permissions), {resume}"
             ) from None
+
+
+# below this much free space an HDF5 write failure is most likely the disk being full
+NEARLY_FULL = 16 * 2**20
+
+
+def _free_space(what: Path) -> str:
+    """ ", the disk holding it has only … free" where that explains HDF5's bare "NetCDF: HDF
+    error" (a full disk reaches netCDF4 as that, without ENOSPC: issue 19 rerun)."""
+    try:
+        free = shutil.disk_usage(what.parent if str(what.parent) else ".").free
+    except OSError:
+        return ""
+    if free >= NEARLY_FULL:
+        return ""
+    return f" (the disk holding it has only {limits_mod.format_bytes(free)} free: most likely full)"
 
 
 # what a sweep writes beside its store (parts.parts_of, io.lock_of): the store's name with

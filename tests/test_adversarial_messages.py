@@ -9,6 +9,7 @@ minute.
 import errno
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -251,6 +252,29 @@ def test_a_full_disk_at_consolidation_counts_every_chunk_kept(
     with pytest.raises(sweep.SweepError, match=r"No space left on device. The 3 of 3 chunks"):
         run(store, client)
     monkeypatch.setattr(MapsWriter, "finish", real)
+    xr.testing.assert_identical(clean(run(store, client)), reference)
+
+
+def test_an_hdf_error_on_a_nearly_full_disk_says_the_disk_is_full(
+    tmp_path, client, reference, monkeypatch
+):
+    """A full disk reaches netCDF4 as a bare "NetCDF: HDF error" (no ENOSPC): the message
+    now says how little the disk holding the store has free."""
+    store = tmp_path / "maps.nc"
+
+    def hdf_error(self, attrs, resonances):
+        raise RuntimeError("NetCDF: HDF error")
+
+    real_finish, real_usage = MapsWriter.finish, shutil.disk_usage
+    monkeypatch.setattr(MapsWriter, "finish", hdf_error)
+    monkeypatch.setattr(shutil, "disk_usage", lambda path: real_usage(path)._replace(free=12288))
+    with pytest.raises(sweep.SweepError) as failed:
+        run(store, client)
+    text = str(failed.value)
+    assert "NetCDF: HDF error (the disk holding it has only 12 KiB free: most likely full)" in text
+    assert "The 3 of 3 chunks" in text
+    monkeypatch.setattr(MapsWriter, "finish", real_finish)
+    monkeypatch.setattr(shutil, "disk_usage", real_usage)
     xr.testing.assert_identical(clean(run(store, client)), reference)
 
 
