@@ -813,8 +813,9 @@ def test_ctrl_c_stops_simulate_at_once(warm_simulate):
     interrupt_after(0.5)
     start = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):
-        warm_simulate(T=100.0, dt=1e-5, output_dt=0.01, energy=False)  # 1e7 steps, ~2 s
-    assert time.perf_counter() - start < 1.0
+        warm_simulate(T=1000.0, dt=1e-5, output_dt=0.01, energy=False)  # 1e8 steps, ~20 s
+    # 0.5 s idle: ten times that, and a run that would take four times longer again
+    assert time.perf_counter() - start < 5.0
 
 
 def test_ctrl_c_stops_a_sweep_at_once_and_it_resumes(tmp_path, slow):
@@ -825,10 +826,10 @@ def test_ctrl_c_stops_a_sweep_at_once_and_it_resumes(tmp_path, slow):
     args = ("run", toml, "--out", out, "--chunk-size", 1, "--no-progress", "--no-figures")
     proc = cli(*args)
     assert wait_for(lambda: len(list(parts_of(out).glob("chunk-*.npz"))) >= 3)
-    sent = time.perf_counter()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
-    assert time.perf_counter() - sent < 1.5  # the long point had seconds left to run
+    # no wall-clock bound (it failed under load at 1.5 s, the idle time ~1 s): a sweep that
+    # waited for the long point would have written its chunk, 4 of 4, and exited 0
     assert proc.returncode == 130, err
     assert "interrupted. The 3 of 4 chunks finished so far are kept in" in err
     assert err.rstrip().endswith("interrupted")

@@ -271,7 +271,7 @@ def test_a_sweep_whose_workers_are_all_gone_says_so_and_exits(tmp_path, client, 
             killed = time.perf_counter()
             for w in list(cluster.workers.values()):  # every worker, mid-sweep
                 cluster.sync(w.close, executor_wait=False)
-            worker.join(15)
+            worker.join(60)
             waited = time.perf_counter() - killed
             assert not worker.is_alive(), "the sweep still waits for a worker"
     finally:
@@ -279,7 +279,8 @@ def test_a_sweep_whose_workers_are_all_gone_says_so_and_exits(tmp_path, client, 
         cluster.close()
     err = outcome.get("error")
     assert isinstance(err, sweep.SweepError), err
-    assert 2.0 <= waited < 8.0  # the timeout, and a poll of the workers each second
+    # the timeout (2 s) and a poll each second: 2-4 s idle; under load up to ten times that
+    assert 2.0 <= waited < 40.0
     assert str(err).startswith("the dask workers are gone: the scheduler at inproc://")
     assert "has had none for 2 s (the scheduler timeout) with chunks still to compute." in str(err)
     assert (
