@@ -430,7 +430,7 @@ def lyapunov_map(ds, y=None, sel=None, path=None):
         path,
         norm=_centred_norm(ds.leading_lyapunov.values),
         cmap="RdBu_r",
-        label="leading Lyapunov exponent [1/time]",
+        label="leading Lyapunov exponent [per unit time]",
         title="Lyapunov map: leading exponent (the verdict: marks, regime map)",
         marks=marks,
     )

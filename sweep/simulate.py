@@ -256,7 +256,7 @@ def simulate(
     parameters and numerics are attributes. ``lyapunov_count`` = k > 0 carries k tangent
     vectors through the exact derivative of the step (NOTES §9, monolithic scheme),
     renormalised once a drive period (the nearest whole number of steps), and adds the k
-    largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (1/time), and their
+    largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (per unit time), and their
     running estimate ``lyapunov_running(lyapunov_time, exponent)``. Raises ``ValueError``
     for bad input (a step the beam or the drive cannot follow, a slider offset float64
     cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond

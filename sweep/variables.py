@@ -2,7 +2,8 @@
 
 The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
 attributes, and the README's variable list. All quantities are nondimensional (NOTES
-intro): CF spells that unit "1".
+intro): CF spells that unit "1", rates per unit of nondimensional time too (the Lyapunov
+exponents were "1/time", which UDUNITS cannot parse: the CF checker's one error).
 """
 
 from __future__ import annotations
@@ -63,11 +64,11 @@ RUN_SUMMARIES: dict[str, tuple[str, str]] = {
 }
 LYAPUNOV_VARIABLES: dict[str, tuple[str, str]] = {
     "lyapunov": (
-        "1/time",
+        "1",
         "largest Lyapunov exponents of the HHT map per unit time (tangent map, NOTES §9)",
     ),
     "lyapunov_running": (
-        "1/time",
+        "1",
         "running estimate of the Lyapunov exponents: log-norm sums over the time so far",
     ),
 }
@@ -275,7 +276,7 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "lyapunov": (
         ("exponent",),
         "f8",
-        "1/time",
+        "1",
         "largest Lyapunov exponents of the HHT map over the window per unit time, by "
         "decreasing value (exact tangent map, contact events located inside the step, NOTES "
         "§9, §11); judge their sign with lyapunov_error, or read regime",
@@ -283,7 +284,7 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "lyapunov_error": (
         ("exponent",),
         "f8",
-        "1/time",
+        "1",
         "error of each exponent: the standard error of the means of 8 consecutive blocks of "
         "the window (whole orbits of a periodic point), or half the range of the running "
         "estimate over the last block where larger (a tangent vector turned by a complex "
@@ -328,7 +329,7 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "refined_lyapunov": (
         ("refinement",),
         "f8",
-        "1/time",
+        "1",
         "leading Lyapunov exponent of the same point run there",
     ),
     "refined_floquet_modulus": (

@@ -28,7 +28,7 @@ def test_linear_case_matches_the_eigenvalues(warm_simulate):
         output_dt=1.0, energy=False, lyapunov_count=4,
     )  # fmt: skip
     np.testing.assert_allclose(ds.lyapunov.values, real[:4], rtol=0.05)  # 2.8 % at worst here
-    assert ds.lyapunov.attrs["units"] == "1/time"
+    assert ds.lyapunov.attrs["units"] == "1"  # per unit of nondimensional time (CF)
     running = ds.lyapunov_running
     assert running.dims == ("lyapunov_time", "exponent") and running.sizes["exponent"] == 4
     assert float(running.lyapunov_time[-1]) == pytest.approx(200.0, rel=1e-3)
