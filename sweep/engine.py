@@ -358,7 +358,7 @@ def run(
     """
     bounds = check_limits(limits)
     spec = make_spec(grid, fixed, numerics, bounds, continuation)
-    chunk_size = _check_run_arguments(chunk_size, timeout, scheduler)
+    asked_chunk_size = chunk_size = _check_run_arguments(chunk_size, timeout, scheduler)
     if spec.continuation:  # whole lines: a line's points run one after the other
         chunk_size = -(-chunk_size // spec.line_length) * spec.line_length
     store = check_writable(store, "store", STORE_BESIDE, inside=".parts")
@@ -380,7 +380,10 @@ def run(
                 "sweep.run",
                 {
                     "grid": grid, "fixed": fixed, "numerics": numerics, "store": store,
-                    "chunk_size": chunk_size, "continuation": continuation, "limits": limits,
+                    # the call as it was made (history said chunk_size=29 where 1 was
+                    # passed and rounded up to whole lines: issue 20)
+                    "chunk_size": asked_chunk_size, "continuation": continuation,
+                    "limits": limits,
                 },
             )  # fmt: skip
             history = history_line(argv, api)

@@ -129,6 +129,8 @@ def test_continuation_is_bitwise_invariant_to_chunks_and_workers(hysteresis, tmp
     _, reference = hysteresis
     with local_client(1) as client:  # one worker, both lines in one task
         ds = continuation_run(tmp_path / "one.nc", chunk_size=100, scheduler=client)
+    # history records the call as made, not the chunk size rounded up to whole lines
+    assert "chunk_size=100," in ds.attrs["history"]
     xr.testing.assert_identical(without_history(ds), reference)
 
 
