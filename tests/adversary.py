@@ -5,10 +5,21 @@ value and attribute but the time it ran). Their fixtures ``client`` and ``refere
 import xarray as xr
 
 import sweep
+from sweep.cli import main
 from sweep.io import RUN_ATTRIBUTES
 
 GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
 NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
+# GRID and NUMERICS as a TOML file, for the command line
+TOML = """[grid]
+omega = [40.0, 60.0, 80.0]
+m = [1.0]
+[numerics]
+transient_periods = 2
+record_periods = 2
+samples_per_period = 16
+max_order = 4
+"""
 
 
 def clean(ds: xr.Dataset) -> xr.Dataset:
@@ -21,3 +32,12 @@ def clean(ds: xr.Dataset) -> xr.Dataset:
 def run(store, client, fixed=None, **kw):
     kw.setdefault("chunk_size", 1)
     return sweep.run(GRID, fixed, NUMERICS, store=store, scheduler=client, **kw)
+
+
+def exits(argv, capsys) -> tuple[int, str]:
+    """The command line's exit code and what it wrote to stderr."""
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as stop:
+        code = stop.code
+    return code, capsys.readouterr().err

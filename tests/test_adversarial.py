@@ -34,7 +34,7 @@ from sweep.grid import make_spec
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
-from tests.adversary import GRID, NUMERICS, clean, run
+from tests.adversary import GRID, NUMERICS, clean, exits, run
 from tests.conftest import failing_first_chunk
 
 OTHER = {"E": 0.5}  # another spec on the same grid
@@ -843,14 +843,6 @@ def test_ctrl_c_stops_a_sweep_at_once_and_it_resumes(tmp_path, slow):
 
 
 # --- the command line ----------------------------------------------------------------------
-
-
-def exits(argv, capsys) -> tuple[int, str]:
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as stop:
-        code = stop.code
-    return code, capsys.readouterr().err
 
 
 def test_cli_user_errors_are_messages(tmp_path, capsys, warm_simulate):

@@ -20,21 +20,12 @@ import xarray as xr
 import sweep
 from kernels import status
 from sweep import engine, limits, stability, verdict
-from sweep.cli import main
 from sweep.compute import compute_chunk, compute_points
 from sweep.grid import make_spec
 from sweep.parts import parts_of
-from tests.adversary import NUMERICS, clean, run
+from tests.adversary import NUMERICS, clean, exits, run
 
 FAR_STOPS = {"g1": 1e300, "g2": 1e300}  # no contact, whatever the tip does
-
-
-def exits(argv, capsys) -> tuple[int, str]:
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as stop:
-        code = stop.code
-    return code, capsys.readouterr().err
 
 
 def one_point(omega, fixed=None, numerics=None):

@@ -26,20 +26,11 @@ from sweep import maps_plot
 from sweep.cli import main
 from sweep.parts import MANIFEST, _manifest_checksum
 from sweep.store import MapsWriter
-from tests.adversary import GRID, NUMERICS, clean, run
+from tests.adversary import GRID, NUMERICS, TOML, clean, exits, run
 from tests.test_adversarial import write_parts
 
 OTHER = {"E": 0.5}  # another spec on the same grid
 QUICK = ["--T", "0.01", "--dt", "1e-4", "--output_dt", "1e-3"]  # a simulate of 100 steps
-TOML = """[grid]
-omega = [40.0, 60.0, 80.0]
-m = [1.0]
-[numerics]
-transient_periods = 2
-record_periods = 2
-samples_per_period = 16
-max_order = 4
-"""
 
 
 @pytest.fixture(scope="module")
@@ -48,14 +39,6 @@ def maps(tmp_path_factory, client) -> Path:
     store = tmp_path_factory.mktemp("maps") / "maps.nc"
     run(store, client).close()
     return store
-
-
-def exits(argv, capsys) -> tuple[int, str]:
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as stop:
-        code = stop.code
-    return code, capsys.readouterr().err
 
 
 def warnings_of(caplog) -> str:

@@ -28,17 +28,8 @@ from sweep.cli import main
 from sweep.compute import CODE_KEY, compute_points
 from sweep.grid import make_spec
 from sweep.parts import JOURNAL, MANIFEST, ChunkStore
-from tests.adversary import GRID, NUMERICS, clean, run
+from tests.adversary import GRID, NUMERICS, TOML, clean, run
 
-TOML = """[grid]
-omega = [40.0, 60.0, 80.0]
-m = [1.0]
-[numerics]
-transient_periods = 2
-record_periods = 2
-samples_per_period = 16
-max_order = 4
-"""
 FOREIGN = "f0f0f0f0f0f0f0f0"  # the code hash of "another version of the package"
 REPO = Path(__file__).resolve().parents[1]
 
