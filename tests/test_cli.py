@@ -95,7 +95,7 @@ def test_run_figure_of_a_long_run_shows_the_tip_over_the_stops_and_a_window(warm
     fig = run_figure(ds)
     whole, detail = fig.axes[0], fig.axes[2]
     order = {line.get_label(): line.get_zorder() for line in whole.get_lines()}
-    assert order["tip u(0,t)"] > order["stops x - g1, x + g2"]
+    assert order["tip u(0,t)"] > max(order["upper stop x + g2"], order["lower stop x − g1"])
     assert whole.get_title() == "tip and stops (91.7 drive periods)"
     assert detail.get_title() == "last 3 drive periods"
     shown = detail.get_lines()[-1].get_xdata()
