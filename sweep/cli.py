@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from sweep import params
 from sweep.errors import SweepError
 from sweep.io import writing
+
+if TYPE_CHECKING:  # for the annotations only
+    import xarray as xr
 
 _HELP = {
     "omega": "drive frequency ω of φ(t) = E sin ωt",
@@ -25,31 +30,80 @@ _HELP = {
     "v0": "initial tip velocity (beam in its first mode shape)",
     "M": "number of beam unknowns (h = 1/M)",
     "T": "simulated time",
-    "dt": "time step",
+    "dt": "largest time step: the step itself where T and --output-dt are whole multiples of "
+    "it, else the largest below it that puts whole steps between the samples (attribute "
+    "time_step)",
     "alpha": "HHT α in [−1/3, 0]",
     "scheme": "contact/slider scheme",
     "forcing": "support-motion variant (NOTES §3)",
-    "output_dt": "recording interval (a multiple of dt)",
+    "output_dt": "recording interval, any > 0 (see --dt)",
 }
+
+
+def option(parser: argparse.ArgumentParser, name: str, **kwargs) -> argparse.Action:
+    """The option of the parameter ``name`` (``output_dt``), spelled with hyphens
+    (``--output-dt``); :class:`Parser` takes the underscore spelling too."""
+    return parser.add_argument("--" + name.replace("_", "-"), **kwargs)
+
+
+def hyphenated(token: str) -> str:
+    """``--output_dt`` → ``--output-dt`` (and ``--output_dt=1e-3``); any other token as is."""
+    name, equals, value = token.partition("=")
+    if "_" in name and re.fullmatch(r"--[A-Za-z0-9]\w*", name):
+        return name.replace("_", "-") + equals + value
+    return token
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse, with the underscore spelling of an option (``--output_dt``, the Python
+    keyword's, which earlier versions took) as a hidden alias of its hyphenated one: help
+    shows only the hyphens, and an abbreviation (``--output``) is not ambiguous between the
+    two spellings, as a second, hidden option would make it."""
+
+    def parse_known_args(self, args: list[str] | None = None, namespace=None):
+        args = sys.argv[1:] if args is None else list(args)
+        return super().parse_known_args([hyphenated(str(a)) for a in args], namespace)
 
 
 def add_simulate(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="one run: netCDF of the signals and the four-panel figure")
     # default None: a value given with --from is refused (the point's come from the file)
     for name, default in params.MODEL_DEFAULTS.items():
-        p.add_argument(f"--{name}", type=float, default=None, help=f"{_HELP[name]} [{default:g}]")
+        option(p, name, type=float, default=None, help=f"{_HELP[name]} [{default:g}]")
     for name, default in params.RUN_NUMERICS_DEFAULTS.items():
         if name in ("scheme", "forcing"):
             choices = params.SCHEMES if name == "scheme" else params.FORCINGS
-            p.add_argument(
-                f"--{name}",
-                choices=sorted(choices),
-                default=None,
-                help=f"{_HELP[name]} [{default}]",
+            option(
+                p, name, choices=sorted(choices), default=None, help=f"{_HELP[name]} [{default}]"
             )
         else:
             kind = int if name == "M" else float
-            p.add_argument(f"--{name}", type=kind, default=None, help=f"{_HELP[name]} [{default}]")
+            option(p, name, type=kind, default=None, help=f"{_HELP[name]} [{default}]")
+    p.add_argument(
+        "--lyapunov-count",
+        type=int,
+        default=None,
+        metavar="N",
+        help="also compute the N largest Lyapunov exponents over the run (monolithic scheme; "
+        "up to 3M + 4) [0]",
+    )
+    p.add_argument(
+        "--initial-state",
+        default=None,
+        metavar="FILE",
+        help="start from the final state in FILE: a simulate run's file (with the same omega, "
+        "E and dt the run goes on from it), or a sweep's file, one point of it (--initial-point), "
+        "restarted at drive phase 0; --M defaults to the file's",
+    )
+    p.add_argument(
+        "--initial-point",
+        nargs="+",
+        default=[],
+        metavar="NAME=VALUE",
+        help="with --initial-state of a sweep of several points: the point whose final state "
+        "starts the run, by its axis values, e.g. --initial-point omega=61 m=0.1 (and "
+        "direction=up in a continuation)",
+    )
     p.add_argument(
         "--from",
         dest="source",
@@ -192,27 +246,60 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
         check_run_output(path, option, args.overwrite)
     names = (*params.MODEL_DEFAULTS, *params.RUN_NUMERICS_DEFAULTS)
     given = {name: getattr(args, name) for name in names if getattr(args, name) is not None}
+    if args.lyapunov_count is not None:
+        given["lyapunov_count"] = args.lyapunov_count
+    if args.initial_point and args.initial_state is None:
+        raise ValueError(
+            "--initial-point chooses the point of a sweep file given as --initial-state: give "
+            "--initial-state FILE"
+        )
     start = time.perf_counter()
     if args.source is not None:
         from sweep.point import point
 
         if given:
             raise ValueError(
-                f"--{sorted(given)[0]} cannot be combined with --from: the point's parameters "
-                "and numerics come from the sweep file; choose the point with --at NAME=VALUE"
+                f"--{sorted(given)[0].replace('_', '-')} cannot be combined with --from: the "
+                "point's parameters and numerics come from the sweep file; choose the point "
+                "with --at NAME=VALUE"
             )
         if args.snapshots or args.energy:
             raise ValueError("--snapshots and --energy cannot be combined with --from")
+        if args.initial_state is not None:
+            raise ValueError(
+                "--initial-state cannot be combined with --from: the point starts as it did in "
+                "its sweep"
+            )
         at = parse_pairs("--at", args.at, "omega=61")
         ds = point(args.source, direction=args.direction, **at)
     else:
         if args.at or args.direction is not None:
             raise ValueError("--at and --direction choose a point of a sweep file: give --from")
+        state = None
+        if args.initial_state is not None:
+            clash = [name for name in ("x0", "xdot0", "u0", "v0") if name in given]
+            if clash:
+                raise ValueError(
+                    f"--{clash[0]} cannot be combined with --initial-state: the slider and the "
+                    "beam start from the file's final state"
+                )
+            state = initial_state_file(args.initial_state, args.initial_point)
+            given.setdefault("M", state.sizes["node"])  # another M is refused: the file's
         defaults = {**params.MODEL_DEFAULTS, **params.RUN_NUMERICS_DEFAULTS}
         kwargs = {name: given.get(name, defaults[name]) for name in names}
-        ds = simulate(
-            **kwargs, snapshots=args.snapshots, energy=args.energy, limits=parse_limits(args.limit)
-        )
+        try:
+            ds = simulate(
+                **kwargs,
+                snapshots=args.snapshots,
+                energy=args.energy,
+                limits=parse_limits(args.limit),
+                initial_state=state,
+                lyapunov_count=given.get("lyapunov_count", 0),
+            )
+        except ValueError as err:  # the state refused (sweep.state.read_start): name the file
+            if state is not None and str(err).startswith("initial_state"):
+                raise ValueError(f"--initial-state {args.initial_state!r}: {err}") from None
+            raise
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
     with writing(out):
@@ -228,6 +315,73 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
         args.written.append(plot)
         print(f"wrote {plot}")
     return 0
+
+
+# what --initial-state takes, for its messages
+STATE_FILES = (
+    "give the netCDF file of a `python -m sweep simulate` run or of a `python -m sweep run` "
+    "sweep (its final state)"
+)
+
+
+def initial_state_file(value: str, items: list[str]) -> xr.Dataset:
+    """The state ``--initial-state FILE`` names, read into memory: a run's final state (with
+    the attributes that say whether the run can go on from it), or the final state of one
+    point of a sweep file, which ``--initial-point`` (``items``) chooses where the sweep has
+    several. ValueError naming the option, the value and what is allowed otherwise."""
+    from pathlib import Path
+
+    from sweep.io import open_netcdf
+    from sweep.point import locate, sweep_spec
+    from sweep.state import CLOCK, CORE, FORCE
+
+    path = Path(value)
+    name = f"--initial-state {value!r}"
+    if not _exists(path) or not path.is_file():
+        raise ValueError(f"{name} is not an existing file: {STATE_FILES}")
+    try:
+        ds = open_netcdf(path, f"{name} is not a readable netCDF file")
+    except ValueError as err:
+        raise ValueError(f"{err}; {STATE_FILES}") from None
+    with ds:
+        if "spec" in ds.attrs:  # a sweep's file: one of its points
+            try:
+                spec = sweep_spec(ds, path)
+            except ValueError as err:
+                raise ValueError(f"{name}: {err}") from None
+            sel = parse_sel(items) if items else {}
+            direction = sel.pop("direction", None)
+            try:
+                index = locate(spec, sel, direction)
+            except ValueError as err:
+                if items:
+                    raise ValueError(f"--initial-point: {err}") from None
+                raise ValueError(
+                    f"{name} is a sweep of {spec.n_points} points: name the one whose final "
+                    f"state starts the run with --initial-point NAME=VALUE … ({err})"
+                ) from None
+            names = [*CORE, FORCE]
+            where = {dim: index[dim] for dim in spec.dims}
+        else:
+            if items:
+                raise ValueError(
+                    f"--initial-point chooses a point of a sweep file; {name} is not one (a "
+                    "run's file has one final state): leave --initial-point out"
+                )
+            names = [*CORE, FORCE, *CLOCK]
+            missing = [n for n in names if n not in ds]
+            if missing:
+                raise ValueError(
+                    f"{name} is neither a run's nor a sweep's file of this package: it lacks "
+                    f"{', '.join(missing)}; {STATE_FILES}"
+                )
+            where = {}
+        try:
+            return ds[names].isel(where).load()
+        except Exception as err:  # noqa: BLE001 (a damaged variable raises many types)
+            raise ValueError(
+                f"{name} cannot be read ({type(err).__name__}: {err}); {STATE_FILES}"
+            ) from None
 
 
 # The main job: a few hundred points over the paper's ranges, under two minutes on 2 cores.
@@ -536,12 +690,18 @@ def _written_before(args: argparse.Namespace) -> str:
     return "" if args.command == "run" else ": nothing was written"
 
 
-def _main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="python -m sweep", description=__doc__)
+def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: ``run``, ``simulate`` and ``plot``."""
+    parser = Parser(prog="python -m sweep", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     add_run(sub)
     add_simulate(sub)
     add_plot(sub)
+    return parser
+
+
+def _main(argv: list[str]) -> int:
+    parser = build_parser()
     args = parser.parse_args(join_negative_values(argv))
     args.written = []  # the files a command has written, for the message of a Ctrl-C
     from sweep.simulate import SimulationError

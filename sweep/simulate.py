@@ -24,9 +24,9 @@ from kernels.containers import (
     no_events,
 )
 from kernels.record import sample
-from kernels.tangent import new_tangents
+from kernels.tangent import new_tangents, reference_frequency
 from sweep import params
-from sweep.io import call_text, history_line, provenance
+from sweep.io import call_text, history_line, provenance, state_source
 from sweep.limits import check_limits, check_run, run_memory
 from sweep.stability import check_offset, check_run_step
 from sweep.state import final_state, node_coordinate, read_start
@@ -35,6 +35,7 @@ from sweep.variables import (
     LYAPUNOV_VARIABLES,
     RUN_SUMMARIES,
     impact_variables,
+    lyapunov_attributes,
     run_dataset,
     with_attrs,
 )
@@ -210,6 +211,26 @@ def lyapunov_variables(tangents, t0: float, interval: float) -> dict:
     return out
 
 
+class Described(str):
+    """A call argument shown in ``history`` by its description, unquoted."""
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+# a run's first sample is its start: the attributes that name the start, from it
+STARTED_AT = {"x0": "slider", "xdot0": "slider_velocity", "u0": "tip", "v0": "tip_velocity"}
+
+
+def started_from(ds: xr.Dataset, initial_state: xr.Dataset) -> dict:
+    """The attributes of a run from ``initial_state``: x0, xdot0 (the slider) and u0, v0
+    (the tip) as that state had them, not the parameters the state replaced (they said
+    x0 = 0 for a slider started at 0.0117), and ``initial_state``, where it came from
+    (``sweep.io.state_source``)."""
+    attrs = {name: float(ds[signal].values[0]) for name, signal in STARTED_AT.items()}
+    return {**attrs, "initial_state": state_source(initial_state)}
+
+
 def simulate(
     omega: float = params.MODEL_DEFAULTS["omega"],
     E: float = params.MODEL_DEFAULTS["E"],
@@ -253,11 +274,15 @@ def simulate(
     stop, approach velocities, phase, duration, peak force; as many as ``max_memory``
     leaves room for, the rest counted with a warning) and the final
     state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
-    parameters and numerics are attributes. ``lyapunov_count`` = k > 0 carries k tangent
+    parameters and numerics are attributes (from ``initial_state``: x0, xdot0, u0, v0 as the
+    state had them, and ``initial_state``, where it came from), ``history`` the call as
+    made. ``lyapunov_count`` = k > 0 carries k tangent
     vectors through the exact derivative of the step (NOTES §9, monolithic scheme),
     renormalised once a drive period (the nearest whole number of steps), and adds the k
     largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (per unit time), and their
-    running estimate ``lyapunov_running(lyapunov_time, exponent)``. Raises ``ValueError``
+    running estimate ``lyapunov_running(lyapunov_time, exponent)``, each with its tangents'
+    norm, start and renormalisation as attributes (``variables.lyapunov_attributes``).
+    Raises ``ValueError``
     for bad input (a step the beam or the drive cannot follow, a slider offset float64
     cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
     ``limits`` (``max_steps_per_point``, ``max_node_steps_per_point``, ``max_memory`` of
@@ -266,6 +291,7 @@ def simulate(
     §5), and KeyboardInterrupt promptly on Ctrl-C (the kernel runs in slices of
     ``SLICE_STEPS``).
     """
+    call = dict(locals())  # the arguments as passed, for history (before any is checked)
     model = params.validate_model(
         dict(
             omega=omega, E=E, m=m, kappa=kappa, d=d, g1=g1, g2=g2, x0=x0, xdot0=xdot0, a2=a2,
@@ -379,18 +405,28 @@ def simulate(
         )
     if n_tangents:
         extra.update(lyapunov_variables(tangents, n_first * dt, renorm_every * dt))
+        method = lyapunov_attributes(
+            {
+                "renormalisation_interval": renorm_every * dt,
+                "renormalisation_steps": renorm_every,
+                "reference_frequency": reference_frequency(model["a2"]),
+                "start_time": n_first * dt,
+            }
+        )
+        for name in LYAPUNOV_VARIABLES:
+            extra[name].attrs.update(method)
     # one Dataset built at once: each assign would align every variable again (ms a call)
     coords = {**ds.coords, "node": node_coordinate(M)}
     ds = xr.Dataset({**ds.data_vars, **extra}, coords=coords)
     if energy:
         code = energies_in_range(ds, code, f"simulate(omega={omega!r}, E={E!r})")
     ds.attrs.update(provenance())
-    arguments = {**model, "M": M, "T": T, "dt": requested_dt, "alpha": alpha, "scheme": scheme,
-                 "forcing": forcing, "output_dt": output_dt, "snapshots": snapshots,
-                 "energy": energy, "lyapunov_count": lyapunov_count,
-                 "initial_state": None if start is None else "<Dataset>"}  # fmt: skip
-    ds.attrs["history"] = history_line(None, call_text("sweep.simulate", arguments))
+    if start is not None:  # a Dataset's repr is pages long: where it comes from instead
+        call["initial_state"] = Described(f"<Dataset: {state_source(initial_state)}>")
+    ds.attrs["history"] = history_line(None, call_text("sweep.simulate", call))
     ds.attrs.update(model)
+    if start is not None:  # the start it took, not the x0, xdot0, u0, v0 it did not use
+        ds.attrs.update(started_from(ds, initial_state))
     ds.attrs.update(
         M=M,
         T=T,

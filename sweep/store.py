@@ -106,7 +106,8 @@ class MapsWriter:
             coords["exponent"] = np.arange(1, sizes["exponent"] + 1)
         if "refinement" in sizes:
             coords["refinement"] = 2 ** np.arange(1, sizes["refinement"] + 1)
-        coords["peak"] = np.arange(sizes["peak"])
+        # counted from 1 as exponent is: peak 1 the strongest (0 before spec format 5)
+        coords["peak"] = np.arange(1, sizes["peak"] + 1)
         for name, values in coords.items():
             if values.dtype == object:
                 # labels as a char array (xarray reads them back as strings), not as a

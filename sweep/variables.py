@@ -13,6 +13,7 @@ import xarray as xr
 
 from kernels import status
 from kernels.containers import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
+from kernels.tangent import LAMBDA1_SQUARED
 from kernels.window import RESOLVED_CONTACT
 from sweep.verdict import REGIME_RULES, REGIMES
 
@@ -72,6 +73,58 @@ LYAPUNOV_VARIABLES: dict[str, tuple[str, str]] = {
         "running estimate of the Lyapunov exponents: log-norm sums over the time so far",
     ),
 }
+# How the tangent vectors behind the exponents are normed, started and renormalised
+# (kernels.tangent, NOTES §9): the exponents' numbers depend on each, so a run's and a
+# sweep's Lyapunov variables carry them as attributes (lyapunov_attributes)
+LYAPUNOV_METHOD: dict[str, str] = {
+    "lyapunov_norm": (
+        "|dz|^2 = sum_i (du_i^2 + (dv_i/omega_ref)^2) + dx^2 + (dxdot/omega_ref)^2 for the "
+        "tangent dz = (du_i, dv_i, da_i, dx, dxdot, dxddot, dfc), omega_ref = "
+        f"{LAMBDA1_SQUARED!r}*sqrt(a2) (the continuum beam's first frequency); da_i, dxddot, "
+        "dfc are carried, not weighed"
+    ),
+    "lyapunov_start": (
+        "tangent vector j = 0 ... k-1: du_i, dv_i, da_i = sin(1 + 0.7*i + 1.3*c + 2.9*j) with "
+        "c = 0, 1, 2 at node i = 0 ... M-1, and dx, dxdot, dxddot, dfc = "
+        "cos(0.5 + 1.1*c + 2.3*j) with c = 0 ... 3; then orthonormalised in lyapunov_norm by "
+        "modified Gram-Schmidt, in order of j: the same at every start"
+    ),
+}
+# when the vectors are renormalised and over what time their logs are counted
+LYAPUNOV_SCHEDULE = {
+    "sweep": {
+        "lyapunov_renormalisation": (
+            "modified Gram-Schmidt in lyapunov_norm once a drive period 2*pi/omega (a whole "
+            "number of the point's time_step); an exponent is the sum of the logs of its "
+            "vector's norms there over the window's length in time"
+        ),
+        "lyapunov_counted": (
+            "over the window (record_periods drive periods); the vectors start with the "
+            "point (lyapunov_start, a continuation's point too) and are renormalised, "
+            "uncounted, through its transient"
+        ),
+    },
+    "run": {
+        "lyapunov_renormalisation": (
+            "modified Gram-Schmidt in lyapunov_norm every lyapunov_renormalisation_steps "
+            "steps of time_step (lyapunov_renormalisation_interval: the drive period 2*pi/omega "
+            "to the nearest whole step); an exponent is the sum of the logs of its vector's "
+            "norms there over the time counted"
+        ),
+        "lyapunov_counted": "over the whole run, from its start (lyapunov_start_time)",
+    },
+}
+
+
+def lyapunov_attributes(run: dict | None = None) -> dict:
+    """The attributes of the Lyapunov variables: LYAPUNOV_METHOD and the schedule of a sweep
+    (``run`` None) or of one run, whose numbers ``run`` gives (renormalisation interval and
+    steps, reference frequency, start time) as ``lyapunov_<name>``."""
+    schedule = LYAPUNOV_SCHEDULE["sweep" if run is None else "run"]
+    numbers = {f"lyapunov_{name}": value for name, value in (run or {}).items()}
+    return {**LYAPUNOV_METHOD, **schedule, **numbers}
+
+
 COORDINATES: dict[str, tuple[str, str]] = {
     "time": ("1", "nondimensional time"),
     "y": ("1", "position along the beam, 0 = free end (tip), 1 = clamp"),
@@ -381,9 +434,17 @@ NUMERIC_ATTRIBUTES = {
 }
 
 
+# the map variables computed from the tangent vectors (lyapunov_attributes)
+LYAPUNOV_MAP_VARIABLES = ("lyapunov", "lyapunov_error", "refined_lyapunov")
+
+
 def numeric_attributes(name: str, numerics: dict) -> dict:
-    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values."""
-    return {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
+    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values, and for an exponent's
+    variable how its tangent vectors were normed, started and renormalised."""
+    attrs = {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
+    if name in LYAPUNOV_MAP_VARIABLES:
+        attrs.update(lyapunov_attributes())
+    return attrs
 
 
 def flag_attributes(name: str) -> dict:
@@ -464,7 +525,8 @@ MAP_COORDINATES: dict[str, tuple[str, str]] = {
     "refinement": ("1", "time step divisor of a refined run (time_step / refinement)"),
     "order": ("1", "frequency / omega (harmonic order)"),
     "strobe": ("1", "stroboscopic sample, counted back from the last (-1 = last)"),
-    "peak": ("1", "resonance peak, by decreasing tip amplitude"),
+    # counted from 1, as exponent: peak 1 the strongest, as exponent 1 is the largest
+    "peak": ("1", "resonance peak, by decreasing tip amplitude (1 = the strongest)"),
 }
 RESONANCE_VARIABLES: dict[str, tuple[str, str]] = {
     "resonance_omega": ("1", "omega of a peak of tip_amplitude along omega"),
