@@ -20,6 +20,7 @@ import xarray as xr
 
 from kernels import cancel, status
 from sweep import limits as limits_mod
+from sweep.basins import write_basins
 from sweep.code import FOLDER, code_hash
 from sweep.compute import CODE_KEY, compute_chunk
 from sweep.errors import SweepError
@@ -422,8 +423,13 @@ def run(
                         log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
                     attrs = _file_attributes(spec, chunks.history)
                     omega = spec.axes["omega"]
-                    resonances = resonance_maps(maps.amplitude, omega, maps.n_peaks)
+                    # peaks on one branch each (period, regime; up and down along ω)
+                    branches = {n: maps.variables[n][:] for n in ("period", "regime")}
+                    along = spec.continuation and spec.continuation["axis"] == "omega"
+                    branches["paired_directions"] = bool(along) and len(spec.directions) == 2
+                    resonances = resonance_maps(maps.amplitude, omega, maps.n_peaks, **branches)
                     maps.finish({**attrs, "failed_chunks": len(failed)}, resonances)
+                    write_basins(tmp)  # when the grid has initial-state axes (sweep.basins)
                     _warn_if_unsettled(spec, maps.unsettled)
         except BaseException as err:
             if not chunks.remove_if_empty() and isinstance(err, KeyboardInterrupt):

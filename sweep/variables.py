@@ -532,3 +532,49 @@ RESONANCE_VARIABLES: dict[str, tuple[str, str]] = {
     "resonance_omega": ("1", "omega of a peak of tip_amplitude along omega"),
     "resonance_amplitude": ("1", "tip_amplitude at that peak"),
 }
+
+# --- a basin sweep's attractors (sweep.basins), written when the grid has initial-state axes.
+# name → (dims, dtype, units, long_name); dims "grid": the file's grid dims, "basin": those
+# less the initial-state axes (one basin per value of the others), then attractor. Counted
+# from 1, as peak and exponent are: attractor 1 the largest basin, label 0 no attractor.
+BASIN_VARIABLES: dict[str, tuple[str, str, str, str]] = {
+    "attractor_label": (
+        "grid",
+        "i2",
+        "1",
+        "attractor this initial state lands on, among those of its basin (the starts that "
+        "share every other axis value; 1 = the largest basin); 0: status not ok or no final "
+        "state, on no attractor",
+    ),
+    "basin_fraction": (
+        "basin",
+        "f8",
+        "1",
+        "fraction of the basin's starts that land on this attractor (what the attractors "
+        "leave of 1: starts whose status is not ok); NaN: the basin has fewer attractors",
+    ),
+    "attractor_tip_amplitude": (
+        "basin",
+        "f8",
+        "1",
+        "mean tip_amplitude over the starts that land on this attractor",
+    ),
+    "attractor_period": (
+        "basin",
+        "i4",
+        "1",
+        "the most common period >= 1 among the starts that land on this attractor (a slowly "
+        "drifting slider leaves some of one orbit's starts unsettled); 0: none settled; -1: "
+        "the basin has fewer attractors",
+    ),
+    "attractor_regime": (
+        "basin",
+        "i1",
+        "1",
+        "the most common regime among the starts that land on this attractor; -1: the basin "
+        "has fewer attractors",
+    ),
+}
+BASIN_COORDINATES: dict[str, tuple[str, str]] = {
+    "attractor": ("1", "attractor of a basin, by decreasing basin fraction (1 = the largest)"),
+}

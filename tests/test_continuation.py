@@ -312,9 +312,15 @@ def test_initial_state_axes_give_a_basin_map(tmp_path):
     assert (high | low).all() and high.any() and low.any()
     fig = maps_plot.basin_map(ds, variable="tip_amplitude")
     assert fig.axes[0].get_xlabel() == "u₀ [1]" and fig.axes[0].get_ylabel() == "v₀ [1]"
-    fig = maps_plot.basin_map(ds)  # the period, in the period map's categorical colours
+    fig = maps_plot.basin_map(ds, variable="period")  # the period map's categorical colours
     labels = [t.get_text() for t in fig.axes[1].get_yticklabels()]
     assert labels[:3] == ["n/a", "none", "1"]
+    # by default by attractor: the two amplitudes are two attractors, with their shares
+    fractions = ds.basin_fraction.squeeze().values
+    shares = sorted([high.mean(), low.mean()], reverse=True)
+    np.testing.assert_allclose(fractions[:2], shares, rtol=0, atol=1e-12)
+    labels = ds.attractor_label.squeeze(("omega", "m", "kappa", "d")).values
+    assert set(labels[high].tolist()) != set(labels[low].tolist())
 
 
 def test_any_parameter_is_an_axis_in_the_order_given(tmp_path):

@@ -120,12 +120,12 @@ def test_titles_fit_inside_the_figure(short_lists):
 
 def test_one_colour_scale_across_panels(short_lists):
     fig = maps_plot.spectral_map(short_lists, sel={"d": 0.01}, same_scale=True)
-    meshes = [ax.collections[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
-    assert len(meshes) == 2
-    assert meshes[0].norm.vmin == meshes[1].norm.vmin and meshes[0].norm.vmax == meshes[1].norm.vmax
+    images = [ax.images[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
+    assert len(images) == 2
+    assert images[0].norm.vmin == images[1].norm.vmin and images[0].norm.vmax == images[1].norm.vmax
     fig = maps_plot.spectral_map(short_lists, sel={"d": 0.01})
-    meshes = [ax.collections[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
-    assert meshes[0].norm.vmax != meshes[1].norm.vmax  # each panel its own by default
+    images = [ax.images[0] for ax in fig.axes if ax.get_xlabel() == "ω [1]"]
+    assert images[0].norm.vmax != images[1].norm.vmax  # each panel its own by default
 
 
 def test_no_peak_on_a_flat_noisy_curve():
@@ -140,6 +140,81 @@ def test_no_peak_on_a_flat_noisy_curve():
     assert np.isnan(res_omega[0, 0, 0]).all()
     found = res_omega[0, 0, 1][np.isfinite(res_omega[0, 0, 1])]
     assert found.size == 1 and abs(found[0] - 60) < 3
+
+
+# --- resonance peaks: smooth maxima of one branch only ----------------------------------------
+def _peaks(amplitude, period=None, regime=None, **kw):
+    """resonance_maps on one curve (ω 100, 102, …): the ω of its peaks."""
+    from sweep.reductions import resonance_maps
+
+    amplitude = np.asarray(amplitude, dtype=float)
+    omega = 100.0 + 2.0 * np.arange(amplitude.shape[0])
+    shape = amplitude.shape if amplitude.ndim > 1 else (amplitude.size, 1)
+
+    def as_map(values):
+        return None if values is None else np.asarray(values).reshape(shape)
+
+    found, _ = resonance_maps(
+        amplitude.reshape(shape), omega, 4, as_map(period), as_map(regime), **kw
+    )
+    return [f[np.isfinite(f)].tolist() for f in found.reshape(-1, 4)]
+
+
+def test_a_smooth_peak_of_one_branch_is_found():
+    """The default sweep's sharpest resonance (m = 0.1, κ = 1e5, d = 0.001, period 1 from ω =
+    37.5 to 57.5): its flanks change by a factor 2.1 and 2.2 a step, within JUMP_RATIO."""
+    from sweep.verdict import PERIODIC
+
+    amp = [0.654, 0.847, 1.18, 1.9, 4.03, 3.58, 1.6, 1.01, 0.735]
+    assert _peaks(amp, [1] * 9, [PERIODIC] * 9) == [[108.0]]
+
+
+def test_no_peak_at_a_jump_between_branches():
+    """ω 106 → 108: 0.012 → 0.064, a jump onto another branch. Its upper side is the
+    curve's maximum (scipy finds it there), not a resonance."""
+    from scipy.signal import find_peaks
+
+    from sweep.verdict import PERIODIC
+
+    amp = [0.010, 0.011, 0.012, 0.064, 0.060, 0.055, 0.050]
+    assert find_peaks(amp, prominence=0.005)[0].tolist() == [3]
+    assert _peaks(amp, [1] * 7, [PERIODIC] * 7) == [[]]
+    assert _peaks(amp) == [[]]  # the jump alone, without the period and regime maps
+
+
+def test_no_peak_on_chaotic_or_unsettled_scatter():
+    """A hump whose top is chaotic or not settled (period none) has no peak; the same
+    amplitudes, periodic, do."""
+    from sweep.verdict import CHAOTIC, NOT_SETTLED, PERIODIC
+
+    amp = [0.30, 0.36, 0.45, 0.51, 0.556, 0.54, 0.50, 0.43, 0.36]
+    regime = [PERIODIC] * 3 + [CHAOTIC, NOT_SETTLED, CHAOTIC] + [PERIODIC] * 3
+    period = [1, 1, 1, 0, 0, 0, 1, 1, 1]
+    assert _peaks(amp, period, regime) == [[]]
+    assert _peaks(amp, [1] * 9, [PERIODIC] * 9) == [[108.0]]
+
+
+def test_a_peak_needs_neighbours_of_its_own_period():
+    from sweep.verdict import PERIODIC
+
+    amp = [0.30, 0.36, 0.45, 0.51, 0.556, 0.54, 0.50, 0.43, 0.36]
+    period = [1, 1, 1, 1, 1, 2, 2, 2, 2]  # a period doubling right after the maximum
+    assert _peaks(amp, period, [PERIODIC] * 9) == [[]]
+
+
+def test_no_peak_where_a_continuation_jumps_to_the_other_branch():
+    """The README's hysteresis case, ω = 52 … 88 (here 100 … 118): going down the curve
+    jumps from the upper branch (0.1332) to the lower (0.0823), a factor 1.6 only, within
+    JUMP_RATIO; the up curve agrees with it on one side and not on the other."""
+    from sweep.verdict import NEUTRAL
+
+    shared = [0.0947, 0.1088, 0.1168, 0.1248, 0.13322]
+    up = [*shared, 0.14236, 0.15236, 0.16328, 0.17453, 0.04009]
+    down = [*shared, 0.08226, 0.06433, 0.05309, 0.04551, 0.04009]
+    both = np.stack([up, down], axis=1)  # (ω, direction)
+    period, regime = np.ones(both.shape, int), np.full(both.shape, NEUTRAL)
+    assert _peaks(both, period, regime) == [[], [108.0]]  # down's 0.1332: a maximum
+    assert _peaks(both, period, regime, paired_directions=True) == [[], []]
 
 
 @pytest.fixture(scope="module")
