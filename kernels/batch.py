@@ -117,11 +117,26 @@ def new_pool(n_samples, block_periods, k, record_periods):
     )
 
 
+def run_chunk_batched(points, config, lines, starts, out, stop):
+    """``reduce.run_chunk`` with LANES lines advanced in lockstep, bitwise the same
+    (:func:`run_pool`, compiled for the step with tangent lanes or the one without).
+
+    A plain function, so that a sweep compiles only the version of the step it runs: the
+    choice is a type (True or None), not a value read inside one compiled function, which
+    compiled both. Each version of ``block._rest_of_step`` costs some 45 s of Numba's
+    front end on a 2-core machine (its eight-lane inlining), so the first run's compile
+    fell from 149 s to 93 s (issue 20).
+    """
+    tangent_mode = True if config.lyapunov_count > 0 else None
+    return run_pool(points, config, lines, starts, out, stop, tangent_mode)
+
+
 # error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
 # Δt; IEEE inf/NaN there is harmless and ignored, and no per-division check is compiled in.
 @njit(nogil=True, cache=True, error_model="numpy")
-def run_chunk_batched(points, config, lines, starts, out, stop):
-    """``reduce.run_chunk`` with LANES lines advanced in lockstep, bitwise the same.
+def run_pool(points, config, lines, starts, out, stop, tangent_mode):
+    """The batched kernel (:func:`run_chunk_batched`): ``tangent_mode`` True where the
+    points carry tangent lanes, None where none do (``block.step``'s two versions).
 
     A pool of LANES lanes: each takes the next line (longest first) and runs its points in
     order; when a point's window ends the lane is reduced (``window.finish_point``) and
@@ -228,18 +243,11 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         # after a step in which some lane's contact began or ended, the fix-up pass redoes
         # its lanes as the single-run kernel's split step (NOTES §11, block.redo_events)
-        if tangents:
-            for _ in range(k - 1):
-                step(B, M, staggered, f_lo, True)
-                if event_step(B):
-                    redo_events(B, M, events, split_counters)
-            last_step(B, M, staggered, f_lo, pool.n, k, True)
-        else:  # the step compiled without the tangent lanes' branch
-            for _ in range(k - 1):
-                step(B, M, staggered, f_lo, None)
-                if event_step(B):
-                    redo_events(B, M, events, split_counters)
-            last_step(B, M, staggered, f_lo, pool.n, k, None)
+        for _ in range(k - 1):
+            step(B, M, staggered, f_lo, tangent_mode)
+            if event_step(B):
+                redo_events(B, M, events, split_counters)
+        last_step(B, M, staggered, f_lo, pool.n, k, tangent_mode)
         if event_step(B):
             redo_events(B, M, events, split_counters)
         for l in range(L):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from kernels import cancel, status, window
-from kernels.batch import run_chunk_batched
+from kernels.batch import run_chunk_batched, run_pool
 from kernels.containers import (
     PARAM,
     ChunkConfig,
@@ -252,8 +252,39 @@ def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
     quick = {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2}
     spec = make_spec({"omega": [100.0]}, {}, {**quick, "lyapunov_count": lyapunov_count})
     compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
-    hits = sum(run_chunk_batched.stats.cache_hits.values())
+    hits = sum(run_pool.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0
+
+
+# The calibration run of :func:`measure_rate`: impacting points of the default sweep's kind
+# (E 0.2, m 1, κ 1e5, d 0.001, ω across the default range), whose contact events cost the
+# batched kernel a third of its speed (README, Performance), repeated until this much time
+# has passed: long enough to time, a small part of any sweep worth estimating.
+CALIBRATION_GRID = {"omega": [20.0, 35.0, 50.0, 65.0, 80.0, 95.0, 110.0, 120.0]}
+CALIBRATION_FIXED = {"m": 1.0, "kappa": 1e5, "d": 0.001, "E": 0.2}
+CALIBRATION_SECONDS = 0.3
+
+
+def measure_rate(lyapunov_count: int, M: int) -> float:
+    """This machine's point-steps per second on one core for the batched kernel with
+    ``lyapunov_count`` tangent vectors at M nodes, from a short run of the calibration
+    points (the kernels warm): what the sweep's time estimate divides by."""
+    import time
+
+    numerics = {
+        "M": M, "transient_periods": 4, "max_transient_periods": 4, "record_periods": 4,
+        "lyapunov_count": lyapunov_count,
+    }  # fmt: skip
+    spec = make_spec(CALIBRATION_GRID, CALIBRATION_FIXED, numerics)
+    rows, lines = spec.points(0, spec.n_points), spec.lines(0, spec.n_points)
+    steps = 0.0
+    start = time.perf_counter()
+    while True:
+        compute_points(spec, rows, lines)
+        steps += spec.estimate.point_steps  # exact here: every transient at its cap
+        elapsed = time.perf_counter() - start
+        if elapsed >= CALIBRATION_SECONDS:
+            return steps / elapsed
 
 
 # the key of a task's result that says which code computed it (``sweep.code.identity``)

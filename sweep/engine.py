@@ -125,17 +125,38 @@ def _free_space(what: Path) -> str:
 STORE_BESIDE = {".parts": "its parts folder", ".lock": "its lock file"}
 
 
-def _warm_kernels(lyapunov_count: int) -> None:
-    """Compile the kernels once, or load them from Numba's cache, and say which."""
-    from sweep.compute import warm_kernels
+def _warm_kernels(numerics: dict) -> float:
+    """Compile the kernels once, or load them from Numba's cache, and say which; then
+    measure this machine's speed for the sweep's numerics (``compute.measure_rate``).
+    Returns the point-steps per second of one core."""
+    from sweep.compute import measure_rate, warm_kernels
 
-    seconds, cached = warm_kernels(min(lyapunov_count, 1))
+    seconds, cached = warm_kernels(min(numerics["lyapunov_count"], 1))
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"
         if cached
         else "compiled (cached on disk for the next run)",
         seconds,
+    )
+    return measure_rate(numerics["lyapunov_count"], numerics["M"])
+
+
+def _log_expected(spec: SweepSpec, new_points: int, rate: float, threads: int) -> None:
+    """The sweep's expected time at this machine's measured ``rate`` on ``threads`` cores:
+    the estimate's point-steps (every transient at its cap, so an upper bound on the steps)
+    over the rate of the calibration's impacting points (a lower bound on the speed of
+    points that do not impact): within a factor 1.5 of the default sweep's measured time
+    (README, Performance)."""
+    steps = spec.estimate.point_steps * new_points / spec.n_points
+    seconds = steps / rate / max(1, min(threads, new_points))
+    log.info(
+        "expected ≈ %s on %d core%s at this machine's %s point-steps/s a core (measured "
+        "just now)",
+        limits_mod.format_seconds(seconds),
+        threads,
+        "" if threads == 1 else "s",
+        limits_mod.format_number(rate),
     )
 
 
@@ -177,9 +198,12 @@ def longest_first(spec: SweepSpec, chunks: ChunkStore, todo: list[int]) -> list[
     return sorted(todo, key=lambda i: -cost[i])
 
 
-def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -> float:
+def _compute(
+    spec, chunks, todo, scheduler, timeout, state, bar, maps, failed, expected=None
+) -> float:
     """Run the chunks ``todo`` on dask; persist and write each as it arrives. Returns the
-    seconds it took (the kernels are warm already).
+    seconds it took (the kernels are warm already). ``expected(threads)``, once the
+    cluster is up, says how long that should take.
 
     Tasks are submitted a few per worker thread at a time, so a grid of a million chunks
     costs the scheduler no more than one of a hundred. On any exit that is not the end
@@ -211,7 +235,10 @@ def _compute(spec, chunks, todo, scheduler, timeout, state, bar, maps, failed) -
                     futures[fut] = i
                     running.add(fut)
 
-            for _ in range(4 * total_threads(client) + 4):
+            threads = total_threads(client)
+            if expected is not None:
+                expected(threads)
+            for _ in range(4 * threads + 4):
                 submit_next()
             try:
                 for fut in _completed(running, client, timeout, state):
@@ -412,12 +439,15 @@ def run(
                             chunks.n_chunks,
                         )
                     if todo:
-                        _warm_kernels(spec.numerics["lyapunov_count"])
+                        rate = _warm_kernels(spec.numerics)
                         initial = spec.n_points - int(new_points)
                         todo = longest_first(spec, chunks, todo)
                         with _progress_bar(spec.n_points, initial, progress) as bar:
                             elapsed = _compute(
-                                spec, chunks, todo, scheduler, timeout, state, bar, maps, failed
+                                spec, chunks, todo, scheduler, timeout, state, bar, maps, failed,
+                                expected=lambda threads: _log_expected(
+                                    spec, int(new_points), rate, threads
+                                ),
                             )
                         rate = new_points / max(elapsed, 1e-9)
                         log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)

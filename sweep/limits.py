@@ -44,9 +44,9 @@ LIMITS_DEFAULTS: dict[str, float] = {
 # which is exact only below 2^53.
 HARD_MAX_STEPS = 2.0**53
 NO_LIMITS = {name: math.inf for name in LIMITS_DEFAULTS}
-# The batched kernel's measured rate on one core at M = 25 (README, Performance), for the
-# time estimates; the single-run kernel's for simulate.
-POINT_STEPS_PER_SECOND = 4e7
+# The single-run kernel's rate on one core at M = 25 (README, Performance), for the time a
+# refused run would have taken; a sweep's expected time is measured on the machine itself
+# once its kernels are warm (``compute.measure_rate``, ``engine._log_expected``).
 STEPS_PER_SECOND = 6e6
 SAMPLE = 257  # axis values the estimates look at (all of them for a shorter axis)
 
@@ -100,7 +100,7 @@ def steps_per_period(omega, m, kappa, numerics: dict) -> np.ndarray:
 
 @dataclass(frozen=True)
 class SweepEstimate:
-    """What a sweep will cost (bytes, steps, seconds on one core)."""
+    """What a sweep will cost (bytes, steps)."""
 
     n_points: int
     file_bytes: float  # the netCDF file, uncompressed (the parts take as much again)
@@ -127,17 +127,11 @@ class SweepEstimate:
     def longest_node_steps(self) -> float:
         return self.lanes * self.M * self.longest_steps
 
-    @property
-    def seconds(self) -> float:
-        return self.lanes * self.point_steps * (self.M / 25.0) / POINT_STEPS_PER_SECOND
-
     def describe(self) -> str:
         return (
             f"{format_number(self.n_points)} points, {format_bytes(self.file_bytes)} of file, "
             f"{format_bytes(self.maps_bytes)} of maps in memory, "
-            f"up to {format_number(self.point_steps)} point-steps ≈ "
-            f"{format_seconds(self.seconds)} on one core at "
-            f"{format_number(POINT_STEPS_PER_SECOND)} point-steps/s (every transient at "
+            f"up to {format_number(self.point_steps)} point-steps (every transient at "
             f"max_transient_periods"
             + (f", {self.lanes} lanes a point with the tangent vectors" if self.lanes > 1 else "")
             + f"), {format_number(self.node_steps)} node-steps (M = {self.M} nodes × steps"

@@ -145,3 +145,23 @@ def test_tangent_lanes_are_bitwise_the_single_run_tangents(k):
     # the tangents do not change the points' own results
     plain = run(run_chunk_batched, points, transient=3, record=4)
     np.testing.assert_array_equal(plain.tip_amplitude, batched.tip_amplitude)
+
+
+def test_a_sweep_compiles_only_the_step_it_runs():
+    """The batched kernel's two versions of the step (with tangent lanes, without) are a
+    type, not a value inside one compiled function: a fresh process that warms the kernels
+    for a sweep with exponents holds only the version with tangent lanes, and one without
+    exponents only the other (the first run's compile time, issue 20)."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from sweep.compute import warm_kernels; from kernels.batch import run_pool;"
+        " warm_kernels(int(sys.argv[1])); print([str(s[-1]) for s in run_pool.signatures])"
+    )
+    for k, mode in ((1, "bool"), (0, "none")):
+        out = subprocess.run(
+            [sys.executable, "-c", probe, str(k)], capture_output=True, text=True, timeout=900
+        )
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.strip() == str([mode])

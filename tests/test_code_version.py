@@ -243,11 +243,11 @@ def test_the_hashed_modules_are_those_the_task_imports():
 
 
 def test_this_process_compiles_into_the_folder_of_its_kernels_hash():
-    from kernels.batch import run_chunk_batched
+    from kernels.batch import run_pool
 
     folder = Path(numba.config.CACHE_DIR)
     assert folder.name == version.KERNELS_HASH
-    assert run_chunk_batched._cache._cache_path.startswith(str(folder) + os.sep)
+    assert run_pool._cache._cache_path.startswith(str(folder) + os.sep)
 
 
 PROBE = """from numba import njit

@@ -345,3 +345,21 @@ def test_chunks_are_submitted_longest_first(tmp_path, monkeypatch):
     assert [kappas[i] for i in order] == [1e5, 1e5, 1e4, 1e4]
     monkeypatch.setattr(engine, "MAX_ORDERED_CHUNKS", 3)
     assert engine.longest_first(spec, chunks, list(range(4))) == [0, 1, 2, 3]
+
+
+def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
+    """After the kernels are warm the sweep times a calibration run and says how long it
+    should take at that speed on the cluster's cores; the rate is this machine's (a
+    positive number of point-steps per second, from compute.measure_rate)."""
+    import re
+
+    from sweep.compute import measure_rate
+
+    numerics = {"transient_periods": 2, "record_periods": 2, "lyapunov_count": 1}
+    with caplog.at_level("INFO", logger="sweep"):
+        sweep.run({"omega": [30.0, 40.0]}, {}, numerics, store=tmp_path / "e.nc", progress=False)
+    found = re.search(r"expected ≈ (\S+) s on (\d+) cores? at this machine's (\S+) point-steps/s",
+                      caplog.text)  # fmt: skip
+    assert found, caplog.text
+    assert float(found[1]) > 0 and int(found[2]) >= 1 and float(found[3]) > 1e5
+    assert measure_rate(0, 25) > 1e5
