@@ -125,12 +125,35 @@ def _free_space(what: Path) -> str:
 STORE_BESIDE = {".parts": "its parts folder", ".lock": "its lock file"}
 
 
+# the cold compile of the default sweep's kernels, measured (README, Quick start)
+FIRST_COMPILE = "1.5 min"
+
+
+def _kernels_on_disk() -> bool:
+    """True if Numba's cache folder for these kernels holds the batched kernel already (a
+    look at its index files: Numba has no public way to ask); True when unsure, so that
+    the compile notice is never shown for nothing."""
+    from kernels.batch import run_pool
+
+    try:
+        folder = Path(run_pool._cache._cache_path)
+        return any(folder.glob("batch.run_pool-*.nbi"))
+    except (AttributeError, OSError):
+        return True
+
+
 def _warm_kernels(numerics: dict) -> float:
     """Compile the kernels once, or load them from Numba's cache, and say which; then
     measure this machine's speed for the sweep's numerics (``compute.measure_rate``).
     Returns the point-steps per second of one core."""
     from sweep.compute import measure_rate, warm_kernels
 
+    if not _kernels_on_disk():
+        log.info(
+            "compiling the Numba kernels for this machine: once, about %s on a 2-core machine "
+            "(README, Quick start); later runs load them from the disk cache",
+            FIRST_COMPILE,
+        )
     seconds, cached = warm_kernels(min(numerics["lyapunov_count"], 1))
     log.info(
         "kernels %s in %.1f s",

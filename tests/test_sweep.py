@@ -363,3 +363,14 @@ def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
     assert found, caplog.text
     assert float(found[1]) > 0 and int(found[2]) >= 1 and float(found[3]) > 1e5
     assert measure_rate(0, 25) > 1e5
+
+
+def test_a_cold_cache_is_announced_before_the_compile(tmp_path, monkeypatch):
+    """The first run says it compiles (and for how long) before it does: the notice looks
+    for the batched kernel's index in Numba's cache folder, warm here, empty elsewhere."""
+    from kernels.batch import run_pool
+
+    run_pool.py_func  # noqa: B018 (the dispatcher is built)
+    assert engine._kernels_on_disk()
+    monkeypatch.setattr(run_pool._cache, "_cache_path", str(tmp_path))
+    assert not engine._kernels_on_disk()
