@@ -174,7 +174,7 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
     scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
     events = lane_events(M)  # the fix-up pass's flat scratch (block.LaneEvents)
     split_counters = np.ones(1, dtype=np.int64)  # redo_events: Tangents counters it ignores
-    next_line = 0
+    next_line = np.int64(0)  # not a literal 0, which compiled _fill_lane twice (6 s)
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
     u_tip, v_tip = (N_HEADER + NODE.u) * L, (N_HEADER + NODE.v) * L
     while True:
