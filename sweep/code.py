@@ -30,7 +30,8 @@ FOLDER = Path(__file__).resolve().parent
 # imported by the task, so never hashed: ``store`` (the client's writer of the finished
 # file: one process writes a file, so it cannot mix), ``parts``, ``engine``, ``scheduler``,
 # ``io``, ``errors`` (storage, scheduling, messages), ``simulate``, ``state``, ``point``
-# (single runs, never stored as chunks), ``cli``, ``plot``, ``maps_plot``, ``scenarios``.
+# (single runs, never stored as chunks), ``cli``, ``plot``, ``maps_plot`` and its ``maps_*``
+# modules, ``scenarios``.
 TASK = "compute"
 NOT_COMPUTING = frozenset({"limits", "code"})
 

@@ -93,3 +93,33 @@ def reference(tmp_path_factory, client):
     from tests.adversary import clean, run
 
     return clean(run(tmp_path_factory.mktemp("ref") / "ref.nc", client))
+
+
+# the small sweep the map tests draw (tests/test_maps_masks.py, test_maps_rendering.py):
+# ω across the first mode, two slider masses, κ from too soft (penetration beyond the gap)
+# to stiff, so that every regime and a status that is not ok appear
+MAPS_GRID = {
+    "omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5, 1e6], "d": [0.01]
+}  # fmt: skip
+MAPS_NUMERICS = {
+    "transient_periods": 2, "record_periods": 4, "samples_per_period": 16, "max_order": 8
+}  # fmt: skip
+
+
+@pytest.fixture(scope="session")
+def small_maps(tmp_path_factory):
+    """(store, Dataset) of the map tests' sweep, run once per session."""
+    import sweep
+
+    store = tmp_path_factory.mktemp("small_maps") / "maps.nc"
+    ds = sweep.run(MAPS_GRID, {"E": 0.2}, MAPS_NUMERICS, store=store, progress=False)
+    return store, ds.load()
+
+
+@pytest.fixture
+def close_figures():
+    """The test's figures closed after it: pyplot keeps them all otherwise."""
+    import matplotlib.pyplot as plt
+
+    yield
+    plt.close("all")

@@ -4,7 +4,6 @@ each figure counts them by status; ``sweep plot FILE`` draws every map the file 
 Read back from the drawing: a mesh's masked cells, the hatched cells' outlines, the rendered
 pixels, a line's data, the files the command wrote."""
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.collections import PolyCollection
@@ -18,22 +17,15 @@ from sweep.reductions import on_branch, resonance_maps, same_branch
 from sweep.verdict import INVALID
 from tests.test_maps_rendering import canvas, data_axes, floquet_dataset, pixel_at
 
-GRID = {"omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5, 1e6], "d": [0.01]}
-NUMERICS = {"transient_periods": 2, "record_periods": 4, "samples_per_period": 16, "max_order": 8}
 MAPS_OVER_M = ("resonance", "period", "noise", "lyapunov", "regime", "impacts")
 
 
-@pytest.fixture(autouse=True)
-def close_figures():
-    """Each test's figures closed after it: pyplot keeps them all otherwise."""
-    yield
-    plt.close("all")
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 @pytest.fixture(scope="module")
-def maps(tmp_path_factory):
-    store = tmp_path_factory.mktemp("masks") / "maps.nc"
-    return store, sweep.run(GRID, {"E": 0.2}, NUMERICS, store=store, progress=False).load()
+def maps(small_maps):
+    return small_maps
 
 
 @pytest.fixture(scope="module")

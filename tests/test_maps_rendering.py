@@ -3,32 +3,23 @@ cells of a mesh, the data of a line. The spectral map's bins at any figure size,
 regimes of the orbit and period figures, the colour of λ ≈ 0, response curves broken at
 jumps, the Floquet map per period."""
 
-import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 import xarray as xr
 from matplotlib.colors import to_rgb
 
-import sweep
 from sweep import maps_plot
 from sweep.verdict import CHAOTIC, NEUTRAL, NOT_SETTLED, PERIODIC, REGIMES
 
-GRID = {"omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5, 1e6], "d": [0.01]}
-NUMERICS = {"transient_periods": 2, "record_periods": 4, "samples_per_period": 16, "max_order": 8}
 ATTRS = {"E": 0.2, "dt": 1e-4, "scheme": "monolithic", "period_max": 8}
 
 
-@pytest.fixture(autouse=True)
-def close_figures():
-    """Each test's figures closed after it: pyplot keeps them all otherwise."""
-    yield
-    plt.close("all")
+pytestmark = pytest.mark.usefixtures("close_figures")
 
 
 @pytest.fixture(scope="module")
-def maps(tmp_path_factory):
-    store = tmp_path_factory.mktemp("rendering") / "maps.nc"
-    return sweep.run(GRID, {"E": 0.2}, NUMERICS, store=store, progress=False).load()
+def maps(small_maps):
+    return small_maps[1]
 
 
 def synthetic(omega, extra=None, **variables) -> xr.Dataset:
