@@ -11,6 +11,7 @@ import time
 import uuid
 import warnings
 from contextlib import contextmanager
+from functools import partial
 from numbers import Integral, Real
 from pathlib import Path
 
@@ -174,8 +175,7 @@ def _log_expected(spec: SweepSpec, new_points: int, rate: float, threads: int) -
     steps = spec.estimate.point_steps * new_points / spec.n_points
     seconds = steps / rate / max(1, min(threads, new_points))
     log.info(
-        "expected ≈ %s on %d core%s at this machine's %s point-steps/s a core (measured "
-        "just now)",
+        "expected ≈ %s on %d core%s at this machine's %s point-steps/s a core (measured just now)",
         limits_mod.format_seconds(seconds),
         threads,
         "" if threads == 1 else "s",
@@ -466,12 +466,11 @@ def run(
                         initial = spec.n_points - int(new_points)
                         todo = longest_first(spec, chunks, todo)
                         with _progress_bar(spec.n_points, initial, progress) as bar:
+                            expected = partial(_log_expected, spec, int(new_points), rate)
                             elapsed = _compute(
                                 spec, chunks, todo, scheduler, timeout, state, bar, maps, failed,
-                                expected=lambda threads: _log_expected(
-                                    spec, int(new_points), rate, threads
-                                ),
-                            )
+                                expected,
+                            )  # fmt: skip
                         rate = new_points / max(elapsed, 1e-9)
                         log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
                     attrs = _file_attributes(spec, chunks.history)
