@@ -54,7 +54,13 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "alpha": -0.01,
     "scheme": "monolithic",
     "forcing": "consistent",
-    "samples_per_period": 64,  # tip samples per drive period in the window
+    # tip samples per drive period in the window: point samples, unfiltered, so the tip's
+    # content beyond samples_per_period/2 orders folds onto the spectrum. 256 keeps the
+    # broadband bins of the default grid's chaotic points within 0.3 % of 8192 samples a
+    # period (64: 11 %, and 67 % before reductions._window_amplitudes corrected the
+    # window's end); undamped stiff contacts ring at √(κ(2/h + 1/m)), which needs more than
+    # twice that over ω
+    "samples_per_period": 256,
     "max_order": 16,  # spectrum kept up to this multiple of ω
     "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
     "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to the orbit's size

@@ -24,7 +24,7 @@ from sweep.limits import SweepEstimate, format_number
 # the drive). It refuses the far-too-large steps, it does not make a step accurate: 10 %
 # below resonance (ω 55, d = 0, 2 time units) the tip amplitude is off by 15 % at the bound,
 # 3.5 % at half of it, 0.05 % at ω₁·Δt = 0.06. The project's own steps stay well inside:
-# dt = 1e-4 (ω₁·Δt = 0.006), and a sweep's Δt_p ≤ P/S keeps ω·Δt_p ≤ 2π/64 ≈ 0.1 at the
+# dt = 1e-4 (ω₁·Δt = 0.006), and a sweep's Δt_p ≤ P/S keeps ω·Δt_p ≤ 2π/256 ≈ 0.025 at the
 # default samples_per_period (NOTES §8); tests run S = 16 (0.39), so the bound is not lower.
 MAX_PHASE_PER_STEP = 0.5
 # Largest drift of the slider's position by rounding, as a fraction of the smallest initial

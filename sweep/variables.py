@@ -228,8 +228,9 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         ("order",),
         "f8",
         "1",
-        "one-sided amplitude spectrum of u(0,t) over the window, 2|FFT(w u)|/sum(w) with w "
-        "the taper of numerics window (1 for none), on frequency / omega",
+        "one-sided amplitude spectrum of u(0,t) over the window, twice the modulus of its "
+        "Fourier coefficients (spectrum_estimate; 2|FFT(w u)|/sum(w) with numerics window "
+        "hann), on frequency / omega",
     ),
     "dominant_frequency": (
         (),
@@ -431,6 +432,24 @@ NUMERIC_ATTRIBUTES = {
     "steady": ("steady_tol", "max_transient_periods"),
     "contact_resolution": ("max_contact_resolution",),
     "dt_sensitive": ("refine_tol", "refine_levels"),
+    "spectrum": ("samples_per_period", "record_periods", "max_order", "window"),
+    "dominant_frequency": ("samples_per_period", "record_periods"),
+    "noise_fraction": ("samples_per_period", "record_periods"),
+}
+# how the spectrum is computed from the tip's samples (sweep.reductions.spectral_reductions)
+SPECTRUM_METHOD = {
+    "spectrum_sampling": (
+        "u(0,t) at t_start + i*P/samples_per_period, i = 0 ... record_periods*samples_per_period"
+        " - 1, P = 2*pi/omega: point samples, no filter before them (content beyond "
+        "samples_per_period/2 orders folds onto the bins); bin j is order j/record_periods"
+    ),
+    "spectrum_estimate": (
+        "window none: over whole periods of the detected orbit (period n dividing "
+        "record_periods) the plain FFT, 2|FFT(u)|/N; any other window the Fourier coefficients "
+        "(1/T) integral of u exp(-i omega_j t) over the window T, the FFT with its end corrected "
+        "(trapezoid rule and Euler-Maclaurin to second order in the sample interval, u(T) and "
+        "the end slopes extrapolated from the samples). window hann: 2|FFT(w u)|/sum(w)"
+    ),
 }
 
 
@@ -439,11 +458,14 @@ LYAPUNOV_MAP_VARIABLES = ("lyapunov", "lyapunov_error", "refined_lyapunov")
 
 
 def numeric_attributes(name: str, numerics: dict) -> dict:
-    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values, and for an exponent's
-    variable how its tangent vectors were normed, started and renormalised."""
+    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values, for an exponent's variable
+    how its tangent vectors were normed, started and renormalised, and for the spectrum how
+    it was sampled and estimated (SPECTRUM_METHOD)."""
     attrs = {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
     if name in LYAPUNOV_MAP_VARIABLES:
         attrs.update(lyapunov_attributes())
+    if name == "spectrum":
+        attrs.update(SPECTRUM_METHOD)
     return attrs
 
 

@@ -310,15 +310,15 @@ def test_noise_fraction_counts_the_lines_of_the_detected_period():
 
 
 def test_hann_window_keeps_amplitudes_and_cuts_the_leak():
-    """A sine of amplitude 0.3 on a bin reads 0.3 either way; a line between bins leaks into
-    a floor without a taper and far less with Hann's."""
+    """A sine of amplitude 0.3 on a bin (a period-1 window, which closes) reads 0.3 either
+    way; a line between bins leaks into a floor without a taper and far less with Hann's."""
     plain = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics)
     hann = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40, "window": "hann"}).numerics)
     t = np.arange(40 * 64) / 64
     on_bin = 0.3 * np.sin(2 * np.pi * t)
     off_bin = 0.3 * np.sin(2 * np.pi * t / 9)  # period 9 in a window of 40
     for nm in (plain, hann):
-        spectrum = spectral_reductions(on_bin[None], nm)["spectrum"][0]
+        spectrum = spectral_reductions(on_bin[None], nm, np.array([1]))["spectrum"][0]
         assert spectrum[40] == pytest.approx(0.3, rel=1e-12)
     far = slice(200, None)  # orders 5 and up: far from the line at 1/9
     leak_plain = spectral_reductions(off_bin[None], plain)["spectrum"][0][far].max()
