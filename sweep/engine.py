@@ -54,6 +54,16 @@ def finished_store(path: Path) -> tuple[str | None, int]:
         return None, 0
 
 
+def _file_code_hash(path: Path) -> str | None:
+    """The ``code_hash`` a finished sweep file records (None for a file without one)."""
+    try:
+        with netCDF4.Dataset(path) as nc:
+            value = getattr(nc, "code_hash", None)
+    except (OSError, RuntimeError, ValueError):
+        return None
+    return value if isinstance(value, str) else None
+
+
 def _progress_bar(total: int, initial: int, enabled: bool):
     from tqdm.auto import tqdm
 
@@ -573,7 +583,18 @@ def _finished(store: Path, spec: SweepSpec, overwrite: bool) -> bool:
     if not store.exists():
         return False
     previous, previous_failed = finished_store(store)
-    if previous == spec.hash and previous_failed == 0:
+    theirs = _file_code_hash(store) if previous == spec.hash else None
+    stale = theirs is not None and theirs != code_hash()
+    if stale and not overwrite:
+        # the same sweep by other code: its numbers are that code's (issue 19's rule, never
+        # mixed, for a finished file too: a rerun after an upgrade must not keep the old
+        # spectra or peaks in silence); with overwrite it is recomputed
+        raise SweepError(
+            f"store {str(store)!r} holds this sweep computed by other code (code {theirs}; "
+            f"this code is {code_hash()}, from {str(FOLDER)!r}); rerun with --overwrite "
+            "(overwrite=True) to recompute it with this code, or choose another store"
+        )
+    if previous == spec.hash and previous_failed == 0 and not stale:
         parts = parts_of(store)
         other = _other_sweeps_parts(parts, spec)
         if other:

@@ -77,6 +77,27 @@ def test_the_file_and_its_chunks_record_the_code(tmp_path, reference):
     assert json.loads((folder / MANIFEST).read_text())["code_hash"] == code.code_hash()
 
 
+def test_a_finished_file_of_other_code_is_refused_not_kept_in_silence(tmp_path, client,
+                                                                       reference):  # fmt: skip
+    """The same sweep finished by other code (its file's code_hash): a rerun refuses with
+    both hashes instead of calling it done, the file untouched; --overwrite recomputes it
+    with this code, bitwise the reference."""
+    import netCDF4
+
+    store = tmp_path / "maps.nc"
+    run(store, client).close()
+    with netCDF4.Dataset(store, "a") as nc:
+        nc.code_hash = FOREIGN
+    before = store.read_bytes()
+    with pytest.raises(sweep.SweepError) as refused:
+        run(store, client)
+    message = str(refused.value)
+    assert f"holds this sweep computed by other code (code {FOREIGN}; this code is" in message
+    assert "rerun with --overwrite (overwrite=True) to recompute it" in message
+    assert store.read_bytes() == before
+    xr.testing.assert_identical(clean(run(store, client, overwrite=True)), reference)
+
+
 def test_a_resume_of_chunks_of_other_code_is_refused(tmp_path, client, reference, monkeypatch,
                                                      capsys, caplog):  # fmt: skip
     """Chunks left by another version: refused (exit 1) with both hashes and what to do, the
