@@ -256,19 +256,55 @@ def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
     return time.perf_counter() - start, hits > 0
 
 
-# The calibration run of :func:`measure_rate`: impacting points of the default sweep's kind
-# (E 0.2, m 1, κ 1e5, d 0.001, ω across the default range), whose contact events cost the
-# batched kernel a third of its speed (README, Performance), repeated until this much time
-# has passed: long enough to time, a small part of any sweep worth estimating.
+# The calibration of the expected time (:func:`measure_rate`): a block of the sweep's own
+# points spread over its grid, run as the sweep runs them, timed against the estimate's
+# count of their steps (every transient at its cap): so the rate carries what the grid's
+# points cost (impacts, tangents, Floquet) and how soon they settle, which a rate of fixed
+# points missed by 1.5 × on the default grid (its settled points stop their transients
+# early; the default sweep: 16 sampled points predict 8.6 s, 9.1 s measured, for 0.57 s of
+# sampling). Only where that sample is small against the sweep (at most SAMPLE_SHARE of its
+# steps, and MAX_SAMPLE_STEPS); otherwise impacting points of the default sweep's kind,
+# repeated for CALIBRATION_SECONDS (their rate is a lower bound on the speed).
+SAMPLE_POINTS = 2 * LANES  # fewer leave lanes idle at the end: 8 read 1.47e7, 16 2.51e7
+SAMPLE_SHARE = 0.1
+MAX_SAMPLE_STEPS = 5e7
 CALIBRATION_GRID = {"omega": [20.0, 35.0, 50.0, 65.0, 80.0, 95.0, 110.0, 120.0]}
 CALIBRATION_FIXED = {"m": 1.0, "kappa": 1e5, "d": 0.001, "E": 0.2}
 CALIBRATION_SECONDS = 0.3
 
 
-def measure_rate(lyapunov_count: int, M: int) -> float:
-    """This machine's point-steps per second on one core for the batched kernel with
-    ``lyapunov_count`` tangent vectors at M nodes, from a short run of the calibration
-    points (the kernels warm): what the sweep's time estimate divides by."""
+def _bound_steps(spec: SweepSpec, rows: np.ndarray) -> float:
+    """The estimate's steps of ``rows``: every transient at max_transient_periods."""
+    nm = spec.numerics
+    periods = nm["max_transient_periods"] + nm["record_periods"]
+    return float(
+        window.total_steps(
+            rows, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"],
+            periods,
+        ).sum()
+    )  # fmt: skip
+
+
+def measure_rate(spec: SweepSpec) -> float:
+    """This machine's point-steps per second on one core for ``spec``'s sweep, counted as
+    its estimate counts them (``limits.SweepEstimate.point_steps``), the kernels warm:
+    what the sweep's expected time divides by (module comment above)."""
+    import time
+
+    n = spec.n_points
+    flat = np.unique(np.linspace(0, n - 1, min(n, SAMPLE_POINTS)).round().astype(np.int64))
+    rows = np.concatenate([spec.points(int(i), int(i) + 1) for i in flat])
+    bound = _bound_steps(spec, rows)
+    small = bound <= min(MAX_SAMPLE_STEPS, SAMPLE_SHARE * spec.estimate.point_steps)
+    if n > SAMPLE_POINTS and small:
+        start = time.perf_counter()
+        compute_points(spec, rows)
+        return bound / max(time.perf_counter() - start, 1e-9)
+    return _calibration_rate(spec.numerics["lyapunov_count"], spec.numerics["M"])
+
+
+def _calibration_rate(lyapunov_count: int, M: int) -> float:
+    """Point-steps per second of the calibration points (module comment above)."""
     import time
 
     numerics = {

@@ -153,7 +153,7 @@ def _kernels_on_disk() -> bool:
         return True
 
 
-def _warm_kernels(numerics: dict) -> float:
+def _warm_kernels(spec: SweepSpec) -> float:
     """Compile the kernels once, or load them from Numba's cache, and say which; then
     measure this machine's speed for the sweep's numerics (``compute.measure_rate``).
     Returns the point-steps per second of one core."""
@@ -165,7 +165,7 @@ def _warm_kernels(numerics: dict) -> float:
             "(README, Quick start); later runs load them from the disk cache",
             FIRST_COMPILE,
         )
-    seconds, cached = warm_kernels(min(numerics["lyapunov_count"], 1))
+    seconds, cached = warm_kernels(min(spec.numerics["lyapunov_count"], 1))
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"
@@ -173,15 +173,14 @@ def _warm_kernels(numerics: dict) -> float:
         else "compiled (cached on disk for the next run)",
         seconds,
     )
-    return measure_rate(numerics["lyapunov_count"], numerics["M"])
+    return measure_rate(spec)
 
 
 def _log_expected(spec: SweepSpec, new_points: int, rate: float, threads: int) -> None:
     """The sweep's expected time at this machine's measured ``rate`` on ``threads`` cores:
-    the estimate's point-steps (every transient at its cap, so an upper bound on the steps)
-    over the rate of the calibration's impacting points (a lower bound on the speed of
-    points that do not impact): within a factor 1.5 of the default sweep's measured time
-    (README, Performance)."""
+    the estimate's point-steps over the rate a sample of the grid's own points took for
+    theirs (``compute.measure_rate``): the default sweep expected 7.6 and 8.4 s, took 8.2 and
+    8.9 s (README, Limits)."""
     steps = spec.estimate.point_steps * new_points / spec.n_points
     seconds = steps / rate / max(1, min(threads, new_points))
     log.info(
@@ -472,7 +471,7 @@ def run(
                             chunks.n_chunks,
                         )
                     if todo:
-                        rate = _warm_kernels(spec.numerics)
+                        rate = _warm_kernels(spec)
                         initial = spec.n_points - int(new_points)
                         todo = longest_first(spec, chunks, todo)
                         with _progress_bar(spec.n_points, initial, progress) as bar:

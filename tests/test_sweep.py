@@ -362,7 +362,10 @@ def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
                       caplog.text)  # fmt: skip
     assert found, caplog.text
     assert float(found[1]) > 0 and int(found[2]) >= 1 and float(found[3]) > 1e5
-    assert measure_rate(0, 25) > 1e5
+    # a grid large enough to be sampled: its own points' rate; a small one: the fixed points'
+    spec = make_spec({"omega": np.linspace(20, 100, 40)}, {}, numerics)
+    assert measure_rate(spec) > 1e5
+    assert measure_rate(make_spec({"omega": [30.0]}, {}, numerics)) > 1e5
 
 
 def test_a_cold_cache_is_announced_before_the_compile(tmp_path, monkeypatch):
