@@ -1,6 +1,7 @@
 """Shared test helpers. The dense ℍ here is written from NOTES §2 independently of kernels/."""
 
 import math
+import signal
 
 import numpy as np
 import pytest
@@ -123,3 +124,20 @@ def close_figures():
 
     yield
     plt.close("all")
+
+
+def sigint_default() -> None:
+    """A child's SIGINT back to its default (``subprocess.Popen(preexec_fn=...)``). A job a
+    non-interactive shell starts in the background (``cmd &``, as some CI runners and load
+    harnesses do) inherits SIGINT ignored, Python then never raises KeyboardInterrupt, and a
+    test of Ctrl-C would test that instead of the code: they start from what a terminal
+    gives."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.fixture
+def terminal_sigint():
+    """This process's SIGINT raising KeyboardInterrupt for the test (see sigint_default)."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)

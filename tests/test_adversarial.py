@@ -35,7 +35,7 @@ from sweep.parts import JOURNAL, MANIFEST, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
 from tests.adversary import GRID, NUMERICS, clean, exits, run
-from tests.conftest import failing_first_chunk
+from tests.conftest import failing_first_chunk, sigint_default
 
 OTHER = {"E": 0.5}  # another spec on the same grid
 
@@ -317,6 +317,7 @@ def cli(*args, **kw):
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
+        preexec_fn=sigint_default,
         **kw,
     )
 
@@ -809,7 +810,7 @@ def interrupt_after(seconds):
     return timer
 
 
-def test_ctrl_c_stops_simulate_at_once(warm_simulate):
+def test_ctrl_c_stops_simulate_at_once(warm_simulate, terminal_sigint):
     interrupt_after(0.5)
     start = time.perf_counter()
     with pytest.raises(KeyboardInterrupt):

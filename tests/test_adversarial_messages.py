@@ -27,6 +27,7 @@ from sweep.cli import main
 from sweep.parts import MANIFEST, _manifest_checksum
 from sweep.store import MapsWriter
 from tests.adversary import GRID, NUMERICS, TOML, clean, exits, run
+from tests.conftest import sigint_default
 from tests.test_adversarial import write_parts
 
 OTHER = {"E": 0.5}  # another spec on the same grid
@@ -390,7 +391,10 @@ def test_ctrl_c_while_the_cli_starts_is_a_message(tmp_path, delay):
     KeyboardInterrupt traceback of the imports; it is one line now, whenever it lands."""
     (tmp_path / "g.toml").write_text("[grid]\nomega = [40.0, 60.0]\nm = [1.0]\n")
     cmd = [sys.executable, "-m", "sweep", "run", "g.toml", "--no-figures", "--no-progress"]
-    proc = subprocess.Popen(cmd, cwd=tmp_path, stderr=subprocess.PIPE, start_new_session=True)
+    proc = subprocess.Popen(
+        cmd, cwd=tmp_path, stderr=subprocess.PIPE, start_new_session=True,
+        preexec_fn=sigint_default,
+    )  # fmt: skip
     time.sleep(delay)
     os.kill(proc.pid, signal.SIGINT)
     _, err = proc.communicate(timeout=120)
