@@ -13,6 +13,11 @@ per element, and nothing around it vectorises. The batched kernel's offsets are 
 non-negative terms.
 """
 
+import ast
+import copy
+import inspect
+import textwrap
+
 from numba import njit, types
 from numba.extending import intrinsic
 
@@ -58,26 +63,42 @@ def add(B, o, x):
     put(B, o, get(B, o) + x)
 
 
-@njit(inline="always")
-def load(B, o):
-    """B[o : o+8] as a tuple."""
-    return (
-        get(B, o),
-        get(B, o + 1),
-        get(B, o + 2),
-        get(B, o + 3),
-        get(B, o + 4),
-        get(B, o + 5),
-        get(B, o + 6),
-        get(B, o + 7),
-    )
+@intrinsic
+def load(typingctx, B, o):
+    """B[o : o+8] as a tuple, as :func:`get` lane by lane (an intrinsic, not an inline
+    function: Numba's IR inlining of the step's hundreds of loads was much of its compile)."""
+    if not _flat_array_and_index(B, o):
+        return None
+    row = types.UniTuple(B.dtype, WIDTH)
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        at = [builder.add(args[1], context.get_constant(sig.args[1], c)) for c in range(WIDTH)]
+        values = [builder.load(builder.gep(ary.data, [i], inbounds=True)) for i in at]
+        return context.make_tuple(builder, row, values)
+
+    return row(B, o), codegen
 
 
-@njit(inline="always")
-def store(B, o, x):
-    """B[o : o+8] = x."""
-    for c in range(WIDTH):
-        put(B, o + c, x[c])
+@intrinsic
+def store(typingctx, B, o, x):
+    """B[o : o+8] = x, as :func:`put` lane by lane."""
+    if not _flat_array_and_index(B, o):
+        return None
+    if not (isinstance(x, types.UniTuple) and x.count == WIDTH):
+        return None
+
+    def codegen(context, builder, sig, args):
+        ary = context.make_array(sig.args[0])(context, builder, args[0])
+        for c in range(WIDTH):
+            i = builder.add(args[1], context.get_constant(sig.args[1], c))
+            value = context.cast(
+                builder, builder.extract_value(args[2], c), sig.args[2].dtype, sig.args[0].dtype
+            )
+            builder.store(value, builder.gep(ary.data, [i], inbounds=True))
+        return context.get_dummy_value()
+
+    return types.void(B, o, x), codegen
 
 
 @njit(inline="always")
@@ -89,25 +110,87 @@ def plus(a, b):
 def lanewise(scalar, outputs: int = 0):
     """``scalar(a, b, …)`` of floats → the same of 8-tuples, lane by lane.
 
-    The generated body is ``(scalar(a[0], b[0], …), …, scalar(a[7], b[7], …))``: each lane
-    runs ``scalar`` unchanged, so its result is bitwise the scalar one. For a ``scalar``
-    that returns ``outputs`` values, the lanes' results are regrouped into ``outputs``
-    8-tuples, one per value.
+    Each lane runs ``scalar``'s own expressions unchanged, so its result is bitwise the
+    scalar one. A straight-line ``scalar`` (assignments to names, then one return: every
+    function the step maps) is written out once per lane, its names suffixed by the lane
+    (:func:`_written_out`); any other is called once per lane. Both give the same code, but
+    a call is one more Numba IR inline (``inline="always"``), and the step's 720 of them were
+    27 s of its cold compile. For a ``scalar`` that returns ``outputs`` values, the lanes'
+    results are regrouped into ``outputs`` 8-tuples, one per value.
     """
-    n = scalar.py_func.__code__.co_argcount
-    names = [f"x{j}" for j in range(n)]
-    calls = ["scalar(" + ", ".join(f"{x}[{lane}]" for x in names) + ")" for lane in range(WIDTH)]
-    if outputs:
-        body = "".join(f"    r{lane} = {call}\n" for lane, call in enumerate(calls))
-        groups = (
-            "(" + ", ".join(f"r{lane}[{j}]" for lane in range(WIDTH)) + ",)" for j in range(outputs)
-        )
-        body += f"    return ({', '.join(groups)},)\n"
-    else:
-        body = f"    return ({', '.join(calls)},)\n"
-    namespace = {"scalar": scalar}
-    exec(f"def vector({', '.join(names)}):\n{body}", namespace)  # noqa: S102
+    py = scalar.py_func
+    source = _written_out(py, outputs)
+    namespace = dict(py.__globals__)
+    if source is None:
+        n = py.__code__.co_argcount
+        names = [f"x{j}" for j in range(n)]
+        calls = [
+            "scalar(" + ", ".join(f"{x}[{lane}]" for x in names) + ")" for lane in range(WIDTH)
+        ]
+        if outputs:
+            body = "".join(f"    r{lane} = {call}\n" for lane, call in enumerate(calls))
+            groups = (
+                "(" + ", ".join(f"r{lane}[{j}]" for lane in range(WIDTH)) + ",)"
+                for j in range(outputs)
+            )
+            body += f"    return ({', '.join(groups)},)\n"
+        else:
+            body = f"    return ({', '.join(calls)},)\n"
+        source = f"def vector({', '.join(names)}):\n{body}"
+        namespace = {"scalar": scalar}
+    exec(source, namespace)  # noqa: S102
     vector = namespace["vector"]
     vector.__name__ = vector.__qualname__ = f"{scalar.__name__}_lanes"
     vector.__doc__ = f"{scalar.__name__} on {WIDTH} lanes (kernels.lanes.lanewise)."
     return njit(inline="always")(vector)
+
+
+def _written_out(py, outputs: int) -> str | None:
+    """The source of ``py`` on WIDTH lanes with its body repeated per lane (argument ``a``
+    read as ``a__l = a[l]``, every local name ``n`` renamed ``n__l``), or None where its
+    body is not straight-line or its return does not hold ``outputs`` values (0: one)."""
+    fn = ast.parse(textwrap.dedent(inspect.getsource(py))).body[0]
+    body = fn.body
+    if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+        body = body[1:]  # the docstring
+    if not body or not isinstance(body[-1], ast.Return) or body[-1].value is None:
+        return None
+    args = [a.arg for a in fn.args.args]
+    local = set(args)
+    for statement in body[:-1]:
+        if not isinstance(statement, ast.Assign) or len(statement.targets) != 1:
+            return None
+        target = statement.targets[0]
+        names = target.elts if isinstance(target, ast.Tuple) else [target]
+        if not all(isinstance(name, ast.Name) for name in names):
+            return None
+        local.update(name.id for name in names)
+    result = body[-1].value
+    if isinstance(result, ast.Tuple) != bool(outputs) or (
+        outputs and len(result.elts) != outputs
+    ):
+        return None
+
+    class _Lane(ast.NodeTransformer):
+        def __init__(self, lane):
+            self.lane = lane
+
+        def visit_Name(self, node):
+            if node.id not in local:
+                return node  # a global: math, another kernel function, a constant
+            return ast.copy_location(ast.Name(f"{node.id}__{self.lane}", node.ctx), node)
+
+    lines, results = [], []
+    for lane in range(WIDTH):
+        rename = _Lane(lane)
+        lines += [f"{a}__{lane} = {a}[{lane}]" for a in args]
+        lines += [ast.unparse(rename.visit(copy.deepcopy(s))) for s in body[:-1]]
+        results.append(rename.visit(copy.deepcopy(result)))
+    if outputs:
+        groups = (
+            "(" + ", ".join(ast.unparse(r.elts[j]) for r in results) + ",)" for j in range(outputs)
+        )
+        lines.append(f"return ({', '.join(groups)},)")
+    else:
+        lines.append("return (" + ", ".join(ast.unparse(r) for r in results) + ",)")
+    return f"def vector({', '.join(args)}):\n" + "".join(f"    {line}\n" for line in lines)
