@@ -6,6 +6,8 @@ range of flat point numbers, and returns only per-point summaries.
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 
 from kernels import cancel, status, window
@@ -244,14 +246,20 @@ def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
     step with tangent lanes (``lyapunov_count`` > 0) or the one without.
 
     Returns (seconds, loaded_from_cache). A tiny chunk exercises every kernel a sweep
-    calls, so no task pays for compilation afterwards.
+    calls, so no task pays for compilation afterwards; a cold one compiles on two cores
+    (``sweep.warmup``).
     """
     import time
+
+    from sweep import warmup
 
     start = time.perf_counter()
     quick = {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2}
     spec = make_spec({"omega": [100.0]}, {}, {**quick, "lyapunov_count": lyapunov_count})
-    compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
+    tangents = lyapunov_count > 0
+    cold = contextlib.nullcontext() if warmup.on_disk(tangents) else warmup.compiling(tangents)
+    with cold:
+        compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
     hits = sum(run_pool.stats.cache_hits.values())
     return time.perf_counter() - start, hits > 0
 

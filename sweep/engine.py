@@ -137,20 +137,7 @@ STORE_BESIDE = {".parts": "its parts folder", ".lock": "its lock file"}
 
 
 # the cold compile of the default sweep's kernels, measured (README, Quick start)
-FIRST_COMPILE = "1.5 min"
-
-
-def _kernels_on_disk() -> bool:
-    """True if Numba's cache folder for these kernels holds the batched kernel already (a
-    look at its index files: Numba has no public way to ask); True when unsure, so that
-    the compile notice is never shown for nothing."""
-    from kernels.batch import run_pool
-
-    try:
-        folder = Path(run_pool._cache._cache_path)
-        return any(folder.glob("batch.run_pool-*.nbi"))
-    except (AttributeError, OSError):
-        return True
+FIRST_COMPILE = "45 s"
 
 
 def _warm_kernels(spec: SweepSpec) -> float:
@@ -158,14 +145,16 @@ def _warm_kernels(spec: SweepSpec) -> float:
     measure this machine's speed for the sweep's numerics (``compute.measure_rate``).
     Returns the point-steps per second of one core."""
     from sweep.compute import measure_rate, warm_kernels
+    from sweep.warmup import on_disk
 
-    if not _kernels_on_disk():
+    tangents = spec.numerics["lyapunov_count"] > 0
+    if not on_disk(tangents):
         log.info(
             "compiling the Numba kernels for this machine: once, about %s on a 2-core machine "
             "(README, Quick start); later runs load them from the disk cache",
             FIRST_COMPILE,
         )
-    seconds, cached = warm_kernels(min(spec.numerics["lyapunov_count"], 1))
+    seconds, cached = warm_kernels(int(tangents))
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"

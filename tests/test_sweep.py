@@ -369,11 +369,13 @@ def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
 
 
 def test_a_cold_cache_is_announced_before_the_compile(tmp_path, monkeypatch):
-    """The first run says it compiles (and for how long) before it does: the notice looks
-    for the batched kernel's index in Numba's cache folder, warm here, empty elsewhere."""
+    """The first run says it compiles (and for how long) before it does: the notice reads
+    the batched kernel's index in Numba's cache folder, warm here, absent elsewhere."""
     from kernels.batch import run_pool
+    from sweep import warmup
 
     run_pool.py_func  # noqa: B018 (the dispatcher is built)
-    assert engine._kernels_on_disk()
-    monkeypatch.setattr(run_pool._cache, "_cache_path", str(tmp_path))
-    assert not engine._kernels_on_disk()
+    assert warmup.on_disk()
+    monkeypatch.setattr(run_pool._cache._cache_file, "_index_path", str(tmp_path / "no.nbi"))
+    assert not warmup.on_disk()
+    assert not warmup.on_disk(True) and not warmup.on_disk(False)

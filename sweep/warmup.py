@@ -1,0 +1,204 @@
+"""The cold compile of the batched kernel on two cores: a helper process compiles the two
+largest of its functions into Numba's on-disk cache while this one compiles the rest.
+
+Numba compiles a kernel and everything it calls in one thread, and ``kernels.batch.run_pool``
+is some fifty functions; the eight-lane step (``kernels.block._rest_of_step``) and the
+fix-up pass (``kernels.block.redo_events``) are about half of the time. Each of them
+is ``cache=True`` and takes only arrays, integers, tuples and booleans, so a second process
+can compile it from its signature alone (:func:`helped`) and leave it in the cache, where
+this process, typing ``run_pool``, finds it: each of the two ``compile`` methods here waits
+until the helper has said that function is written (a line on its stdout) before it looks
+(``Dispatcher.compile`` reads the cache first). Where the helper fails or
+the signature it compiled is not the one asked for, this process compiles the function
+itself, as without a helper: slower, never wrong. Run as ``python -m sweep.warmup MODE``
+(the helper; MODE ``tangents`` or ``plain``, ``block.step``'s two versions).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+import logging
+import os
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+
+log = logging.getLogger("sweep")
+
+# a helper that has not finished in this long is stopped and its functions compiled here
+HELPER_TIMEOUT = 600.0  # s (it takes about 25 s on the project's 2-core machine)
+
+
+def helped(tangents: bool) -> list[tuple[object, tuple]]:
+    """(dispatcher, signature) of what the helper compiles, in its order, as ``run_pool``
+    calls them: the block buffer and the fix-up scratch are 1-d C arrays of float64
+    (``np.zeros`` and its slices), M and f_lo int64, the drive phase two 8-tuples of
+    float64 (``block.step``), ``tangents`` a boolean or None (``block.step``'s versions).
+    ``constants.prepare`` (5 s) is left to this process: ``run_pool`` needs it first."""
+    from numba import types
+
+    from kernels import block
+
+    B = types.Array(types.float64, 1, "C")
+    lanes = types.UniTuple(types.float64, block.LANES)
+    mode = types.boolean if tangents else types.none
+    return [
+        (block._rest_of_step, (B, types.int64, types.boolean, types.int64, lanes, lanes, mode)),
+        (block.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
+    ]
+
+
+def on_disk(tangents: bool | None = None) -> bool:
+    """True if Numba's cache folder holds ``run_pool`` already (its index, read as Numba
+    reads it: Numba has no public way to ask), in the version ``tangents`` names (None:
+    either); True when unsure, so that nothing is announced or started for nothing."""
+    from kernels.batch import run_pool
+
+    try:
+        index = run_pool._cache._cache_file._load_index()
+    except FileNotFoundError:
+        return False
+    except Exception:  # noqa: BLE001 (Numba's internals: unsure)
+        return True
+    wanted = {None: ("bool", "none"), True: ("bool",), False: ("none",)}[tangents]
+    try:
+        return any(str(key[0][-1]) in wanted for key in index)
+    except (TypeError, IndexError):
+        return True
+
+
+def _helper_main(argv: list[str]) -> int:
+    """The helper: compile :func:`helped` into the cache, in order, and exit."""
+    if len(argv) != 1 or argv[0] not in ("tangents", "plain"):
+        print("usage: python -m sweep.warmup tangents|plain", file=sys.stderr)
+        return 2
+    gc.disable()  # see compiling(): the compile's objects are garbage only at its end
+    for dispatcher, signature in helped(argv[0] == "tangents"):
+        dispatcher.compile(signature)
+        print(dispatcher.py_func.__name__, flush=True)  # compiling() waits for this line
+    return 0
+
+
+@contextlib.contextmanager
+def compiling(tangents: bool, parallel: bool = True) -> Iterator[None]:
+    """Around a cold compile of ``run_pool``: start the helper (``parallel``, and more than
+    one core to run it on) and make :func:`helped`'s dispatchers wait for it; the garbage
+    collector is held for the compile (it walks the millions of live objects of Numba's
+    typing again and again: 10 % of the compile), and run once after."""
+    import numba
+
+    hooked: list[object] = []
+    helper = None
+    if parallel and (os.cpu_count() or 1) > 1 and numba.config.CACHE_DIR:
+        helper = _Helper.start(tangents)
+    if helper is not None:
+        for dispatcher, _ in helped(tangents):
+            dispatcher.compile = _waiting(dispatcher, helper)
+            hooked.append(dispatcher)
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        for dispatcher in hooked:
+            del dispatcher.compile  # the class's method again
+        if helper is not None:
+            helper.stop()
+        if enabled:
+            gc.enable()
+        gc.collect()
+
+
+class _Helper:
+    """The helper process, and the names it has said it wrote to the cache (read from its
+    stdout by a thread, as its stderr is, so that neither pipe can fill and stall it)."""
+
+    def __init__(self, process: subprocess.Popen):
+        self.process = process
+        self.written: set[str] = set()
+        self.errors: list[str] = []
+        self.changed = threading.Condition()
+        self.ended = False
+        threading.Thread(target=self._read_stdout, daemon=True).start()
+        threading.Thread(target=self._read_stderr, daemon=True).start()
+
+    @classmethod
+    def start(cls, tangents: bool) -> _Helper | None:
+        try:
+            process = subprocess.Popen(
+                [sys.executable, "-m", "sweep.warmup", "tangents" if tangents else "plain"],
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                env={**os.environ, "NUMBA_CACHE_DIR": _cache_base()},
+            )
+        except OSError as error:
+            log.info("compiling in one process (the helper could not start: %s)", error)
+            return None
+        return cls(process)
+
+    def _read_stdout(self) -> None:
+        for line in self.process.stdout:
+            with self.changed:
+                self.written.add(line.decode(errors="replace").strip())
+                self.changed.notify_all()
+        with self.changed:
+            self.ended = True
+            self.changed.notify_all()
+
+    def _read_stderr(self) -> None:
+        for line in self.process.stderr:
+            self.errors = [*self.errors[-9:], line.decode(errors="replace").rstrip()]
+
+    def wait_for(self, name: str, timeout: float) -> bool:
+        """Wait until the helper has written ``name`` (True) or ended without it, or
+        ``timeout`` passed (False: then it is stopped)."""
+        with self.changed:
+            done = self.changed.wait_for(lambda: name in self.written or self.ended, timeout)
+        if not done:
+            self.stop()
+        return name in self.written
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait()
+
+
+def _cache_base() -> str:
+    """The base folder this process compiles below (``kernels.version``): the helper must
+    compile into the same one."""
+    import numba
+
+    return os.path.dirname(numba.config.CACHE_DIR)
+
+
+def _waiting(dispatcher, helper: _Helper):
+    """``dispatcher.compile`` that first waits until the helper has written it."""
+    compile_here = type(dispatcher).compile.__get__(dispatcher)
+    name = dispatcher.py_func.__name__
+
+    def compile(sig):
+        start = time.perf_counter()
+        if not helper.wait_for(name, HELPER_TIMEOUT):
+            helper.stop()
+            tail = helper.errors[-1:]
+            log.info(
+                "the compile helper did not write %s (exit %s%s); compiling it here",
+                name,
+                helper.process.returncode,
+                f": {tail[0]}" if tail else "",
+            )
+        else:
+            waited = time.perf_counter() - start
+            log.debug("waited %.1f s for the compile helper's %s", waited, name)
+        return compile_here(sig)
+
+    return compile
+
+
+if __name__ == "__main__":
+    raise SystemExit(_helper_main(sys.argv[1:]))
