@@ -166,9 +166,7 @@ def _written_out(py, outputs: int) -> str | None:
             return None
         local.update(name.id for name in names)
     result = body[-1].value
-    if isinstance(result, ast.Tuple) != bool(outputs) or (
-        outputs and len(result.elts) != outputs
-    ):
+    if isinstance(result, ast.Tuple) != bool(outputs) or (outputs and len(result.elts) != outputs):
         return None
 
     class _Lane(ast.NodeTransformer):
