@@ -1,4 +1,4 @@
-"""What a scientist would otherwise run, on the same semi-discrete system (NOTES §2–5).
+"""What a scientist would otherwise run, on the same semi-discrete system (numerics §2–5).
 
 ``numpy_hht``: the HHT-α step of kernels/hht.py written plainly with NumPy and
 ``scipy.linalg.solve_banded``. ``radau``: ``scipy.integrate.solve_ivp(method="Radau")`` on
@@ -15,7 +15,7 @@ CASE = dict(M=25, a2=300.0, d=0.005, m=1.0, kappa=1e5, g1=0.1, g2=0.1, E=0.2, om
 
 
 def operator(M):
-    """Dense ℍ (with 1/h⁴) and the clamp column c of NOTES §2–3."""
+    """Dense ℍ (with 1/h⁴) and the clamp column c of numerics §2–3."""
     h = 1.0 / M
     H = np.zeros((M, M))
     for i in range(M):

@@ -4,8 +4,8 @@
 factors, state, statistics, chunk configuration and outputs);
 ``constants``: a run's constants, factors and initial state (``prepare``);
 ``hht``: the HHT-α step, written once as small functions, and the single-run loop
-``advance`` (NOTES §4–5); ``record``: a single run's samples and energy account;
-``banded``: the operator ℍ and the pivot-free banded UL (NOTES §2, §4);
+``advance`` (numerics §4–5); ``record``: a single run's samples and energy account;
+``banded``: the operator ℍ and the pivot-free banded UL (numerics §2, §4);
 ``window``: a sweep point's time step and the reductions of its recorded window;
 ``reduce``: a chunk of points one after the other (the reference chunk kernel);
 ``block``, ``layout``, ``lanes``: the same step for eight points at once, in one flat buffer
@@ -28,3 +28,64 @@ _numba.config.SLP_VECTORIZE = 1
 from kernels import version as _version  # noqa: E402
 
 _version.use_keyed_cache()
+
+# The face: everything the user layer (sweep/) calls, so that it imports from `kernels` only
+# and the modules behind it can move (issue 21). `status` is a table of codes, kept a module.
+from kernels import status  # noqa: E402
+from kernels.batch import run_chunk_batched, run_pool  # noqa: E402
+from kernels.cancel import new_flag  # noqa: E402
+from kernels.cold_compile import helper_signatures  # noqa: E402
+from kernels.constants import prepare, restart, resume  # noqa: E402
+from kernels.containers import (  # noqa: E402
+    COLUMN,
+    EVENT_COLUMNS,
+    FORCING_CONSISTENT,
+    FORCING_PAPER,
+    PARAM,
+    SAMPLE_COLUMNS,
+    SCHEME_MONOLITHIC,
+    SCHEME_STAGGERED,
+    ChunkConfig,
+    ChunkOutputs,
+    Lines,
+    Model,
+    Numerics,
+    Record,
+    Starts,
+    max_contact_force,
+    max_penetration,
+    new_stats,
+    no_events,
+)
+from kernels.hht import advance  # noqa: E402
+from kernels.layout import LANES, buffer_size  # noqa: E402
+from kernels.record import sample  # noqa: E402
+from kernels.reduce import point_model, run_chunk  # noqa: E402
+from kernels.tangent import (  # noqa: E402
+    LAMBDA1_SQUARED,
+    identity_tangents,
+    jacobian,
+    new_tangents,
+    no_tangents,
+    reference_frequency,
+)
+from kernels.version import KERNELS_HASH, source_hash  # noqa: E402
+from kernels.window import (  # noqa: E402
+    RESOLVED_CONTACT,
+    chunk_outputs,
+    contact_resolution,
+    point_time_step,
+    total_steps,
+)
+
+__all__ = [
+    "COLUMN", "EVENT_COLUMNS", "FORCING_CONSISTENT", "FORCING_PAPER", "KERNELS_HASH",
+    "LAMBDA1_SQUARED", "LANES", "PARAM", "RESOLVED_CONTACT", "SAMPLE_COLUMNS",
+    "SCHEME_MONOLITHIC", "SCHEME_STAGGERED", "ChunkConfig", "ChunkOutputs", "Lines", "Model",
+    "Numerics", "Record", "Starts", "advance", "buffer_size", "chunk_outputs",
+    "contact_resolution", "helper_signatures", "identity_tangents", "jacobian",
+    "max_contact_force", "max_penetration", "new_flag", "new_stats", "new_tangents",
+    "no_events", "no_tangents", "point_model", "point_time_step", "prepare",
+    "reference_frequency", "restart", "resume", "run_chunk", "run_chunk_batched", "run_pool",
+    "sample", "source_hash", "status", "total_steps",
+]  # fmt: skip

@@ -1,4 +1,4 @@
-"""The banded operator ℍ of NOTES §2 and a pivot-free banded UL for the HHT matrix of NOTES §4.
+"""The banded operator ℍ (numerics §2) and a pivot-free banded UL for the HHT matrix (§4).
 
 Band storage follows LAPACK / ``scipy.linalg.solve_banded`` with two sub- and two
 super-diagonals: ``ab[2 + i - j, j] = A[i, j]``. Everything here is setup work except
@@ -15,7 +15,7 @@ BANDWIDTH = 2  # ℍ is pentadiagonal: two sub- and two super-diagonals
 
 @njit(nogil=True, cache=True)
 def h_band(M: int) -> np.ndarray:
-    """ℍ·h⁴ in band storage, shape (5, M), for M unknowns u_0 … u_{M-1} (NOTES §2)
+    """ℍ·h⁴ in band storage, shape (5, M), for M unknowns u_0 … u_{M-1} (numerics §2)
     (:func:`fill_h_band`)."""
     ab = np.empty((5, M))
     fill_h_band(ab)
@@ -68,7 +68,7 @@ def row_interior(z0, z1, z2, z3, z4):
 
 @njit(nogil=True, cache=True, inline="always")
 def row_clamp(z0, z1, z2, z3):
-    """Row M−2 of z_{M−4} … z_{M−1}: its u_M = φ column is in the forcing (NOTES §3)."""
+    """Row M−2 of z_{M−4} … z_{M−1}: its u_M = φ column is in the forcing (numerics §3)."""
     return -z0 + 4.0 * z1 - 6.0 * z2 + 4.0 * z3
 
 
@@ -117,7 +117,7 @@ def lu_factor_into(a: np.ndarray, lu: np.ndarray) -> None:
     overwritten (no allocation: the split step of ``kernels.events`` factors here).
 
     Safe for S = I − c·ℍ with c > 0 because W·S is symmetric positive definite
-    (NOTES §4). ``lu[0, i]``, ``lu[1, i]``: the multipliers of y_{i−2}, y_{i−1} in the
+    (numerics §4). ``lu[0, i]``, ``lu[1, i]``: the multipliers of y_{i−2}, y_{i−1} in the
     forward sweep; ``lu[2, i]`` = 1/U_ii; ``lu[3, i]``, ``lu[4, i]`` = U_{i,i+1}/U_ii,
     U_{i,i+2}/U_ii, so the back sweep needs no division. The kernels use it through
     :func:`ul_factor`.
@@ -153,7 +153,7 @@ def ul_factor_into(ab: np.ndarray, f: np.ndarray, a: np.ndarray, lu: np.ndarray)
 
     The LU of :func:`lu_factor` taken from the last row up: the Doolittle LU of the
     reversed matrix, its columns put back in node order. Safe for the same reason (W·S is
-    symmetric positive definite, NOTES §4, and so is its reversal). The point of the order
+    symmetric positive definite, numerics §4, and so is its reversal). The point of the order
     is the solve: its second sweep runs from the tip (node 0) to the clamp, so the tip's
     acceleration, which the contact needs, comes first and the rest of the step can follow
     the sweep row by row. ``f`` is for :func:`ul_solve`: ``f[0, i]``, ``f[1, i]``:
@@ -314,7 +314,7 @@ def hht_matrix_band(M: int, c: float) -> np.ndarray:
 def fill_hht_band(c: float, ab: np.ndarray) -> None:
     """ab (5, M) ← S = I − c·(h⁴ℍ) in band storage.
 
-    ``c`` multiplies the integer stencil of :func:`h_band`, so the HHT matrix of NOTES §4,
+    ``c`` multiplies the integer stencil of :func:`h_band`, so the HHT matrix of numerics §4,
     S = I − (1+α)(βΔt²a² + γΔt·d̄)ℍ, needs c = (1+α)(βΔt²a² + γΔt·d̄)/h⁴.
     """
     fill_h_band(ab)

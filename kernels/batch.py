@@ -6,7 +6,7 @@ its own constants and its own UL factors of S (points differ in Δt_p and d), so
 mix any parameters. Points need different numbers of steps (Δt_p depends on ω, the transient
 on how soon a point settles), so the lanes form a pool: a lane whose point is done is reduced
 and refilled at once, with the next point of its line (which starts from the state the lane
-holds: NOTES §10) or the next line. That bookkeeping (stroboscopic samples of the transient,
+holds: numerics §10) or the next line. That bookkeeping (stroboscopic samples of the transient,
 the steady-state test at the end of each transient block, window starts, samples, ends,
 refills) runs between blocks of steps inside which no lane needs it.
 """
@@ -242,7 +242,7 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
             if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         # after a step in which some lane's contact began or ended, the fix-up pass redoes
-        # its lanes as the single-run kernel's split step (NOTES §11, block.redo_events)
+        # its lanes as the single-run kernel's split step (numerics §11, block.redo_events)
         for _ in range(k - 1):
             step(B, M, staggered, f_lo, tangent_mode)
             if event_step(B):
@@ -295,7 +295,7 @@ def _clear_group(B, l, G, M):
 @njit(nogil=True, cache=True)
 def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, out):
     """Load lane ``l``'s next point: the next of its line, which carries the state the lane
-    holds (NOTES §10, as ``constants.restart``), or the first of the next line, from its
+    holds (numerics §10, as ``constants.restart``), or the first of the next line, from its
     own initial state (``constants.prepare``) or a given one (``starts``).
 
     Points the staggered scheme refuses are reduced at once and skipped (the line's next

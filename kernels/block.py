@@ -1,4 +1,4 @@
-"""One HHT step of all the lanes of a block buffer (NOTES §4–5), in vector registers.
+"""One HHT step of all the lanes of a block buffer (numerics §4–5), in vector registers.
 
 :func:`step` is :func:`kernels.hht.advance`'s loop body for LANES runs in lockstep, each with
 its own constants and factors (``kernels.layout`` places them in one flat buffer). It calls
@@ -77,7 +77,7 @@ assert len(SAVED_HEADER_ROWS) == N_SAVED_HEADER
 
 class LaneEvents(NamedTuple):
     """Scratch of the fix-up pass that redoes the lanes whose step crosses a stop as the
-    single-run kernel's split step (NOTES §11, :func:`redo_events`): views into one flat
+    single-run kernel's split step (numerics §11, :func:`redo_events`): views into one flat
     array (:func:`lane_events`, :func:`event_views`), used by the pass only, which runs
     after the step (``batch.run_chunk_batched``). The step itself never sees it: a tuple of
     some thirty arrays passed to every step halved the batched kernel's speed, and a store
@@ -352,7 +352,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))
     _set_row(B, ROW.fc_new, fc_new)  # through memory, as the ones above
     # a lane whose gap may cross a stop this step: its start state is kept, the vector step
-    # below runs as for all, and the fix-up pass redoes it as hht.split_step (NOTES §11)
+    # below runs as for all, and the fix-up pass redoes it as hht.split_step (numerics §11)
     candidates = event_candidate(_row(B, ROW.split), _row(B, ROW.tangent), _row(B, ROW.fc), fc_new)
     _set_row(B, ROW.candidate, candidates)
     if _any(candidates):

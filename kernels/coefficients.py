@@ -1,4 +1,4 @@
-"""The HHT-α step's coefficients for a step of any length Δt (NOTES §4–5), written once.
+"""The HHT-α step's coefficients for a step of any length Δt (numerics §4–5), written once.
 
 ``constants.prepare`` builds a run's ``Constants`` with them, and the split step of
 ``kernels.events`` builds those of its two sub-steps, each with the banded matrix of its own
@@ -23,7 +23,7 @@ def hht_parameters(alpha: float) -> tuple:
 @njit(nogil=True, cache=True)
 def matrix_coefficient(alpha, a2, dbar, h, dt):
     """c of S = I − c·(h⁴ℍ) (``banded.fill_hht_band``) for a step dt: (1+α)(βΔt²a² +
-    γΔt d̄)/h⁴ (NOTES §4)."""
+    γΔt d̄)/h⁴ (numerics §4)."""
     gamma, beta = hht_parameters(alpha)
     return (1.0 + alpha) * (beta * dt * dt * a2 + gamma * dt * dbar) / h**4
 
@@ -33,7 +33,7 @@ def with_step(k, dt, w0, alpha):
     """``k`` (a run's ``Constants``) for a step of length ``dt`` of the HHT family member
     ``alpha`` whose factored matrix has the tip response ``w0`` = (S⁻¹e₀)₀: every field that
     depends on Δt or α recomputed (the Newmark predictors' and updates' factors, the bracket
-    of r, the α-weights, the contact equation's q of NOTES §5, the drive's rotation), the
+    of r, the α-weights, the contact equation's q of numerics §5, the drive's rotation), the
     others kept."""
     gamma, beta = hht_parameters(alpha)
     opa, a2, dbar = 1.0 + alpha, k.a2, k.dbar
@@ -53,7 +53,7 @@ def with_step(k, dt, w0, alpha):
         za=opa * (a2 * c1 + dbar * c2) / h4,
         alpha=alpha, opa=opa, two_h=k.two_h, a2=a2, dbar=dbar, E=k.E, omega=k.omega,
         kappa=k.kappa, g1=k.g1, g2=k.g2, inv_m=k.inv_m, alpha_m=alpha * k.inv_m,
-        # 1/(q + 1/κ), not 1/(1 + qκ): NOTES §5's stable form, exact up to κ = ∞ (contact)
+        # 1/(q + 1/κ), not 1/(1 + qκ): numerics §5's stable form, exact up to κ = ∞ (contact)
         q=q, inv_q_kappa=1.0 / (q + 1.0 / k.kappa), cf=cf,
         cos_dt=math.cos(k.omega * dt), sin_dt=math.sin(k.omega * dt),
         scheme=k.scheme, forcing=k.forcing, f_lo=k.f_lo, h=k.h, m=k.m, split=k.split,

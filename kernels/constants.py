@@ -1,4 +1,4 @@
-"""A run's constants, factors and initial state: what :func:`prepare` builds once (NOTES §2–4).
+"""A run's constants, factors and initial state: what :func:`prepare` builds once (numerics §2–4).
 
 The HHT-α matrix S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ is factored here, once per run, and the
 step's coefficients folded into a ``containers.Constants``; ``kernels.hht`` then repeats the
@@ -31,7 +31,7 @@ def first_mode(M):
     so that its tip value φ₀ is 1 (the shape a beam started with u0, v0 takes).
 
     Inverse iteration with the banded UL of I − ℍ (c = 1/h⁴ on the stencil): its eigenvalues are
-    1 + |λ| (ℍ is negative definite, NOTES §2), so each iteration divides the second mode
+    1 + |λ| (ℍ is negative definite, numerics §2), so each iteration divides the second mode
     by (1 + |λ₂|)/(1 + |λ₁|) ≈ 1600/13 at M = 25, and MODE_ITERATIONS reach float64's
     rounding for any M ≥ 5. Independent of a², d and the drive.
     """
@@ -48,7 +48,7 @@ def first_mode(M):
 
 @njit(nogil=True, cache=True, inline="always")
 def carried_xprev(x, xd, dt):
-    """x_{n−1} rebuilt from ẋ for a state carried to another Δt (NOTES §10: only the
+    """x_{n−1} rebuilt from ẋ for a state carried to another Δt (numerics §10: only the
     staggered scheme reads it)."""
     return x - dt * xd
 
@@ -56,7 +56,7 @@ def carried_xprev(x, xd, dt):
 @njit(nogil=True, cache=True)
 def restart(k, state, u, v, a, x, xd, xa, fc):
     """``state`` (a run's initial State from :func:`prepare`) with the beam and slider of a
-    carried state at drive phase 0 (NOTES §10): u, v, a, x, ẋ, ẍ, fc are physical values
+    carried state at drive phase 0 (numerics §10): u, v, a, x, ẋ, ẍ, fc are physical values
     and are kept; the drive starts at phase 0 with this run's constants; x_{n−1} is rebuilt
     for this run's Δt. The carried arrays are copied into ``state``'s."""
     state.u[:] = u
@@ -90,7 +90,7 @@ def prepare(model, numerics):
     ``model`` and ``numerics`` are ``containers.Model`` and ``containers.Numerics``.
     Returns ``(Constants, Factors, State)``: the forcing added to r is ``fa·Φ'' + fb·G``
     with Φ'' and G the α-weighted φ'' and a²φ + d̄φ'. At t = 0 the beam is at rest in true
-    coordinates (NOTES §3), or, with ``model.u0`` or ``model.v0`` ≠ 0, in the first mode
+    coordinates (numerics §3), or, with ``model.u0`` or ``model.v0`` ≠ 0, in the first mode
     shape (:func:`first_mode`) with tip displacement u0 and tip velocity v0.
     """
     M, dt, alpha = numerics.M, numerics.dt, numerics.alpha
@@ -105,13 +105,13 @@ def prepare(model, numerics):
     e0 = np.zeros(M)
     e0[0] = 1.0
     w = np.zeros(M)
-    ul_solve(ul, e0, w)  # w = S⁻¹e₀ (NOTES §4): the tip's response to a unit contact force
+    ul_solve(ul, e0, w)  # w = S⁻¹e₀ (numerics §4): the tip's response to a unit contact force
 
     fa = np.zeros(M)
     fb = np.zeros(M)
     y = np.arange(M) * h
     if forcing == FORCING_CONSISTENT:
-        # u_M = φ in the stencil: rows M−2, M−1 get (a²φ + d̄φ')(−1, +4)/h⁴ (NOTES §3)
+        # u_M = φ in the stencil: rows M−2, M−1 get (a²φ + d̄φ')(−1, +4)/h⁴ (numerics §3)
         fb[M - 2] = -1.0 / h4
         fb[M - 1] = 4.0 / h4
         f_lo = M - 2
@@ -150,7 +150,7 @@ def prepare(model, numerics):
     phi_dot0 = E * omega
     if forcing == FORCING_PAPER:
         for i in range(M):
-            v[i] += fa[i] * phi_dot0  # ū_t = u_t − η φ'(0) (NOTES §3, §7 erratum)
+            v[i] += fa[i] * phi_dot0  # ū_t = u_t − η φ'(0) (numerics §3, §7 erratum)
     g0 = dbar * phi_dot0  # a²φ(0) + d̄φ'(0)
     a = np.zeros(M)
     h_matvec(v, dbar / h4, a)  # a₀ = F₀ = a²ℍu₀ + d̄ℍv₀ + f(0) (the tip starts inside)

@@ -15,14 +15,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-SCHEME_MONOLITHIC = 0  # contact and slider solved together, in closed form (NOTES §5)
+SCHEME_MONOLITHIC = 0  # contact and slider solved together, in closed form (numerics §5)
 SCHEME_STAGGERED = 1  # the seed's (3.7)–(3.8): beam with the slider frozen, then the slider
-FORCING_CONSISTENT = 0  # the clamp moves with φ in the stencil (NOTES §3)
+FORCING_CONSISTENT = 0  # the clamp moves with φ in the stencil (numerics §3)
 FORCING_PAPER = 1  # the seed's transformed variable ū = u − ηφ
 
 
 class Model(NamedTuple):
-    """The model's parameters (NOTES §1), named as in the paper."""
+    """The model's parameters (numerics §1), named as in the paper."""
 
     omega: float  # drive frequency ω of φ(t) = E sin ωt
     E: float  # drive amplitude
@@ -46,7 +46,7 @@ N_PARAMS = len(PARAM)
 
 
 class Numerics(NamedTuple):
-    """How one run is discretised (NOTES §2–5)."""
+    """How one run is discretised (numerics §2–5)."""
 
     M: int  # unknowns u_0 … u_{M−1}, h = 1/M
     dt: float  # the time step Δt
@@ -79,7 +79,7 @@ class Constants(NamedTuple):
     g2: float
     inv_m: float  # 1/m
     alpha_m: float  # α/m
-    q: float  # the contact equation's s = p − q·fc (NOTES §5)
+    q: float  # the contact equation's s = p − q·fc (numerics §5)
     inv_q_kappa: float  # 1/(q + 1/κ): fc = (p − g)/(q + 1/κ), exact up to κ = ∞
     cf: float  # factor of fc in the new acceleration
     cos_dt: float  # the rotation by ωΔt that advances the drive phase
@@ -93,7 +93,7 @@ class Constants(NamedTuple):
 
 
 class Factors(NamedTuple):
-    """The pre-factored matrix and the vectors of one run (NOTES §4)."""
+    """The pre-factored matrix and the vectors of one run (numerics §4)."""
 
     ul: np.ndarray  # (5, M): banded.ul_factor of S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ
     w: np.ndarray  # S⁻¹e₀: the tip's response to a unit contact force
@@ -111,7 +111,7 @@ class State(NamedTuple):
     x: float  # slider position, velocity, acceleration
     xd: float
     xa: float
-    fc: float  # contact force of the tip on the slider (NOTES §1)
+    fc: float  # contact force of the tip on the slider (numerics §1)
     xprev: float  # x_{n−1}, for the staggered scheme's central difference
     cos: float  # cos ωt_n, sin ωt_n
     sin: float
@@ -168,7 +168,7 @@ def too_deep(stats, kappa: float, g1: float, g2: float) -> bool:
 
 class Tangents(NamedTuple):
     """Tangent vectors δz = (δu, δv, δa, δx, δẋ, δẍ, δfc) that hht.advance carries with the
-    state through the exact derivative of its step (NOTES §9), renormalised by modified
+    state through the exact derivative of its step (numerics §9), renormalised by modified
     Gram–Schmidt every ``every`` steps (``kernels.tangent``). Zero vectors: none."""
 
     beam: np.ndarray  # (k, 3, M): δu, δv, δa
@@ -179,7 +179,7 @@ class Tangents(NamedTuple):
     counting: np.ndarray  # (1,) int64: 1 while the renormalisations add to ``sums``
     history: np.ndarray  # (rows, k): ``sums`` after each renormalisation (zero rows: none)
     written: np.ndarray  # (1,) int64: rows of ``history`` written
-    v_scale: float  # the norm's weight of velocities, 1/ω_ref (NOTES §9: any fixed norm)
+    v_scale: float  # the norm's weight of velocities, 1/ω_ref (numerics §9: any fixed norm)
 
 
 class Record(NamedTuple):
@@ -260,7 +260,7 @@ class ChunkConfig(NamedTuple):
 
 class Lines(NamedTuple):
     """The order a chunk's points run in: line j is ``order[first[j] : first[j + 1]]``,
-    each point of a line starting from the final state of the one before it (NOTES §10);
+    each point of a line starting from the final state of the one before it (numerics §10);
     without continuation every point is a line of its own."""
 
     first: np.ndarray  # (n_lines + 1,) int64 offsets into order

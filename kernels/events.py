@@ -1,4 +1,4 @@
-"""Contact onsets and releases located inside the step (NOTES §11): the pieces of the split step.
+"""Contact onsets and releases located inside the step (numerics §11): the pieces of the split step.
 
 The monolithic step decides "free" or "in contact" once per step. Its trajectory is accurate
 (the contact force is continuous), but its derivative is that of one branch for the whole
@@ -20,7 +20,7 @@ equal). Here:
 
 The tangent. The flow's tangent (δu, δv, δx, δẋ) is continuous across a crossing (the
 penalty force is continuous: no saltation), but the force's own derivative jumps: free
-δfc = 0, in contact δfc = κ δs (NOTES §5: the monolithic solve gives fc = κ(s − g) exactly).
+δfc = 0, in contact δfc = κ δs (numerics §5: the monolithic solve gives fc = κ(s − g) exactly).
 The HHT state carries the force in fc, in ẍ = ((1+α)fc − α fc_n)/m and in the tip row of
 a = (1+α)F − αF_n. So the first part is taken on the branch the step started on, and at the
 crossing, with u, v, x, ẋ held, δfc is set to the new branch's value and δa₀, δẍ move with
@@ -50,7 +50,7 @@ SPLIT_MAX_RESOLUTION = 1.0
 # The two parts of a split step are trapezoidal (HHT with α = 0: a = F at the part's end).
 # HHT-α's second order rests on consecutive steps of one length: its α-weighted forces
 # (1+α)F_{n+1} − αF_n lag by about αΔt, and where the length jumps (Δt → θΔt → (1−θ)Δt)
-# the lags no longer cancel. Measured at ω 75, κ 1e5 (NOTES §11): with α = −0.01 in the
+# the lags no longer cancel. Measured at ω 75, κ 1e5 (numerics §11): with α = −0.01 in the
 # parts, |μ| converges at first order in Δt to a value 0.08 % off the ODE's; with α = 0 it
 # reads 0.48716, 0.48723, 0.48725 at Δt, Δt/2, Δt/4 against the ODE's 0.48726. One
 # undamped step an event costs nothing.
@@ -155,8 +155,8 @@ def substep_factors(k, first, fa, fb, work):
     """(Constants, Factors) of both parts of a split step, of lengths ``first`` and
     Δt − ``first`` (trapezoidal: PART_ALPHA), for the run whose constants are ``k`` and
     forcing shapes ``fa``, ``fb``: S factored into ``work.ul`` and ``work.ul2``, w = S⁻¹e₀
-    into ``work.w`` and ``work.w2`` (NOTES §4), the contact equation's q from its w₀
-    (NOTES §5). Both at once: each factorisation is one chain of dependent divisions,
+    into ``work.w`` and ``work.w2`` (numerics §4), the contact equation's q from its w₀
+    (numerics §5). Both at once: each factorisation is one chain of dependent divisions,
     and the two chains side by side take the time of one (``banded.factor_hht_pair``)."""
     second = k.dt - first
     c1 = matrix_coefficient(PART_ALPHA, k.a2, k.dbar, k.h, first)

@@ -1,11 +1,11 @@
-"""The HHT-α time step of the beam–slider system (NOTES §4–5), and the loop that repeats it.
+"""The HHT-α time step of the beam–slider system (numerics §4–5), and the loop that repeats it.
 
-Semi-discrete system (NOTES §2–3), with ℍ the banded operator of ``kernels.banded``:
+Semi-discrete system (numerics §2–3), with ℍ the banded operator of ``kernels.banded``:
 
     u'' = a²ℍu + d̄ℍu' + f(t) − (2/h)·fc·e₀,        m x'' = fc,
     fc  = κ[(u₀ − x − g2)₊ − (x − g1 − u₀)₊],        d̄ = a²d.
 
-HHT-α (seed (3.6)) with *every* force α-weighted (NOTES §4): the new acceleration is
+HHT-α (seed (3.6)) with *every* force α-weighted (numerics §4): the new acceleration is
 ``a_{n+1} = (1+α)F_{n+1} − αF_n``. With the Newmark predictors
 
     ũ = u + Δt v + Δt²(½−β) a,    ṽ = v + Δt(1−γ) a,
@@ -16,7 +16,7 @@ S = I − (1+α)(βΔt²a² + γΔt d̄)ℍ (factored once, ``kernels.banded.ul_
     r = ℍ[(1+α)(a²ũ + d̄ṽ) − α(a²u + d̄v)] + (1+α)f_{n+1} − αf_n + α(2/h) fc_n e₀.
 
 The bracket is a fixed combination of u, v, a, so r costs one stencil matvec. Then
-ẑ = S⁻¹r, and the contact force solves one scalar equation in closed form (NOTES §5).
+ẑ = S⁻¹r, and the contact force solves one scalar equation in closed form (numerics §5).
 
 The step is written once, as the small ``inline`` functions below: per node (the bracket,
 the forcing, the Newmark updates) and per run (the drive phase, the gap predictor, the
@@ -69,7 +69,7 @@ def add_forcing(r, fa, p2_w, fb, g_w):
 
 @njit(nogil=True, cache=True, inline="always")
 def new_acceleration(z, cfc, w):
-    """a_{n+1} = ẑ − cf·fc_{n+1}·w (NOTES §4–5)."""
+    """a_{n+1} = ẑ − cf·fc_{n+1}·w (numerics §4–5)."""
     return z - cfc * w
 
 
@@ -117,7 +117,7 @@ def drive(E, omega, a2, dbar, opa, alpha, cs, sn, g_old, p2_old):
 
 @njit(nogil=True, cache=True, inline="always")
 def contact_row(alpha, two_h, fc):
-    """α(2/h)fc_n: the −αF_n part of the tip row of r (monolithic scheme, NOTES §5)."""
+    """α(2/h)fc_n: the −αF_n part of the tip row of r (monolithic scheme, numerics §5)."""
     return alpha * two_h * fc
 
 
@@ -129,7 +129,7 @@ def tip_predictor(u0, v0, a0, z0, dt, c1, bdt2):
 
 @njit(nogil=True, cache=True, inline="always")
 def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m):
-    """p of the contact equation s = p − q·fc(s) (NOTES §5): the slider's own predictor and
+    """p of the contact equation s = p − q·fc(s) (numerics §5): the slider's own predictor and
     its α-weighted force."""
     x_pred = x + dt * xd + c1 * xa
     return u0_pred - x_pred + bdt2 * alpha_m * fc
@@ -143,7 +143,7 @@ def gap_staggered(u0_pred, x):
 
 @njit(nogil=True, cache=True, inline="always")
 def contact(p, q, inv_q_kappa, g1, g2):
-    """(s, fc): the root of s = p − q·fc(s), fc(s) = κ[(s − g2)₊ − (−s − g1)₊] (NOTES §5).
+    """(s, fc): the root of s = p − q·fc(s), fc(s) = κ[(s − g2)₊ − (−s − g1)₊] (numerics §5).
 
     Unique since fc is nondecreasing and q > 0. The force comes first, fc = (p − g)/(q +
     1/κ), then s = p − q·fc: the textbook s = (p + qκg)/(1 + qκ), fc = κ(s − g) cancels once
@@ -158,7 +158,7 @@ def contact(p, q, inv_q_kappa, g1, g2):
 
 @njit(nogil=True, cache=True, inline="always")
 def tangent_contact(p, dp, q, inv_q_kappa, g1, g2):
-    """(δs, δfc): the derivative of :func:`contact` at p applied to δp (NOTES §9): on the
+    """(δs, δfc): the derivative of :func:`contact` at p applied to δp (numerics §9): on the
     branch the step took, fc = (p − g)/(q + 1/κ), so δfc = δp/(q + 1/κ); free, δfc = 0.
     The contact force is continuous in p: no saltation term."""
     dfc = dp * inv_q_kappa if (p > g2 or p < -g1) else 0.0
@@ -185,7 +185,7 @@ def contact_factor(cf, fc_new):
 
 @njit(nogil=True, cache=True, inline="always")
 def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m):
-    """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (NOTES §5)."""
+    """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (numerics §5)."""
     xa_new = opa * fc_new * inv_m - alpha_m * fc
     return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
 
@@ -257,7 +257,7 @@ def add_step(s, tip, x, fc_new, fc, tip_v_old, x_v_old):
 
 @njit(nogil=True, cache=True, inline="always")
 def staggered_refused(dt, m, kappa):
-    """The explicit slider step is unstable for Δt ≥ 2√(m/κ) (NOTES §5): refused."""
+    """The explicit slider step is unstable for Δt ≥ 2√(m/κ) (numerics §5): refused."""
     return dt >= 2.0 * math.sqrt(m / kappa)
 
 
@@ -293,7 +293,7 @@ def update_beam(k, w, u, v, a, z, fc_new):
 @njit(nogil=True, cache=True, inline="always")
 def free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r):
     """ẑ = S⁻¹r into ``z`` (:func:`solve_free`) and p of the contact equation s = p − q·fc
-    (NOTES §5): the gap u₀ − x at the step's end if its new contact force were 0."""
+    (numerics §5): the gap u₀ − x at the step's end if its new contact force were 0."""
     solve_free(k, factors, u, v, a, p2_w, g_w, fc, staggered, z, r)
     u0_pred = tip_predictor(u[0], v[0], a[0], z[0], k.dt, k.c1, k.bdt2)
     if staggered:
@@ -321,7 +321,7 @@ def monolithic_part(k, factors, u, v, a, x, xd, xa, fc, cs, sn, g_old, p2_old, z
 def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy):
     """The step from (u, v, a, x, ẋ, ẍ, fc), whose free-flight gap ``p`` crosses the stop
     at ``level`` (``events.crossed_stop``), in two parts split at the crossing θΔt, each
-    with the HHT factors of its own length (NOTES §11, ``kernels.events``); u, v, a and the
+    with the HHT factors of its own length (numerics §11, ``kernels.events``); u, v, a and the
     ``tangents`` in place, the first part's tangent on the branch the step started on and
     its force terms switched to the new branch at the crossing (``events.switch_branch``).
 
@@ -374,7 +374,7 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
 @njit(nogil=True, cache=True)
 def tangent_step(k, factors, tangents, j, p, zt, rt):
     """Tangent vector j through the derivative of the step whose gap predictor was ``p``
-    (NOTES §9): the same functions as the step, the drive removed (its forcing added as
+    (numerics §9): the same functions as the step, the drive removed (its forcing added as
     zeros, so that the arithmetic is the step's), the contact by :func:`tangent_contact`.
     ``zt``, ``rt``: scratch arrays of M."""
     du, dv, da = tangents.beam[j, 0], tangents.beam[j, 1], tangents.beam[j, 2]
@@ -396,11 +396,11 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
 
     Returns ``(state, stats, code)``: the state after the last good step (its arrays are
     ``state``'s, updated in place), the ``Stats`` accumulated onto ``stats``, and a status
-    code. ``record.energy`` turns on the per-step work integrals (NOTES §2). The vectors of
+    code. ``record.energy`` turns on the per-step work integrals (numerics §2). The vectors of
     ``tangents`` (``containers.Tangents``, monolithic scheme) go through the derivative of
     each step (:func:`tangent_step`) and are renormalised every ``tangents.every`` steps
     (``kernels.tangent``). A step whose gap crosses a stop (``k.split``: monolithic, contact
-    resolved) is :func:`split_step`, split at the crossing (NOTES §11).
+    resolved) is :func:`split_step`, split at the crossing (numerics §11).
     """
     u, v, a = state.u, state.v, state.a
     w = factors.w
@@ -446,7 +446,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         )
 
         # z ← ẑ = S⁻¹r, r the α-weighted known terms (module docstring), and the contact:
-        # one scalar equation for the new gap s = u₀ − x (NOTES §5)
+        # one scalar equation for the new gap s = u₀ − x (numerics §5)
         p = free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
         s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
         if not finite_gap(s):
@@ -455,7 +455,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         s_old = u[0] - x
         tip_v_old, x_v_old = v[0], xd  # the approach velocities of an onset (accumulate)
         level = crossed_stop(s_old, p, fc, fc_new, k.g1, k.g2) if splits else np.nan
-        if level == level:  # the gap crosses a stop: the step in two parts (NOTES §11)
+        if level == level:  # the gap crosses a stop: the step in two parts (numerics §11)
             phase = (cs0, sn0, cs, sn, g_old, p2_old)
             x, xd, xa, fc_new, p, s, frac, tip_v_old, x_v_old, dw, dv = split_step(
                 k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy

@@ -2,7 +2,7 @@
 
 ``sample`` writes one row (columns ``containers.COLUMN``) and, on request, the whole beam;
 ``work_increments`` integrates, step by step, the work of the support and the viscous loss
-in the scheme's own energy balance (NOTES §2). ``kernels.hht.advance`` calls both; the
+in the scheme's own energy balance (numerics §2). ``kernels.hht.advance`` calls both; the
 sweep's kernels record only the tip and slider and need neither.
 """
 
@@ -21,7 +21,7 @@ from kernels.containers import (
 
 @njit(nogil=True, cache=True, inline="always")
 def weight(i, h):
-    """Diagonal of W = h·diag(½, 1, …, 1): half a cell at the free end (NOTES §2)."""
+    """Diagonal of W = h·diag(½, 1, …, 1): half a cell at the free end (numerics §2)."""
     return 0.5 * h if i == 0 else h
 
 
@@ -30,7 +30,7 @@ def work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch):
     """Work of the support and viscous loss over one step, in the scheme's own balance.
 
     ``drive_pairs`` holds (value at t_n, value at t_{n+1}) of φ, φ' and φ''. For the
-    trapezoidal rule (α = 0) the discrete energy of NOTES §2 changes by exactly
+    trapezoidal rule (α = 0) the discrete energy of numerics §2 changes by exactly
     ΔH = ΔW_support − ΔW_viscous (+ the contact spring's trapezoid error), with, in the
     midpoint state ū, v̄ (the averages over the step):
 
@@ -82,7 +82,7 @@ def sample(k, factors, state, energy, row, snap, scratch):
     beam.
 
     Recorded displacements are true ones: u = ū + ηφ in the paper variant (η(0) = 0, so
-    the tip is ū₀ either way). Energies (NOTES §2) are those whose balance the run keeps:
+    the tip is ū₀ either way). Energies (numerics §2) are those whose balance the run keeps:
     kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ, slider ½mẋ²;
     w = u − φ (consistent) or ū (paper). Without ``energy`` those columns are NaN.
     ``scratch``: two arrays of M.

@@ -4,7 +4,7 @@ Each point: ``hht.advance`` over its transient, in blocks of ``transient_periods
 stroboscopic state repeats (``window.settled``) or ``max_transient_periods`` is reached, then
 over its recorded window, then the reductions of ``kernels.window``. The points of a line
 (``containers.Lines``) run in its order, each from the final state of the one before it
-(NOTES §10, ``constants.restart``). ``kernels.batch.run_chunk_batched`` computes the same
+(numerics §10, ``constants.restart``). ``kernels.batch.run_chunk_batched`` computes the same
 bits with eight lines in lockstep and is what sweeps run; this kernel is what it is checked
 against (``tests/test_batch.py``).
 """

@@ -1,4 +1,4 @@
-"""Status codes written by the kernels (GUIDE practice 3: kernels never raise).
+"""Status codes written by the kernels (style §3: kernels never raise).
 
 The sweep stores them as a CF flag variable; ``sweep.simulate`` turns a fatal code into an
 exception. Codes are small ints so Numba folds them as constants.
@@ -6,10 +6,10 @@ exception. Codes are small ints so Numba folds them as constants.
 
 OK = 0
 NONFINITE = 1  # the state became NaN or ±inf: the run was stopped there
-STAGGERED_UNSTABLE = 2  # scheme="staggered" with Δt ≥ 2√(m/κ) (NOTES §5): refused, nothing run
+STAGGERED_UNSTABLE = 2  # scheme="staggered" with Δt ≥ 2√(m/κ) (numerics §5): refused, nothing run
 DEEP_PENETRATION = 3  # a stop was penetrated by more than its own gap: κ too soft (run completed)
 TASK_FAILED = 4  # the sweep could not run this point at all (its task raised); set by sweep/
-UNDER_RESOLVED = 5  # impacts with Δt·√(κ(2/h + 1/m)) > 0.1 (NOTES §8, window.RESOLVED_CONTACT)
+UNDER_RESOLVED = 5  # impacts with Δt·√(κ(2/h + 1/m)) > 0.1 (numerics §8, window.RESOLVED_CONTACT)
 # the state stayed finite but a sum of squares or the spectrum left float64's range (a tip
 # beyond ~1e154 overflows, one below ~1e-154 underflows): those numbers are NaN, the rest
 # kept; set by sweep/ after the kernel (sweep.compute.out_of_range)
@@ -34,11 +34,11 @@ ADVICE = {
     NONFINITE: "the state became NaN or infinite{at}: the drive (E), the initial slider "
     "velocity (xdot0) or a2 is too large for float64, or the run diverged; lower them or dt",
     STAGGERED_UNSTABLE: "refused: the staggered slider step is unstable for dt >= 2*sqrt(m/kappa) "
-    "(NOTES §5); lower dt, or use scheme='monolithic' (unconditionally stable)",
+    "(numerics §5); lower dt, or use scheme='monolithic' (unconditionally stable)",
     DEEP_PENETRATION: "the tip went deeper into a stop than that stop's gap{at}: kappa is too "
     "soft for this drive; raise kappa",
     TASK_FAILED: "the sweep's task for this point raised; rerun the same sweep to retry it",
-    UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 0.1 (NOTES §8): the numbers are "
+    UNDER_RESOLVED: "impacts with dt*sqrt(kappa*(2/h + 1/m)) > 0.1 (numerics §8): the numbers are "
     "kept but their error grows as its square; lower dt or set max_contact_resolution <= 0.1",
     OUT_OF_RANGE: "the state stayed finite but the squares of the tip's motion left float64's "
     "range (beyond ~1e154 they overflow, below ~1e-154 they underflow): tip_rms, the spectrum, "

@@ -1,4 +1,4 @@
-"""Tangent vectors of the HHT step: their start, their renormalisation (NOTES §9).
+"""Tangent vectors of the HHT step: their start, their renormalisation (numerics §9).
 
 The monolithic step is a map Φ of z = (u, v, a, x, ẋ, ẍ, fc); everything in it is linear in
 z but the contact force, whose derivative on the branch the step took is 1/(q + 1/κ) in
@@ -16,7 +16,7 @@ from numba import njit
 
 from kernels.containers import Tangents
 
-# λ₁² of the clamped–free beam: ω₁ = λ₁²·a (NOTES §6), the norm's velocity scale
+# λ₁² of the clamped–free beam: ω₁ = λ₁²·a (numerics §6), the norm's velocity scale
 LAMBDA1_SQUARED = 3.5160152
 N_SLIDER = 4  # δx, δẋ, δẍ, δfc
 
@@ -119,7 +119,7 @@ def renormalise(t, norms):
 def identity_tangents(M, n_steps):
     """The 3M + 4 columns of the identity as tangent vectors, not renormalised for
     ``n_steps`` steps: advanced over n periods they are the Jacobian of the n-period
-    stroboscopic map (NOTES §9, Floquet multipliers)."""
+    stroboscopic map (numerics §9, Floquet multipliers)."""
     D = 3 * M + N_SLIDER
     beam = np.zeros((D, 3, M))
     slider = np.zeros((D, N_SLIDER))

@@ -1,7 +1,7 @@
 """A sweep point's time step and the reductions of its recorded window (both chunk kernels).
 
 Each point runs ``transient_periods`` drive periods, then records ``record_periods`` more
-(a whole number, so the drive harmonics fall on FFT bins: NOTES §8). Its step is the
+(a whole number, so the drive harmonics fall on FFT bins: numerics §8). Its step is the
 largest Δt_p ≤ dt that puts ``samples_per_period`` tip samples, and whole steps, in one
 period 2π/ω, so stroboscopic samples are exact. :func:`finish_point` turns a point's
 statistics and samples into its row of the chunk's ``ChunkOutputs``.
@@ -19,7 +19,7 @@ from kernels.containers import PARAM, ChunkOutputs, max_contact_force, max_penet
 N_STROBE_COMPONENTS = 3
 # and kept in the maps: those and the slider x (a Poincaré section from the file alone)
 N_STROBE_KEPT = 4
-# Δt·√(κ(2/h + 1/m)) up to which impacts are resolved (NOTES §8: "keep ≲ 0.1 for accuracy").
+# Δt·√(κ(2/h + 1/m)) up to which impacts are resolved (numerics §8: "keep ≲ 0.1 for accuracy").
 # The one threshold: the sweep's default cap on Δt_p, its contact_under_resolved flag,
 # simulate's warning and the contact_resolution long name all use it.
 RESOLVED_CONTACT = 0.1
@@ -27,7 +27,7 @@ RESOLVED_CONTACT = 0.1
 
 @njit(nogil=True, cache=True)
 def contact_resolution(kappa, m, M, dt):
-    """Δt times the contact frequency √(κ(2/h + 1/m)) (NOTES §8): ≤ RESOLVED_CONTACT resolves
+    """Δt times the contact frequency √(κ(2/h + 1/m)) (numerics §8): ≤ RESOLVED_CONTACT resolves
     impacts."""
     return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
 
@@ -37,7 +37,7 @@ def point_time_step(omega, dt, samples_per_period, kappa, m, M, max_resolution):
     """(Δt_p, steps per period) for one point: whole steps and samples in 2π/ω.
 
     With ``max_resolution`` > 0 the step is also small enough that Δt_p·√(κ(2/h + 1/m))
-    stays below it (NOTES §8: under-resolved impacts are inaccurate).
+    stays below it (numerics §8: under-resolved impacts are inaccurate).
     """
     period = 2.0 * math.pi / omega
     limit = dt

@@ -5,9 +5,9 @@ On this project's 2-core machine it takes about 70 s; on a dask cluster pass its
 
     python scripts/example_sweep.py --out maps_full.nc [--scheduler tcp://HOST:8786]
 
-Choices: E = 0.2 reaches the stops at ω = 10 (contact needs E > 0.096, NOTES §6); κ spans soft
+Choices: E = 0.2 reaches the stops at ω = 10 (contact needs E > 0.096, numerics §6); κ spans soft
 stops (1e3, deep penetration flagged in `status`) to nearly rigid ones (1e7); the time step is
-refined per point where the contact needs it, so that Δt·√(κ(2/h + 1/m)) ≤ 0.5 (NOTES §8:
+refined per point where the contact needs it, so that Δt·√(κ(2/h + 1/m)) ≤ 0.5 (numerics §8:
 under-resolved impacts are inaccurate), which makes the stiff, light corner the slow one.
 A killed run resumes where it stopped when started again with the same arguments.
 """

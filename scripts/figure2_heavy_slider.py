@@ -1,10 +1,10 @@
 """Figure 2: a very heavy slider at omega = 10 behaves like fixed rigid stops; symmetric stops
 give odd harmonics only.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
 m = 1000 is a thousand times the beam's mass, so the slider barely moves; kappa = 1e6 keeps the
 penetration near 1e-3 (the paper: "almost no interpenetration"); E = 0.2 > 0.096, the least
-amplitude that reaches the stops at omega = 10 (NOTES §6).
+amplitude that reaches the stops at omega = 10 (numerics §6).
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 
 Run: python scripts/figure2_heavy_slider.py [--T 2] [--out DIR]

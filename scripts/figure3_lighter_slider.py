@@ -1,7 +1,7 @@
 """Figure 3: a lighter slider; contact is lost briefly inside contact phases and the contact
 force oscillates.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
 m = 1 equals the beam's mass: the slider is kicked by each impact, so more frequencies are
 excited, each weaker; the beam's own modes (omega_1 = 60.8) make the tip chatter on the stop.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.

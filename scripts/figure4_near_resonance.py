@@ -1,7 +1,7 @@
 """Figure 4: a light slider driven near the beam's first natural frequency.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
-omega = 58 is just below omega_1 = 60.8 of the clamped beam (NOTES §6), where the tip/support
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
+omega = 58 is just below omega_1 = 60.8 of the clamped beam (numerics §6), where the tip/support
 ratio is about 10, so a small E = 0.02 already drives the tip into the stops; m = 0.1 is light.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 

@@ -1,8 +1,8 @@
 """Figure 5: stationary support, a very light slider launched at xdot0 = -1.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
 E = 0: the support does not move (f = 0); m = 0.01 and xdot0 = -1 as in the paper; dt = 5e-6
-resolves the impact (dt*sqrt(kappa(2/h + 1/m)) = 0.06, NOTES §8).
+resolves the impact (dt*sqrt(kappa(2/h + 1/m)) = 0.06, numerics §8).
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 
 Run: python scripts/figure5_stationary_support.py [--T 2] [--out DIR]

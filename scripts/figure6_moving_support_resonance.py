@@ -1,8 +1,8 @@
 """Figure 6: moving support and xdot0 = -1, close to resonance.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
 omega = 27 is the first frequency of the beam with the slider stuck to its tip as a mass m = 1
-(26.97, NOTES §6): during long contact phases the system is near that resonance.
+(26.97, numerics §6): during long contact phases the system is near that resonance.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 
 Run: python scripts/figure6_moving_support_resonance.py [--T 2] [--out DIR]

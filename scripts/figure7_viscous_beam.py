@@ -1,7 +1,7 @@
 """Figure 7: a viscous beam, d = 0.01: a more regular solution.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
-As Figure 3 but d = 0.01 (zeta_1 = 0.30, higher modes overdamped, NOTES §6): the chatter of the
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
+As Figure 3 but d = 0.01 (zeta_1 = 0.30, higher modes overdamped, numerics §6): the chatter of the
 higher modes is damped away.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.
 

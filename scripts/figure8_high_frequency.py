@@ -1,6 +1,6 @@
 """Figure 8: a very high driving frequency: irregular motion and a broadband spectrum.
 
-Parameters (the paper's tables were lost; chosen to match its text and NOTES.md):
+Parameters (the paper's tables were lost; chosen to match its text and docs/numerics.md):
 omega = 400 lies between the beam's second and third modes (379 and 1053 at M = 25); E = 0.01
 is enough to hit the stops; many modes are excited and the tip spectrum fills a wide band.
 Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alpha = -0.01.

@@ -1,7 +1,7 @@
 """λ and |μ| of impacting periodic orbits at Δt, Δt/2, Δt/4 against an independent RK4.
 
 Each case runs as a one-point sweep at the default numerics with ``floquet`` and
-``refine_levels = 2`` (the HHT map with its contact events located inside the step, NOTES
+``refine_levels = 2`` (the HHT map with its contact events located inside the step, numerics
 §11; Newton on its n-period map), and again by the RK4 of ``tests/reference.py`` (written
 from the notes alone, its own steps split at the stops, Newton with a finite-difference
 monodromy) from the sweep's final state. Prints the README's table:
@@ -29,7 +29,7 @@ from tests.reference import make_params, rk4_floquet, rk4_max_dt  # noqa: E402
 
 BASE = {"E": 0.05, "m": 0.1, "d": 0.001}
 CASES = {
-    # NOTES §11's two points
+    # numerics §11's two points
     "notes-75": dict(BASE, omega=75.0, kappa=1e5),
     "notes-30": dict(BASE, omega=30.0, kappa=1e4),
     # a period-2 orbit of the default grid (κ 1e5, d 0.001, E 0.2; 4.5 impacts a period)

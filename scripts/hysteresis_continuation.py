@@ -2,7 +2,7 @@
 
 A heavy slider (m = 1e4: the stops barely move), soft stops (κ = 3e3), light damping
 (d = 2.5e-3) and a small drive (E = 0.02), ω = 40 … 120 in 21 steps, each point started from
-the final state of the one before it (NOTES §10). Off resonance the tip stays inside the gaps
+the final state of the one before it (numerics §10). Off resonance the tip stays inside the gaps
 and both directions follow the one linear response; going up, the impacting branch hardens
 towards higher ω and lasts to ω ≈ 86.8; going down, the response jumps onto it only at
 ω ≈ 69.5. At ω = 72 … 84 the two directions differ by 42 … 74 % (tests/test_continuation.py

@@ -1,5 +1,5 @@
 """Beam with a slider: single runs and sweeps (with continuation) of the model of Dumont,
-Kuttler & Shillor (J. Eng. Math. 47, 2003), with the numerics of NOTES.md."""
+Kuttler & Shillor (J. Eng. Math. 47, 2003), with the numerics of docs/numerics.md."""
 
 from importlib.metadata import PackageNotFoundError, version
 

@@ -35,7 +35,7 @@ _HELP = {
     "time_step)",
     "alpha": "HHT α in [−1/3, 0]",
     "scheme": "contact/slider scheme",
-    "forcing": "support-motion variant (NOTES §3)",
+    "forcing": "support-motion variant (numerics §3)",
     "output_dt": "recording interval, any > 0 (see --dt)",
 }
 
@@ -125,7 +125,9 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--energy",
         action="store_true",
-        help="also record the energy terms and the work balance (NOTES §2; about half the speed)",
+        help=(
+            "also record the energy terms and the work balance (numerics §2; about half the speed)"
+        ),
     )
     p.add_argument("--out", default="run.nc", help="netCDF4 file to write [run.nc]")
     p.add_argument(

@@ -15,7 +15,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from kernels.version import KERNELS_HASH, source_hash
+from kernels import KERNELS_HASH, source_hash
 
 FOLDER = Path(__file__).resolve().parent
 

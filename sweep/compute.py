@@ -10,18 +10,22 @@ import contextlib
 
 import numpy as np
 
-from kernels import cancel, status, window
-from kernels.batch import run_chunk_batched, run_pool
-from kernels.containers import (
+from kernels import (
+    LANES,
     PARAM,
     ChunkConfig,
     ChunkOutputs,
     Lines,
     Numerics,
     Starts,
+    chunk_outputs,
+    new_flag,
+    run_chunk,
+    run_chunk_batched,
+    run_pool,
+    status,
+    total_steps,
 )
-from kernels.layout import LANES
-from kernels.reduce import run_chunk
 from sweep import code, params, verdict
 from sweep.floquet import true_period_orbit
 from sweep.grid import SweepSpec, make_spec, spec_from_json
@@ -89,8 +93,8 @@ def compute_points(
     nm = spec.numerics
     R, S, M = nm["record_periods"], nm["samples_per_period"], nm["M"]
     n = points.shape[0]
-    out = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
-    flag = cancel.new_flag() if stop is None else stop
+    out = chunk_outputs(n, R, S, M, nm["lyapunov_count"])
+    flag = new_flag() if stop is None else stop
     if lines is None:
         lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
     starts = no_starts(n, M) if starts is None else starts
@@ -121,7 +125,7 @@ def compute_points(
     if nm["refine"]:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
         levels = []
         for level in range(1, nm["refine_levels"] + 1):
-            fine = window.chunk_outputs(n, R, S, M, nm["lyapunov_count"])
+            fine = chunk_outputs(n, R, S, M, nm["lyapunov_count"])
             divided = config._replace(step_divisor=2**level)
             if kernel(rows, divided, lines, starts, fine, flag):
                 raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
@@ -208,7 +212,7 @@ def floquet(nm: dict, rows: np.ndarray, out: ChunkOutputs) -> dict:
     """The leading Floquet multiplier μ (modulus, argument) of each point found periodic
     (period n ≥ 1, steady, status not fatal) on its true period, and the residual of its
     fixed point: Newton on its n-period stroboscopic map from the window's final state,
-    restarted at drive phase 0 (``sweep.floquet``, NOTES §9–11); ``period`` corrected where
+    restarted at drive phase 0 (``sweep.floquet``, numerics §9–11); ``period`` corrected where
     the n-period orbit is unstable and the 2n-period one is the point's. NaN where not
     periodic or where Newton does not converge (the residual says how far it got)."""
     n = rows.shape[0]
@@ -286,7 +290,7 @@ def _bound_steps(spec: SweepSpec, rows: np.ndarray) -> float:
     nm = spec.numerics
     periods = nm["max_transient_periods"] + nm["record_periods"]
     return float(
-        window.total_steps(
+        total_steps(
             rows, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"],
             periods,
         ).sum()

@@ -19,7 +19,7 @@ import netCDF4
 import numpy as np
 import xarray as xr
 
-from kernels import cancel, status
+from kernels import new_flag, status
 from sweep import limits as limits_mod
 from sweep.basins import write_basins
 from sweep.code import FOLDER, code_hash
@@ -195,8 +195,7 @@ def longest_first(spec: SweepSpec, chunks: ChunkStore, todo: list[int]) -> list[
     line, whichever is more (a line runs in one lane). With chunks of unequal cost (the
     contact cap makes the stiff points' steps shorter) the order alone took the default
     sweep on 2 workers from 1.70 × one worker to 1.98 × (README, Performance)."""
-    from kernels.layout import LANES
-    from kernels.window import total_steps
+    from kernels import LANES, total_steps
 
     if len(todo) > MAX_ORDERED_CHUNKS or len(todo) < 3:
         return list(todo)
@@ -237,7 +236,7 @@ def _compute(
 
     spec_json = spec.to_json()
     token = uuid.uuid4().hex[:12]
-    STOP_FLAGS[token] = stop = cancel.new_flag()
+    STOP_FLAGS[token] = stop = new_flag()
     futures: dict = {}
     start_time = time.perf_counter()  # the local cluster's start-up counts, as before
     try:
@@ -387,7 +386,7 @@ def run(
     the parameters that are not axes; ``numerics`` the time step, windows, steady-state
     test and reductions (``sweep.grid.SWEEP_NUMERICS_DEFAULTS``). ``continuation``
     (``{"axis": name, "direction": "up" | "down" | "both"}``) runs each line along that axis
-    in order, each point from the final state of the one before it (NOTES §10); the file
+    in order, each point from the final state of the one before it (numerics §10); the file
     gains a ``direction`` dim, and a task is ``ceil(chunk_size / line length)`` whole lines.
     Before any work the sweep's size, memory, file and steps are estimated and refused
     beyond ``limits`` (``sweep.limits.LIMITS_DEFAULTS``; raise one explicitly to go on).
@@ -633,7 +632,7 @@ def _warn_if_unsettled(spec: SweepSpec, unsettled: int) -> None:
     log.warning(
         "%d of %d points had not settled after max_transient_periods = %d (variable steady = "
         "0, period 0): quasi-periodic or chaotic, or a transient too slow for it (the slowest "
-        "mode decays at d*omega1^2/2 per unit time, NOTES §10); raise max_transient_periods "
+        "mode decays at d*omega1^2/2 per unit time, numerics §10); raise max_transient_periods "
         "to tell which",
         unsettled,
         spec.n_points,

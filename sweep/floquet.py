@@ -1,10 +1,10 @@
-"""Floquet multipliers on the true period: Newton on the n-period stroboscopic map (NOTES §9–11).
+"""Floquet multipliers on the true period: Newton on the n-period stroboscopic map (numerics §9–11).
 
 A point found periodic (period n) ended its window at drive phase 0 on, or very near, its
 orbit. Its multipliers are those of the orbit itself: Newton on F(z) = Φⁿ(z) − z from that
-state, Φ the HHT map over n drive periods restarted at phase 0 (NOTES §10) and DΦⁿ the
+state, Φ the HHT map over n drive periods restarted at phase 0 (numerics §10) and DΦⁿ the
 3M + 4 columns of the identity carried by the tangent map (``kernels.tangent``), split at
-every contact event (NOTES §11). The residual of the fixed point is kept
+every contact event (numerics §11). The residual of the fixed point is kept
 (``floquet_residual``). A settled point whose n-period fixed point is unstable is not on it:
 its orbit has a longer period (a period-2n orbit split by less than ``period_tol``); then
 the 2n-period map is tried and, when its fixed point is stable, the period corrected.
@@ -16,18 +16,30 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernels import hht, status
-from kernels.constants import prepare, restart
-from kernels.containers import COLUMN, PARAM, Numerics, Record, new_stats, no_events
-from kernels.reduce import point_model
-from kernels.tangent import identity_tangents, jacobian, no_tangents, reference_frequency
+from kernels import (
+    COLUMN,
+    PARAM,
+    Numerics,
+    Record,
+    advance,
+    identity_tangents,
+    jacobian,
+    new_stats,
+    no_events,
+    no_tangents,
+    point_model,
+    prepare,
+    reference_frequency,
+    restart,
+    status,
+)
 
 NEWTON_ITERATIONS = 8
 # the relative residual (in the norm of ``scaled``) of a fixed point called converged
 FLOQUET_TOL = 1e-10
 # Newton moved the state by more than this (relative): the Jacobian is taken again there
 REEVALUATE = 1e-6
-# |μ| up to 1 + this is not unstable: a heavy slider's near-neutral mode reads 1.0000 (NOTES §12)
+# |μ| up to 1 + this is not unstable: a heavy slider's near-neutral mode reads 1.0000 (numerics §12)
 NEUTRAL_MARGIN = 1e-3
 
 
@@ -69,7 +81,7 @@ class _Map:
             z[3 * M + 2], z[3 * M + 3],
         )  # fmt: skip
         tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
-        state, _, code = hht.advance(
+        state, _, code = advance(
             k, factors, state, self.n_steps, self.record, new_stats(), tangents
         )
         end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))

@@ -2,9 +2,9 @@
 
 Any model parameter can be an axis (``sweep.params.MODEL_NAMES``); ω, m, κ, d are always
 dimensions of the file, and the other axes given follow them in the order given. With a
-continuation (NOTES §10) the points of each line along its axis run in order, up, down or
+continuation (numerics §10) the points of each line along its axis run in order, up, down or
 both, each from the final state of the one before it, and the file gains a ``direction``
-dimension. Everything is checked here, before any task is built (GUIDE practice 10), with
+dimension. Everything is checked here, before any task is built (style §10), with
 the same rules as ``simulate`` (``sweep.params``). The canonical JSON form of a spec and its
 hash identify a store, so that a resume never mixes results of two different sweeps.
 
@@ -24,8 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from kernels.containers import PARAM, Lines
-from kernels.window import RESOLVED_CONTACT
+from kernels import PARAM, RESOLVED_CONTACT, Lines
 from sweep import params
 from sweep.limits import (
     NO_LIMITS,
@@ -65,7 +64,7 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
     "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to the orbit's size
     "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
-    # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (NOTES §8: 0.1 resolves impacts); 0: off,
+    # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (numerics §8: 0.1 resolves impacts); 0: off,
     # and points with impacts beyond 0.1 are flagged contact_under_resolved
     "max_contact_resolution": RESOLVED_CONTACT,
     "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
@@ -349,7 +348,7 @@ def _check_numerics(numerics: dict) -> dict:
             raise ValueError(f"{name} must be true or false, got {out[name]!r}")
     if out["floquet"] and out["scheme"] != "monolithic":
         raise ValueError(
-            "floquet = true needs scheme = 'monolithic' (the tangent map of NOTES §9: the "
+            "floquet = true needs scheme = 'monolithic' (the tangent map of numerics §9: the "
             f"staggered scheme has none), got scheme = {out['scheme']!r}"
         )
     tol = out["refine_tol"]
@@ -504,7 +503,7 @@ def _check_continuation(continuation: object, plans: dict, numerics: dict) -> di
     if numerics["forcing"] != "consistent":
         raise ValueError(
             "continuation needs forcing = 'consistent': it carries the beam's true state, which "
-            "the paper variant's transformed variable ū = u − ηφ ties to the drive (NOTES §3), "
+            "the paper variant's transformed variable ū = u − ηφ ties to the drive (numerics §3), "
             f"got forcing = {numerics['forcing']!r}"
         )
     return {"axis": axis, "direction": direction}

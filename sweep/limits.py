@@ -25,7 +25,7 @@ from numbers import Real
 
 import numpy as np
 
-from kernels import layout
+from kernels import LANES, buffer_size
 from sweep.variables import map_bytes_per_point
 
 LIMITS_DEFAULTS: dict[str, float] = {
@@ -139,7 +139,7 @@ class SweepEstimate:
             + f"), longest point {format_number(self.longest_steps)} steps"
             + (
                 f" (its Δt_p = {format_number(self.contact_capped_dt)} is set by "
-                f"max_contact_resolution = {self.max_contact_resolution:g}, NOTES §8; 0 turns "
+                f"max_contact_resolution = {self.max_contact_resolution:g}, numerics §8; 0 turns "
                 "that cap off and flags under-resolved points instead)"
                 if self.contact_capped_dt > 0.0
                 else ""
@@ -150,7 +150,7 @@ class SweepEstimate:
 def sweep_estimate(lengths: dict, samples: dict, numerics: dict) -> SweepEstimate:
     """The cost of a grid with axes of ``lengths`` whose values ``samples`` represent."""
     n_points = math.prod(lengths.values())
-    # the worst case: every point's transient extended to the cap (NOTES §10, steady state)
+    # the worst case: every point's transient extended to the cap (numerics §10, steady state)
     periods = numerics["max_transient_periods"] + numerics["record_periods"]
     om = samples["omega"][:, None, None]
     if numerics["max_contact_resolution"] > 0.0:  # Δt_p depends on (ω, m, κ)
@@ -198,7 +198,7 @@ def chunk_bytes(numerics: dict, chunk_size: int) -> float:
     """Memory of one chunk in a task: the kernel's outputs and buffers, its summaries."""
     R, S, M = numerics["record_periods"], numerics["samples_per_period"], numerics["M"]
     per_point = 8.0 * (2 * R * S + 3 * (R + 1) + 32) + 2.0 * map_bytes_per_point(numerics)
-    lanes = 8.0 * (layout.LANES * 3 * (R * S + 1) + layout.buffer_size(M))
+    lanes = 8.0 * (LANES * 3 * (R * S + 1) + buffer_size(M))
     return chunk_size * per_point + lanes
 
 

@@ -1,7 +1,7 @@
 """Parameter names, defaults and the validation rules shared by ``simulate`` and sweeps.
 
 Every rule produces an error that names the parameter, shows the value and says what is
-allowed (GUIDE practice 10), and runs before any kernel does.
+allowed (style §10), and runs before any kernel does.
 """
 
 from __future__ import annotations
@@ -9,14 +9,14 @@ from __future__ import annotations
 import math
 from numbers import Integral, Real
 
-from kernels.containers import (
+from kernels import (
     FORCING_CONSISTENT,
     FORCING_PAPER,
     SCHEME_MONOLITHIC,
     SCHEME_STAGGERED,
 )
 
-# Model parameters, named as in the paper (NOTES §1), with the paper's values (§4 of the seed)
+# Model parameters, named as in the paper (numerics §1), with the paper's values (§4 of the seed)
 MODEL_DEFAULTS: dict[str, float] = {
     "omega": 10.0,  # drive frequency ω of φ(t) = E sin ωt
     "E": 0.2,  # drive amplitude
@@ -32,7 +32,7 @@ MODEL_DEFAULTS: dict[str, float] = {
     "v0": 0.0,  # initial tip velocity, in the same shape (0, 0: at rest)
 }
 RUN_NUMERICS_DEFAULTS: dict[str, object] = {
-    "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (NOTES §2)
+    "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (numerics §2)
     "T": 2.0,  # simulated time
     "dt": 1e-5,  # HHT time step
     "alpha": -0.01,  # HHT α (seed §4)
@@ -106,14 +106,6 @@ def check_initial_tip(x0: float, g1: float, g2: float, u0: float = 0.0) -> None:
         )
 
 
-def steps_of(name: str, duration: float, dt: float) -> int:
-    """Number of Δt steps in ``duration``, refusing a duration that is not a multiple of Δt."""
-    n = round(duration / dt)
-    if n < 1 or abs(n * dt - duration) > 1e-9 * max(duration, dt):
-        raise ValueError(f"{name} must be a positive multiple of dt = {dt!r}, got {duration!r}")
-    return n
-
-
 def run_grid(T: float, dt: float, output_dt: float) -> tuple[float, int, int, float]:
     """(step, steps, steps between samples, sample interval) of a run of duration T: dt
     itself where T and output_dt are whole multiples of it (and T of output_dt); otherwise,
@@ -149,7 +141,7 @@ def validate_model(values: dict) -> dict:
 
 
 def check_lyapunov_count(value: object, M: int, scheme: str) -> int:
-    """k tangent vectors: an integer from 0 to the state's dimension 3M + 4 (NOTES §9),
+    """k tangent vectors: an integer from 0 to the state's dimension 3M + 4 (numerics §9),
     monolithic scheme only (the staggered slider step has no tangent map here)."""
     dimension = 3 * M + 4
     if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= dimension:
@@ -159,7 +151,7 @@ def check_lyapunov_count(value: object, M: int, scheme: str) -> int:
         )
     if value and scheme != "monolithic":
         raise ValueError(
-            "lyapunov_count > 0 needs scheme = 'monolithic' (the tangent map of NOTES §9), "
+            "lyapunov_count > 0 needs scheme = 'monolithic' (the tangent map of numerics §9), "
             f"got scheme = {scheme!r}"
         )
     return int(value)

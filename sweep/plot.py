@@ -17,7 +17,7 @@ import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
 # The two stops, in every panel and in the force panel's impacts: (impact_stop code, label,
-# colour, line style, marker); fc > 0 at the upper stop (NOTES §1)
+# colour, line style, marker); fc > 0 at the upper stop (numerics §1)
 STOPS = (
     (1, "upper stop x + g2", "C3", "-", "^"),
     (-1, "lower stop x − g1", "C1", "--", "v"),
@@ -47,7 +47,7 @@ def driven(ds: xr.Dataset) -> bool:
 def steady_window(time: np.ndarray, omega: float, drive: bool = True) -> slice:
     """Indices of the last half of a run, cut to a whole number of drive periods.
 
-    A whole number of periods keeps the drive harmonics on FFT bins (NOTES §8); with no
+    A whole number of periods keeps the drive harmonics on FFT bins (numerics §8); with no
     drive (``drive`` False) it is the last half as it is. The name says where the window is,
     not that the run is steady there: :func:`steadiness` checks that.
     """
@@ -272,7 +272,7 @@ def _detail(ax, ds: xr.Dataset, period: float, periods: float) -> None:
 
 def _events(ds: xr.Dataset) -> tuple[np.ndarray, np.ndarray]:
     """(onset time, signed peak force) of every impact event the run kept: + at the upper
-    stop, where fc > 0 (NOTES §1); empty for a Dataset without events."""
+    stop, where fc > 0 (numerics §1); empty for a Dataset without events."""
     if "impact_time" not in ds:
         return np.empty(0), np.empty(0)
     sign = ds["impact_stop"].values.astype(float)

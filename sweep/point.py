@@ -3,7 +3,7 @@
 A point of a sweep file is rerun with the sweep's own numerics: its time step
 (``time_step``), its transient as it ran (``transient_periods_used``) and window, samples
 every period/``samples_per_period``, and, in a continuation, the state it started from (the
-final state of the point before it on its line, NOTES §10). The Dataset holds the run's
+final state of the point before it on its line, numerics §10). The Dataset holds the run's
 time series (``sweep.simulate``) and the point's summaries under the file's names, which
 the sweep's own kernel recomputes from the same start: equal to the file's, bit for bit.
 """
@@ -17,8 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from kernels import status
-from kernels.containers import PARAM, Starts
+from kernels import PARAM, Starts, status
 from sweep import params
 from sweep.compute import compute_points
 from sweep.grid import SweepSpec, spec_from_json

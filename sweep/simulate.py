@@ -10,21 +10,27 @@ from contextlib import contextmanager
 import numpy as np
 import xarray as xr
 
-from kernels import hht, status, window
-from kernels.constants import prepare, restart, resume
-from kernels.containers import (
+from kernels import (
     COLUMN,
     EVENT_COLUMNS,
+    RESOLVED_CONTACT,
     Model,
     Numerics,
     Record,
+    advance,
+    contact_resolution,
     max_contact_force,
     max_penetration,
     new_stats,
+    new_tangents,
     no_events,
+    prepare,
+    reference_frequency,
+    restart,
+    resume,
+    sample,
+    status,
 )
-from kernels.record import sample
-from kernels.tangent import new_tangents, reference_frequency
 from sweep import params
 from sweep.io import call_text, history_line, provenance, state_source
 from sweep.limits import check_limits, check_run, run_memory
@@ -177,7 +183,7 @@ def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, impac
         events, event_count = (log.rows(), log.count) if log is not None else no_events()
         part = Record(step_every, recorded, snapped, record.energy, events, event_count)
         with held_interrupts():
-            state, stats, code = hht.advance(k, factors, state, count, part, stats, tangents)
+            state, stats, code = advance(k, factors, state, count, part, stats, tangents)
         if log is not None:
             log.collect()
         done += count
@@ -264,10 +270,10 @@ def simulate(
     Dataset of an earlier run, which this run continues (bitwise: a run of T1 + T2 equals
     a run of T1 continued for T2) when ω, E and dt are the same, else restarts with the
     drive at phase 0; or one point of a sweep file, restarted at drive phase 0 as the
-    sweep's continuation does (NOTES §10). The Dataset is on ``time`` = t0, t0 + output_dt,
+    sweep's continuation does (numerics §10). The Dataset is on ``time`` = t0, t0 + output_dt,
     …, t0 + T (t0 = 0 but for a continued run) and holds ``tip``, ``slider``,
-    ``contact_force`` (the tip's force on the slider, NOTES §1), ``support``, the energy
-    terms of NOTES §2 with the work of the support and of viscosity (with ``energy=True``:
+    ``contact_force`` (the tip's force on the slider, numerics §1), ``support``, the energy
+    terms of numerics §2 with the work of the support and of viscosity (with ``energy=True``:
     opt-in, since their per-step work integrals halve the run's speed), the
     beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics, every impact
     as an event on the ``impact`` dimension (``variables.IMPACT_VARIABLES``: onset time,
@@ -277,7 +283,7 @@ def simulate(
     parameters and numerics are attributes (from ``initial_state``: x0, xdot0, u0, v0 as the
     state had them, and ``initial_state``, where it came from), ``history`` the call as
     made. ``lyapunov_count`` = k > 0 carries k tangent
-    vectors through the exact derivative of the step (NOTES §9, monolithic scheme),
+    vectors through the exact derivative of the step (numerics §9, monolithic scheme),
     renormalised once a drive period (the nearest whole number of steps), and adds the k
     largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (per unit time), and their
     running estimate ``lyapunov_running(lyapunov_time, exponent)``, each with its tangents'
@@ -287,7 +293,7 @@ def simulate(
     cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
     ``limits`` (``max_steps_per_point``, ``max_node_steps_per_point``, ``max_memory`` of
     ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
-    the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), NOTES
+    the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), numerics
     §5), and KeyboardInterrupt promptly on Ctrl-C (the kernel runs in slices of
     ``SLICE_STEPS``).
     """
@@ -333,11 +339,11 @@ def simulate(
     if initial_state is not None:
         drive = {"omega": model["omega"], "E": model["E"], "dt": dt, "forcing": forcing}
         start = read_start(initial_state, M, drive)
-    resolution = window.contact_resolution(model["kappa"], model["m"], M, dt)
-    if resolution > window.RESOLVED_CONTACT:
+    resolution = contact_resolution(model["kappa"], model["m"], M, dt)
+    if resolution > RESOLVED_CONTACT:
         warnings.warn(
             f"contact is under-resolved: dt*sqrt(kappa*(2/h + 1/m)) = {resolution:.3g} > "
-            f"{window.RESOLVED_CONTACT:g} (NOTES §8); impacts are inaccurate (the error grows as "
+            f"{RESOLVED_CONTACT:g} (numerics §8); impacts are inaccurate (the error grows as "
             "its square) and far beyond it can gain energy; lower dt",
             RuntimeWarning,
             stacklevel=2,

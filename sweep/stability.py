@@ -1,7 +1,7 @@
 """Numerical bounds checked before any work: the step against the beam and the drive, and the
 resolution of the slider's position at its offset; and the range check of a run's squares.
 
-HHT-α is unconditionally stable (NOTES §4), so a step far too large for the beam or the
+HHT-α is unconditionally stable (numerics §4), so a step far too large for the beam or the
 drive runs to the end with status ok and wrong numbers (ω 55, dt 0.05: tip amplitude 0.0197
 against 0.1534 at dt 1e-5). Those steps are refused here, as are offsets at which float64
 cannot follow the slider (x0 = 1e15: 329 impacts instead of 3), with what to change. These
@@ -15,17 +15,17 @@ import math
 
 import numpy as np
 
-from kernels.tangent import LAMBDA1_SQUARED
+from kernels import LAMBDA1_SQUARED
 from sweep.limits import SweepEstimate, format_number
 
 # Largest ω·Δt for the beam's first mode and for the drive. HHT-α's (trapezoidal) frequency
-# error is 1 − 2·atan(ωΔt/2)/(ωΔt) ≈ (ωΔt)²/12 (NOTES §6: 8.6e-4 at ωΔt = 0.1): 2 % at 0.5,
+# error is 1 − 2·atan(ωΔt/2)/(ωΔt) ≈ (ωΔt)²/12 (numerics §6: 8.6e-4 at ωΔt = 0.1): 2 % at 0.5,
 # 12.6 steps a period (the issue's dt = 0.05 at ω 55 put ω₁·Δt at 3.0, 2 steps a period of
 # the drive). It refuses the far-too-large steps, it does not make a step accurate: 10 %
 # below resonance (ω 55, d = 0, 2 time units) the tip amplitude is off by 15 % at the bound,
 # 3.5 % at half of it, 0.05 % at ω₁·Δt = 0.06. The project's own steps stay well inside:
 # dt = 1e-4 (ω₁·Δt = 0.006), and a sweep's Δt_p ≤ P/S keeps ω·Δt_p ≤ 2π/256 ≈ 0.025 at the
-# default samples_per_period (NOTES §8); tests run S = 16 (0.39), so the bound is not lower.
+# default samples_per_period (numerics §8); tests run S = 16 (0.39), so the bound is not lower.
 MAX_PHASE_PER_STEP = 0.5
 # Largest drift of the slider's position by rounding, as a fraction of the smallest initial
 # clearance between the tip and a stop. Each step's update x ← x + Δx rounds by up to half a
@@ -33,12 +33,12 @@ MAX_PHASE_PER_STEP = 0.5
 # average out: over N steps x can drift by N·spacing(|x|)/2 (measured: at x0 = 1e3, 1e6, 1e9
 # and 2e5 steps the offset run left its shifted twin by 1.4e-9, 2.4e-6, 9.1e-3, a fifth to
 # three quarters of that bound). 1e-3 of the clearance is ten times the ~1e-4 accuracy of the
-# default steps (NOTES §8).
+# default steps (numerics §8).
 MAX_OFFSET_DRIFT = 1e-3
 
 
 def first_frequency(a2: float) -> float:
-    """ω₁ = λ₁²·√a² of the continuum cantilever (NOTES §6: 60.899 at a² = 300); the
+    """ω₁ = λ₁²·√a² of the continuum cantilever (numerics §6: 60.899 at a² = 300); the
     semi-discrete beam's is a little lower (60.817 at M = 25, §2), so ω₁·Δt is not
     underestimated."""
     return LAMBDA1_SQUARED * math.sqrt(a2)
@@ -47,7 +47,7 @@ def first_frequency(a2: float) -> float:
 def check_run_step(omega: float, a2: float, dt: float, step: float) -> None:
     """Refuse a run whose step ``step`` (from ``dt``) takes more than MAX_PHASE_PER_STEP of
     the beam's first mode or of the drive in one step. For the staggered scheme the beam's
-    step is the same implicit HHT-α (NOTES §5: only the slider's step is explicit, refused
+    step is the same implicit HHT-α (numerics §5: only the slider's step is explicit, refused
     beyond 2√(m/κ) by the kernel), so the same accuracy bound is the one that applies."""
     omega1 = first_frequency(a2)
     fastest = max(omega1, omega)
@@ -85,7 +85,7 @@ def check_sweep_step(
     if beam > MAX_PHASE_PER_STEP:
         parts.append(
             f"ω₁·Δt_p = {format_number(beam)} (ω₁ = {omega1:.4g}, the beam's first mode "
-            f"λ₁²·√a² at a2 = {a2_max:g}, NOTES §6; Δt_p up to "
+            f"λ₁²·√a² at a2 = {a2_max:g}, numerics §6; Δt_p up to "
             f"{format_number(estimate.largest_step)})"
         )
     if drive > MAX_PHASE_PER_STEP:
@@ -162,7 +162,7 @@ def _phases(omega1: float, omega: float, step: float) -> str:
 def _why() -> str:
     return (
         f"HHT-α is stable at any step but its frequency error grows as (ω·Δt)²/12 (2 % at "
-        f"{MAX_PHASE_PER_STEP:g}, NOTES §6), so such a run ends with status ok and wrong numbers"
+        f"{MAX_PHASE_PER_STEP:g}, numerics §6), so such a run ends with status ok and wrong numbers"
     )
 
 

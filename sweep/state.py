@@ -1,6 +1,6 @@
 """States in and out: a run's final state as Dataset variables, and a state to start from.
 
-The state of the monolithic step is z = (u, v, a, x, ẋ, ẍ, fc), 3M + 4 numbers (NOTES §9).
+The state of the monolithic step is z = (u, v, a, x, ẋ, ẍ, fc), 3M + 4 numbers (numerics §9).
 ``simulate`` returns it as the ``final_*`` variables of its Dataset, with what its clock and
 drive need to go on (``final_step``, ``final_drive_cos``, …); every sweep file holds the
 same ``final_*`` variables for each point, at drive phase 0 (its window ends on a whole
@@ -10,7 +10,7 @@ number of periods). ``simulate(initial_state=...)`` takes either:
   included, bitwise the run it continues; otherwise the drive restarts at phase 0, at
   t = 0, which needs a state that ended on a whole number of drive periods;
 - a sweep point (``maps.sel(omega=…, m=…, …)``, or ``sweep.point``): the drive restarts at
-  phase 0, as the sweep's continuation does (NOTES §10).
+  phase 0, as the sweep's continuation does (numerics §10).
 """
 
 from __future__ import annotations
@@ -231,7 +231,7 @@ def _restarted(start: Start, run: dict) -> Start:
     if run["forcing"] != "consistent":
         raise ValueError(
             "a state restarted at drive phase 0 needs forcing = 'consistent': the paper "
-            "variant's transformed variable ū = u − ηφ ties the state to the drive (NOTES §3), "
+            "variant's transformed variable ū = u − ηφ ties the state to the drive (numerics §3), "
             f"got forcing = {run['forcing']!r}"
         )
     return start

@@ -1,4 +1,4 @@
-"""The sweep's netCDF4 file, filled chunk by chunk (GUIDE practice 6).
+"""The sweep's netCDF4 file, filled chunk by chunk (style §6).
 
 Each finished chunk is first kept in the parts folder (``sweep.parts``: checksummed,
 resumable), then written, as it arrives, into the single CF netCDF4 file (``MapsWriter``, on

@@ -1,7 +1,7 @@
-"""Every output variable declared once: dims, units, long_name (GUIDE practice 5).
+"""Every output variable declared once: dims, units, long_name (style §5).
 
 The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
-attributes, and the README's variable list. All quantities are nondimensional (NOTES
+attributes, and the README's variable list. All quantities are nondimensional (numerics
 intro): CF spells that unit "1", rates per unit of nondimensional time too (the Lyapunov
 exponents were "1/time", which UDUNITS cannot parse: the CF checker's one error).
 """
@@ -11,10 +11,14 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from kernels import status
-from kernels.containers import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
-from kernels.tangent import LAMBDA1_SQUARED
-from kernels.window import RESOLVED_CONTACT
+from kernels import (
+    COLUMN,
+    EVENT_COLUMNS,
+    LAMBDA1_SQUARED,
+    RESOLVED_CONTACT,
+    SAMPLE_COLUMNS,
+    status,
+)
 from sweep.verdict import REGIME_RULES, REGIMES
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
@@ -66,7 +70,7 @@ RUN_SUMMARIES: dict[str, tuple[str, str]] = {
 LYAPUNOV_VARIABLES: dict[str, tuple[str, str]] = {
     "lyapunov": (
         "1",
-        "largest Lyapunov exponents of the HHT map per unit time (tangent map, NOTES §9)",
+        "largest Lyapunov exponents of the HHT map per unit time (tangent map, numerics §9)",
     ),
     "lyapunov_running": (
         "1",
@@ -74,7 +78,7 @@ LYAPUNOV_VARIABLES: dict[str, tuple[str, str]] = {
     ),
 }
 # How the tangent vectors behind the exponents are normed, started and renormalised
-# (kernels.tangent, NOTES §9): the exponents' numbers depend on each, so a run's and a
+# (kernels.tangent, numerics §9): the exponents' numbers depend on each, so a run's and a
 # sweep's Lyapunov variables carry them as attributes (lyapunov_attributes)
 LYAPUNOV_METHOD: dict[str, str] = {
     "lyapunov_norm": (
@@ -310,11 +314,11 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "f8",
         "1",
         "time step times the contact frequency sqrt(kappa (2/h + 1/m)); impacts are resolved "
-        f"up to {RESOLVED_CONTACT:g} (NOTES §8), beyond it with impacts status is "
+        f"up to {RESOLVED_CONTACT:g} (numerics §8), beyond it with impacts status is "
         "contact_under_resolved",
     ),
     "status": ((), "i1", "1", "kernel status of the grid point"),
-    # the state at the window's end (drive phase 0): what a continuation carries (NOTES §10)
+    # the state at the window's end (drive phase 0): what a continuation carries (numerics §10)
     "final_u": (("node",), "f8", "1", "beam displacement u at the nodes at the window's end"),
     "final_v": (("node",), "f8", "1", "beam velocity u_t at the nodes at the window's end"),
     "final_a": (
@@ -332,7 +336,7 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "f8",
         "1",
         "largest Lyapunov exponents of the HHT map over the window per unit time, by "
-        "decreasing value (exact tangent map, contact events located inside the step, NOTES "
+        "decreasing value (exact tangent map, contact events located inside the step, numerics "
         "§9, §11); judge their sign with lyapunov_error, or read regime",
     ),
     "lyapunov_error": (
@@ -492,15 +496,6 @@ def flag_attributes(name: str) -> dict:
     return attrs
 
 
-FINAL_VARIABLES = (
-    "final_u",
-    "final_v",
-    "final_a",
-    "final_x",
-    "final_xdot",
-    "final_xddot",
-    "final_contact_force",
-)
 # the size of each dimension a map variable adds beyond the grid's, from the numerics
 # (flox's new_dims_func): the file, failed chunks and the size limits all use these
 EXTRA_DIM_SIZES = {

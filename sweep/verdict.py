@@ -1,4 +1,4 @@
-"""A verdict per point that a reader can trust (NOTES §11): behaviour or numerical noise?
+"""A verdict per point that a reader can trust (numerics §11): behaviour or numerical noise?
 
 ``dt_sensitive`` compares a point with its refined runs (Δt/2, and Δt/4 with
 ``refine_levels = 2``): it is set where the period changes, the leading Floquet multiplier

@@ -1,14 +1,12 @@
 """The cold compile of the batched kernel on two cores: a helper process compiles the two
 largest of its functions into Numba's on-disk cache while this one compiles the rest.
 
-Numba compiles a kernel and everything it calls in one thread, and ``kernels.batch.run_pool``
-is some fifty functions; the eight-lane step (``kernels.block._rest_of_step``) and the
-fix-up pass (``kernels.block.redo_events``) are about half of the time. Each of them
-is ``cache=True`` and takes only arrays, integers, tuples and booleans, so a second process
-can compile it from its signature alone (:func:`helped`) and leave it in the cache, where
-this process, typing ``run_pool``, finds it: each of the two ``compile`` methods here waits
-until the helper has said that function is written (a line on its stdout) before it looks
-(``Dispatcher.compile`` reads the cache first). Where the helper fails or
+Numba compiles a kernel and everything it calls in one thread, and ``kernels.run_pool``
+is some fifty functions; about half of the time goes to two that a second process can
+compile from their signatures alone (``kernels/cold_compile.py``) and leave in the cache,
+where this process, typing ``run_pool``, finds them: each of the two ``compile`` methods
+here waits until the helper has said that function is written (a line on its stdout)
+before it looks (``Dispatcher.compile`` reads the cache first). Where the helper fails or
 the signature it compiled is not the one asked for, this process compiles the function
 itself, as without a helper: slower, never wrong. Run as ``python -m sweep.warmup MODE``
 (the helper; MODE ``tangents`` or ``plain``, ``block.step``'s two versions).
@@ -29,33 +27,21 @@ from collections.abc import Iterator
 log = logging.getLogger("sweep")
 
 # a helper that has not finished in this long is stopped and its functions compiled here
-HELPER_TIMEOUT = 600.0  # s (it takes about 25 s on the project's 2-core machine)
+HELPER_TIMEOUT = 600.0  # s (it takes about 30 s on the project's 2-core machine)
 
 
 def helped(tangents: bool) -> list[tuple[object, tuple]]:
-    """(dispatcher, signature) of what the helper compiles, in its order, as ``run_pool``
-    calls them: the block buffer and the fix-up scratch are 1-d C arrays of float64
-    (``np.zeros`` and its slices), M and f_lo int64, the drive phase two 8-tuples of
-    float64 (``block.step``), ``tangents`` a boolean or None (``block.step``'s versions).
-    ``constants.prepare`` (5 s) is left to this process: ``run_pool`` needs it first."""
-    from numba import types
+    """(dispatcher, signature) of what the helper compiles (``kernels.helper_signatures``)."""
+    from kernels import helper_signatures
 
-    from kernels import block
-
-    B = types.Array(types.float64, 1, "C")
-    lanes = types.UniTuple(types.float64, block.LANES)
-    mode = types.boolean if tangents else types.none
-    return [
-        (block._rest_of_step, (B, types.int64, types.boolean, types.int64, lanes, lanes, mode)),
-        (block.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
-    ]
+    return helper_signatures(tangents)
 
 
 def on_disk(tangents: bool | None = None) -> bool:
     """True if Numba's cache folder holds ``run_pool`` already (its index, read as Numba
     reads it: Numba has no public way to ask), in the version ``tangents`` names (None:
     either); True when unsure, so that nothing is announced or started for nothing."""
-    from kernels.batch import run_pool
+    from kernels import run_pool
 
     try:
         index = run_pool._cache._cache_file._load_index()

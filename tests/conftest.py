@@ -1,4 +1,4 @@
-"""Shared test helpers. The dense ℍ here is written from NOTES §2 independently of kernels/."""
+"""Shared test helpers. The dense ℍ here is written from numerics §2 independently of kernels/."""
 
 import math
 import signal
@@ -13,7 +13,7 @@ OMEGA1_CONTINUUM = LAMBDA1**2 * math.sqrt(A2)
 
 
 def dense_H(M: int) -> np.ndarray:
-    """ℍ of NOTES §2 (with the 1/h⁴), M unknowns, ghost points at both ends."""
+    """ℍ of numerics §2 (with the 1/h⁴), M unknowns, ghost points at both ends."""
     h = 1.0 / M
     H = np.zeros((M, M))
     for i in range(M):
@@ -27,7 +27,7 @@ def dense_H(M: int) -> np.ndarray:
 
 
 def semi_discrete_matrix(a2, d, kappa, m, M=25):
-    """The first-order matrix of NOTES §9 for g1 = g2 = 0: beam [[0, I], [a²ℍ, a²dℍ]], the
+    """The first-order matrix of numerics §9 for g1 = g2 = 0: beam [[0, I], [a²ℍ, a²dℍ]], the
     tip row −(2/h)κ(u₀ − x), the slider ẍ = κ(u₀ − x)/m; written from the notes with NumPy."""
     h = 1.0 / M
     H = dense_H(M)
@@ -45,7 +45,7 @@ def semi_discrete_matrix(a2, d, kappa, m, M=25):
 
 
 def transmissibility(omega: float, a2: float = A2) -> float:
-    """Tip/support amplitude of the continuum cantilever, no contact (NOTES §6)."""
+    """Tip/support amplitude of the continuum cantilever, no contact (numerics §6)."""
     lam = math.sqrt(omega / math.sqrt(a2))
     return (math.cos(lam) + math.cosh(lam)) / (1.0 + math.cos(lam) * math.cosh(lam))
 

@@ -1,5 +1,5 @@
 """An independent integrator for the same semi-discrete system: classical RK4, written
-from NOTES §1–3 without any code from kernels/ (GUIDE practice 7)."""
+from numerics §1–3 without any code from kernels/ (style §7)."""
 
 import functools
 import math
@@ -75,8 +75,8 @@ def rk4_tip(*, omega, E, m, kappa, d, g1, g2, M, T, dt, output_dt, a2=300.0):
 
 # ---------------------------------------------------------------------------------------------
 # Periodic orbits of the ODE: the RK4 stroboscopic map, Newton on it, Floquet multipliers.
-# Written from NOTES §1–3, §9, §12 with NumPy/SciPy and Numba only (nothing from kernels/ or
-# sweep/), so that it can judge the kernels' tangent code (NOTES §11).
+# Written from numerics §1–3, §9, §12 with NumPy/SciPy and Numba only (nothing from kernels/ or
+# sweep/), so that it can judge the kernels' tangent code (numerics §11).
 #
 # State y = (u_0 … u_{M−1}, v_0 … v_{M−1}, x, ẋ): 2M + 2 numbers, true coordinates.
 # ---------------------------------------------------------------------------------------------
@@ -257,7 +257,7 @@ def _split_step(t, dt, y0, y1, B, a2, dbar, m, kappa, g1, g2, E, omega, w, k1, k
                 cur):  # fmt: skip
     """The step from (t, y0) was taken whole into y1 and its contact region changed: redo it
     split at the crossing time(s), so that fc is one linear branch on every sub-step and RK4
-    keeps its order there (NOTES §11). The crossing θ is the root of the gap's cubic Hermite
+    keeps its order there (numerics §11). The crossing θ is the root of the gap's cubic Hermite
     interpolant between the ends of the (sub-)step. y1 gets the split result."""
     M = B.shape[0]
     if g1 == 0.0 and g2 == 0.0:
@@ -450,7 +450,7 @@ def rk4_periods(
     (P = 2π/ω, Δt = P/steps_per_period). ``y0``: one state (2M + 2,) or many
     (n_states, 2M + 2), advanced together (column-wise SIMD, one thread a block).
     split_events: a step in which the gap u₀ − x enters or leaves a stop's region is redone
-    in two parts at the crossing (NOTES §11), so that RK4 never integrates across the kink
+    in two parts at the crossing (numerics §11), so that RK4 never integrates across the kink
     of fc; without it the map's derivative (and so the multipliers) carries an error of
     order ω_c·Δt per event that does not converge smoothly in Δt.
     Returns the final state(s), same shape as y0. Refuses a step beyond RK4's stability."""
@@ -494,7 +494,7 @@ def rk4_trace(y0, params, n_periods: int, steps_per_period: int, *, split_events
 
 
 def rest_state(params) -> np.ndarray:
-    """NOTES §3's initial state: the beam at rest in true coordinates (φ(0) = 0, so u = 0,
+    """numerics §3's initial state: the beam at rest in true coordinates (φ(0) = 0, so u = 0,
     v = 0), the slider at rest at x = 0."""
     return np.zeros(2 * make_params(params)["M"] + 2)
 
@@ -533,7 +533,7 @@ def orbit_diagnostics(y, params, n_periods: int, steps_per_period: int, *, split
     a stop over all free samples (min_free_distance; ≈ 0 on any impacting orbit, it is the
     approach to an impact), and the grazing indicator: the smallest distance to the stop
     being approached at the free-flight turning points of s (ṡ = v₀ − ẋ changes sign while
-    free), +inf if there is none. Grazing is that distance → 0 (NOTES §12)."""
+    free), +inf if there is none. Grazing is that distance → 0 (numerics §12)."""
     p = make_params(params)
     g1, g2 = p["g1"], p["g2"]
     final, tr = rk4_trace(y, p, n_periods, steps_per_period, split_events=split_events)
@@ -570,7 +570,7 @@ def rk4_floquet(
     diagnostics: bool = True,
 ) -> dict:
     """A period-n orbit of the RK4 map (n = ``period`` drive periods) and its Floquet
-    multipliers. From y0 (None: rest, NOTES §3) run ``transient_periods`` (at
+    multipliers. From y0 (None: rest, numerics §3) run ``transient_periods`` (at
     ``transient_steps_per_period``, default the same step), then Newton on
     F(y) = Φⁿ(y) − y with DΦⁿ by central differences (per-component steps fd_rel·max(|y_j|,
     group size)), the step from least squares on (DΦⁿ − I)δ = −F (the slider makes it nearly

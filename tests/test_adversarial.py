@@ -703,7 +703,7 @@ def test_time_step_never_exceeds_dt_at_extreme_inputs():
 
 @pytest.mark.parametrize("kappa", [1e25, 1e30, 1e100, 1e300])
 def test_stops_hold_at_any_stiffness(warm_simulate, kappa):
-    """Before NOTES §5's stable form, κ = 1e25 ignored the stops (tip 5.1 through a gap of
+    """Before numerics §5's stable form, κ = 1e25 ignored the stops (tip 5.1 through a gap of
     0.1) with status ok, and κ ≥ 1e30 blew up. The rigid limit: the gap is never passed."""
     kw = dict(omega=10.0, E=0.2, m=1.0, d=0.01, T=1.0, dt=1e-4, energy=False)
     with pytest.warns(RuntimeWarning, match=r"contact is under-resolved"):
@@ -729,7 +729,7 @@ def test_sweep_flags_an_infinitely_stiff_stop_as_under_resolved_not_ok():
 
 
 def test_one_contact_resolution_threshold_for_flag_warning_cap_and_long_name(warm_simulate):
-    """NOTES §8's 0.1, once: the default cap keeps Δt_p·√(κ(2/h + 1/m)) at or below it, a
+    """numerics §8's 0.1, once: the default cap keeps Δt_p·√(κ(2/h + 1/m)) at or below it, a
     point with impacts beyond it is flagged (cap off), one just inside it is not; simulate
     warns beyond it only; the long name states it."""
     from kernels.window import RESOLVED_CONTACT
@@ -748,12 +748,12 @@ def test_one_contact_resolution_threshold_for_flag_warning_cap_and_long_name(war
         assert out["impacts_per_period"][0] > 0
         assert out["status"][0] == code, (dt, out["contact_resolution"][0])
     kw = dict(omega=60.0, m=1.0, kappa=1e5, d=0.01, T=0.01, output_dt=1e-3, energy=False)
-    with pytest.warns(RuntimeWarning, match=r"= 0\.103 > 0\.1 \(NOTES §8\)"):
+    with pytest.warns(RuntimeWarning, match=r"= 0\.103 > 0\.1 \(numerics §8\)"):
         warm_simulate(dt=4.6e-5, **kw)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warm_simulate(dt=4.3e-5, **kw)
-    assert "resolved up to 0.1 (NOTES §8)" in MAP_VARIABLES["contact_resolution"][3]
+    assert "resolved up to 0.1 (numerics §8)" in MAP_VARIABLES["contact_resolution"][3]
 
 
 def test_a_refusal_caused_by_the_contact_cap_says_so():
@@ -761,7 +761,7 @@ def test_a_refusal_caused_by_the_contact_cap_says_so():
     the cap and how to turn it off, and a sweep the cap does not bind on does not."""
     with pytest.raises(
         limits.LimitError,
-        match=r"its Δt_p = 1\.4e-8 is set by max_contact_resolution = 0\.1, NOTES §8; 0 turns",
+        match=r"its Δt_p = 1\.4e-8 is set by max_contact_resolution = 0\.1, numerics §8; 0 turns",
     ):
         sweep.run({"omega": [10.0], "kappa": [1e12]}, store="unused.nc")
     with pytest.raises(limits.LimitError) as refused:

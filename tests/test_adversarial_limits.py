@@ -57,7 +57,7 @@ def test_simulate_refuses_a_step_the_beam_cannot_follow(tmp_path, capsys, warm_s
     # the step run_grid takes counts, not the dt asked for: output_dt 1e-3 shortens 0.05
     ds = warm_simulate(omega=55.0, kappa=1e-3, g1=10.0, g2=10.0, T=0.01, dt=0.05)
     assert ds.attrs["time_step"] == 1e-3
-    assert stability.first_frequency(300.0) == pytest.approx(60.899, abs=1e-3)  # NOTES §6
+    assert stability.first_frequency(300.0) == pytest.approx(60.899, abs=1e-3)  # numerics §6
 
 
 def test_a_sweep_refuses_steps_the_drive_or_the_beam_cannot_follow():
@@ -76,7 +76,7 @@ def test_a_sweep_refuses_steps_the_drive_or_the_beam_cannot_follow():
         make_spec(soft, {}, {**NUMERICS, "dt": 0.05})
     assert str(refused.value).startswith(
         "dt = 0.05 is too large for the motion the points must follow: ω₁·Δt_p = 2.39 (ω₁ = "
-        "60.9, the beam's first mode λ₁²·√a² at a2 = 300, NOTES §6; Δt_p up to 0.0393) > 0.5"
+        "60.9, the beam's first mode λ₁²·√a² at a2 = 300, numerics §6; Δt_p up to 0.0393) > 0.5"
     )
     assert str(refused.value).endswith("use dt <= 0.00821")
     # the bounds are the method's, not costs: no limits do not lift them

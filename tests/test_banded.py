@@ -1,4 +1,4 @@
-"""ℍ, its stencil matvec and the banded LU against dense NumPy and scipy (GUIDE practice 7)."""
+"""ℍ, its stencil matvec and the banded LU against dense NumPy and scipy (style §7)."""
 
 import numpy as np
 import pytest
@@ -78,7 +78,7 @@ def test_weighted_H_is_symmetric_negative_definite():
 
 
 def test_python_bodies_agree_with_compiled():
-    """The kernels' pure-Python bodies (GUIDE practice 8) give the compiled results."""
+    """The kernels' pure-Python bodies (style §8) give the compiled results."""
     M = 9
     ab = banded.hht_matrix_band(M, 0.7)
     f = banded.ul_factor(ab)
@@ -98,7 +98,7 @@ def test_python_bodies_agree_with_compiled():
 
 @pytest.mark.parametrize("M", [4, 5, 6, 25, 60])
 def test_split_steps_pair_of_factors_solves_both_matrices(M):
-    """banded.factor_hht_pair (the split step's two parts, NOTES §11) against
+    """banded.factor_hht_pair (the split step's two parts, numerics §11) against
     scipy.linalg.solve_banded for both matrices, and its tip responses w = S⁻¹e₀."""
     c1, c2 = 3e-4 * M**4 / 25**4, 0.9
     f1, f2 = np.full((5, M), np.nan), np.full((5, M), np.nan)

@@ -1,5 +1,5 @@
 """Attractor-aware sweeps: continuation carrying the state, states in and out, any parameter
-as an axis, steady-state transients (NOTES §10).
+as an axis, steady-state transients (numerics §10).
 
 The hysteresis case: a heavy slider (m = 1e4, so the stops barely move), soft stops
 (κ = 3e3), light damping (d = 2.5e-3) and a small drive (E = 0.02), across the first
@@ -280,7 +280,7 @@ def test_first_mode_start(warm_simulate):
     j = int(np.argmin(np.abs(w)))
     np.testing.assert_allclose(first_mode(M), V[:, j].real / V[0, j].real, rtol=0, atol=1e-11)
     omega1 = math.sqrt(-w[j].real * 300.0)
-    assert omega1 == pytest.approx(60.817, abs=1e-3)  # NOTES §6
+    assert omega1 == pytest.approx(60.817, abs=1e-3)  # numerics §6
     # free vibration in the first mode: u0 cos ω₁t, no drive, no damping, no contact
     period = 2 * math.pi / omega1
     free = dict(E=0.0, d=0.0, g1=1.0, g2=1.0, u0=0.01, dt=period / 4000, output_dt=period / 4)

@@ -1,6 +1,6 @@
-"""Contact events located inside the step (NOTES §11): the crossing itself, then the
+"""Contact events located inside the step (numerics §11): the crossing itself, then the
 multipliers and exponents of impacting periodic orbits at the default numerics against
-numbers from outside the kernels (NOTES §11's, and the independent RK4 of
+numbers from outside the kernels (numerics §11's, and the independent RK4 of
 tests/reference.py)."""
 
 import math
@@ -52,7 +52,7 @@ def test_which_steps_cross_a_stop():
 
 @pytest.fixture(scope="module")
 def notes_points(tmp_path_factory):
-    """NOTES §11's two points at the default numerics, with Floquet multipliers and the
+    """numerics §11's two points at the default numerics, with Floquet multipliers and the
     refined runs at Δt/2 and Δt/4 (two grid points beside them come with the grid)."""
     store = tmp_path_factory.mktemp("notes") / "n.nc"
     grid = {"omega": [30.0, 75.0], "kappa": [1e4, 1e5]}
@@ -63,7 +63,7 @@ def notes_points(tmp_path_factory):
 
 @pytest.mark.parametrize(
     "omega,kappa,mu,lam",
-    [(75.0, 1e5, 0.487, -8.59), (30.0, 1e4, 0.6997, -1.705)],  # NOTES §11, from the ODE
+    [(75.0, 1e5, 0.487, -8.59), (30.0, 1e4, 0.6997, -1.705)],  # numerics §11, from the ODE
 )
 def test_notes_points_meet_the_goal_at_the_default_step(notes_points, omega, kappa, mu, lam):
     """|μ| within 3 % and λ within 10 % of the ODE at the default numerics (issue 18's

@@ -71,7 +71,7 @@ def test_force_panel_shows_every_impact_between_samples(short_impacts):
     stems = [c for c in ax.collections if len(c.get_segments())]
     assert sum(len(c.get_segments()) for c in stems) == ds.sizes["impact"]
     assert ax.get_ylim()[0] < -0.9 * peak or ax.get_ylim()[1] > 0.9 * peak
-    # each mark at its event's onset, + at the upper stop (fc > 0 there: NOTES §1)
+    # each mark at its event's onset, + at the upper stop (fc > 0 there: numerics §1)
     upper, lower = (lines(ax, f"impact peak force, {s}")[0] for s in ("upper", "lower"))
     hit = ds.impact_stop.values == 1
     np.testing.assert_array_equal(upper.get_xdata(), ds.impact_time.values[hit])
@@ -133,7 +133,7 @@ def test_legend_is_outside_every_panel_and_covers_no_point(short_impacts):
 
 
 def test_spectrum_titled_steady_only_on_a_steady_window(warm_simulate):
-    # viscous, no contact: transients decay at d ω₁²/2 ≈ 18 per unit time (NOTES §10)
+    # viscous, no contact: transients decay at d ω₁²/2 ≈ 18 per unit time (numerics §10)
     steady = warm_simulate(omega=30.0, E=0.01, d=0.01, **NO_CONTACT, T=1.5, dt=1e-4)
     # elastic, from rest near ω₁ = 60.8: the beat's envelope still rises until t ≈ 0.54
     growing = warm_simulate(omega=55.0, E=0.01, d=0.0, **NO_CONTACT, T=0.5, dt=1e-4)

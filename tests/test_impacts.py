@@ -31,7 +31,7 @@ def test_first_impact_of_a_free_mode_is_the_analytic_one(warm_simulate):
     """No drive, no damping, the beam started in its first mode with tip velocity v0 =
     0.2 ω₁: u(0,t) = 0.2 sin ω₁t reaches the stop at g2 = 0.1 at t* = asin(½)/ω₁ with
     velocity 0.2 ω₁ cos(π/6), the slider at rest. The step that crosses the stop is split
-    there (NOTES §11): the time and the velocity at the crossing are the flow's to 1e-8."""
+    there (numerics §11): the time and the velocity at the crossing are the flow's to 1e-8."""
     w1 = first_omega()
     t_star, v_star = math.asin(0.5) / w1, 0.2 * w1 * math.cos(math.pi / 6)
     errors = []
@@ -64,7 +64,7 @@ def test_events_agree_with_the_per_step_record(every_step):
         event = ds.isel(impact=j)
         assert t[n] < float(event.impact_time) <= t[n + 1]
         assert int(event.impact_stop) == (1 if fc[n + 1] > 0 else -1)
-        # the velocities at the located crossing inside the step (NOTES §11): the free
+        # the velocities at the located crossing inside the step (numerics §11): the free
         # slider keeps its velocity up to there; the tip's is within the step's change
         xd = ds.slider_velocity.values[n : n + 2]
         assert abs(float(event.impact_slider_velocity) - xd[0]) <= 1e-9 * (abs(xd[0]) + 1.0)

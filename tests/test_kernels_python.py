@@ -1,4 +1,4 @@
-"""The HHT kernel's pure-Python body gives the compiled result (GUIDE practice 8)."""
+"""The HHT kernel's pure-Python body gives the compiled result (style §8)."""
 
 import numpy as np
 import pytest

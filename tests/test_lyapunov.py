@@ -1,4 +1,4 @@
-"""Lyapunov exponents from the exact derivative of the HHT step (NOTES §9), checked against
+"""Lyapunov exponents from the exact derivative of the HHT step (numerics §9), checked against
 the linear system's eigenvalues, the free slider's zero exponents, and two-trajectory
 (Benettin) estimates from the kernel's own step."""
 

@@ -222,7 +222,7 @@ def near_doubling(tmp_path_factory):
     """κ = 1e5, d = 0.01, m = 0.1 near ω = 43.75: a settled period-1 orbit beside a point
     that does not settle. With the contact decided once per step, the orbit's stroboscopic
     tip alternated by a steady 1.65e-4 of its size: a period-2 orbit of the discrete map,
-    below period_tol, that the ODE does not have (NOTES §11). Located inside the step, what
+    below period_tol, that the ODE does not have (numerics §11). Located inside the step, what
     is left is the decaying transient of a multiplier near −1 (the RK4's −0.9655; the HHT
     map's 0.932 at Δt, 0.958, 0.964, 0.965 at Δt/2, /4, /8)."""
     store = tmp_path_factory.mktemp("doubling") / "maps.nc"
@@ -267,7 +267,7 @@ def test_period_and_orbit_panels_agree(near_doubling):
 def test_a_tighter_period_tol_finds_no_alternation(tmp_path):
     """At period_tol = 1e-4, below the 1.65e-4 alternation the step showed when it decided
     the contact once per step, the orbit is still period 1: the alternation was the
-    discrete map's (NOTES §11)."""
+    discrete map's (numerics §11)."""
     grid = {"omega": [43.75], "m": [0.1], "kappa": [1e5], "d": [0.01]}
     numerics = {"transient_periods": 20, "record_periods": 40, "period_tol": 1e-4}
     ds = sweep.run(grid, {"E": 0.2}, numerics, store=tmp_path / "tight.nc")

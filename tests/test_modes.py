@@ -1,4 +1,4 @@
-"""Eigenfrequencies of the semi-discrete beam (NOTES §6)."""
+"""Eigenfrequencies of the semi-discrete beam (numerics §6)."""
 
 import numpy as np
 import pytest
@@ -19,7 +19,7 @@ def frequencies(M, tip_stiffness=0.0, tip_mass=0.0):
     w = np.r_[0.5 * h, np.full(M - 1, h)]
     K = -np.diag(w) @ H
     K = 0.5 * (K + K.T)
-    K[0, 0] += tip_stiffness  # contact row: W₀·(2/h)κ = κ (NOTES §2)
+    K[0, 0] += tip_stiffness  # contact row: W₀·(2/h)κ = κ (numerics §2)
     mass = np.diag(w)
     mass[0, 0] += tip_mass
     return np.sqrt(scipy.linalg.eigh(K, mass, eigvals_only=True))
@@ -46,5 +46,5 @@ def test_tip_spring_frequencies(kappa, expected):
 
 
 def test_slider_stuck_to_tip():
-    # a mass m = 1 glued to the tip: NOTES §6 gives 26.97 for the continuum
+    # a mass m = 1 glued to the tip: numerics §6 gives 26.97 for the continuum
     assert frequencies(25, tip_mass=1.0)[0] == pytest.approx(26.97, abs=0.05)

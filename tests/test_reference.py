@@ -1,6 +1,6 @@
 """The independent RK4 reference for periodic orbits (tests/reference.py) checked on its own:
 the linear case (gaps 0) against the eigenvalues of the first-order matrix, written here
-again from NOTES §9 with NumPy (nothing from kernels/ or sweep/)."""
+again from numerics §9 with NumPy (nothing from kernels/ or sweep/)."""
 
 import math
 
@@ -12,7 +12,7 @@ from tests.reference import make_params, rk4_floquet, rk4_max_dt, rk4_periods
 
 
 def test_notes_linear_multiplier_from_the_eigenvalues():
-    """NOTES §11's linear check value at M = 25 (ω 30, d 0.002, κ 1e4, m 1): 0.873267."""
+    """numerics §11's linear check value at M = 25 (ω 30, d 0.002, κ 1e4, m 1): 0.873267."""
     lam = np.linalg.eigvals(semi_discrete_matrix(300.0, 0.002, 1e4, 1.0, 25)).real.max()
     assert math.exp(lam * 2 * math.pi / 30.0) == pytest.approx(0.873267, abs=2e-6)
 
@@ -53,7 +53,7 @@ def test_batch_matches_single_states_and_the_step_is_guarded():
 
 
 def test_impacting_orbit_multiplier_converges_with_split_steps():
-    """An impacting period-1 orbit (the NOTES §11 point, at M = 10 to keep RK4's stability
+    """An impacting period-1 orbit (the numerics §11 point, at M = 10 to keep RK4's stability
     limit at 6e-5): with the steps split at contact onsets and releases the multiplier
     does not depend on Δt (÷4) or on the difference step (×100) beyond 2e-5 (measured
     0.757552 ± 3e-6 from Δt 2.8e-5 to 1.7e-6); the plain fixed-step map's multiplier jumps

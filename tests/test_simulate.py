@@ -1,4 +1,4 @@
-"""The single-run API against the checked numbers of NOTES §6 and independent references."""
+"""The single-run API against the checked numbers of numerics §6 and independent references."""
 
 import math
 import warnings
@@ -83,7 +83,7 @@ def test_transmissibility_and_static_gain(warm_simulate):
     assert gain(warm_simulate, 10.0) == pytest.approx(transmissibility(10.0), rel=5e-4)
     assert transmissibility(10.0) == pytest.approx(1.0428, abs=1e-4)
     assert gain(warm_simulate, 1.0, periods=6, window=4) == pytest.approx(1.0, rel=5e-3)
-    # the paper's transformed variable carries an O(h²) error: static gain 0.976 (NOTES §3)
+    # the paper's transformed variable carries an O(h²) error: static gain 0.976 (numerics §3)
     assert gain(warm_simulate, 1.0, "paper", periods=6, window=4) == pytest.approx(0.976, abs=2e-3)
 
 
@@ -100,7 +100,7 @@ def test_second_order_in_dt(warm_simulate):
         abs(warm_simulate(dt=dt, **kw).tip.values - ref.tip.values).max() / scale for dt in dts
     ]
     assert log_slope(dts, errors) == pytest.approx(2.0, abs=0.15)
-    assert errors[2] < 3e-4  # NOTES §5: ~1e-4 at dt = 1e-4
+    assert errors[2] < 3e-4  # numerics §5: ~1e-4 at dt = 1e-4
 
 
 def test_agrees_with_independent_rk4(warm_simulate):

@@ -249,7 +249,7 @@ def test_unstable_point_is_flagged_and_the_others_computed(tmp_path):
     assert codes[0] == status.STAGGERED_UNSTABLE and codes[1] in (
         status.OK,
         status.DEEP_PENETRATION,
-        status.UNDER_RESOLVED,  # computed, its impacts beyond NOTES §8's 0.1
+        status.UNDER_RESOLVED,  # computed, its impacts beyond numerics §8's 0.1
     )
     amp = ds.tip_amplitude.values.ravel()
     assert np.isnan(amp[0]) and np.isfinite(amp[1])

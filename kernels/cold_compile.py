@@ -1,0 +1,27 @@
+"""What of the batched kernel a second process may compile into Numba's on-disk cache while
+this one types ``batch.run_pool`` (``sweep/warmup.py`` runs that process).
+
+Numba compiles a kernel and everything it calls in one thread. The eight-lane step
+(``block._rest_of_step``) and the fix-up pass of contact events (``block.redo_events``) are
+about half of ``run_pool``'s cold compile, are ``cache=True``, and take only arrays,
+integers, tuples and booleans, so they can be compiled from their signatures alone.
+"""
+
+from numba import types
+
+from kernels import block
+
+
+def helper_signatures(tangents: bool) -> list[tuple[object, tuple]]:
+    """(dispatcher, signature) of each function a helper compiles, in its order, exactly as
+    ``run_pool`` calls them: the block buffer and the fix-up scratch are 1-d C arrays of
+    float64 (``np.zeros`` and its slices), M and f_lo int64, the drive phase two 8-tuples of
+    float64 (``block.step``), ``tangents`` a boolean or None (``block.step``'s two versions).
+    ``constants.prepare`` (5 s) is not among them: ``run_pool`` needs it first."""
+    B = types.Array(types.float64, 1, "C")
+    lanes = types.UniTuple(types.float64, block.LANES)
+    mode = types.boolean if tangents else types.none
+    return [
+        (block._rest_of_step, (B, types.int64, types.boolean, types.int64, lanes, lanes, mode)),
+        (block.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
+    ]

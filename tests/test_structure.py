@@ -1,0 +1,71 @@
+"""The house's structure (issue 21): the user layer reaches the kernels through their face."""
+
+import ast
+import re
+from pathlib import Path
+
+import kernels
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def _kernel_imports(path: Path) -> list[tuple[int, str, list[str]]]:
+    """(line, module, names) of every import of a kernels module in ``path``."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.ImportFrom) and (node.module or "").split(".")[0] == "kernels":
+            found.append((node.lineno, node.module, [a.name for a in node.names]))
+        elif isinstance(node, ast.Import):
+            found += [(node.lineno, a.name, []) for a in node.names if a.name.startswith("kernels")]
+    return found
+
+
+def test_the_sweep_imports_the_kernels_face_only():
+    """``from kernels import …`` only, and only names the face exports: a module behind it
+    can move without the user layer noticing."""
+    wrong = []
+    for path in sorted((REPO / "sweep").glob("*.py")):
+        for line, module, names in _kernel_imports(path):
+            if module != "kernels":
+                wrong.append(f"{path.name}:{line} imports {module}")
+            wrong += [
+                f"{path.name}:{line} imports kernels.{n}, not in the face"
+                for n in names
+                if n not in kernels.__all__
+            ]
+    assert not wrong, wrong
+
+
+def test_the_face_exports_what_it_names():
+    missing = [name for name in kernels.__all__ if not hasattr(kernels, name)]
+    assert not missing
+    assert len(set(kernels.__all__)) == len(kernels.__all__)
+
+
+def _sections(doc: Path, pattern: str) -> set[str]:
+    return set(re.findall(pattern, doc.read_text(), flags=re.MULTILINE))
+
+
+def test_every_citation_in_the_code_names_a_section_of_the_projects_own_documents():
+    """A clone can follow "numerics §n" (docs/numerics.md) and "style §n" (docs/style.md):
+    no citation points at the team's notes or at a section that is not written."""
+    numerics = _sections(REPO / "docs" / "numerics.md", r"^## (\d+)\.")
+    style = _sections(REPO / "docs" / "style.md", r"^(\d+)\. ")
+    assert numerics >= {str(n) for n in range(1, 13)} and style == {str(n) for n in range(1, 11)}
+    wrong, cited = [], 0
+    sources = [REPO / "README.md"] + [
+        p for top in ("sweep", "kernels", "tests", "scripts", "benchmarks")
+        for p in (REPO / top).rglob("*.py")
+    ]  # fmt: skip
+    for path in sources:
+        text = path.read_text()
+        wrong += [f"{path.name}: {m}" for m in re.findall(r"NOTES\s*§\S*|GUIDE practice \d+", text)]
+        for doc, known, pattern in (
+            ("numerics", numerics, r"numerics\s+§(\d+)((?:[–,-]\s*§?\d+)*)"),
+            ("style", style, r"style §(\d+)((?:[–,-]\s*§?\d+)*)"),
+        ):
+            for first, rest in re.findall(pattern, text):
+                numbers = [first, *re.findall(r"\d+", rest)]
+                cited += 1
+                wrong += [f"{path.name}: {doc} §{n}" for n in numbers if n not in known]
+    assert cited > 100 and not wrong, wrong
