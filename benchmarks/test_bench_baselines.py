@@ -16,8 +16,8 @@ from benchmarks.conftest import record
 from kernels import cancel, reduce, window
 from kernels.batch import run_chunk_batched
 from kernels.containers import Lines
-from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import chunk_config, no_starts, warm_kernels
+from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.grid import make_spec
 
 # The baselines take the same Δt = 1e-4 steps at κ = 1e5 (Δt·√(κ(2/h + 1/m)) = 0.26) to

@@ -6,8 +6,8 @@ import xarray as xr
 
 import sweep
 from benchmarks.conftest import record
-from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
+from sweep.default_sweep import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.grid import make_spec
 from sweep.scheduler import local_client
 

@@ -15,8 +15,8 @@ import numpy as np
 
 from benchmarks.conftest import RESULTS
 from benchmarks.one_sweep import sweep_times
-from sweep.cli import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import warm_kernels
+from sweep.default_sweep import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -12,8 +12,8 @@ import numpy as np
 from kernels import cancel, window
 from kernels.batch import run_chunk_batched
 from kernels.containers import Lines
-from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.compute import chunk_config, no_starts
+from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.grid import make_spec
 
 

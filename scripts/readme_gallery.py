@@ -20,8 +20,8 @@ import numpy as np
 
 import sweep
 from sweep import maps_plot
-from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.cli import main as cli
+from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 
 HERE = Path(__file__).resolve().parent
 PAPER_FIGURES = (

@@ -26,14 +26,16 @@ FOLDER = Path(__file__).resolve().parent
 # and forcing codes, defaults), ``reductions`` (spectra), ``floquet`` (multipliers, corrected
 # periods), ``verdict`` (regimes), ``variables`` (the stored arrays' shapes and types) and
 # ``stability`` (the range check of the squares). Left out, as they change no stored number:
-# ``limits`` (grid imports it to refuse work, never to compute) and this module. Never
+# ``limits`` (grid imports it to refuse work, never to compute), ``warmup`` (how the kernels
+# are compiled, not what they compute: the kernels' own hash covers that) and this module. Never
 # imported by the task, so never hashed: ``store`` (the client's writer of the finished
-# file: one process writes a file, so it cannot mix), ``parts``, ``engine``, ``scheduler``,
+# file: one process writes a file, so it cannot mix), ``store_cycle``, ``parts``, ``engine``,
+# ``dispatch``, ``scheduler``,
 # ``io``, ``errors`` (storage, scheduling, messages), ``simulate``, ``state``, ``point``
-# (single runs, never stored as chunks), ``cli``, ``plot``, ``maps_plot`` and its ``maps_*``
-# modules, ``scenarios``.
+# (single runs, never stored as chunks), ``cli`` and its ``cli_*`` modules,
+# ``default_sweep``, ``plot``, ``maps_plot`` and its ``maps_*`` modules, ``scenarios``.
 TASK = "compute"
-NOT_COMPUTING = frozenset({"limits", "code"})
+NOT_COMPUTING = frozenset({"limits", "code", "warmup"})
 
 
 def _sweep_imports(path: Path) -> set[str]:

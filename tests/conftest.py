@@ -69,7 +69,7 @@ def warm_simulate():
 
 
 def failing_first_chunk(real):
-    """``sweep.engine.compute_chunk`` whose task for the chunk starting at point 0 raises."""
+    """``sweep.dispatch.compute_chunk`` whose task for the chunk starting at point 0 raises."""
 
     def flaky(spec_json, start, stop, token):
         if start == 0:

@@ -27,7 +27,7 @@ import xarray as xr
 
 import sweep
 from kernels import status
-from sweep import engine, limits
+from sweep import dispatch, limits
 from sweep.cli import main
 from sweep.compute import compute_points
 from sweep.grid import make_spec
@@ -549,8 +549,8 @@ def test_killed_workers_are_recovered(tmp_path, slow):
 
 
 def test_failed_chunks_make_the_cli_exit_3(tmp_path, monkeypatch, capsys):
-    real = engine.compute_chunk
-    monkeypatch.setattr(engine, "compute_chunk", failing_first_chunk(real))
+    real = dispatch.compute_chunk
+    monkeypatch.setattr(dispatch, "compute_chunk", failing_first_chunk(real))
     toml = tmp_path / "g.toml"
     toml.write_text(
         "[grid]\nomega = [40.0, 60.0]\n[numerics]\ntransient_periods = 2\nrecord_periods = 2\n"

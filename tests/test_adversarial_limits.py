@@ -19,7 +19,7 @@ import xarray as xr
 
 import sweep
 from kernels import status
-from sweep import engine, limits, stability, verdict
+from sweep import dispatch, limits, stability, verdict
 from sweep.compute import compute_chunk, compute_points
 from sweep.grid import make_spec
 from sweep.parts import parts_of
@@ -239,7 +239,7 @@ def test_a_sweep_whose_workers_are_all_gone_says_so_and_exits(tmp_path, client, 
     result."""
     from distributed import Client, LocalCluster
 
-    monkeypatch.setattr(engine, "compute_chunk", first_chunk_then_wait)
+    monkeypatch.setattr(dispatch, "compute_chunk", first_chunk_then_wait)
     store = tmp_path / "maps.nc"
     outcome = {}
     cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False,

@@ -23,7 +23,7 @@ import xarray as xr
 
 import sweep
 from kernels import version
-from sweep import code, engine, parts
+from sweep import code, dispatch, parts
 from sweep.cli import main
 from sweep.compute import CODE_KEY, compute_points
 from sweep.grid import make_spec
@@ -178,7 +178,7 @@ def test_a_worker_running_other_code_is_refused(tmp_path, client, reference, mon
     names the worker and both hashes, chunk 2 is never written, the chunks 0 and 1 finished
     before it are kept, and the rerun with the right code resumes to the clean file."""
     store = tmp_path / "maps.nc"
-    real = engine.compute_chunk
+    real = dispatch.compute_chunk
 
     def other_version(spec_json, start, stop, token):
         result = real(spec_json, start, stop, token)
@@ -192,7 +192,7 @@ def test_a_worker_running_other_code_is_refused(tmp_path, client, reference, mon
             result[CODE_KEY] = reported
         return result
 
-    monkeypatch.setattr(engine, "compute_chunk", other_version)
+    monkeypatch.setattr(dispatch, "compute_chunk", other_version)
     with pytest.raises(sweep.SweepError) as refused:
         run(store, client)
     message = str(refused.value)
@@ -211,7 +211,7 @@ def test_a_worker_running_other_code_is_refused(tmp_path, client, reference, mon
         "chunk-000000.npz": code.code_hash(),
         "chunk-000001.npz": code.code_hash(),
     }
-    monkeypatch.setattr(engine, "compute_chunk", real)
+    monkeypatch.setattr(dispatch, "compute_chunk", real)
     xr.testing.assert_identical(clean(run(store, client)), reference)
 
 
@@ -255,8 +255,10 @@ def test_the_hashed_modules_are_those_the_task_imports():
     hashed = set(code.computing_modules(REPO / "sweep"))
     computing = {"compute", "floquet", "grid", "params", "reductions", "variables", "verdict"}
     assert computing <= hashed
-    presentation = {"cli", "plot", "maps_plot", "scenarios", "errors", "io", "scheduler"}
-    storage = {"store", "parts", "engine", "limits", "code", "simulate", "point", "state"}
+    presentation = {"cli", "cli_maps", "cli_options", "cli_simulate", "default_sweep", "plot"}
+    presentation |= {"maps_plot", "scenarios", "errors", "io", "scheduler", "warmup"}
+    storage = {"store", "store_cycle", "parts", "engine", "dispatch", "limits", "code"}
+    storage |= {"simulate", "point", "state"}
     assert hashed.isdisjoint(presentation | storage)
 
 

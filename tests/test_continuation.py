@@ -23,7 +23,7 @@ import xarray as xr
 import sweep
 from kernels import status
 from kernels.constants import first_mode
-from sweep import engine
+from sweep import dispatch
 from sweep.io import RUN_ATTRIBUTES
 from sweep.point import SUMMARIES
 from sweep.scheduler import local_client
@@ -136,12 +136,12 @@ def test_continuation_is_bitwise_invariant_to_chunks_and_workers(hysteresis, tmp
 
 def test_a_continuation_sweep_resumes_to_the_same_file(hysteresis, tmp_path, monkeypatch):
     _, reference = hysteresis
-    real = engine.compute_chunk
-    monkeypatch.setattr(engine, "compute_chunk", failing_first_chunk(real))
+    real = dispatch.compute_chunk
+    monkeypatch.setattr(dispatch, "compute_chunk", failing_first_chunk(real))
     with pytest.warns(RuntimeWarning, match=r"1 of 2 chunk\(s\) failed"):
         failed = continuation_run(tmp_path / "r.nc").load()
     assert (failed.status.sel(direction="up") == status.TASK_FAILED).all()
-    monkeypatch.setattr(engine, "compute_chunk", real)
+    monkeypatch.setattr(dispatch, "compute_chunk", real)
     xr.testing.assert_identical(without_history(continuation_run(tmp_path / "r.nc")), reference)
 
 

@@ -12,7 +12,8 @@ from matplotlib.image import imread
 import sweep
 from kernels import status
 from sweep import maps_plot
-from sweep.cli import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS, main
+from sweep.cli import main
+from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 from sweep.reductions import on_branch, resonance_maps, same_branch
 from sweep.verdict import INVALID
 from tests.test_maps_rendering import canvas, data_axes, floquet_dataset, pixel_at

@@ -15,7 +15,7 @@ import xarray as xr
 import sweep
 from kernels import status
 from kernels.window import detect_period
-from sweep import engine
+from sweep import dispatch, engine
 from sweep.compute import compute_points
 from sweep.grid import make_spec
 from sweep.io import RUN_ATTRIBUTES
@@ -225,8 +225,8 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
 
 
 def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkeypatch):
-    real = engine.compute_chunk
-    monkeypatch.setattr(engine, "compute_chunk", failing_first_chunk(real))
+    real = dispatch.compute_chunk
+    monkeypatch.setattr(dispatch, "compute_chunk", failing_first_chunk(real))
     with pytest.warns(RuntimeWarning, match=r"1 of 5 chunk\(s\) failed .*rerun the same sweep"):
         ds = small_run(tmp_path, chunk_size=5).load()
     flat = ds.status.transpose("m", "kappa", "d", "omega").values.ravel()  # ω fastest
@@ -235,7 +235,7 @@ def test_failed_task_is_marked_and_the_sweep_goes_on(tmp_path, reference, monkey
     bad = ds.tip_amplitude.transpose("m", "kappa", "d", "omega").values.ravel()
     assert np.isnan(bad[:5]).all() and np.isfinite(bad[5:]).all()
     assert (tmp_path / "maps.nc.parts").exists()  # kept, so a rerun retries the failed chunk
-    monkeypatch.setattr(engine, "compute_chunk", real)
+    monkeypatch.setattr(dispatch, "compute_chunk", real)
     xr.testing.assert_identical(without_history(small_run(tmp_path, chunk_size=5)), reference)
     assert not (tmp_path / "maps.nc.parts").exists()
 
@@ -341,10 +341,10 @@ def test_chunks_are_submitted_longest_first(tmp_path, monkeypatch):
     lines = [spec.points(*chunks.chunk_range(i))[0] for i in range(chunks.n_chunks)]
     kappas = [float(row[PARAM.kappa]) for row in lines]
     assert kappas == [1e4, 1e4, 1e5, 1e5]  # in grid order (κ before d)
-    order = engine.longest_first(spec, chunks, list(range(4)))
+    order = dispatch.longest_first(spec, chunks, list(range(4)))
     assert [kappas[i] for i in order] == [1e5, 1e5, 1e4, 1e4]
     monkeypatch.setattr(engine, "MAX_ORDERED_CHUNKS", 3)
-    assert engine.longest_first(spec, chunks, list(range(4))) == [0, 1, 2, 3]
+    assert dispatch.longest_first(spec, chunks, list(range(4))) == [0, 1, 2, 3]
 
 
 def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
