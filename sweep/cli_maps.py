@@ -46,7 +46,7 @@ def run_sweep(args: argparse.Namespace, argv: list[str]) -> int:
     import distributed  # noqa: F401  (its import sets its loggers' levels: quiet them after)
 
     from sweep.engine import run
-    from sweep.grid import load_sweep_file
+    from sweep.grid_file import load_sweep_file
 
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     for name in list(logging.root.manager.loggerDict):

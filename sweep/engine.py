@@ -111,7 +111,7 @@ def run(
     ω, m, κ, d are dims of the file whatever is given (one value from ``fixed`` or the
     defaults if not in ``grid``), the other axes follow in the order given. ``fixed`` sets
     the parameters that are not axes; ``numerics`` the time step, windows, steady-state
-    test and reductions (``sweep.grid.SWEEP_NUMERICS_DEFAULTS``). ``continuation``
+    test and reductions (``sweep.sweep_numerics.SWEEP_NUMERICS_DEFAULTS``). ``continuation``
     (``{"axis": name, "direction": "up" | "down" | "both"}``) runs each line along that axis
     in order, each point from the final state of the one before it (numerics §10); the file
     gains a ``direction`` dim, and a task is ``ceil(chunk_size / line length)`` whole lines.

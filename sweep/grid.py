@@ -4,8 +4,9 @@ Any model parameter can be an axis (``sweep.params.MODEL_NAMES``); ω, m, κ, d 
 dimensions of the file, and the other axes given follow them in the order given. With a
 continuation (numerics §10) the points of each line along its axis run in order, up, down or
 both, each from the final state of the one before it, and the file gains a ``direction``
-dimension. Everything is checked here, before any task is built (style §10), with
-the same rules as ``simulate`` (``sweep.params``). The canonical JSON form of a spec and its
+dimension. Everything is checked here (each axis by ``sweep.axes``, the numerics by
+``sweep.sweep_numerics``), before any task is built (style §10), with the same rules as
+``simulate`` (``sweep.params``). The canonical JSON form of a spec and its
 hash identify a store, so that a resume never mixes results of two different sweeps.
 
 Points are numbered in the order of ``exec_dims``: the direction (if any), the other axes in
@@ -19,22 +20,21 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
-from numbers import Integral, Real
-from pathlib import Path
 
 import numpy as np
 
-from kernels import PARAM, RESOLVED_CONTACT, Lines
+from kernels import PARAM, Lines
 from sweep import params
+from sweep.axes import check_increasing, plan_axis
 from sweep.limits import (
     NO_LIMITS,
     SweepEstimate,
-    axis_sample,
     check_limits,
     check_sweep,
     sweep_estimate,
 )
 from sweep.stability import check_offset, check_sweep_step
+from sweep.sweep_numerics import check_numerics
 
 AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
 # bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
@@ -44,50 +44,6 @@ AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
 # older format is another sweep
 SPEC_FORMAT = 5
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
-
-SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
-    "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
-    "transient_periods": 20,  # drive periods simulated before recording
-    "record_periods": 40,  # drive periods recorded (even: ω/2 falls on an FFT bin)
-    "M": 25,
-    "alpha": -0.01,
-    "scheme": "monolithic",
-    "forcing": "consistent",
-    # tip samples per drive period in the window: point samples, unfiltered, so the tip's
-    # content beyond samples_per_period/2 orders folds onto the spectrum. 256 keeps the
-    # broadband bins of the default grid's chaotic points within 0.3 % of 8192 samples a
-    # period (64: 11 %, and 67 % before reductions._window_amplitudes corrected the
-    # window's end); undamped stiff contacts ring at √(κ(2/h + 1/m)), which needs more than
-    # twice that over ω
-    "samples_per_period": 256,
-    "max_order": 16,  # spectrum kept up to this multiple of ω
-    "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
-    "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to the orbit's size
-    "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
-    # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (numerics §8: 0.1 resolves impacts); 0: off,
-    # and points with impacts beyond 0.1 are flagged contact_under_resolved
-    "max_contact_resolution": RESOLVED_CONTACT,
-    "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
-    "max_transient_periods": None,  # the transient grows up to this; None: 10 × transient
-    # largest Lyapunov exponents per point (tangent vectors); 0: off; None: 1 (0 for the
-    # staggered scheme, which has no tangent map here)
-    "lyapunov_count": None,
-    "floquet": False,  # leading Floquet multiplier of the periodic points (3M + 4 tangents)
-    "refine": False,  # every point again at Δt_p/2 (…/2^refine_levels): refined_*, dt_sensitive
-    "refine_levels": 1,  # refined runs at Δt_p/2, Δt_p/4, …: 1 to 3 of them
-    # an exponent moving by more than its error plus this, relative, is flagged dt_sensitive
-    "refine_tol": 1e-2,
-    "window": "none",  # taper of the spectrum: "none" or "hann" (reductions.spectral_reductions)
-}
-_INT_NUMERICS = {
-    "transient_periods": 0,
-    "record_periods": 2,
-    "M": 5,
-    "samples_per_period": 4,
-    "max_order": 1,
-    "period_max": 1,
-    "strobe_count": 1,
-}
 
 
 @dataclass(frozen=True)
@@ -198,192 +154,6 @@ class SweepSpec:
         return flat - 1 if position > 0 else None
 
 
-@dataclass(frozen=True)
-class AxisPlan:
-    """A validated grid axis before its values exist: a long ``{start, stop, num}`` axis is
-    only built once the limits (``sweep.limits``) have seen its length."""
-
-    name: str
-    length: int
-    values: np.ndarray | None  # a list (or scalar) axis: its values
-    table: tuple[float, float, bool] | None  # a table axis: (start, stop, log)
-
-    def build(self, num: int | None = None) -> np.ndarray:
-        """The axis' values (``num`` of them with the same rule, for a sample)."""
-        if self.values is not None:
-            return self.values
-        start, stop, log = self.table
-        num = self.length if num is None else num
-        return np.geomspace(start, stop, num) if log else np.linspace(start, stop, num)
-
-    def sample(self) -> np.ndarray:
-        return axis_sample(self.values, self.length, self.build)
-
-
-# the most values of a table axis: an int64 (the limits then refuse far fewer points, with
-# the sweep's estimate); beyond it the count no longer fits the arrays that index points
-MAX_NUM = 2**63 - 1
-
-
-def plan_axis(name: str, value: object) -> AxisPlan:
-    """Validate an axis given as a list, a scalar or {start, stop, num, log}, building
-    nothing: every value obeys the model's rule for ``name`` and the axis increases."""
-    if isinstance(value, dict):
-        allowed = {"start", "stop", "num", "log"}
-        unknown = set(value) - allowed
-        if unknown or not {"start", "stop", "num"} <= set(value):
-            raise ValueError(
-                f"grid axis {name} as a table needs start, stop, num (and optional log), "
-                f"got keys {sorted(value)}"
-            )
-        start = params.check_real(name, value["start"])
-        stop = params.check_real(name, value["stop"])
-        num = value["num"]
-        if isinstance(num, bool) or not isinstance(num, Integral) or not 1 <= num <= MAX_NUM:
-            big = isinstance(num, Integral) and abs(num) >= 10**20  # its digits, not a float
-            shown = f"an integer of {len(str(abs(int(num))))} digits" if big else repr(num)
-            raise ValueError(
-                f"grid axis {name}: num must be an integer from 1 to 2**63 - 1 "
-                f"(9.2e18; a limit refuses far fewer points first), got {shown}"
-            )
-        log = value.get("log", False)
-        if not isinstance(log, bool):
-            raise ValueError(f"grid axis {name}: log must be true or false, got {log!r}")
-        if log and (start <= 0 or stop <= 0):
-            raise ValueError(
-                f"grid axis {name}: a log axis needs start, stop > 0, got {start!r}, {stop!r}"
-            )
-        if num == 1 and start != stop:
-            raise ValueError(
-                f"grid axis {name}: a table with num = 1 is the one value start = stop, got "
-                f"start = {start!r}, stop = {stop!r} (give num >= 2, or the value alone)"
-            )
-        if num > 1 and not start < stop:
-            raise ValueError(
-                f"grid axis {name} must be strictly increasing: a table with num > 1 needs "
-                f"start < stop, got start = {start!r}, stop = {stop!r}"
-            )
-        # the rules are intervals, so the ends obeying them (checked above) covers every value
-        return AxisPlan(name, int(num), None, (start, stop, log))
-    if isinstance(value, (str, bytes)):
-        raise ValueError(f"grid axis {name} must be a number, a list or a table, got {value!r}")
-    values = np.atleast_1d(np.asarray(value, dtype=object))
-    if values.ndim != 1:
-        raise ValueError(f"grid axis {name} must be one-dimensional, got shape {values.shape}")
-    if values.size == 0:
-        raise ValueError(f"grid axis {name} is empty; give at least one value")
-    values = np.array([params.check_real(name, v) for v in values], dtype=float)
-    _check_increasing(name, values)
-    return AxisPlan(name, values.size, values, None)
-
-
-def _check_increasing(name: str, values: np.ndarray) -> None:
-    if values.size > 1 and not np.all(np.diff(values) > 0):
-        shown = values.tolist() if values.size <= 20 else f"{values.size} values"
-        raise ValueError(f"grid axis {name} must be strictly increasing, got {shown!r}")
-
-
-def _check_numerics(numerics: dict) -> dict:
-    unknown = set(numerics) - set(SWEEP_NUMERICS_DEFAULTS)
-    if unknown:
-        raise ValueError(
-            f"unknown numerics name(s) {sorted(unknown)}; "
-            f"allowed: {sorted(SWEEP_NUMERICS_DEFAULTS)}"
-        )
-    out = dict(SWEEP_NUMERICS_DEFAULTS)
-    out.update(numerics)
-    record = out["record_periods"]
-    if isinstance(record, Integral) and not isinstance(record, bool):
-        if out["period_max"] is None:
-            out["period_max"] = max(1, min(8, int(record) // 2))
-        if out["strobe_count"] is None:
-            out["strobe_count"] = min(32, int(record) + 1)
-    for name, low in _INT_NUMERICS.items():
-        value = out[name]
-        if isinstance(value, bool) or not isinstance(value, Integral) or value < low:
-            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
-        out[name] = int(value)
-    if out["record_periods"] % 2:
-        raise ValueError(
-            "record_periods must be an even integer (so that the subharmonic ω/2 falls on an "
-            f"FFT bin), got {out['record_periods']!r}"
-        )
-    out["dt"] = params.check_real("dt", out["dt"])
-    out["alpha"] = params.check_real("alpha", out["alpha"])
-    params.check_choice("scheme", out["scheme"], params.SCHEMES)
-    params.check_choice("forcing", out["forcing"], params.FORCINGS)
-    tol = out["period_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
-        raise ValueError(f"period_tol must be a number in (0, 1), got {tol!r}")
-    out["period_tol"] = float(tol)
-    res = out["max_contact_resolution"]
-    if isinstance(res, bool) or not isinstance(res, Real) or not (float(res) >= 0):
-        raise ValueError(f"max_contact_resolution must be a number >= 0 (0: off), got {res!r}")
-    if not math.isfinite(float(res)):
-        raise ValueError(f"max_contact_resolution must be finite, got {res!r}")
-    out["max_contact_resolution"] = float(res)
-    tol = out["steady_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
-        raise ValueError(f"steady_tol must be a number in (0, 1), got {tol!r}")
-    out["steady_tol"] = float(tol)
-    cap = out["max_transient_periods"]
-    if cap is None:
-        cap = 10 * out["transient_periods"]
-    if isinstance(cap, bool) or not isinstance(cap, Integral) or cap < out["transient_periods"]:
-        raise ValueError(
-            "max_transient_periods must be an integer >= transient_periods = "
-            f"{out['transient_periods']} (the transient grows in blocks of transient_periods up "
-            f"to it), got {cap!r}"
-        )
-    out["max_transient_periods"] = int(cap)
-    count = out["lyapunov_count"]
-    if count is None:
-        count = 1 if out["scheme"] == "monolithic" else 0
-    count = params.check_lyapunov_count(count, out["M"], out["scheme"])
-    out["lyapunov_count"] = count
-    if out["window"] not in ("none", "hann"):
-        raise ValueError(f"window must be one of ['hann', 'none'], got {out['window']!r}")
-    for name in ("floquet", "refine"):
-        if not isinstance(out[name], bool):
-            raise ValueError(f"{name} must be true or false, got {out[name]!r}")
-    if out["floquet"] and out["scheme"] != "monolithic":
-        raise ValueError(
-            "floquet = true needs scheme = 'monolithic' (the tangent map of numerics §9: the "
-            f"staggered scheme has none), got scheme = {out['scheme']!r}"
-        )
-    tol = out["refine_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not 0 < float(tol) < math.inf:
-        raise ValueError(f"refine_tol must be a number > 0, got {tol!r}")
-    out["refine_tol"] = float(tol)
-    levels = out["refine_levels"]
-    if isinstance(levels, bool) or not isinstance(levels, Integral) or not 1 <= levels <= 3:
-        raise ValueError(
-            "refine_levels must be an integer from 1 to 3 (refined runs at time_step/2, /4, "
-            f"/8), got {levels!r}"
-        )
-    out["refine_levels"] = int(levels)
-    if 2 * out["max_order"] > out["samples_per_period"]:
-        raise ValueError(
-            f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "
-            f"(the sampling's Nyquist order), got {out['max_order']!r}"
-        )
-    if out["samples_per_period"] % 2:
-        raise ValueError(
-            f"samples_per_period must be an even integer, got {out['samples_per_period']!r}"
-        )
-    if out["period_max"] > out["record_periods"] // 2:
-        raise ValueError(
-            f"period_max must be <= record_periods / 2 = {out['record_periods'] // 2} (the "
-            f"detector compares the window's second half), got {out['period_max']!r}"
-        )
-    if out["strobe_count"] > out["record_periods"] + 1:
-        raise ValueError(
-            f"strobe_count must be <= record_periods + 1 = {out['record_periods'] + 1}, "
-            f"got {out['strobe_count']!r}"
-        )
-    return out
-
-
 def _mapping(name: str, value: object) -> dict:
     if value is None:
         return {}
@@ -447,7 +217,7 @@ def make_spec(
             fixed_values[name] = params.check_real(
                 name, fixed.get(name, params.MODEL_DEFAULTS[name])
             )
-    checked = _check_numerics(numerics)
+    checked = check_numerics(numerics)
     continuation = _check_continuation(continuation, plans, checked)
     _check_initial_tips(plans, fixed_values)
     lengths = {a: p.length for a, p in plans.items()}
@@ -460,7 +230,7 @@ def make_spec(
     axes = {}
     for name, plan in plans.items():
         axes[name] = plan.build()
-        _check_increasing(name, axes[name])
+        check_increasing(name, axes[name])
     return SweepSpec(
         axes=axes,
         fixed=fixed_values,
@@ -555,45 +325,3 @@ def spec_from_json(text: str) -> SweepSpec:
     data = json.loads(text)
     grid = {name: data["grid"][name] for name in data["axes"]}
     return make_spec(grid, data["fixed"], data["numerics"], NO_LIMITS, data["continuation"])
-
-
-def load_sweep_file(path: str | Path) -> dict[str, dict]:
-    """The tables of a sweep's TOML file: grid, fixed, numerics and limits (each a dict),
-    and continuation (a dict, or None without a [continuation] table)."""
-    try:
-        import tomllib
-    except ModuleNotFoundError:  # Python < 3.11
-        import tomli as tomllib
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"grid file must be an existing TOML file, got {str(path)!r}")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (OSError, UnicodeDecodeError) as err:
-        raise ValueError(f"grid file {str(path)!r} cannot be read: {err}") from None
-    except tomllib.TOMLDecodeError as err:
-        raise ValueError(f"grid file {str(path)!r} is not valid TOML: {err}") from None
-    tables = ("grid", "fixed", "numerics", "limits", "continuation")
-    unknown = set(data) - set(tables)
-    if unknown:
-        raise ValueError(
-            f"grid file {str(path)!r}: unknown table(s) {sorted(unknown)}; "
-            "allowed: [grid], [fixed], [numerics], [limits], [continuation]"
-        )
-    if "grid" not in data:
-        raise ValueError(f"grid file {str(path)!r} has no [grid] table")
-    for name in tables:
-        if not isinstance(data.get(name, {}), dict):
-            raise ValueError(
-                f"grid file {str(path)!r}: {name} must be a table ([{name}] with name = value "
-                f"lines), got {data[name]!r}"
-            )
-    out = {name: data.get(name, {}) for name in tables}
-    out["continuation"] = data.get("continuation")  # absent: none
-    return out
-
-
-def load_toml(path: str | Path) -> tuple[dict, dict, dict]:
-    """(grid, fixed, numerics) tables of a sweep's TOML file, for ``sweep.run(*…)``."""
-    tables = load_sweep_file(path)
-    return tables["grid"], tables["fixed"], tables["numerics"]

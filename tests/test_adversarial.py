@@ -26,6 +26,7 @@ import pytest
 import xarray as xr
 
 import sweep
+import sweep.grid_file
 from kernels import status
 from sweep import dispatch, limits
 from sweep.cli import main
@@ -329,7 +330,9 @@ def slow(tmp_path_factory, client):
     toml = folder / "slow.toml"
     toml.write_text(SLOW_TOML)
     start = time.perf_counter()
-    ref = clean(sweep.run(*sweep.grid.load_toml(toml), store=folder / "ref.nc", scheduler=client))
+    ref = clean(
+        sweep.run(*sweep.grid_file.load_toml(toml), store=folder / "ref.nc", scheduler=client)
+    )
     assert time.perf_counter() - start > LONG_POINT_SECONDS
     return toml, ref
 
@@ -351,7 +354,7 @@ def test_two_identical_sweeps_on_one_store(tmp_path, slow):
     first = cli("run", toml, "--out", out, "--chunk-size", 1, "--no-progress", "--no-figures")
     assert wait_for(lambda: (parts_of(out) / MANIFEST).exists())
     with pytest.raises(sweep.SweepError, match=r"s.nc' is in use by another sweep"):
-        sweep.run(*sweep.grid.load_toml(toml), store=out, chunk_size=1)
+        sweep.run(*sweep.grid_file.load_toml(toml), store=out, chunk_size=1)
     _, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
     with xr.open_dataset(out) as ds:
@@ -542,7 +545,7 @@ def test_killed_workers_are_recovered(tmp_path, slow):
 
         killer = threading.Thread(target=kill_when_a_chunk_is_done)
         killer.start()
-        ds = sweep.run(*sweep.grid.load_toml(toml), store=out, scheduler=client, chunk_size=1)
+        ds = sweep.run(*sweep.grid_file.load_toml(toml), store=out, scheduler=client, chunk_size=1)
         killer.join()
         assert set(client.run(os.getpid).values()).isdisjoint(pids)  # both were replaced
     xr.testing.assert_identical(clean(ds), ref)

@@ -12,8 +12,9 @@ import numpy as np
 import pytest
 
 from sweep.compute import compute_points
-from sweep.grid import SWEEP_NUMERICS_DEFAULTS, make_spec
+from sweep.grid import make_spec
 from sweep.reductions import _amplitudes, spectral_reductions
+from sweep.sweep_numerics import SWEEP_NUMERICS_DEFAULTS
 from sweep.variables import numeric_attributes
 
 DEFAULT_S = SWEEP_NUMERICS_DEFAULTS["samples_per_period"]

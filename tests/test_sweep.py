@@ -217,7 +217,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     assert resumed.returncode == 0, resumed.stderr
     assert f"{done_at_kill} of 16 chunks already done" in resumed.stderr
     assert not parts.exists()
-    from sweep.grid import load_toml
+    from sweep.grid_file import load_toml
 
     fresh = sweep.run(*load_toml(toml), store=tmp_path / "fresh.nc", chunk_size=5)
     with xr.open_dataset(out) as ds:

@@ -100,7 +100,7 @@ def test_finished_store_is_reused_or_protected(tmp_path):
 
 
 def test_toml_errors(tmp_path):
-    from sweep.grid import load_toml
+    from sweep.grid_file import load_toml
 
     bad = tmp_path / "bad.toml"
     bad.write_text("[grid\nomega = 1")

@@ -1,0 +1,157 @@
+"""A sweep's numerics: their defaults and the rules each value must obey (checked before any
+task is built, style §10), with what ``None`` stands for resolved from the others."""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+from kernels import RESOLVED_CONTACT
+from sweep import params
+
+SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
+    "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
+    "transient_periods": 20,  # drive periods simulated before recording
+    "record_periods": 40,  # drive periods recorded (even: ω/2 falls on an FFT bin)
+    "M": 25,
+    "alpha": -0.01,
+    "scheme": "monolithic",
+    "forcing": "consistent",
+    # tip samples per drive period in the window: point samples, unfiltered, so the tip's
+    # content beyond samples_per_period/2 orders folds onto the spectrum. 256 keeps the
+    # broadband bins of the default grid's chaotic points within 0.3 % of 8192 samples a
+    # period (64: 11 %, and 67 % before reductions._window_amplitudes corrected the
+    # window's end); undamped stiff contacts ring at √(κ(2/h + 1/m)), which needs more than
+    # twice that over ω
+    "samples_per_period": 256,
+    "max_order": 16,  # spectrum kept up to this multiple of ω
+    "period_max": None,  # longest period sought; None: min(8, record_periods / 2)
+    "period_tol": 1e-3,  # stroboscopic repeat tolerance, relative to the orbit's size
+    "strobe_count": None,  # stroboscopic tip samples kept; None: min(32, record_periods + 1)
+    # cap Δt_p so that Δt_p·√(κ(2/h + 1/m)) ≤ it (numerics §8: 0.1 resolves impacts); 0: off,
+    # and points with impacts beyond 0.1 are flagged contact_under_resolved
+    "max_contact_resolution": RESOLVED_CONTACT,
+    "steady_tol": 1e-6,  # the stroboscopic state must repeat within this (relative) to be steady
+    "max_transient_periods": None,  # the transient grows up to this; None: 10 × transient
+    # largest Lyapunov exponents per point (tangent vectors); 0: off; None: 1 (0 for the
+    # staggered scheme, which has no tangent map here)
+    "lyapunov_count": None,
+    "floquet": False,  # leading Floquet multiplier of the periodic points (3M + 4 tangents)
+    "refine": False,  # every point again at Δt_p/2 (…/2^refine_levels): refined_*, dt_sensitive
+    "refine_levels": 1,  # refined runs at Δt_p/2, Δt_p/4, …: 1 to 3 of them
+    # an exponent moving by more than its error plus this, relative, is flagged dt_sensitive
+    "refine_tol": 1e-2,
+    "window": "none",  # taper of the spectrum: "none" or "hann" (reductions.spectral_reductions)
+}
+
+
+_INT_NUMERICS = {
+    "transient_periods": 0,
+    "record_periods": 2,
+    "M": 5,
+    "samples_per_period": 4,
+    "max_order": 1,
+    "period_max": 1,
+    "strobe_count": 1,
+}
+
+
+def check_numerics(numerics: dict) -> dict:
+    unknown = set(numerics) - set(SWEEP_NUMERICS_DEFAULTS)
+    if unknown:
+        raise ValueError(
+            f"unknown numerics name(s) {sorted(unknown)}; "
+            f"allowed: {sorted(SWEEP_NUMERICS_DEFAULTS)}"
+        )
+    out = dict(SWEEP_NUMERICS_DEFAULTS)
+    out.update(numerics)
+    record = out["record_periods"]
+    if isinstance(record, Integral) and not isinstance(record, bool):
+        if out["period_max"] is None:
+            out["period_max"] = max(1, min(8, int(record) // 2))
+        if out["strobe_count"] is None:
+            out["strobe_count"] = min(32, int(record) + 1)
+    for name, low in _INT_NUMERICS.items():
+        value = out[name]
+        if isinstance(value, bool) or not isinstance(value, Integral) or value < low:
+            raise ValueError(f"{name} must be an integer >= {low}, got {value!r}")
+        out[name] = int(value)
+    if out["record_periods"] % 2:
+        raise ValueError(
+            "record_periods must be an even integer (so that the subharmonic ω/2 falls on an "
+            f"FFT bin), got {out['record_periods']!r}"
+        )
+    out["dt"] = params.check_real("dt", out["dt"])
+    out["alpha"] = params.check_real("alpha", out["alpha"])
+    params.check_choice("scheme", out["scheme"], params.SCHEMES)
+    params.check_choice("forcing", out["forcing"], params.FORCINGS)
+    tol = out["period_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
+        raise ValueError(f"period_tol must be a number in (0, 1), got {tol!r}")
+    out["period_tol"] = float(tol)
+    res = out["max_contact_resolution"]
+    if isinstance(res, bool) or not isinstance(res, Real) or not (float(res) >= 0):
+        raise ValueError(f"max_contact_resolution must be a number >= 0 (0: off), got {res!r}")
+    if not math.isfinite(float(res)):
+        raise ValueError(f"max_contact_resolution must be finite, got {res!r}")
+    out["max_contact_resolution"] = float(res)
+    tol = out["steady_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
+        raise ValueError(f"steady_tol must be a number in (0, 1), got {tol!r}")
+    out["steady_tol"] = float(tol)
+    cap = out["max_transient_periods"]
+    if cap is None:
+        cap = 10 * out["transient_periods"]
+    if isinstance(cap, bool) or not isinstance(cap, Integral) or cap < out["transient_periods"]:
+        raise ValueError(
+            "max_transient_periods must be an integer >= transient_periods = "
+            f"{out['transient_periods']} (the transient grows in blocks of transient_periods up "
+            f"to it), got {cap!r}"
+        )
+    out["max_transient_periods"] = int(cap)
+    count = out["lyapunov_count"]
+    if count is None:
+        count = 1 if out["scheme"] == "monolithic" else 0
+    count = params.check_lyapunov_count(count, out["M"], out["scheme"])
+    out["lyapunov_count"] = count
+    if out["window"] not in ("none", "hann"):
+        raise ValueError(f"window must be one of ['hann', 'none'], got {out['window']!r}")
+    for name in ("floquet", "refine"):
+        if not isinstance(out[name], bool):
+            raise ValueError(f"{name} must be true or false, got {out[name]!r}")
+    if out["floquet"] and out["scheme"] != "monolithic":
+        raise ValueError(
+            "floquet = true needs scheme = 'monolithic' (the tangent map of numerics §9: the "
+            f"staggered scheme has none), got scheme = {out['scheme']!r}"
+        )
+    tol = out["refine_tol"]
+    if isinstance(tol, bool) or not isinstance(tol, Real) or not 0 < float(tol) < math.inf:
+        raise ValueError(f"refine_tol must be a number > 0, got {tol!r}")
+    out["refine_tol"] = float(tol)
+    levels = out["refine_levels"]
+    if isinstance(levels, bool) or not isinstance(levels, Integral) or not 1 <= levels <= 3:
+        raise ValueError(
+            "refine_levels must be an integer from 1 to 3 (refined runs at time_step/2, /4, "
+            f"/8), got {levels!r}"
+        )
+    out["refine_levels"] = int(levels)
+    if 2 * out["max_order"] > out["samples_per_period"]:
+        raise ValueError(
+            f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "
+            f"(the sampling's Nyquist order), got {out['max_order']!r}"
+        )
+    if out["samples_per_period"] % 2:
+        raise ValueError(
+            f"samples_per_period must be an even integer, got {out['samples_per_period']!r}"
+        )
+    if out["period_max"] > out["record_periods"] // 2:
+        raise ValueError(
+            f"period_max must be <= record_periods / 2 = {out['record_periods'] // 2} (the "
+            f"detector compares the window's second half), got {out['period_max']!r}"
+        )
+    if out["strobe_count"] > out["record_periods"] + 1:
+        raise ValueError(
+            f"strobe_count must be <= record_periods + 1 = {out['record_periods'] + 1}, "
+            f"got {out['strobe_count']!r}"
+        )
+    return out
