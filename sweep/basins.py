@@ -7,7 +7,7 @@ far more (the README's basin at ω = 80: tip amplitudes 0.0531 and 0.1633). So t
 states of a basin are grouped by the numbers that tell coexisting orbits apart
 (``FEATURES``), all of them displacements compared with a tolerance times the orbit's
 size. ``attractors`` is the array core; ``basin_variables`` and ``write_basins`` are the
-adapters to the Dataset and the file (``sweep.variables.BASIN_VARIABLES``).
+adapters to the Dataset and the file (``BASIN_VARIABLES``).
 
 Not features, though the file holds them: the period (a heavy slider drifting slowly leaves
 some starts of one orbit with period none: at ω = 80, 50 of the 81 starts, on both orbits)
@@ -26,10 +26,55 @@ import numpy as np
 import xarray as xr
 
 from kernels import status
-from sweep.variables import BASIN_COORDINATES, BASIN_VARIABLES
 from sweep.verdict import REGIMES
 
 log = logging.getLogger("sweep")
+
+# --- a basin sweep's attractors written when the grid has initial-state axes.
+# name → (dims, dtype, units, long_name); dims "grid": the file's grid dims, "basin": those
+# less the initial-state axes (one basin per value of the others), then attractor. Counted
+# from 1, as peak and exponent are: attractor 1 the largest basin, label 0 no attractor.
+BASIN_VARIABLES: dict[str, tuple[str, str, str, str]] = {
+    "attractor_label": (
+        "grid",
+        "i2",
+        "1",
+        "attractor this initial state lands on, among those of its basin (the starts that "
+        "share every other axis value; 1 = the largest basin); 0: status not ok or no final "
+        "state, on no attractor",
+    ),
+    "basin_fraction": (
+        "basin",
+        "f8",
+        "1",
+        "fraction of the basin's starts that land on this attractor (what the attractors "
+        "leave of 1: starts whose status is not ok); NaN: the basin has fewer attractors",
+    ),
+    "attractor_tip_amplitude": (
+        "basin",
+        "f8",
+        "1",
+        "mean tip_amplitude over the starts that land on this attractor",
+    ),
+    "attractor_period": (
+        "basin",
+        "i4",
+        "1",
+        "the most common period >= 1 among the starts that land on this attractor (a slowly "
+        "drifting slider leaves some of one orbit's starts unsettled); 0: none settled; -1: "
+        "the basin has fewer attractors",
+    ),
+    "attractor_regime": (
+        "basin",
+        "i1",
+        "1",
+        "the most common regime among the starts that land on this attractor; -1: the basin "
+        "has fewer attractors",
+    ),
+}
+BASIN_COORDINATES: dict[str, tuple[str, str]] = {
+    "attractor": ("1", "attractor of a basin, by decreasing basin fraction (1 = the largest)"),
+}
 
 INITIAL_STATE_AXES = ("u0", "v0", "x0", "xdot0")
 # Two starts are on one attractor where each feature differs by at most this times the

@@ -19,11 +19,12 @@ import xarray as xr
 
 from kernels import PARAM, Starts, status
 from sweep import params
+from sweep.attributes import with_attrs
 from sweep.compute import compute_points
 from sweep.grid import SweepSpec, spec_from_json
 from sweep.io import open_netcdf
 from sweep.state import CORE, FORCE
-from sweep.variables import MAP_VARIABLES, RESONANCE_VARIABLES, map_variables, with_attrs
+from sweep.variables import MAP_VARIABLES, RESONANCE_VARIABLES, map_variables
 
 # the summaries a point's Dataset takes from the sweep's kernel (the final state comes
 # from its run, which the tests check equal)

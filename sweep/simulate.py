@@ -32,19 +32,18 @@ from kernels import (
     status,
 )
 from sweep import params
+from sweep.attributes import lyapunov_attributes, with_attrs
 from sweep.io import call_text, history_line, provenance, state_source
 from sweep.limits import check_limits, check_run, run_memory
-from sweep.stability import check_offset, check_run_step
-from sweep.state import final_state, node_coordinate, read_start
-from sweep.variables import (
+from sweep.run_variables import (
     ENERGY_VARIABLES,
     LYAPUNOV_VARIABLES,
     RUN_SUMMARIES,
     impact_variables,
-    lyapunov_attributes,
     run_dataset,
-    with_attrs,
 )
+from sweep.stability import check_offset, check_run_step
+from sweep.state import final_state, node_coordinate, read_start
 
 
 class SimulationError(RuntimeError):
@@ -276,7 +275,7 @@ def simulate(
     terms of numerics §2 with the work of the support and of viscosity (with ``energy=True``:
     opt-in, since their per-step work integrals halve the run's speed), the
     beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics, every impact
-    as an event on the ``impact`` dimension (``variables.IMPACT_VARIABLES``: onset time,
+    as an event on the ``impact`` dimension (``run_variables.IMPACT_VARIABLES``: onset time,
     stop, approach velocities, phase, duration, peak force; as many as ``max_memory``
     leaves room for, the rest counted with a warning) and the final
     state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);

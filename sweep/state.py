@@ -21,7 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from sweep.variables import MAP_COORDINATES, MAP_VARIABLES, with_attrs
+from sweep.attributes import with_attrs
+from sweep.variables import MAP_COORDINATES, MAP_VARIABLES
 
 CORE = ("final_u", "final_v", "final_a", "final_x", "final_xdot", "final_xddot")
 FORCE = "final_contact_force"

@@ -11,7 +11,7 @@ from matplotlib.colors import to_rgb
 
 import sweep
 from sweep import basins, maps_plot
-from sweep.variables import BASIN_VARIABLES
+from sweep.basins import BASIN_VARIABLES
 from sweep.verdict import CHAOTIC, PERIODIC
 from tests.test_maps_rendering import canvas, pixel_at
 

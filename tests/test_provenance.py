@@ -17,8 +17,8 @@ import xarray as xr
 
 import sweep
 from kernels.tangent import new_tangents
+from sweep.attributes import LYAPUNOV_METHOD, LYAPUNOV_SCHEDULE
 from sweep.io import git_revision, package_version, write_netcdf
-from sweep.variables import LYAPUNOV_METHOD, LYAPUNOV_SCHEDULE
 
 ROOT = Path(sweep.__file__).resolve().parent.parent  # the package's checkout, if it is one
 QUICK = dict(T=0.01, dt=1e-4, output_dt=1e-3)
