@@ -4,7 +4,7 @@
 
 - ``manifest.json``: the spec, its hash, the hash of the code that computes it
   (``sweep.code``), the chunking and the history, with a SHA-256 of all of that
-  (``checksum``), written once through an atomic rename;
+  (``checksum``), written once through an atomic rename (read by ``sweep.manifest``);
 - ``chunk-NNNNNN.npz``: chunk N's results, with the spec hash, the code hash and the
   chunk's (index, first point, end point) inside (``__spec_hash__``, ``__code_hash__``,
   ``__range__``), written to a temporary name and renamed, so a chunk file is either whole
@@ -28,7 +28,6 @@ Two sweeps cannot write one store at once: ``io.store_lock`` holds ``<store>.loc
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import logging
@@ -43,14 +42,20 @@ from sweep.code import code_hash, differs
 from sweep.errors import SweepError
 from sweep.grid import SweepSpec
 from sweep.io import atomic_path, lock_of
+from sweep.manifest import (
+    MANIFEST,
+    MANIFEST_FORMAT,
+    different_spec_message,
+    digest,
+    manifest_checksum,
+    other_code_message,
+    read_manifest,
+)
 from sweep.variables import extra_size, map_variables
 
 log = logging.getLogger("sweep")
 
-MANIFEST = "manifest.json"
 JOURNAL = "checksums.sha256"
-MANIFEST_FORMAT = 3  # 3 records the code hash; 2 (before it) is read, to be refused as other code
-_MANIFEST_KEYS = {"format", "spec", "spec_hash", "chunk_size", "n_points", "n_chunks", "history"}
 _CHUNK_NAME = re.compile(r"chunk-(\d{6,})\.npz")
 _JOURNAL_LINE = re.compile(r"([0-9a-f]{64})  (\S+)")
 SHOWN = 8  # file names a warning lists before "and N more"
@@ -63,56 +68,6 @@ def parts_of(store: Path) -> Path:
 def _listing(names: list[str]) -> str:
     shown = ", ".join(names[:SHOWN])
     return shown + (f" and {len(names) - SHOWN} more" if len(names) > SHOWN else "")
-
-
-def _digest(data: bytes) -> str:
-    return hashlib.sha256(data).hexdigest()
-
-
-def _manifest_checksum(body: dict) -> str:
-    return _digest(json.dumps(body, sort_keys=True).encode())
-
-
-def read_manifest(parts: Path) -> dict | None:
-    """The manifest of ``parts`` (None if it has none); ValueError if it cannot be trusted."""
-    path = parts / MANIFEST
-
-    def damaged(reason: str) -> ValueError:
-        return ValueError(
-            f"{str(path)!r} is damaged or was edited ({reason}); the chunks beside it cannot be "
-            f"trusted: remove the folder {str(parts)!r} to start this sweep again (or pass "
-            "overwrite=True, --overwrite)"
-        )
-
-    if not path.exists():
-        if path.is_symlink():  # a damaged manifest, not a missing one ("has no manifest")
-            raise damaged(f"a link to {os.readlink(path)!r}, which does not exist")
-        return None
-
-    try:
-        manifest = json.loads(path.read_text())
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as err:
-        raise damaged(f"not readable as JSON: {err}") from None
-    if not isinstance(manifest, dict):
-        raise damaged("not a JSON object")
-    missing = (_MANIFEST_KEYS | {"checksum"}) - set(manifest)
-    if missing:
-        raise damaged(f"missing {sorted(missing)}; written by an older version?")
-    body = {k: v for k, v in manifest.items() if k != "checksum"}
-    if manifest["checksum"] != _manifest_checksum(body):
-        raise damaged("its checksum does not match its contents")
-    if manifest["format"] not in (2, MANIFEST_FORMAT):
-        raise damaged(f"format {manifest['format']!r}, this version reads {MANIFEST_FORMAT}")
-    if manifest["format"] == 2:
-        manifest["code_hash"] = None  # its chunks' code is unknown (ChunkStore.open)
-    elif not isinstance(manifest.get("code_hash"), str):
-        raise damaged(f"code_hash {manifest.get('code_hash')!r}")
-    size, n_points, n_chunks = manifest["chunk_size"], manifest["n_points"], manifest["n_chunks"]
-    if not all(type(v) is int and v >= 1 for v in (size, n_points, n_chunks)) or (
-        n_chunks != -(-n_points // size)
-    ):
-        raise damaged(f"chunk_size {size!r}, n_points {n_points!r}, n_chunks {n_chunks!r}")
-    return manifest
 
 
 class ChunkStore:
@@ -166,7 +121,7 @@ class ChunkStore:
         )
         if same_spec and manifest["code_hash"] != code_hash():
             if not overwrite:
-                raise SweepError(_other_code_message(store, parts, manifest["code_hash"]))
+                raise SweepError(other_code_message(store, parts, manifest["code_hash"]))
             log.warning(
                 "overwrite: discarding the unfinished sweep in %s, computed by other code (%s)",
                 parts,
@@ -185,7 +140,7 @@ class ChunkStore:
                 self._remove_leftovers()
                 return self
             if not overwrite:
-                raise ValueError(_different_spec_message(store, parts, manifest, spec))
+                raise ValueError(different_spec_message(store, parts, manifest, spec))
             log.warning(
                 "overwrite: discarding the unfinished sweep %s in %s", manifest["spec_hash"], parts
             )
@@ -221,7 +176,7 @@ class ChunkStore:
             "n_chunks": self.n_chunks,
             "history": self.history,
         }
-        text = json.dumps({**body, "checksum": _manifest_checksum(body)})
+        text = json.dumps({**body, "checksum": manifest_checksum(body)})
         self.journal.write_text("")
         with atomic_path(self.parts / MANIFEST) as tmp:
             Path(tmp).write_text(text)
@@ -288,7 +243,7 @@ class ChunkStore:
             if name not in recorded:
                 rejected.append(f"{name} (no checksum recorded in {JOURNAL})")
                 continue
-            if recorded[name] != _digest(data):
+            if recorded[name] != digest(data):
                 rejected.append(f"{name} (its SHA-256 differs from the one in {JOURNAL})")
                 continue
             try:
@@ -355,7 +310,7 @@ class ChunkStore:
         with atomic_path(path) as tmp:
             Path(tmp).write_bytes(data)
             with open(self.journal, "a") as journal:
-                journal.write(f"{_digest(data)}  {path.name}\n")
+                journal.write(f"{digest(data)}  {path.name}\n")
 
     def remove(self) -> None:
         """Remove this sweep's files and the folder (:func:`remove_parts`)."""
@@ -371,60 +326,6 @@ class ChunkStore:
         except OSError:
             return False
         return not self.parts.exists()
-
-
-def _other_code_message(store: Path, parts: Path, theirs: str | None) -> str:
-    kept = sum(1 for _ in parts.glob("chunk-*.npz"))
-    return (
-        f"store {str(store)!r} has an unfinished sweep of this spec ({kept} chunk file(s) in "
-        f"{str(parts)!r}) computed by other code ({differs(theirs)}: the kernels, the sweep's "
-        "computing modules or the NumPy, SciPy or Numba versions differ); refusing to mix "
-        "their results with this code's: rerun with --overwrite (overwrite=True) to "
-        "recompute them all, or resume with the code that wrote them"
-    )
-
-
-def _different_spec_message(store: Path, parts: Path, manifest: dict, spec: SweepSpec) -> str:
-    """Why the manifest's sweep is not this one: its hash, and what differs. Equal hashes
-    with different specs (a manifest edited, its checksum forged) were shown as
-    "different spec (hash X, this spec X)" (issue 19)."""
-    differences = _differences(manifest["spec"], spec.canonical())
-    if manifest["spec_hash"] == spec.hash:
-        return (
-            f"{str(parts / MANIFEST)!r} records this spec's hash {spec.hash} but another spec "
-            f"({differences}): it was edited; the chunks beside it cannot be trusted: remove "
-            f"the folder {str(parts)!r} to start this sweep again (or pass overwrite=True, "
-            "--overwrite)"
-        )
-    return (
-        f"store {str(store)!r} holds an unfinished sweep of a different spec (hash "
-        f"{manifest['spec_hash']}, this spec {spec.hash}; {differences}); refusing to mix "
-        f"results: remove {str(parts)!r}, choose another store or pass overwrite=True "
-        "(--overwrite)"
-    )
-
-
-def _differences(theirs, ours) -> str:
-    """The entries of two canonical specs that differ: "fixed.E 0.5 there, 0.2 here"."""
-    found: list[str] = []
-
-    def walk(a, b, key: str) -> None:
-        if isinstance(a, dict) and isinstance(b, dict):
-            for name in sorted(set(a) | set(b), key=str):
-                walk(a.get(name, "(none)"), b.get(name, "(none)"), f"{key}.{name}".lstrip("."))
-        elif a != b:
-            found.append(f"{key or 'spec'} {_brief(a)} there, {_brief(b)} here")
-
-    walk(theirs, ours, "")
-    if not found:
-        return "the same entries, in another form"
-    shown = "; ".join(found[:4])
-    return shown + (f"; and {len(found) - 4} more" if len(found) > 4 else "")
-
-
-def _brief(value) -> str:
-    text = value if value == "(none)" else json.dumps(value)
-    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _is_ours(path: Path) -> bool:

@@ -21,7 +21,8 @@ from sweep.code import FOLDER, code_hash
 from sweep.errors import SweepError
 from sweep.grid import SweepSpec
 from sweep.io import provenance, writing
-from sweep.parts import ChunkStore, parts_of, read_manifest, remove_parts
+from sweep.manifest import read_manifest
+from sweep.parts import ChunkStore, parts_of, remove_parts
 
 log = logging.getLogger("sweep")
 

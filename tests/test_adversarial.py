@@ -32,7 +32,8 @@ from sweep import dispatch, limits
 from sweep.cli import main
 from sweep.compute import compute_points
 from sweep.grid import make_spec
-from sweep.parts import JOURNAL, MANIFEST, ChunkStore
+from sweep.manifest import MANIFEST
+from sweep.parts import JOURNAL, ChunkStore
 from sweep.scheduler import local_client
 from sweep.store import MapsWriter
 from tests.adversary import GRID, NUMERICS, clean, exits, run

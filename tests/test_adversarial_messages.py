@@ -24,7 +24,7 @@ import xarray as xr
 import sweep
 from sweep import maps_plot
 from sweep.cli import main
-from sweep.parts import MANIFEST, _manifest_checksum
+from sweep.manifest import MANIFEST, manifest_checksum
 from sweep.store import MapsWriter
 from tests.adversary import GRID, NUMERICS, TOML, clean, exits, run
 from tests.conftest import sigint_default
@@ -268,7 +268,7 @@ def forge(parts: Path, change) -> None:
     manifest = json.loads(path.read_text())
     change(manifest)
     body = {k: v for k, v in manifest.items() if k != "checksum"}
-    manifest["checksum"] = _manifest_checksum(body)
+    manifest["checksum"] = manifest_checksum(body)
     path.write_text(json.dumps(manifest))
 
 

@@ -27,7 +27,8 @@ from sweep import code, dispatch, parts
 from sweep.cli import main
 from sweep.compute import CODE_KEY, compute_points
 from sweep.grid import make_spec
-from sweep.parts import JOURNAL, MANIFEST, ChunkStore
+from sweep.manifest import MANIFEST
+from sweep.parts import JOURNAL, ChunkStore
 from tests.adversary import GRID, NUMERICS, TOML, clean, run
 
 FOREIGN = "f0f0f0f0f0f0f0f0"  # the code hash of "another version of the package"
