@@ -15,7 +15,8 @@ try:  # NumPy, xarray, dask and the kernels take seconds to import
     from sweep.errors import SweepError
     from sweep.limits import LIMITS_DEFAULTS, LimitError
     from sweep.point import point
-    from sweep.simulate import SimulationError, simulate
+    from sweep.run_loop import SimulationError
+    from sweep.simulate import simulate
 except KeyboardInterrupt:
     # `python -m sweep` (argv[0] is "-m" while the package is found) stopped before its CLI
     # could catch Ctrl-C: a message, not a traceback of the imports (issue 19)

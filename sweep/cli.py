@@ -87,7 +87,7 @@ def _main(argv: list[str]) -> int:
     parser = build_parser()
     args = parser.parse_args(join_negative_values(argv))
     args.written = []  # the files a command has written, for the message of a Ctrl-C
-    from sweep.simulate import SimulationError
+    from sweep.run_loop import SimulationError
 
     try:
         if args.command == "simulate":

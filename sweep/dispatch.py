@@ -16,9 +16,9 @@ from sweep.code import FOLDER, code_hash
 from sweep.compute import CODE_KEY, compute_chunk
 from sweep.errors import SweepError
 from sweep.grid import SweepSpec
+from sweep.io import held_interrupts
 from sweep.parts import ChunkStore
 from sweep.scheduler import dask_client, total_threads
-from sweep.simulate import held_interrupts
 from sweep.store import failed_chunk
 from sweep.store_cycle import KeptChunks, writing_store
 

@@ -5,7 +5,9 @@ that dies with its process."""
 from __future__ import annotations
 
 import os
+import signal
 import tempfile
+import threading
 from contextlib import contextmanager
 from datetime import datetime, timezone
 from functools import lru_cache
@@ -355,3 +357,26 @@ def write_netcdf(ds: xr.Dataset, path: str | Path) -> Path:
         path, lambda tmp: ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
     )
     return path
+
+
+@contextmanager
+def held_interrupts():
+    """Hold a Ctrl-C that arrives during a kernel call until the call has returned.
+
+    Numba hands a NamedTuple back to Python by calling its class, which runs Python code: a
+    KeyboardInterrupt raised there, inside Numba's boxing, crashes the process. So, in the
+    main thread, SIGINT's handler is swapped for one that only notes the signal, and the
+    original handler (the default one raises KeyboardInterrupt) runs once the call is done.
+    """
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or not callable(previous):
+        yield  # no Python handler to defer (signals reach only the main thread)
+        return
+    caught = []
+    signal.signal(signal.SIGINT, lambda signum, frame: caught.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught:
+            previous(signal.SIGINT, caught[0])

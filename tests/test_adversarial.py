@@ -787,7 +787,7 @@ def test_simulate_limits(warm_simulate):
 
 
 def test_simulate_in_slices_is_bitwise_one_call(warm_simulate, monkeypatch):
-    module = sys.modules["sweep.simulate"]  # the package's name "simulate" is the function
+    module = sys.modules["sweep.run_loop"]  # the slices of simulate's kernel loop
 
     kw = dict(omega=30.0, m=0.1, kappa=1e5, d=0.001, T=0.05, dt=1e-5, output_dt=1e-4)
     whole = warm_simulate(**kw, snapshots=True)

@@ -14,7 +14,7 @@ import pytest
 import sweep
 from sweep.limits import run_memory
 
-simulate_module = importlib.import_module("sweep.simulate")  # sweep.simulate is the function
+run_loop = importlib.import_module("sweep.run_loop")  # simulate's kernel loop
 
 CHAOTIC = dict(omega=40.0, m=0.1, kappa=1e4, d=0.01)  # the issue's long run: an impact a period
 
@@ -98,8 +98,8 @@ def test_events_converge_with_the_step(every_step, warm_simulate):
 def test_events_are_the_same_across_kernel_slices(every_step, warm_simulate, monkeypatch):
     """An event open at a slice's end is carried into the next: slices of 64 steps (events
     spanning many of them) give the events of one slice of 2^18, bitwise."""
-    monkeypatch.setattr(simulate_module, "SLICE_STEPS", 64)
-    monkeypatch.setattr(simulate_module, "EVENT_ROWS", 34)
+    monkeypatch.setattr(run_loop, "SLICE_STEPS", 64)
+    monkeypatch.setattr(run_loop, "EVENT_ROWS", 34)
     sliced = warm_simulate(**CHAOTIC, T=0.6, dt=1e-5, output_dt=1e-5, energy=False)
     names = [v for v in every_step.data_vars if v.startswith("impact")]
     assert len(names) == 8
