@@ -139,9 +139,8 @@ def run(
     store = check_writable(store, "store", STORE_BESIDE, inside=".parts")
     check_store_path(store)
     _check_chunk_memory(spec, chunk_size, scheduler, bounds)
-    if isinstance(scheduler, str):
-        identify(scheduler, timeout)  # before the store is touched: an address that does not
-        # answer leaves nothing behind
+    if isinstance(scheduler, str):  # before the store is touched: nothing is left behind
+        identify(scheduler, timeout)
     if progress is None:
         progress = sys.stderr.isatty()
     log.info("sweep %s: %s", spec.hash, spec.estimate.describe())
@@ -151,73 +150,79 @@ def run(
         with writing_store(parts_of(store)):
             if finished_here(store, spec, overwrite):
                 return xr.open_dataset(store)
-            api = call_text(
-                "sweep.run",
-                {
-                    "grid": grid, "fixed": fixed, "numerics": numerics, "store": store,
-                    # the call as it was made (history said chunk_size=29 where 1 was
-                    # passed and rounded up to whole lines: issue 20)
-                    "chunk_size": asked_chunk_size, "continuation": continuation,
-                    "limits": limits,
-                },
-            )  # fmt: skip
-            history = history_line(argv, api)
+            # the call as it was made (history said chunk_size=29 where 1 was passed and
+            # rounded up to whole lines: issue 20)
+            called = {"grid": grid, "fixed": fixed, "numerics": numerics, "store": store}
+            called.update(chunk_size=asked_chunk_size, continuation=continuation, limits=limits)
+            history = history_line(argv, call_text("sweep.run", called))
             chunks = ChunkStore.open(store, spec, chunk_size, history, overwrite)
         state = KeptChunks(chunks)
         state.kept = chunks.recorded_count()  # until they are verified, what a rerun may reuse
         failed: dict[int, str] = {}
         try:
-            # the file being filled lives in the parts folder: a killed sweep leaves nothing
-            # beside the store
-            with writing_store(store, state), atomic_path(store, chunks.parts) as tmp:
-                with MapsWriter(tmp, spec) as maps:
-                    done = set()
-                    for i, result in chunks.verified():
-                        maps.add(*chunks.chunk_range(i), result)
-                        done.add(i)
-                    state.kept = len(done)
-                    todo = [i for i in range(chunks.n_chunks) if i not in done]
-                    new_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in todo)
-                    if done:
-                        log.info(
-                            "resuming %s: %d of %d chunks already done",
-                            store,
-                            len(done),
-                            chunks.n_chunks,
-                        )
-                    if todo:
-                        rate = _warm_kernels(spec)
-                        initial = spec.n_points - int(new_points)
-                        todo = longest_first(spec, chunks, todo)
-                        with progress_bar(spec.n_points, initial, progress) as bar:
-                            expected = partial(_log_expected, spec, int(new_points), rate)
-                            elapsed = compute_chunks(
-                                spec, chunks, todo, scheduler, timeout, state, bar, maps, failed,
-                                expected,
-                            )  # fmt: skip
-                        rate = new_points / max(elapsed, 1e-9)
-                        log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
-                    _finish_maps(spec, chunks.history, maps, len(failed))
-                    write_basins(tmp)  # when the grid has initial-state axes (sweep.basins)
-                    warn_if_unsettled(spec, maps.unsettled)
+            _fill(spec, chunks, store, state, scheduler, timeout, progress, failed)
         except BaseException as err:
             if not chunks.remove_if_empty() and isinstance(err, KeyboardInterrupt):
                 log.warning("interrupted. %s; rerun the same sweep to resume", state.kept_message())
             raise
-        if failed:
-            first = failed[min(failed)]
-            message = (
-                f"{len(failed)} of {chunks.n_chunks} chunk(s) failed (first: {first}); their "
-                f"points have status task_failed in {str(store)!r} and their parts are kept: "
-                "rerun the same sweep to retry them"
-            )
-            log.warning("%s", message)
-            warnings.warn(message, RuntimeWarning, stacklevel=2)
-        else:
-            chunks.remove()
+        _keep_if_failed(chunks, store, failed)
     ds = xr.open_dataset(store)
     warn_if_not_ok(ds)
     return ds
+
+
+def _keep_if_failed(chunks: ChunkStore, store: Path, failed: dict[int, str]) -> None:
+    """Remove the parts folder of a whole sweep; keep it where chunks failed, and say so."""
+    if not failed:
+        chunks.remove()
+        return
+    first = failed[min(failed)]
+    message = (
+        f"{len(failed)} of {chunks.n_chunks} chunk(s) failed (first: {first}); their "
+        f"points have status task_failed in {str(store)!r} and their parts are kept: "
+        "rerun the same sweep to retry them"
+    )
+    log.warning("%s", message)
+    warnings.warn(message, RuntimeWarning, stacklevel=3)  # sweep.run's caller
+
+
+def _fill(spec, chunks, store, state, scheduler, timeout, progress, failed) -> None:
+    """Fill the maps file: the verified chunks of an earlier run first, then the rest computed
+    on dask (``dispatch``), then the resonance peaks and the file's attributes; the file is
+    renamed onto ``store`` only once whole."""
+    # the file being filled lives in the parts folder: a killed sweep leaves nothing
+    # beside the store
+    with writing_store(store, state), atomic_path(store, chunks.parts) as tmp:
+        with MapsWriter(tmp, spec) as maps:
+            done = set()
+            for i, result in chunks.verified():
+                maps.add(*chunks.chunk_range(i), result)
+                done.add(i)
+            state.kept = len(done)
+            todo = [i for i in range(chunks.n_chunks) if i not in done]
+            new_points = sum(np.subtract(*chunks.chunk_range(i)[::-1]) for i in todo)
+            if done:
+                log.info(
+                    "resuming %s: %d of %d chunks already done",
+                    store,
+                    len(done),
+                    chunks.n_chunks,
+                )
+            if todo:
+                rate = _warm_kernels(spec)
+                initial = spec.n_points - int(new_points)
+                todo = longest_first(spec, chunks, todo)
+                with progress_bar(spec.n_points, initial, progress) as bar:
+                    expected = partial(_log_expected, spec, int(new_points), rate)
+                    elapsed = compute_chunks(
+                        spec, chunks, todo, scheduler, timeout, state, bar, maps, failed,
+                        expected,
+                    )  # fmt: skip
+                rate = new_points / max(elapsed, 1e-9)
+                log.info("%d points in %.1f s (%.1f points/s)", new_points, elapsed, rate)
+            _finish_maps(spec, chunks.history, maps, len(failed))
+            write_basins(tmp)  # when the grid has initial-state axes (sweep.basins)
+            warn_if_unsettled(spec, maps.unsettled)
 
 
 def _finish_maps(spec: SweepSpec, history: str, maps: MapsWriter, failed: int) -> None:
