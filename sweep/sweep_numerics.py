@@ -56,7 +56,66 @@ _INT_NUMERICS = {
 }
 
 
+def _in_unit_interval(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not (0 < float(value) < 1):
+        raise ValueError(f"{name} must be a number in (0, 1), got {value!r}")
+    return float(value)
+
+
+def _contact_cap(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not (float(value) >= 0):
+        raise ValueError(f"{name} must be a number >= 0 (0: off), got {value!r}")
+    if not math.isfinite(float(value)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return float(value)
+
+
+def _positive(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0 < float(value) < math.inf:
+        raise ValueError(f"{name} must be a number > 0, got {value!r}")
+    return float(value)
+
+
+def _boolean(name: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+    return value
+
+
+def _refine_levels(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, Integral) or not 1 <= value <= 3:
+        raise ValueError(
+            f"{name} must be an integer from 1 to 3 (refined runs at time_step/2, /4, /8), "
+            f"got {value!r}"
+        )
+    return int(value)
+
+
+def _window(name: str, value) -> str:
+    if value not in ("none", "hann"):
+        raise ValueError(f"{name} must be one of ['hann', 'none'], got {value!r}")
+    return value
+
+
+# the rule of each numerics value that stands alone (the integers are _INT_NUMERICS'; those
+# whose rule depends on another value are checked after, in check_numerics)
+_RULES = {
+    "dt": params.check_real,
+    "alpha": params.check_real,
+    "period_tol": _in_unit_interval,
+    "max_contact_resolution": _contact_cap,
+    "steady_tol": _in_unit_interval,
+    "window": _window,
+    "floquet": _boolean,
+    "refine": _boolean,
+    "refine_tol": _positive,
+    "refine_levels": _refine_levels,
+}
+
+
 def check_numerics(numerics: dict) -> dict:
+    """``numerics`` over the defaults, each value checked by its rule, the Nones resolved;
+    ValueError naming the first value that breaks its rule."""
     unknown = set(numerics) - set(SWEEP_NUMERICS_DEFAULTS)
     if unknown:
         raise ValueError(
@@ -81,24 +140,31 @@ def check_numerics(numerics: dict) -> dict:
             "record_periods must be an even integer (so that the subharmonic ω/2 falls on an "
             f"FFT bin), got {out['record_periods']!r}"
         )
-    out["dt"] = params.check_real("dt", out["dt"])
-    out["alpha"] = params.check_real("alpha", out["alpha"])
+    for name in ("dt", "alpha"):
+        out[name] = _RULES[name](name, out[name])
     params.check_choice("scheme", out["scheme"], params.SCHEMES)
     params.check_choice("forcing", out["forcing"], params.FORCINGS)
-    tol = out["period_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
-        raise ValueError(f"period_tol must be a number in (0, 1), got {tol!r}")
-    out["period_tol"] = float(tol)
-    res = out["max_contact_resolution"]
-    if isinstance(res, bool) or not isinstance(res, Real) or not (float(res) >= 0):
-        raise ValueError(f"max_contact_resolution must be a number >= 0 (0: off), got {res!r}")
-    if not math.isfinite(float(res)):
-        raise ValueError(f"max_contact_resolution must be finite, got {res!r}")
-    out["max_contact_resolution"] = float(res)
-    tol = out["steady_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not (0 < float(tol) < 1):
-        raise ValueError(f"steady_tol must be a number in (0, 1), got {tol!r}")
-    out["steady_tol"] = float(tol)
+    for name in ("period_tol", "max_contact_resolution", "steady_tol"):
+        out[name] = _RULES[name](name, out[name])
+    _check_transient_cap(out)
+    count = out["lyapunov_count"]
+    if count is None:
+        count = 1 if out["scheme"] == "monolithic" else 0
+    out["lyapunov_count"] = params.check_lyapunov_count(count, out["M"], out["scheme"])
+    for name in ("window", "floquet", "refine"):
+        out[name] = _RULES[name](name, out[name])
+    if out["floquet"] and out["scheme"] != "monolithic":
+        raise ValueError(
+            "floquet = true needs scheme = 'monolithic' (the tangent map of numerics §9: the "
+            f"staggered scheme has none), got scheme = {out['scheme']!r}"
+        )
+    for name in ("refine_tol", "refine_levels"):
+        out[name] = _RULES[name](name, out[name])
+    _check_sampling(out)
+    return out
+
+
+def _check_transient_cap(out: dict) -> None:
     cap = out["max_transient_periods"]
     if cap is None:
         cap = 10 * out["transient_periods"]
@@ -109,32 +175,11 @@ def check_numerics(numerics: dict) -> dict:
             f"to it), got {cap!r}"
         )
     out["max_transient_periods"] = int(cap)
-    count = out["lyapunov_count"]
-    if count is None:
-        count = 1 if out["scheme"] == "monolithic" else 0
-    count = params.check_lyapunov_count(count, out["M"], out["scheme"])
-    out["lyapunov_count"] = count
-    if out["window"] not in ("none", "hann"):
-        raise ValueError(f"window must be one of ['hann', 'none'], got {out['window']!r}")
-    for name in ("floquet", "refine"):
-        if not isinstance(out[name], bool):
-            raise ValueError(f"{name} must be true or false, got {out[name]!r}")
-    if out["floquet"] and out["scheme"] != "monolithic":
-        raise ValueError(
-            "floquet = true needs scheme = 'monolithic' (the tangent map of numerics §9: the "
-            f"staggered scheme has none), got scheme = {out['scheme']!r}"
-        )
-    tol = out["refine_tol"]
-    if isinstance(tol, bool) or not isinstance(tol, Real) or not 0 < float(tol) < math.inf:
-        raise ValueError(f"refine_tol must be a number > 0, got {tol!r}")
-    out["refine_tol"] = float(tol)
-    levels = out["refine_levels"]
-    if isinstance(levels, bool) or not isinstance(levels, Integral) or not 1 <= levels <= 3:
-        raise ValueError(
-            "refine_levels must be an integer from 1 to 3 (refined runs at time_step/2, /4, "
-            f"/8), got {levels!r}"
-        )
-    out["refine_levels"] = int(levels)
+
+
+def _check_sampling(out: dict) -> None:
+    """The rules between the window's integers: the spectrum within Nyquist, the period
+    detector and the stroboscopic samples within the window."""
     if 2 * out["max_order"] > out["samples_per_period"]:
         raise ValueError(
             f"max_order must be <= samples_per_period / 2 = {out['samples_per_period'] // 2} "
@@ -154,4 +199,3 @@ def check_numerics(numerics: dict) -> dict:
             f"strobe_count must be <= record_periods + 1 = {out['record_periods'] + 1}, "
             f"got {out['strobe_count']!r}"
         )
-    return out
