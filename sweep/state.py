@@ -16,7 +16,7 @@ number of periods). ``simulate(initial_state=...)`` takes either:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import xarray as xr
@@ -111,6 +111,15 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
             f"initial_state lacks {missing}: pass a run's Dataset (sweep.simulate) or one point "
             "of a sweep file (maps.sel(omega=..., m=..., ...))"
         )
+    start = _state_values(ds, M)
+    if "final_step" not in ds:  # a sweep point: at drive phase 0 by construction
+        return _restarted(start, run)
+    return _continued_or_restarted(ds, start, run)
+
+
+def _state_values(ds: xr.Dataset, M: int) -> Start:
+    """The beam's three vectors and the slider's and contact's values of ``ds``, checked:
+    one point's, M unknowns, all finite."""
     beam = []
     for name in CORE[:3]:
         values = _numbers(ds, name)
@@ -142,9 +151,12 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
             f"initial_state has non-finite values in {bad}: the point it comes from failed "
             "(see its status); start from another state"
         )
-    start = Start(*beam, *scalars)
-    if "final_step" not in ds:  # a sweep point: at drive phase 0 by construction
-        return _restarted(start, run)
+    return Start(*beam, *scalars)
+
+
+def _continued_or_restarted(ds: xr.Dataset, start: Start, run: dict) -> Start:
+    """A run's state with its clock: continued where ω, E, dt and the forcing are the run's,
+    else restarted at drive phase 0 (only from a state that ended on a whole period)."""
     _check_clock(ds)
     # the step the state's run took ("time_step"; "dt" in files written before it)
     state_run = {
@@ -169,7 +181,7 @@ def read_start(initial_state: object, M: int, run: dict) -> Start:
             )
         )
         t0 = float(np.asarray(ds["final_time"].values).reshape(()))
-        return Start(*beam, *scalars, clock=clock, time=t0)
+        return replace(start, clock=clock, time=t0)
     omega_state = _attr(ds, "omega")
     t0 = float(np.asarray(ds["final_time"].values).reshape(()))
     if omega_state is None:
