@@ -155,7 +155,6 @@ def check_figure_path(path) -> None:
 def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
     from sweep.io import check_writable, history_line, write_netcdf
     from sweep.plot import run_figure
-    from sweep.simulate import simulate
 
     out = check_writable(args.out, "--out")
     plot = check_writable(args.plot, "--plot") if args.plot else None
@@ -173,52 +172,7 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
             "--initial-state FILE"
         )
     start = time.perf_counter()
-    if args.source is not None:
-        from sweep.point import point
-
-        if given:
-            raise ValueError(
-                f"--{sorted(given)[0].replace('_', '-')} cannot be combined with --from: the "
-                "point's parameters and numerics come from the sweep file; choose the point "
-                "with --at NAME=VALUE"
-            )
-        if args.snapshots or args.energy:
-            raise ValueError("--snapshots and --energy cannot be combined with --from")
-        if args.initial_state is not None:
-            raise ValueError(
-                "--initial-state cannot be combined with --from: the point starts as it did in "
-                "its sweep"
-            )
-        at = parse_pairs("--at", args.at, "omega=61")
-        ds = point(args.source, direction=args.direction, **at)
-    else:
-        if args.at or args.direction is not None:
-            raise ValueError("--at and --direction choose a point of a sweep file: give --from")
-        state = None
-        if args.initial_state is not None:
-            clash = [name for name in ("x0", "xdot0", "u0", "v0") if name in given]
-            if clash:
-                raise ValueError(
-                    f"--{clash[0]} cannot be combined with --initial-state: the slider and the "
-                    "beam start from the file's final state"
-                )
-            state = initial_state_file(args.initial_state, args.initial_point)
-            given.setdefault("M", state.sizes["node"])  # another M is refused: the file's
-        defaults = {**params.MODEL_DEFAULTS, **params.RUN_NUMERICS_DEFAULTS}
-        kwargs = {name: given.get(name, defaults[name]) for name in names}
-        try:
-            ds = simulate(
-                **kwargs,
-                snapshots=args.snapshots,
-                energy=args.energy,
-                limits=parse_limits(args.limit),
-                initial_state=state,
-                lyapunov_count=given.get("lyapunov_count", 0),
-            )
-        except ValueError as err:  # the state refused (sweep.state.read_start): name the file
-            if state is not None and str(err).startswith("initial_state"):
-                raise ValueError(f"--initial-state {args.initial_state!r}: {err}") from None
-            raise
+    ds = _point_run(args, given) if args.source is not None else _run(args, given, names)
     elapsed = time.perf_counter() - start
     ds.attrs["history"] = history_line(argv)
     with writing(out):
@@ -234,6 +188,62 @@ def run_simulate(args: argparse.Namespace, argv: list[str]) -> int:
         args.written.append(plot)
         print(f"wrote {plot}")
     return 0
+
+
+def _point_run(args: argparse.Namespace, given: dict):
+    """``simulate --from FILE --at …``: one point of a sweep file, rerun as it ran there."""
+    from sweep.point import point
+
+    if given:
+        raise ValueError(
+            f"--{sorted(given)[0].replace('_', '-')} cannot be combined with --from: the "
+            "point's parameters and numerics come from the sweep file; choose the point "
+            "with --at NAME=VALUE"
+        )
+    if args.snapshots or args.energy:
+        raise ValueError("--snapshots and --energy cannot be combined with --from")
+    if args.initial_state is not None:
+        raise ValueError(
+            "--initial-state cannot be combined with --from: the point starts as it did in "
+            "its sweep"
+        )
+    at = parse_pairs("--at", args.at, "omega=61")
+    return point(args.source, direction=args.direction, **at)
+
+
+def _run(args: argparse.Namespace, given: dict, names: tuple):
+    """``simulate`` with the options given (the defaults for the others), at rest or from
+    ``--initial-state``."""
+    from sweep.simulate import simulate
+
+    if args.at or args.direction is not None:
+        raise ValueError("--at and --direction choose a point of a sweep file: give --from")
+    state = None
+    if args.initial_state is not None:
+        clash = [name for name in ("x0", "xdot0", "u0", "v0") if name in given]
+        if clash:
+            raise ValueError(
+                f"--{clash[0]} cannot be combined with --initial-state: the slider and the "
+                "beam start from the file's final state"
+            )
+        state = initial_state_file(args.initial_state, args.initial_point)
+        given.setdefault("M", state.sizes["node"])  # another M is refused: the file's
+    defaults = {**params.MODEL_DEFAULTS, **params.RUN_NUMERICS_DEFAULTS}
+    kwargs = {name: given.get(name, defaults[name]) for name in names}
+    try:
+        ds = simulate(
+            **kwargs,
+            snapshots=args.snapshots,
+            energy=args.energy,
+            limits=parse_limits(args.limit),
+            initial_state=state,
+            lyapunov_count=given.get("lyapunov_count", 0),
+        )
+    except ValueError as err:  # the state refused (sweep.state.read_start): name the file
+        if state is not None and str(err).startswith("initial_state"):
+            raise ValueError(f"--initial-state {args.initial_state!r}: {err}") from None
+        raise
+    return ds
 
 
 # what --initial-state takes, for its messages

@@ -88,16 +88,7 @@ def identify(address: str, timeout: float) -> dict:
             f"{address!r} ({err})"
         ) from None
     if host_port is not None:
-        # a refused port answers at once; dask's own connect would retry until the timeout
-        try:
-            with socket.create_connection(host_port, timeout=timeout):
-                pass
-        except OSError as err:
-            reason = "timed out" if isinstance(err, socket.timeout) else err.strerror or err
-            raise SweepError(
-                f"cannot reach the dask scheduler at {address}: {reason} (TCP connect, waited "
-                f"up to {timeout:g} s); check that the scheduler runs and the address is right"
-            ) from None
+        _tcp_reachable(address, host_port, timeout)
 
     from distributed.security import Security
 
@@ -130,9 +121,29 @@ def identify(address: str, timeout: float) -> dict:
     thread = threading.Thread(target=worker, name="sweep-identify", daemon=True)
     thread.start()
     thread.join(timeout + 2.0)
+    return _identity(address, timeout, outcome, thread.is_alive(), host_port is not None)
+
+
+def _tcp_reachable(address: str, host_port: tuple, timeout: float) -> None:
+    """A refused port answers at once; dask's own connect would retry until the timeout."""
+    try:
+        with socket.create_connection(host_port, timeout=timeout):
+            pass
+    except OSError as err:
+        reason = "timed out" if isinstance(err, socket.timeout) else err.strerror or err
+        raise SweepError(
+            f"cannot reach the dask scheduler at {address}: {reason} (TCP connect, waited "
+            f"up to {timeout:g} s); check that the scheduler runs and the address is right"
+        ) from None
+
+
+def _identity(address: str, timeout: float, outcome: dict, alive: bool, connected: bool) -> dict:
+    """The scheduler's identity from what the asking thread found (``outcome``; ``alive``:
+    it had not finished), or SweepError saying what answered instead; ``connected``: a TCP
+    connect succeeded before it asked."""
     error = outcome.get("error")
-    if thread.is_alive() or isinstance(error, (asyncio.TimeoutError, TimeoutError)):
-        if host_port is None:  # no TCP connect tried first: nothing known to have accepted
+    if alive or isinstance(error, (asyncio.TimeoutError, TimeoutError)):
+        if not connected:  # no TCP connect tried first: nothing known to have accepted
             raise SweepError(
                 f"the dask scheduler at {address} did not answer within {timeout:g} s; check "
                 "that it runs and the address is right"
