@@ -43,13 +43,10 @@ RUN_VARIABLES: dict[str, tuple[str, str]] = {
 }
 
 
+# the energy account (with energy=True): the kernel's columns from kinetic_energy on, and
+# the two derived from them
 ENERGY_VARIABLES = (
-    "kinetic_energy",
-    "elastic_energy",
-    "contact_energy",
-    "slider_energy",
-    "support_work",
-    "viscous_dissipation",
+    *SAMPLE_COLUMNS[SAMPLE_COLUMNS.index("kinetic_energy") :],
     "total_energy",
     "energy_balance_error",
 )
