@@ -7,19 +7,11 @@ import argparse
 import re
 import sys
 
-_HELP = {
-    "omega": "drive frequency ω of φ(t) = E sin ωt",
-    "E": "drive amplitude",
-    "m": "slider mass",
-    "kappa": "stop stiffness κ",
-    "d": "Kelvin–Voigt viscosity (≥ 0)",
-    "g1": "gap to the stop at x − g1",
-    "g2": "gap to the stop at x + g2",
-    "x0": "slider initial position",
-    "xdot0": "slider initial velocity",
-    "a2": "a² = EI/(Aρ)",
-    "u0": "initial tip displacement (beam in its first mode shape)",
-    "v0": "initial tip velocity (beam in its first mode shape)",
+from sweep import params
+
+# the options' help: the model's from its table (sweep.params.MODEL), then the numerics'
+_HELP = {name: p.help for name, p in params.MODEL.items()}
+_HELP |= {
     "M": "number of beam unknowns (h = 1/M)",
     "T": "simulated time",
     "dt": "largest time step: the step itself where T and --output-dt are whole multiples of "

@@ -36,7 +36,7 @@ from sweep.limits import (
 from sweep.stability import check_offset, check_sweep_step
 from sweep.sweep_numerics import check_numerics
 
-AXES = ("omega", "m", "kappa", "d")  # dimensions of every sweep file
+AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
 # contact cap by default, impact velocities; 4: contact events located inside the step,
 # Floquet on the Newton-corrected orbit, lyapunov_error, regime; 5: the file's resonance

@@ -33,6 +33,7 @@ from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from kernels import status as status_codes  # noqa: E402
+from sweep import params  # noqa: E402
 from sweep.verdict import (  # noqa: E402
     CHAOTIC,
     INVALID,
@@ -43,22 +44,8 @@ from sweep.verdict import (  # noqa: E402
     UNRESOLVED,
 )
 
-GRID_AXES = ("omega", "m", "kappa", "d")  # the dims of every sweep file
-SYMBOLS = {
-    "omega": "ω",
-    "m": "m",
-    "kappa": "κ",
-    "d": "d",
-    "E": "E",
-    "g1": "g₁",
-    "g2": "g₂",
-    "x0": "x₀",
-    "xdot0": "ẋ₀",
-    "a2": "a²",
-    "u0": "u₀",
-    "v0": "v₀",
-    "direction": "direction",
-}
+GRID_AXES = params.AXES  # the dims of every sweep file
+SYMBOLS = {name: p.symbol for name, p in params.MODEL.items()} | {"direction": "direction"}
 # the regime flag's colours (sweep.verdict): the verdict, not the sign of an exponent
 REGIME_COLOURS = {
     PERIODIC: "#377eb8",

@@ -7,7 +7,9 @@ allowed (style §10), and runs before any kernel does.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from numbers import Integral, Real
+from typing import NamedTuple
 
 from kernels import (
     FORCING_CONSISTENT,
@@ -16,21 +18,78 @@ from kernels import (
     SCHEME_STAGGERED,
 )
 
-# Model parameters, named as in the paper (numerics §1), with the paper's values (§4 of the seed)
-MODEL_DEFAULTS: dict[str, float] = {
-    "omega": 10.0,  # drive frequency ω of φ(t) = E sin ωt
-    "E": 0.2,  # drive amplitude
-    "m": 1.0,  # slider mass
-    "kappa": 1e4,  # stop stiffness κ
-    "d": 0.0,  # Kelvin–Voigt viscosity
-    "g1": 0.1,  # gap to the stop at x − g1
-    "g2": 0.1,  # gap to the stop at x + g2
-    "x0": 0.0,  # slider initial position
-    "xdot0": 0.0,  # slider initial velocity
-    "a2": 300.0,  # a² = EI/(Aρ)
-    "u0": 0.0,  # initial tip displacement, the beam in its first discrete mode shape
-    "v0": 0.0,  # initial tip velocity, in the same shape (0, 0: at rest)
-}
+
+class Parameter(NamedTuple):
+    """One model parameter: everything the package says of it, in one place (issue 21)."""
+
+    default: float  # the paper's value (§4 of the seed)
+    test: Callable[[float], bool]  # the rule a finite value obeys
+    allowed: str  # the rule, as the error messages say it
+    symbol: str  # in figures
+    long_name: str  # of its coordinate in a sweep's file (ASCII, as CF asks)
+    help: str  # of its command-line option
+    always_axis: bool  # a dimension of every sweep file (ω, m, κ, d)
+
+
+def _positive(v: float) -> bool:
+    return v > 0
+
+
+def _non_negative(v: float) -> bool:
+    return v >= 0
+
+
+def _any(v: float) -> bool:
+    return True
+
+
+_STOP_AT_REST = ">= 0 (0: a stop touching the tip at rest)"
+_MODE_SHAPE = "(beam in its first discrete mode shape)"
+
+# Model parameters, named as in the paper (numerics §1), with the paper's values (§4 of the
+# seed): the defaults, rules, figure symbols, coordinates, options and axes derive from it
+MODEL: dict[str, Parameter] = {
+    "omega": Parameter(
+        10.0, _positive, "> 0", "ω", "drive angular frequency omega of phi(t) = E sin(omega t)",
+        "drive frequency ω of φ(t) = E sin ωt", True,
+    ),
+    "E": Parameter(0.2, _non_negative, ">= 0", "E", "drive amplitude E", "drive amplitude", False),
+    "m": Parameter(1.0, _positive, "> 0", "m", "slider mass m", "slider mass", True),
+    "kappa": Parameter(
+        1e4, _positive, "> 0", "κ", "stop stiffness kappa", "stop stiffness κ", True
+    ),
+    "d": Parameter(
+        0.0, _non_negative, ">= 0", "d", "Kelvin-Voigt viscosity d",
+        "Kelvin–Voigt viscosity (≥ 0)", True,
+    ),
+    "g1": Parameter(
+        0.1, _non_negative, _STOP_AT_REST, "g₁", "gap g1 to the stop at x - g1",
+        "gap to the stop at x − g1", False,
+    ),
+    "g2": Parameter(
+        0.1, _non_negative, _STOP_AT_REST, "g₂", "gap g2 to the stop at x + g2",
+        "gap to the stop at x + g2", False,
+    ),
+    "x0": Parameter(
+        0.0, _any, "finite", "x₀", "slider initial position x0", "slider initial position",
+        False,
+    ),
+    "xdot0": Parameter(
+        0.0, _any, "finite", "ẋ₀", "slider initial velocity xdot0", "slider initial velocity",
+        False,
+    ),
+    "a2": Parameter(300.0, _positive, "> 0", "a²", "a2 = EI/(A rho)", "a² = EI/(Aρ)", False),
+    "u0": Parameter(
+        0.0, _any, "finite", "u₀", f"initial tip displacement u0 {_MODE_SHAPE}",
+        "initial tip displacement (beam in its first mode shape)", False,
+    ),
+    "v0": Parameter(
+        0.0, _any, "finite", "v₀", f"initial tip velocity v0 {_MODE_SHAPE}",
+        "initial tip velocity (beam in its first mode shape)", False,
+    ),
+}  # fmt: skip
+MODEL_DEFAULTS: dict[str, float] = {name: p.default for name, p in MODEL.items()}
+AXES = tuple(name for name, p in MODEL.items() if p.always_axis)  # dims of every sweep file
 RUN_NUMERICS_DEFAULTS: dict[str, object] = {
     "M": 25,  # unknowns u_0 … u_{M−1}, h = 1/M (numerics §2)
     "T": 2.0,  # simulated time
@@ -43,28 +102,17 @@ RUN_NUMERICS_DEFAULTS: dict[str, object] = {
 SCHEMES = {"monolithic": SCHEME_MONOLITHIC, "staggered": SCHEME_STAGGERED}
 FORCINGS = {"consistent": FORCING_CONSISTENT, "paper": FORCING_PAPER}
 
-# (test, what is allowed) for each real parameter
-_RULES = {
-    "omega": (lambda v: v > 0, "> 0"),
-    "E": (lambda v: v >= 0, ">= 0"),
-    "m": (lambda v: v > 0, "> 0"),
-    "kappa": (lambda v: v > 0, "> 0"),
-    "d": (lambda v: v >= 0, ">= 0"),
-    "g1": (lambda v: v >= 0, ">= 0 (0: a stop touching the tip at rest)"),
-    "g2": (lambda v: v >= 0, ">= 0 (0: a stop touching the tip at rest)"),
-    "x0": (lambda v: True, "finite"),
-    "xdot0": (lambda v: True, "finite"),
-    "a2": (lambda v: v > 0, "> 0"),
-    "u0": (lambda v: True, "finite"),
-    "v0": (lambda v: True, "finite"),
-    "alpha": (
+# (test, what is allowed) for each real parameter: the model's, then the run's numerics'
+_RULES = {name: (p.test, p.allowed) for name, p in MODEL.items()}
+_RULES.update(
+    alpha=(
         lambda v: -1.0 / 3.0 <= v <= 0.0,
         "in [-1/3, 0] (HHT-α is unconditionally stable there)",
     ),
-    "T": (lambda v: v > 0, "> 0"),
-    "dt": (lambda v: v > 0, "> 0"),
-    "output_dt": (lambda v: v > 0, "> 0"),
-}
+    T=(_positive, "> 0"),
+    dt=(_positive, "> 0"),
+    output_dt=(_positive, "> 0"),
+)
 MODEL_NAMES = tuple(MODEL_DEFAULTS)
 
 

@@ -16,6 +16,7 @@ from kernels import (
     RESOLVED_CONTACT,
     status,
 )
+from sweep import params
 from sweep.attributes import lyapunov_attributes
 from sweep.verdict import REGIME_RULES, REGIMES
 
@@ -320,19 +321,9 @@ def map_bytes_per_point(numerics: dict) -> int:
     return total
 
 
+# the model parameters' from their table (sweep.params.MODEL), then the other dims'
 MAP_COORDINATES: dict[str, tuple[str, str]] = {
-    "omega": ("1", "drive angular frequency omega of phi(t) = E sin(omega t)"),
-    "m": ("1", "slider mass m"),
-    "kappa": ("1", "stop stiffness kappa"),
-    "d": ("1", "Kelvin-Voigt viscosity d"),
-    "E": ("1", "drive amplitude E"),
-    "g1": ("1", "gap g1 to the stop at x - g1"),
-    "g2": ("1", "gap g2 to the stop at x + g2"),
-    "x0": ("1", "slider initial position x0"),
-    "xdot0": ("1", "slider initial velocity xdot0"),
-    "a2": ("1", "a2 = EI/(A rho)"),
-    "u0": ("1", "initial tip displacement u0 (beam in its first discrete mode shape)"),
-    "v0": ("1", "initial tip velocity v0 (beam in its first discrete mode shape)"),
+    **{name: ("1", p.long_name) for name, p in params.MODEL.items()},
     "direction": ("1", "continuation direction along its axis: up (ascending) or down"),
     "node": ("1", "beam node position y_i = i/M (0 = free end)"),
     "exponent": ("1", "Lyapunov exponent, by decreasing value"),
