@@ -75,6 +75,7 @@ from kernels.window import (  # noqa: E402
     chunk_outputs,
     contact_resolution,
     point_time_step,
+    steps_per_period,
     total_steps,
 )
 
@@ -87,5 +88,5 @@ __all__ = [
     "max_contact_force", "max_penetration", "new_flag", "new_stats", "new_tangents",
     "no_events", "no_tangents", "point_model", "point_time_step", "prepare",
     "reference_frequency", "restart", "resume", "run_chunk", "run_chunk_batched", "run_pool",
-    "sample", "source_hash", "status", "total_steps",
+    "sample", "source_hash", "status", "steps_per_period", "total_steps",
 ]  # fmt: skip

@@ -32,20 +32,28 @@ def contact_resolution(kappa, m, M, dt):
     return dt * math.sqrt(kappa * (2.0 * M + 1.0 / m))
 
 
+@njit(nogil=True, cache=True, inline="always")
+def steps_per_period(omega, dt, samples_per_period, kappa, m, M, max_resolution):
+    """A point's whole steps per drive period 2π/ω, a multiple of ``samples_per_period``,
+    each at most ``dt`` and, with ``max_resolution`` > 0, small enough that
+    Δt_p·√(κ(2/h + 1/m)) stays below it (numerics §8: under-resolved impacts are
+    inaccurate). As a float; written once for both callers: :func:`point_time_step` in the
+    kernels and, through ``.py_func`` on arrays in float64 (no overflow), the sweep's
+    estimates (``sweep.limits``)."""
+    period = 2.0 * np.pi / omega
+    limit = dt + 0.0 * omega
+    if max_resolution > 0.0:
+        limit = np.minimum(limit, max_resolution / np.sqrt(kappa * (2.0 * M + 1.0 / m)))
+    per_sample = np.ceil(period / (limit * samples_per_period) * (1.0 - 1e-12))
+    return samples_per_period * np.maximum(per_sample, 1.0)
+
+
 @njit(nogil=True, cache=True)
 def point_time_step(omega, dt, samples_per_period, kappa, m, M, max_resolution):
-    """(Δt_p, steps per period) for one point: whole steps and samples in 2π/ω.
-
-    With ``max_resolution`` > 0 the step is also small enough that Δt_p·√(κ(2/h + 1/m))
-    stays below it (numerics §8: under-resolved impacts are inaccurate).
-    """
-    period = 2.0 * math.pi / omega
-    limit = dt
-    if max_resolution > 0.0:
-        limit = min(limit, max_resolution / math.sqrt(kappa * (2.0 * M + 1.0 / m)))
-    per_sample = math.ceil(period / (limit * samples_per_period) * (1.0 - 1e-12))
-    steps = samples_per_period * max(per_sample, 1)
-    return period / steps, steps
+    """(Δt_p, steps per period) for one point: whole steps and samples in 2π/ω
+    (:func:`steps_per_period`)."""
+    steps = int(steps_per_period(omega, dt, samples_per_period, kappa, m, M, max_resolution))
+    return 2.0 * math.pi / omega / steps, steps
 
 
 @njit(nogil=True, cache=True)

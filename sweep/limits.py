@@ -8,7 +8,7 @@ documented limit, with the estimate, unless the user raises that limit explicitl
 (``limits={"max_points": 2e9}``, ``--limit max_points=2e9`` or a TOML ``[limits]`` table).
 Limits are not part of a sweep's spec: raising one does not change the store's hash.
 
-The step counts are those of ``kernels.window.point_time_step`` (whole steps and samples per
+The step counts are those of ``kernels.window.steps_per_period`` (whole steps and samples per
 drive period), in floating point so that nothing overflows; they are exact for grids whose
 axes have at most ``SAMPLE`` values and a sample-based average beyond. A step's work grows
 with the beam's nodes and the lanes (tangent vectors) it carries, so the work is limited as
@@ -26,6 +26,7 @@ from numbers import Real
 import numpy as np
 
 from kernels import LANES, buffer_size
+from kernels import steps_per_period as kernel_steps_per_period
 from sweep.variables import map_bytes_per_point
 
 LIMITS_DEFAULTS: dict[str, float] = {
@@ -86,16 +87,13 @@ def axis_sample(values: np.ndarray | None, length: int, build) -> np.ndarray:
 
 
 def steps_per_period(omega, m, kappa, numerics: dict) -> np.ndarray:
-    """``kernels.window.point_time_step``'s steps per drive period, in float64, broadcast."""
+    """The kernels' steps per drive period (``kernels.steps_per_period``, the same code), in
+    float64, broadcast over ω, m, κ."""
     dt, S, M = numerics["dt"], numerics["samples_per_period"], numerics["M"]
     res = numerics["max_contact_resolution"]
+    omega, m, kappa = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (omega, m, kappa)))
     with np.errstate(over="ignore", divide="ignore"):  # beyond float64: inf, refused
-        period = 2.0 * math.pi / np.asarray(omega, dtype=float)
-        limit = np.full(np.broadcast(omega, m, kappa).shape, dt)
-        if res > 0.0:
-            limit = np.minimum(limit, res / np.sqrt(kappa * (2.0 * M + 1.0 / m)))
-        per_sample = np.ceil(period / (limit * S) * (1.0 - 1e-12))
-    return S * np.maximum(per_sample, 1.0)
+        return kernel_steps_per_period.py_func(omega, dt, S, kappa, m, M, res)
 
 
 @dataclass(frozen=True)
