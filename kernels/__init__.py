@@ -57,10 +57,10 @@ from kernels.containers import (  # noqa: E402
     new_stats,
     no_events,
 )
-from kernels.hht import advance  # noqa: E402
 from kernels.layout import LANES, buffer_size  # noqa: E402
 from kernels.record import sample  # noqa: E402
 from kernels.reduce import point_model, run_chunk  # noqa: E402
+from kernels.single_run import advance  # noqa: E402
 from kernels.tangent import (  # noqa: E402
     LAMBDA1_SQUARED,
     identity_tangents,

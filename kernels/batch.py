@@ -331,7 +331,7 @@ def _fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool,
         if config.scheme == SCHEME_STAGGERED and hht.staggered_refused(
             dtp, point[PARAM.m], point[PARAM.kappa]
         ):
-            # as hht.advance: refused, nothing run
+            # as single_run.advance: refused, nothing run
             ends = Window(dtp, status.STAGGERED_UNSTABLE, 0.0, 0.0, 0, 0)
             finish_point(p, point, config, ends, new_stats(), pool.samples[l], out)
             carry = False

@@ -1,6 +1,6 @@
 """One HHT step of all the lanes of a block buffer (numerics §4–5), in vector registers.
 
-:func:`step` is :func:`kernels.hht.advance`'s loop body for LANES runs in lockstep, each with
+:func:`step` is :func:`kernels.single_run.advance`'s loop body for LANES runs in lockstep, each with
 its own constants and factors (``kernels.layout`` places them in one flat buffer). It calls
 the very functions ``advance`` calls: per lane, the drive phase, the gap predictor, the
 contact solve, the slider and the statistics of ``kernels.hht``; per node, the rows of ℍ,
@@ -36,6 +36,7 @@ from kernels.layout import (
     saved_offset,
     set_lane,
 )
+from kernels.split import split_step
 
 # the step's per-node arithmetic (kernels.banded, kernels.hht) on eight lanes
 row_free0, row_free1, row_interior, row_clamp, row_last = (
@@ -85,7 +86,7 @@ class LaneEvents(NamedTuple):
     then assume it aliases the block, ``kernels.layout``); what the pass needs of a step
     (drive phase, old drive terms, start states) goes into the block's own rows."""
 
-    u: np.ndarray  # (M,) one lane's beam, for hht.split_step
+    u: np.ndarray  # (M,) one lane's beam, for split.split_step
     v: np.ndarray
     a: np.ndarray
     fa: np.ndarray  # (M,) its forcing shapes
@@ -156,7 +157,7 @@ def _set_row(B, row, x):
 
 @njit(inline="always")
 def _bracket(B, o, zu, zv, za):
-    """The bracket of hht.advance at the node whose rows start at ``o``."""
+    """The bracket of single_run.advance at the node whose rows start at ``o``."""
     L = LANES
     return bracket(
         zu, load(B, o + NODE.u * L), zv, load(B, o + NODE.v * L), za, load(B, o + NODE.a * L)
@@ -177,7 +178,7 @@ def _factor(B, o, c):
 
 @njit(inline="always")
 def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
-    """The new acceleration and the Newmark updates of the node at ``o`` (hht.advance)."""
+    """The new acceleration and the Newmark updates of the node at ``o`` (single_run.advance)."""
     L = LANES
     a = load(B, o + NODE.a * L)
     an = new_acceleration(z, cfc, load(B, o + NODE.w * L))
@@ -189,7 +190,7 @@ def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
 
 @njit(nogil=True, cache=True, error_model="numpy")
 def step(B, M, staggered, f_lo, tangents):
-    """One HHT step of every lane (hht.advance, operation for operation): the drive phase
+    """One HHT step of every lane (single_run.advance, operation for operation): the drive phase
     advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: True where some lanes
     carry tangent vectors of others (:func:`_tangent_contacts`), None where none do (a
     version of its own, as fast as the step without tangents)."""
@@ -269,9 +270,9 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     _set_row(B, ROW.g_old, g_new)
     _set_row(B, ROW.p2_old, phi_dd)
 
-    # r = ℍ·bracket + forcing (hht.advance), and at once the first sweep of ẑ = S⁻¹r
+    # r = ℍ·bracket + forcing (single_run.advance), and at once the first sweep of ẑ = S⁻¹r
     # (banded.ul_solve), clamp to tip: row i needs the brackets of nodes i−2 … i+2 and
-    # y_{i+1}, y_{i+2}, all carried in registers; only y is stored. (hht.advance calls
+    # y_{i+1}, y_{i+2}, all carried in registers; only y is stored. (single_run.advance calls
     # h_matvec with scale 1.0: an exact multiply, left out here.)
     zu, zv, za = _row(B, ROW.zu), _row(B, ROW.zv), _row(B, ROW.za)
     z4 = _bracket(B, NB + (M - 1) * S_, zu, zv, za)  # z4 … z0: nodes i+2 … i−2
@@ -352,7 +353,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))
     _set_row(B, ROW.fc_new, fc_new)  # through memory, as the ones above
     # a lane whose gap may cross a stop this step: its start state is kept, the vector step
-    # below runs as for all, and the fix-up pass redoes it as hht.split_step (numerics §11)
+    # below runs as for all, and the fix-up pass redoes it as split.split_step (numerics §11)
     candidates = event_candidate(_row(B, ROW.split), _row(B, ROW.tangent), _row(B, ROW.fc), fc_new)
     _set_row(B, ROW.candidate, candidates)
     if _any(candidates):
@@ -360,7 +361,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         _save_lanes(B, M)
 
     # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
-    # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (hht.advance)
+    # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (single_run.advance)
     cfc = contact_factor(_row(B, ROW.cf), fc_new)
     k_dt, k_c1, k_c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
     k_bdt2, k_gdt = _row(B, ROW.bdt2), _row(B, ROW.gdt)
@@ -377,7 +378,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
         x0, x1 = x1, x2
 
-    # slider (hht.advance)
+    # slider (single_run.advance)
     fc_new, fc = _row(B, ROW.fc_new), _row(B, ROW.fc)
     x_v_old = _row(B, ROW.xd)
     if staggered:
@@ -472,7 +473,7 @@ def event_step(B):
 def redo_events(B, M, E, counters):
     """The fix-up pass, after the step: each lane whose gap crossed a stop this step (by
     ``events.crossed_stop`` from its saved start state), in lane order, redone from that
-    state by ``hht.split_step`` — the single-run kernel's own split step, so both stay
+    state by ``split.split_step`` — the single-run kernel's own split step, so both stay
     bitwise equal — with its tangent lanes; the vector step's results for it replaced.
     The block's rows hold every lane's candidate flag, free-flight gap and drive terms of
     the step and their start states (:func:`_save_lanes`), ``E`` the pass's scratch,
@@ -516,7 +517,7 @@ def redo_events(B, M, E, counters):
         )  # fmt: skip
         xd = saved[(base + 1) * L + l]
         xa = saved[(base + 2) * L + l]
-        x, xd, xa, fc_new, _, _, _, tip_v, x_v, _, _ = hht.split_step(
+        x, xd, xa, fc_new, _, _, _, tip_v, x_v, _, _ = split_step(
             k, factors, work.u, work.v, work.a, x, xd, xa, fc, level, p, phase, tangents,
             work.split, False,
         )  # fmt: skip

@@ -3,7 +3,7 @@
 NamedTuples of floats and of arrays compile in Numba, cross the boundary to Python both
 ways and hit Numba's on-disk cache (a ``jitclass`` does not cache). A kernel takes a handful
 of these instead of fifteen positional arrays, in the manner of diffrax's solver ``State``.
-They are values: :func:`kernels.hht.advance` returns a new :class:`State` (its arrays
+They are values: :func:`kernels.single_run.advance` returns a new :class:`State` (its arrays
 updated in place, its scalars new), so no slot of a flat array needs an index constant.
 
 The batched kernel keeps the same fields in one flat buffer (``kernels.block``); its rows
@@ -102,7 +102,7 @@ class Factors(NamedTuple):
 
 
 class State(NamedTuple):
-    """The state carried from step to step (and between calls of hht.advance)."""
+    """The state carried from step to step (and between calls of single_run.advance)."""
 
     u: np.ndarray  # beam displacement (ū in the paper variant), velocity, acceleration
     v: np.ndarray
@@ -122,7 +122,7 @@ class State(NamedTuple):
 
 
 class Stats(NamedTuple):
-    """Impact and motion statistics accumulated over the steps of hht.advance."""
+    """Impact and motion statistics accumulated over the steps of single_run.advance."""
 
     steps: float
     impacts: float  # contact onsets
@@ -167,7 +167,7 @@ def too_deep(stats, kappa: float, g1: float, g2: float) -> bool:
 
 
 class Tangents(NamedTuple):
-    """Tangent vectors δz = (δu, δv, δa, δx, δẋ, δẍ, δfc) that hht.advance carries with the
+    """Tangent vectors δz = (δu, δv, δa, δx, δẋ, δẍ, δfc) that single_run.advance carries with the
     state through the exact derivative of its step (numerics §9), renormalised by modified
     Gram–Schmidt every ``every`` steps (``kernels.tangent``). Zero vectors: none."""
 
@@ -183,7 +183,7 @@ class Tangents(NamedTuple):
 
 
 class Record(NamedTuple):
-    """What hht.advance records: a sample row every ``every`` steps (and the beam), and
+    """What single_run.advance records: a sample row every ``every`` steps (and the beam), and
     each impact as an event (``record.impact_event``)."""
 
     every: int

@@ -5,7 +5,7 @@ The monolithic step decides "free" or "in contact" once per step. Its trajectory
 step, wrong by about ω_c·Δt at every onset and release (ω_c = √(κ(2/h + 1/m))): λ and μ of
 impacting orbits then come out tens of per cent off. So a step in which the gap u₀ − x
 crosses a stop is split at the crossing θΔt and integrated in two parts, each with the HHT
-factors of its own length (``hht.split_step``; both kernels call it, so they stay bitwise
+factors of its own length (``split.split_step``; both kernels call it, so they stay bitwise
 equal). Here:
 
 - :func:`crossed_stop`: whether a step crosses a stop, and which;

@@ -1,4 +1,4 @@
-"""The HHT-α time step of the beam–slider system (numerics §4–5), and the loop that repeats it.
+"""The HHT-α time step of the beam–slider system (numerics §4–5), and its tangent (§9).
 
 Semi-discrete system (numerics §2–3), with ℍ the banded operator of ``kernels.banded``:
 
@@ -20,34 +20,20 @@ The bracket is a fixed combination of u, v, a, so r costs one stencil matvec. Th
 
 The step is written once, as the small ``inline`` functions below: per node (the bracket,
 the forcing, the Newmark updates) and per run (the drive phase, the gap predictor, the
-contact solve, the slider, the statistics, the refusals). :func:`advance` calls them for one
-run; ``kernels.block.step`` calls the very same functions for eight runs in lockstep, so
-the two kernels agree operation for operation by construction. ``kernels.constants.prepare``
-builds a run's ``Constants``, ``Factors`` and initial ``State`` (``kernels.containers``).
+contact solve, the slider, the statistics, the refusals), with :func:`tangent_step`, its
+derivative. ``kernels.single_run.advance`` repeats them for one run (``kernels.split`` for a
+step that crosses a stop); ``kernels.block.step`` calls the very same functions for eight
+runs in lockstep, so the two kernels agree operation for operation by construction.
+``kernels.constants.prepare`` builds a run's ``Constants``, ``Factors`` and initial
+``State`` (``kernels.containers``).
 """
 
 import math
 
-import numpy as np
 from numba import njit
 
-from kernels import status
 from kernels.banded import h_matvec, ul_solve
-from kernels.containers import (
-    SCHEME_STAGGERED,
-    State,
-    Stats,
-    too_deep,
-)
-from kernels.events import (
-    crossed_stop,
-    crossing_fraction,
-    new_split_work,
-    substep_factors,
-    switch_branch,
-)
-from kernels.record import impact_event, linear_fraction, sample, work_increments
-from kernels.tangent import renormalise
+from kernels.containers import Stats
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
 # PHASE_RESYNC steps, so that no step pays for sin/cos and rounding cannot accumulate.
@@ -302,76 +288,6 @@ def free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r):
 
 
 @njit(nogil=True, cache=True)
-def monolithic_part(k, factors, u, v, a, x, xd, xa, fc, cs, sn, g_old, p2_old, z, r):
-    """One monolithic step of length k.dt ending at the drive phase (cs, sn), u, v, a in
-    place: a part of :func:`split_step`. Returns (x, ẋ, ẍ, fc_new, p, s, G_new, φ''_new)."""
-    _, _, phi_dd, g_new, g_w, p2_w = drive(
-        k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
-    )
-    p = free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, False, z, r)
-    s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
-    update_beam(k, factors.w, u, v, a, z, fc_new)
-    x, xd, xa = slider_monolithic(
-        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m
-    )
-    return x, xd, xa, fc_new, p, s, g_new, phi_dd
-
-
-@njit(nogil=True, cache=True)
-def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy):
-    """The step from (u, v, a, x, ẋ, ẍ, fc), whose free-flight gap ``p`` crosses the stop
-    at ``level`` (``events.crossed_stop``), in two parts split at the crossing θΔt, each
-    with the HHT factors of its own length (numerics §11, ``kernels.events``); u, v, a and the
-    ``tangents`` in place, the first part's tangent on the branch the step started on and
-    its force terms switched to the new branch at the crossing (``events.switch_branch``).
-
-    ``phase``: (cos, sin) of ωt at the step's start and end and the drive's old terms
-    (G, φ'') at its start; ``work``: an ``events.SplitWork``; with ``energy``, the work of
-    the support and the viscous loss of both parts. Returns (x, ẋ, ẍ, fc_new, p, s, θ,
-    u_t(0) and ẋ at the crossing, support work, viscous loss): p and s those of the second
-    part. ``kernels.block`` redoes its lanes' event steps with this very function."""
-    cs0, sn0, cs1, sn1, g_old, p2_old = phase
-    onset = fc == 0.0
-    s0 = u[0] - x
-    theta = crossing_fraction(s0, (v[0] - xd) * k.dt, p, level)
-    first = theta * k.dt
-    n_tangents = tangents.beam.shape[0]
-    scratch = (work.mid, work.hmid)
-    E, omega = k.E, k.omega
-    cm, sm = rotate_phase(cs0, sn0, math.cos(omega * first), math.sin(omega * first))
-    # the first part, to the crossing, on the branch the step started on
-    k1, f1, k2, f2 = substep_factors(k, first, factors.fa, factors.fb, work)
-    if energy:
-        work.u_old[:] = u
-        work.v_old[:] = v
-    x, xd, xa, fc1, _, _, g_mid, p2_mid = monolithic_part(
-        k1, f1, u, v, a, x, xd, xa, fc, cm, sm, g_old, p2_old, work.z, work.r
-    )
-    for j in range(n_tangents):
-        tangent_step(k1, f1, tangents, j, s0, work.zt, work.rt)
-        switch_branch(k1, tangents, j, onset)
-    dw = dv = 0.0
-    if energy:
-        pairs = ((E * sn0, E * sm), (E * omega * cs0, E * omega * cm), (p2_old, p2_mid))
-        dw, dv = work_increments(k1, f1, work.u_old, work.v_old, u, v, pairs, scratch)
-        work.u_old[:] = u
-        work.v_old[:] = v
-    tip_v, x_v = v[0], xd
-    # the second part, from the crossing, on the branch its own contact solve finds
-    x, xd, xa, fc_new, p2, s2, _, p2_new = monolithic_part(
-        k2, f2, u, v, a, x, xd, xa, fc1, cs1, sn1, g_mid, p2_mid, work.z, work.r
-    )
-    for j in range(n_tangents):
-        tangent_step(k2, f2, tangents, j, p2, work.zt, work.rt)
-    if energy:
-        pairs = ((E * sm, E * sn1), (E * omega * cm, E * omega * cs1), (p2_mid, p2_new))
-        dw2, dv2 = work_increments(k2, f2, work.u_old, work.v_old, u, v, pairs, scratch)
-        dw += dw2
-        dv += dv2
-    return x, xd, xa, fc_new, p2, s2, theta, tip_v, x_v, dw, dv
-
-
-@njit(nogil=True, cache=True)
 def tangent_step(k, factors, tangents, j, p, zt, rt):
     """Tangent vector j through the derivative of the step whose gap predictor was ``p``
     (numerics §9): the same functions as the step, the drive removed (its forcing added as
@@ -387,121 +303,3 @@ def tangent_step(k, factors, tangents, j, p, zt, rt):
         k.inv_m, k.alpha_m,
     )  # fmt: skip
     sl[3] = dfc_new
-
-
-@njit(nogil=True, cache=True)
-def advance(k, factors, state, n_steps, record, stats, tangents):
-    """Advance ``n_steps`` HHT steps from ``state``; every ``record.every`` steps write a
-    sample row (``containers.Record``: as many as it has rows, none if it has none).
-
-    Returns ``(state, stats, code)``: the state after the last good step (its arrays are
-    ``state``'s, updated in place), the ``Stats`` accumulated onto ``stats``, and a status
-    code. ``record.energy`` turns on the per-step work integrals (numerics §2). The vectors of
-    ``tangents`` (``containers.Tangents``, monolithic scheme) go through the derivative of
-    each step (:func:`tangent_step`) and are renormalised every ``tangents.every`` steps
-    (``kernels.tangent``). A step whose gap crosses a stop (``k.split``: monolithic, contact
-    resolved) is :func:`split_step`, split at the crossing (numerics §11).
-    """
-    u, v, a = state.u, state.v, state.a
-    w = factors.w
-    M = u.shape[0]
-    staggered = k.scheme == SCHEME_STAGGERED
-    if staggered and staggered_refused(k.dt, k.m, k.kappa):
-        return state, stats, status.STAGGERED_UNSTABLE
-    energy = record.energy
-    events = record.events.shape[0] > 0
-    splits = k.split != 0.0
-    n, x, xd, xa, fc, xprev = state.n, state.x, state.xd, state.xa, state.fc, state.xprev
-    cs, sn, g_old, p2_old = state.cos, state.sin, state.g_old, state.p2_old
-    w_sup, w_vis = state.support_work, state.viscous_loss
-    z = np.empty(M)
-    r = np.empty(M)
-    scratch = (np.empty(M), np.empty(M))
-    u_old = np.empty(M)
-    v_old = np.empty(M)
-    no_row = np.empty(0)
-    work = new_split_work(M)
-    n_rec = record.samples.shape[0]
-    rec = 0
-    countdown = record.every
-    phi_prev = phid_prev = phidd_prev = 0.0
-    code = status.OK
-    n_tangents = 0 if staggered else tangents.beam.shape[0]
-    zt = np.empty(M)
-    rt = np.empty(M)
-    norms = np.empty(n_tangents)
-    for _ in range(n_steps):
-        if energy:
-            phi_prev, phid_prev, phidd_prev = k.E * sn, k.E * k.omega * cs, p2_old
-            u_old[:] = u
-            v_old[:] = v
-        cs0, sn0 = cs, sn
-        n += 1
-        if resyncs(n):
-            cs, sn = exact_phase(k.omega, n, k.dt)
-        else:
-            cs, sn = rotate_phase(cs, sn, k.cos_dt, k.sin_dt)
-        phi, phi_dot, phi_dd, g_new, g_w, p2_w = drive(
-            k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
-        )
-
-        # z ← ẑ = S⁻¹r, r the α-weighted known terms (module docstring), and the contact:
-        # one scalar equation for the new gap s = u₀ − x (numerics §5)
-        p = free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
-        s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
-        if not finite_gap(s):
-            code = status.NONFINITE
-            break
-        s_old = u[0] - x
-        tip_v_old, x_v_old = v[0], xd  # the approach velocities of an onset (accumulate)
-        level = crossed_stop(s_old, p, fc, fc_new, k.g1, k.g2) if splits else np.nan
-        if level == level:  # the gap crosses a stop: the step in two parts (numerics §11)
-            phase = (cs0, sn0, cs, sn, g_old, p2_old)
-            x, xd, xa, fc_new, p, s, frac, tip_v_old, x_v_old, dw, dv = split_step(
-                k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy
-            )
-        else:
-            for j in range(n_tangents):
-                tangent_step(k, factors, tangents, j, p, zt, rt)
-            frac = linear_fraction(s_old, p, s, fc, fc_new, k.g1, k.g2)
-            # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
-            update_beam(k, w, u, v, a, z, fc_new)
-            if staggered:
-                x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
-            else:
-                x, xd, xa = slider_monolithic(
-                    x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m,
-                    k.alpha_m,
-                )  # fmt: skip
-            dw = dv = 0.0
-            if energy:
-                drive_pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))
-                dw, dv = work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch)
-        if n_tangents:
-            tangents.countdown[0] -= 1
-            if tangents.countdown[0] == 0:
-                tangents.countdown[0] = tangents.every
-                renormalise(tangents, norms)
-        if events and (fc_new != 0.0 or fc != 0.0):
-            impact_event(
-                record.events, record.event_count, (n - 1) * k.dt, k.dt, frac, fc_new, fc,
-                tip_v_old, x_v_old,
-            )  # fmt: skip
-        stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old)
-        fc = fc_new
-        g_old, p2_old = g_new, phi_dd
-        w_sup += dw
-        w_vis += dv
-
-        countdown -= 1
-        if countdown == 0 and rec < n_rec:
-            countdown = record.every
-            now = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
-            snap = record.snaps[rec] if record.snaps.shape[0] > 0 else no_row
-            sample(k, factors, now, energy, record.samples[rec], snap, scratch)
-            rec += 1
-
-    state = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
-    if code == status.OK and too_deep(stats, k.kappa, k.g1, k.g2):
-        code = status.DEEP_PENETRATION
-    return state, stats, code

@@ -2,7 +2,7 @@
 
 ``sample`` writes one row (columns ``containers.COLUMN``) and, on request, the whole beam;
 ``work_increments`` integrates, step by step, the work of the support and the viscous loss
-in the scheme's own energy balance (numerics §2). ``kernels.hht.advance`` calls both; the
+in the scheme's own energy balance (numerics §2). ``kernels.single_run.advance`` calls both; the
 sweep's kernels record only the tip and slider and need neither.
 """
 
@@ -155,7 +155,7 @@ def impact_event(events, count, t_old, dt, frac, fc_new, fc, tip_v, x_v):
     """Advance the impact events over one step from t_old that had contact at either end.
 
     ``frac`` is where in the step the gap crosses the stop (an onset or a release): the
-    located crossing of a split step (``hht.split_step``), else ``linear_fraction``;
+    located crossing of a split step (``split.split_step``), else ``linear_fraction``;
     ``tip_v`` and ``x_v`` the approach velocities of an onset, at that crossing (at the
     step's start where not split); ``fc_new`` and ``fc`` the contact force at the step's
     end and start. An onset (fc = 0 → fc_new ≠ 0) opens an event at t_old + frac·dt; the

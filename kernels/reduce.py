@@ -1,6 +1,6 @@
 """A chunk of sweep points in one Numba call, one point after the other (the reference).
 
-Each point: ``hht.advance`` over its transient, in blocks of ``transient_periods`` until its
+Each point: ``single_run.advance`` over its transient, in blocks of ``transient_periods`` until its
 stroboscopic state repeats (``window.settled``) or ``max_transient_periods`` is reached, then
 over its recorded window, then the reductions of ``kernels.window``. The points of a line
 (``containers.Lines``) run in its order, each from the final state of the one before it
@@ -12,7 +12,7 @@ against (``tests/test_batch.py``).
 import numpy as np
 from numba import njit
 
-from kernels import cancel, hht, status
+from kernels import cancel, single_run, status
 from kernels.constants import prepare, restart
 from kernels.containers import (
     COLUMN,
@@ -24,6 +24,7 @@ from kernels.containers import (
     new_stats,
     no_events,
 )
+from kernels.record import sample
 from kernels.tangent import new_tangents
 from kernels.window import (
     N_STROBE_COMPONENTS,
@@ -106,7 +107,7 @@ def run_chunk(points, config, lines, starts, out, stop):
                 strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
                 strobe[0, 2] = state.u[0] - state.x
                 block = Record(steps, block_rows[:nb], no_snaps, False, *no_events())
-                state, st, c = hht.advance(
+                state, st, c = single_run.advance(
                     k, factors, state, nb * steps, block, new_stats(), tangents
                 )
                 if c != status.OK:
@@ -125,12 +126,12 @@ def run_chunk(points, config, lines, starts, out, stop):
                     break
             stats = new_stats()
             x_start = state.x
-            hht.sample(k, factors, state, False, first, no_row, scratch)
+            sample(k, factors, state, False, first, no_row, scratch)
             fatal = code in (status.NONFINITE, status.STAGGERED_UNSTABLE)
             if not fatal:
                 window = Record(steps // S, rows, no_snaps, False, *no_events())
                 tangents.counting[0] = 1  # the exponents are the window's
-                state, stats, code2 = hht.advance(
+                state, stats, code2 = single_run.advance(
                     k, factors, state, n_samples * (steps // S), window, stats, tangents
                 )
                 if code2 != status.OK:

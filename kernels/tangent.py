@@ -2,7 +2,7 @@
 
 The monolithic step is a map Φ of z = (u, v, a, x, ẋ, ẍ, fc); everything in it is linear in
 z but the contact force, whose derivative on the branch the step took is 1/(q + 1/κ) in
-contact and 0 when free. ``hht.advance`` carries k tangent vectors through DΦ (the same step
+contact and 0 when free. ``single_run.advance`` carries k tangent vectors through DΦ (the same step
 with the drive removed and ``hht.tangent_contact``); here they are started and, every
 drive period, orthonormalised by modified Gram–Schmidt in the norm
 |δz|² = Σ δu_i² + (δv_i/ω_ref)² + δx² + (δẋ/ω_ref)², the logs of the norms summed. The k
@@ -51,7 +51,7 @@ def new_tangents(k, M, every, rows, a2):
 
 @njit(nogil=True, cache=True)
 def no_tangents(M):
-    """No tangent vectors (hht.advance carries none)."""
+    """No tangent vectors (single_run.advance carries none)."""
     return new_tangents(0, M, 1, 0, 1.0)
 
 

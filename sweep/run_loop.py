@@ -109,7 +109,7 @@ class ImpactLog:
 
 
 def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, impacts=None):
-    """``hht.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
+    """``single_run.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
     same as one call: each slice ends on a sample (or, for samples further apart than a
     slice, runs unrecorded up to the step before one); ``impacts`` (an ImpactLog) gathers
     the impact events. Returns (state, stats, status)."""

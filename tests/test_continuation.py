@@ -7,7 +7,7 @@ resonance (ω₁ = 60.8 without contact). Off resonance the tip never reaches th
 and both directions follow the one linear response; the impacting branch, reached going
 up, hardens towards higher ω and survives to ω ≈ 86.8, while going down the response
 jumps onto it only at ω ≈ 69.5. Its numbers were first found with a hand-written
-continuation over ``kernels.hht.advance`` (fixed 40-period transients): up 0.163281, down
+continuation over ``kernels.single_run.advance`` (fixed 40-period transients): up 0.163281, down
 0.053094 at ω = 80.
 """
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from kernels import hht
+from kernels import single_run
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import no_tangents
@@ -17,7 +17,7 @@ MODEL = Model(
 def test_advance_python_body_matches_compiled(scheme, forcing):
     numerics = Numerics(M=7, dt=1e-4, alpha=-0.05, scheme=scheme, forcing=forcing)
     runs = []
-    for fn in (hht.advance, hht.advance.py_func):
+    for fn in (single_run.advance, single_run.advance.py_func):
         k, factors, state = prepare(MODEL, numerics)
         samples = np.zeros((30, len(COLUMN)))
         record = Record(10, samples, np.zeros((0, 8)), True, *no_events())

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import sweep
-from kernels import hht
+from kernels import single_run
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import new_tangents, no_tangents, reference_frequency
@@ -52,7 +52,7 @@ def test_free_slider_gives_two_zero_exponents(warm_simulate):
 
 
 def benettin(case: dict, dt: float, periods: int, delta: float = 1e-9) -> float:
-    """The largest exponent from two trajectories of the kernel's own step (hht.advance),
+    """The largest exponent from two trajectories of the kernel's own step (single_run.advance),
     the second δ away along the tangent code's first starting vector, pulled back to δ
     every drive period, in the tangent code's norm (u, v/ω_ref, x, ẋ/ω_ref): the same
     quantity as the tangent estimate, by finite differences."""
@@ -81,8 +81,8 @@ def benettin(case: dict, dt: float, periods: int, delta: float = 1e-9) -> float:
     other = other._replace(x=other.x + sl[0], xd=other.xd + sl[1], xa=other.xa + sl[2], fc=sl[3])
     total = 0.0
     for _ in range(periods):
-        base, _, code1 = hht.advance(k, factors, base, steps, record, new_stats(), none)
-        other, _, code2 = hht.advance(k, factors, other, steps, record, new_stats(), none)
+        base, _, code1 = single_run.advance(k, factors, base, steps, record, new_stats(), none)
+        other, _, code2 = single_run.advance(k, factors, other, steps, record, new_stats(), none)
         assert code1 == code2 == 0
         dz = difference(base, other)
         size = norm(dz)
