@@ -17,7 +17,8 @@ import numpy as np
 from numba import njit
 
 from kernels import cancel, hht, status
-from kernels.block import event_step, lane_events, last_step, redo_events, step
+from kernels.block import last_step, step
+from kernels.block_events import event_step, lane_events, redo_events
 from kernels.constants import carried_xprev, prepare
 from kernels.containers import (
     FORCING_CONSISTENT,
@@ -172,7 +173,7 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
     R = config.record_periods
     pool = new_pool(R * S, config.transient_periods, n_tangents, R)
     scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
-    events = lane_events(M)  # the fix-up pass's flat scratch (block.LaneEvents)
+    events = lane_events(M)  # the fix-up pass's flat scratch (block_events.LaneEvents)
     split_counters = np.ones(1, dtype=np.int64)  # redo_events: Tangents counters it ignores
     next_line = np.int64(0)  # not a literal 0, which compiled _fill_lane twice (6 s)
     f_lo = M - 2 if config.forcing == FORCING_CONSISTENT else 0
@@ -242,7 +243,7 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
             if pool.point[l] >= 0:
                 pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         # after a step in which some lane's contact began or ended, the fix-up pass redoes
-        # its lanes as the single-run kernel's split step (numerics §11, block.redo_events)
+        # its lanes as the single-run kernel's split step (numerics §11, block_events.redo_events)
         for _ in range(k - 1):
             step(B, M, staggered, f_lo, tangent_mode)
             if event_step(B):

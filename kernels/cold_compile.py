@@ -2,14 +2,14 @@
 this one types ``batch.run_pool`` (``sweep/warmup.py`` runs that process).
 
 Numba compiles a kernel and everything it calls in one thread. The eight-lane step
-(``block._rest_of_step``) and the fix-up pass of contact events (``block.redo_events``) are
+(``block._rest_of_step``) and the fix-up pass of contact events (``block_events.redo_events``) are
 about half of ``run_pool``'s cold compile, are ``cache=True``, and take only arrays,
 integers, tuples and booleans, so they can be compiled from their signatures alone.
 """
 
 from numba import types
 
-from kernels import block
+from kernels import block, block_events
 
 
 def helper_signatures(tangents: bool) -> list[tuple[object, tuple]]:
@@ -23,5 +23,5 @@ def helper_signatures(tangents: bool) -> list[tuple[object, tuple]]:
     mode = types.boolean if tangents else types.none
     return [
         (block._rest_of_step, (B, types.int64, types.boolean, types.int64, lanes, lanes, mode)),
-        (block.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
+        (block_events.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
     ]

@@ -32,7 +32,7 @@ LANE_STATE = ("x", "xd", "xa", "fc", "xprev", "cos", "sin", "g_old", "p2_old")
 # the new contact force, handed from the contact solve to the slider through memory; for
 # tangent lanes (kernels.tangent), the gap predictor p and gap of every lane, the lane whose
 # branch a tangent lane follows and 1.0 on a tangent lane; then what the fix-up pass of an
-# event step needs (kernels.block.redo_events): the drive phase and old drive terms at the
+# event step needs (kernels.block_events.redo_events): the drive phase and old drive terms at the
 # step's start and 1.0 on a lane whose contact began or ended. In rows of the one buffer,
 # not a separate array, so that LLVM still vectorises the step
 LANE_EXTRA = (

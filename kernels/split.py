@@ -1,6 +1,6 @@
 """A step whose gap crosses a stop, in two parts split at the crossing θΔt, each with the
 HHT factors of its own length (numerics §11): the single-run loop (``kernels.single_run``)
-and the eight-lane fix-up pass (``kernels.block.redo_events``) both call
+and the eight-lane fix-up pass (``kernels.block_events.redo_events``) both call
 :func:`split_step`, so the two kernels stay bitwise equal."""
 
 import math
