@@ -136,7 +136,7 @@ def redo_events(B, M, E, counters):
             work.fa[i] = B[o + NODE.fa * L]
             work.fb[i] = B[o + NODE.fb * L]
         n_t = 0
-        for t in range(L):  # its tangent lanes, in order (batch._fill_tangents)
+        for t in range(L):  # its tangent lanes, in order (lane_tangents.fill_tangents)
             if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
                 _saved_tangent(saved, M, t, work.beam[n_t], work.slider[n_t])
                 n_t += 1
