@@ -173,6 +173,12 @@ def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
 def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too;
     at its start in rows cos0, sin0 for the fix-up pass)."""
+    # The one function over 80 lines (style: issue 21), and on purpose: its two passes over
+    # the nodes carry y_{i+1}, y_{i+2} and the tip's terms as 8-tuples in vector registers
+    # from one node to the next; cut into functions, the tuples would cross calls through
+    # memory, or Numba's inliner (which these pieces already strain: 27 s of the cold
+    # compile) would have to undo the cut. It reads in order beside numerics §4–5 and
+    # single_run.advance's loop body.
     L = LANES
     S_ = NV * L
     NB = N_HEADER * L
