@@ -48,7 +48,7 @@ def finish_lane(B, l, points, config, pool, out):
         pool.dt[l], pool.code[l], pool.x_start[l], lane(B, ROW.x, l), pool.used[l], steady
     )
     finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
-    if pool.code[l] in (status.NONFINITE, status.STAGGERED_UNSTABLE):
+    if pool.code[l] in status.STOPPED:
         return
     written = pool.lyapunov_written[l]
     history, steps, dt = pool.lyapunov_history[l], pool.steps[l], pool.dt[l]
@@ -86,12 +86,8 @@ def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, 
     point then starts from its own initial state, as after any fatal status). Returns
     (next_line, 1 if the lane now runs a point else 0).
     """
-    L = LANES
     M, S = config.M, config.samples_per_period
-    carry = pool.point[l] >= 0 and pool.code[l] not in (
-        status.NONFINITE,
-        status.STAGGERED_UNSTABLE,
-    )
+    carry = pool.point[l] >= 0 and pool.code[l] not in status.STOPPED
     at = pool.at[l] + 1
     if pool.point[l] < 0 or at >= pool.line_end[l]:
         carry = False
@@ -125,6 +121,26 @@ def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, 
     numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
     k, factors, state = prepare(point_model(point), numerics)
     given = -1 if carry else starts.index[p]
+    _load_lane(B, l, k, factors, state, carry, given, starts, dtp, M)
+    pool.point[l] = p
+    pool.n[l] = 0
+    pool.steps[l] = steps
+    pool.used[l] = 0
+    pool.steady[l] = 0
+    pool.code[l] = status.OK
+    pool.dt[l] = dtp
+    if config.transient_periods > 0 and config.max_transient_periods > 0:
+        start_block(B, l, pool, min(config.transient_periods, config.max_transient_periods))
+    else:
+        start_window(B, l, pool, config)
+    return next_line, 1
+
+
+@njit(nogil=True, cache=True)
+def _load_lane(B, l, k, factors, state, carry, given, starts, dtp, M):
+    """Lane ``l``'s constants and factors, and its state: carried (left as the lane holds
+    it), the given start ``given`` of ``starts``, or the point's own initial ``state``."""
+    L = LANES
     for c in range(len(k)):
         set_lane(B, FIRST_CONSTANT + c, l, k[c])
     for i in range(M):
@@ -163,18 +179,6 @@ def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, 
     set_lane(B, ROW.bad, l, 0.0)
     set_lane(B, ROW.follow, l, float(l))
     set_lane(B, ROW.tangent, l, 0.0)
-    pool.point[l] = p
-    pool.n[l] = 0
-    pool.steps[l] = steps
-    pool.used[l] = 0
-    pool.steady[l] = 0
-    pool.code[l] = status.OK
-    pool.dt[l] = dtp
-    if config.transient_periods > 0 and config.max_transient_periods > 0:
-        start_block(B, l, pool, min(config.transient_periods, config.max_transient_periods))
-    else:
-        start_window(B, l, pool, config)
-    return next_line, 1
 
 
 @njit(nogil=True, cache=True)

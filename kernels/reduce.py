@@ -67,7 +67,7 @@ def run_chunk(points, config, lines, starts, out, stop):
     each point. Returns 1 if the flag stopped the chunk part-way, 0 when every point is done.
     """
     M, S, R = config.M, config.samples_per_period, config.record_periods
-    B, cap = config.transient_periods, config.max_transient_periods
+    B = config.transient_periods
     n_samples = R * S
     rows = np.empty((n_samples, len(COLUMN)))
     block_rows = np.empty((max(B, 1), len(COLUMN)))
@@ -99,35 +99,13 @@ def run_chunk(points, config, lines, starts, out, stop):
                 beam, sl = starts.beam[g], starts.slider[g]
                 state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
             tangents = new_tangents(config.lyapunov_count, M, steps, R, point[PARAM.a2])
-            code = status.OK
-            used = 0
-            steady = 0
-            while used < cap and B > 0:
-                nb = min(B, cap - used)
-                strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
-                strobe[0, 2] = state.u[0] - state.x
-                block = Record(steps, block_rows[:nb], no_snaps, False, *no_events())
-                state, st, c = single_run.advance(
-                    k, factors, state, nb * steps, block, new_stats(), tangents
-                )
-                if c != status.OK:
-                    code = c
-                    if c in (status.NONFINITE, status.STAGGERED_UNSTABLE):
-                        break  # the block did not end: not counted (as in batch)
-                used += nb
-                for i in range(nb):
-                    tip = block_rows[i, COLUMN.tip]
-                    strobe[i + 1, 0] = tip
-                    strobe[i + 1, 1] = block_rows[i, COLUMN.tip_velocity]
-                    strobe[i + 1, 2] = tip - block_rows[i, COLUMN.slider]
-                tip_range = st.tip_max - st.tip_min
-                if settled(strobe, nb + 1, omega, tip_range, config.period_max, config.steady_tol):
-                    steady = 1
-                    break
+            state, code, used, steady = _transient(
+                k, factors, state, tangents, steps, config, omega, strobe, block_rows
+            )
             stats = new_stats()
             x_start = state.x
             sample(k, factors, state, False, first, no_row, scratch)
-            fatal = code in (status.NONFINITE, status.STAGGERED_UNSTABLE)
+            fatal = code in status.STOPPED
             if not fatal:
                 window = Record(steps // S, rows, no_snaps, False, *no_events())
                 tangents.counting[0] = 1  # the exponents are the window's
@@ -136,13 +114,10 @@ def run_chunk(points, config, lines, starts, out, stop):
                 )
                 if code2 != status.OK:
                     code = code2
-            for c, column in enumerate((COLUMN.tip, COLUMN.tip_velocity, COLUMN.slider)):
-                window_samples[0, c] = first[column]
-                for i in range(n_samples):
-                    window_samples[i + 1, c] = rows[i, column]
+            _window_samples(first, rows, n_samples, window_samples)
             ends = Window(dtp, code, x_start, state.x, used, steady)
             finish_point(p, point, config, ends, stats, window_samples, out)
-            have = code not in (status.NONFINITE, status.STAGGERED_UNSTABLE)
+            have = code not in status.STOPPED
             if have:
                 write_final(out, p, state)
                 lyapunov_exponents(
@@ -153,3 +128,47 @@ def run_chunk(points, config, lines, starts, out, stop):
                 carried[2][:] = state.a
                 cx, cxd, cxa, cfc = state.x, state.xd, state.xa, state.fc
     return 0
+
+
+@njit(nogil=True, cache=True)
+def _transient(k, factors, state, tangents, steps, config, omega, strobe, block_rows):
+    """A point's transient: blocks of ``transient_periods`` periods, each ended by the
+    steady-state test on its stroboscopic samples, up to ``max_transient_periods`` (numerics
+    §10). Returns (state, code, periods used, steady)."""
+    B, cap = config.transient_periods, config.max_transient_periods
+    no_snaps = np.empty((0, config.M + 1))
+    code = status.OK
+    used = 0
+    steady = 0
+    while used < cap and B > 0:
+        nb = min(B, cap - used)
+        strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
+        strobe[0, 2] = state.u[0] - state.x
+        block = Record(steps, block_rows[:nb], no_snaps, False, *no_events())
+        state, st, c = single_run.advance(
+            k, factors, state, nb * steps, block, new_stats(), tangents
+        )
+        if c != status.OK:
+            code = c
+            if c in status.STOPPED:
+                break  # the block did not end: not counted (as in batch)
+        used += nb
+        for i in range(nb):
+            tip = block_rows[i, COLUMN.tip]
+            strobe[i + 1, 0] = tip
+            strobe[i + 1, 1] = block_rows[i, COLUMN.tip_velocity]
+            strobe[i + 1, 2] = tip - block_rows[i, COLUMN.slider]
+        tip_range = st.tip_max - st.tip_min
+        if settled(strobe, nb + 1, omega, tip_range, config.period_max, config.steady_tol):
+            steady = 1
+            break
+    return state, code, used, steady
+
+
+@njit(nogil=True, cache=True)
+def _window_samples(first, rows, n_samples, window_samples):
+    """The window's tip, tip velocity and slider rows: its start, then every sample."""
+    for c, column in enumerate((COLUMN.tip, COLUMN.tip_velocity, COLUMN.slider)):
+        window_samples[0, c] = first[column]
+        for i in range(n_samples):
+            window_samples[i + 1, c] = rows[i, column]

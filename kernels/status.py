@@ -25,8 +25,10 @@ MEANINGS = {
     OUT_OF_RANGE: "reduction_out_of_float64_range",
 }
 
-# codes whose numbers must not be used (the run stopped or never started)
-FATAL = (NONFINITE, STAGGERED_UNSTABLE, TASK_FAILED)
+# a kernel's codes for a run that stopped or never started: its state cannot be carried on
+STOPPED = (NONFINITE, STAGGERED_UNSTABLE)
+# codes whose numbers must not be used: those, and a chunk whose task failed (the sweep's)
+FATAL = (*STOPPED, TASK_FAILED)
 
 # what each code means for the numbers, and what to change (diffrax's RESULTS messages)
 ADVICE = {

@@ -181,7 +181,7 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.contact_resolution[p] = resolution
     out.transient_used[p] = window.transient_used
     out.steady[p] = window.steady
-    if code in (status.NONFINITE, status.STAGGERED_UNSTABLE):
+    if code in status.STOPPED:
         for values in (
             out.tip_amplitude,
             out.tip_rms,
