@@ -13,10 +13,8 @@ SWEEP_NUMERICS_DEFAULTS: dict[str, object] = {
     "dt": 1e-4,  # largest time step; each point uses the largest Δt_p ≤ dt fitting its period
     "transient_periods": 20,  # drive periods simulated before recording
     "record_periods": 40,  # drive periods recorded (even: ω/2 falls on an FFT bin)
-    "M": 25,
-    "alpha": -0.01,
-    "scheme": "monolithic",
-    "forcing": "consistent",
+    # the discretisation and the scheme: a single run's (sweep.params.RUN_NUMERICS_DEFAULTS)
+    **{name: params.RUN_NUMERICS_DEFAULTS[name] for name in ("M", "alpha", "scheme", "forcing")},
     # tip samples per drive period in the window: point samples, unfiltered, so the tip's
     # content beyond samples_per_period/2 orders folds onto the spectrum. 256 keeps the
     # broadband bins of the default grid's chaotic points within 0.3 % of 8192 samples a
