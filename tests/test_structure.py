@@ -69,3 +69,16 @@ def test_every_citation_in_the_code_names_a_section_of_the_projects_own_document
                 cited += 1
                 wrong += [f"{path.name}: {doc} §{n}" for n in numbers if n not in known]
     assert cited > 100 and not wrong, wrong
+
+
+def test_the_readme_layout_names_every_source_file():
+    """A concern is found from the file names: the README's layout names each file."""
+    readme = (REPO / "README.md").read_text()
+    layout = readme[readme.index("## Layout") :]
+    unnamed = [
+        f"{top}/{p.name}"
+        for top in ("sweep", "kernels")
+        for p in sorted((REPO / top).glob("*.py"))
+        if f"`{p.name}`" not in layout
+    ]
+    assert not unnamed, unnamed
