@@ -10,7 +10,7 @@ import pytest
 
 import sweep
 from benchmarks.conftest import record
-from kernels import hht
+from kernels import single_run
 from kernels.constants import prepare
 from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
 from kernels.tangent import no_tangents
@@ -52,8 +52,8 @@ def fresh_state(energy):
 
 @pytest.fixture(scope="module", autouse=True)
 def warm():
-    hht.advance(*fresh_state(True))
-    hht.advance(*fresh_state(False))
+    single_run.advance(*fresh_state(True))
+    single_run.advance(*fresh_state(False))
 
 
 @pytest.mark.parametrize("energy", [False, True], ids=["no-energy", "energy"])
@@ -61,7 +61,7 @@ def test_kernel_steps_per_second(benchmark, energy):
     def setup():
         return fresh_state(energy), {}
 
-    _, _, code = benchmark.pedantic(hht.advance, setup=setup, rounds=15, iterations=1)
+    _, _, code = benchmark.pedantic(single_run.advance, setup=setup, rounds=15, iterations=1)
     assert code == 0
     name = "single-run kernel, one run" + (" with energy terms" if energy else "")
     record(benchmark, f"{name} (steps/s)", N_STEPS, "steps/s")

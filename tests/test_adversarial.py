@@ -146,10 +146,10 @@ def edit_manifest(parts: Path, change, fix_checksum=False):
     manifest = json.loads(path.read_text())
     change(manifest)
     if fix_checksum:  # a forger who also recomputes the checksum
-        from sweep.parts import _manifest_checksum
+        from sweep.manifest import manifest_checksum
 
         body = {k: v for k, v in manifest.items() if k != "checksum"}
-        manifest["checksum"] = _manifest_checksum(body)
+        manifest["checksum"] = manifest_checksum(body)
     path.write_text(json.dumps(manifest))
 
 
