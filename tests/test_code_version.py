@@ -23,11 +23,11 @@ import xarray as xr
 
 import sweep
 from kernels import version
-from sweep import code, dispatch, manifest, parts
+from sweep import code, dispatch, parts
 from sweep.cli import main
 from sweep.compute import CODE_KEY, compute_points
 from sweep.grid import make_spec
-from sweep.manifest import MANIFEST
+from sweep.manifest import MANIFEST, manifest_checksum
 from sweep.parts import JOURNAL, ChunkStore
 from tests.adversary import GRID, NUMERICS, TOML, clean, run
 
@@ -139,9 +139,7 @@ def test_parts_of_a_version_before_code_hashes_are_refused(tmp_path, client, ref
     manifest = json.loads((folder / MANIFEST).read_text())
     body = {k: v for k, v in manifest.items() if k not in ("checksum", "code_hash")}
     body["format"] = 2
-    (folder / MANIFEST).write_text(
-        json.dumps({**body, "checksum": manifest.manifest_checksum(body)})
-    )
+    (folder / MANIFEST).write_text(json.dumps({**body, "checksum": manifest_checksum(body)}))
     with pytest.raises(sweep.SweepError, match=r"computed by other code \(code hash unknown"):
         run(store, client)
     xr.testing.assert_identical(clean(run(store, client, overwrite=True)), reference)
