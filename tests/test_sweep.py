@@ -343,7 +343,7 @@ def test_chunks_are_submitted_longest_first(tmp_path, monkeypatch):
     assert kappas == [1e4, 1e4, 1e5, 1e5]  # in grid order (κ before d)
     order = dispatch.longest_first(spec, chunks, list(range(4)))
     assert [kappas[i] for i in order] == [1e5, 1e5, 1e4, 1e4]
-    monkeypatch.setattr(engine, "MAX_ORDERED_CHUNKS", 3)
+    monkeypatch.setattr(dispatch, "MAX_ORDERED_CHUNKS", 3)
     assert dispatch.longest_first(spec, chunks, list(range(4))) == [0, 1, 2, 3]
 
 
