@@ -16,20 +16,22 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from kernels import cancel, hht
+from kernels import cancel, hht, status
 from kernels.block import last_step, step
 from kernels.block_events import event_step, lane_events, redo_events
 from kernels.containers import (
     FORCING_CONSISTENT,
     SCHEME_STAGGERED,
 )
-from kernels.lane_schedule import after_steps, fill_lane, finish_lane
-from kernels.lane_tangents import fill_tangents
+from kernels.lane_schedule import end_block, fill_lane, finish_lane, lane_too_deep, strobe_row
+from kernels.lane_tangents import fill_tangents, renormalise_lane
 from kernels.layout import (
     LANES,
     N_HEADER,
     NODE,
+    ROW,
     buffer_size,
+    lane,
 )
 from kernels.window import (
     N_STROBE_COMPONENTS,
@@ -127,12 +129,30 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
     read between blocks of steps: returns 1 if it stopped the chunk part-way (the outputs
     are then incomplete), 0 when every point is done.
     """
+    # One of the two functions over 80 lines (issue 21), on purpose: its per-lane bookkeeping
+    # runs every few steps (a sample every steps_per_period / samples_per_period steps: 2 or 3
+    # at the default grid's high ω), and moved into functions of its own, inline or not, it
+    # cost 10 % (the steps-to-next count) to 50 % (the bookkeeping) of the kernel's speed
+    # over the default grid (scripts/batched_throughput.py, alternating with the code before).
     L = LANES
     M, S = config.M, config.samples_per_period
     staggered = config.scheme == SCHEME_STAGGERED
-    B = _aligned_buffer(M)
+    # 64-byte aligned: every lane group is then one cache line, and a store of row i is
+    # forwarded whole to the load of it in row i+1 of the banded solve (25 % faster here)
+    size = buffer_size(M)
+    raw = np.zeros(size + 8)
+    first = ((-raw.ctypes.data) % 64) // 8
+    B = raw[first : first + size]
+    periods = config.transient_periods + config.record_periods
+    lengths = total_steps(
+        points, config.dt, S, M, config.max_resolution, periods, config.step_divisor
+    )
     n_lines = lines.first.shape[0] - 1
-    line_order = _longest_lines_first(points, lines, config)
+    line_lengths = np.zeros(n_lines, dtype=np.int64)
+    for j in range(n_lines):
+        for at in range(lines.first[j], lines.first[j + 1]):
+            line_lengths[j] += lengths[lines.order[at]]
+    line_order = np.argsort(-line_lengths, kind="mergesort")
     n_tangents = config.lyapunov_count
     G = 1 + n_tangents  # lanes a point takes
     tangents = n_tangents > 0
@@ -153,7 +173,35 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
         busy = 0
         for group in range(L // G):
             l = group * G
-            done = after_steps(B, l, pool, points, config, scratch, u_tip, v_tip)
+            n = pool.n[l]
+            done = False
+            if pool.point[l] < 0:
+                pass
+            elif lane(B, ROW.bad, l) != 0.0:
+                pool.code[l] = status.NONFINITE
+                done = True
+            else:
+                if n > pool.start[l]:
+                    pool.countdown[l] -= 1
+                    if pool.countdown[l] == 0:
+                        pool.countdown[l] = pool.every[l]
+                        j = pool.written[l]
+                        if pool.window[l]:
+                            pool.samples[l, j, 0] = B[u_tip + l]
+                            pool.samples[l, j, 1] = B[v_tip + l]
+                            pool.samples[l, j, 2] = lane(B, ROW.x, l)
+                        else:
+                            strobe_row(B, l, pool, j)
+                        pool.written[l] = j + 1
+                        if tangents and (not pool.window[l] or j % S == 0):  # a period ends
+                            renormalise_lane(B, l, M, pool, scratch)
+                if n == pool.end[l]:
+                    if lane_too_deep(B, l):
+                        pool.code[l] = status.DEEP_PENETRATION  # this segment's verdict
+                    if pool.window[l]:
+                        done = True
+                    else:
+                        end_block(B, l, pool, points[pool.point[l]], config)
             if done:
                 finish_lane(B, l, points, config, pool, out)
             if pool.point[l] >= 0 and not done:
@@ -171,7 +219,15 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
 
         # steps every lane can take before it next needs the bookkeeping above: to its next
         # sample (every segment ends on one) or its next resync
-        k = _steps_to_bookkeeping(pool, G)
+        k = hht.PHASE_RESYNC
+        for group in range(L // G):
+            l = group * G
+            if pool.point[l] >= 0:
+                k = min(k, pool.countdown[l], hht.PHASE_RESYNC - pool.n[l] % hht.PHASE_RESYNC)
+        for group in range(L // G):
+            l = group * G
+            if pool.point[l] >= 0:
+                pool.countdown[l] -= k - 1  # the bookkeeping takes the last one
         # after a step in which some lane's contact began or ended, the fix-up pass redoes
         # its lanes as the single-run kernel's split step (numerics §11, block_events.redo_events)
         for _ in range(k - 1):
@@ -183,47 +239,3 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
             redo_events(B, M, events, split_counters)
         for l in range(L):
             pool.n[l] += k
-
-
-@njit(nogil=True, cache=True)
-def _aligned_buffer(M):
-    """The block buffer, 64-byte aligned: every lane group is then one cache line, and a
-    store of row i is forwarded whole to the load of it in row i+1 of the banded solve
-    (25 % faster here)."""
-    size = buffer_size(M)
-    raw = np.zeros(size + 8)
-    first = ((-raw.ctypes.data) % 64) // 8
-    return raw[first : first + size]
-
-
-@njit(nogil=True, cache=True)
-def _longest_lines_first(points, lines, config):
-    """The chunk's lines by decreasing steps (the kernels' own count, nominal transient)."""
-    periods = config.transient_periods + config.record_periods
-    lengths = total_steps(
-        points, config.dt, config.samples_per_period, config.M, config.max_resolution, periods,
-        config.step_divisor,
-    )  # fmt: skip
-    n_lines = lines.first.shape[0] - 1
-    line_lengths = np.zeros(n_lines, dtype=np.int64)
-    for j in range(n_lines):
-        for at in range(lines.first[j], lines.first[j + 1]):
-            line_lengths[j] += lengths[lines.order[at]]
-    return np.argsort(-line_lengths, kind="mergesort")
-
-
-@njit(nogil=True, cache=True)
-def _steps_to_bookkeeping(pool, G):
-    """Steps every lane can take before it next needs the bookkeeping: to its next sample
-    (every segment ends on one) or its next resync; the countdowns advanced by all but the
-    last, which the bookkeeping takes."""
-    k = hht.PHASE_RESYNC
-    for group in range(LANES // G):
-        l = group * G
-        if pool.point[l] >= 0:
-            k = min(k, pool.countdown[l], hht.PHASE_RESYNC - pool.n[l] % hht.PHASE_RESYNC)
-    for group in range(LANES // G):
-        l = group * G
-        if pool.point[l] >= 0:
-            pool.countdown[l] -= k - 1
-    return k

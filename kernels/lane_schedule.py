@@ -17,7 +17,6 @@ from kernels.containers import (
     new_stats,
     too_deep,
 )
-from kernels.lane_tangents import renormalise_lane
 from kernels.layout import (
     FIRST_CONSTANT,
     LANES,
@@ -245,43 +244,3 @@ def start_window(B, l, pool, config):
     pool.written[l] = 1
     pool.x_start[l] = lane(B, ROW.x, l)
     set_lane_stats(B, l, new_stats())
-
-
-@njit(nogil=True, cache=True)
-def after_steps(B, l, pool, points, config, scratch, u_tip, v_tip):
-    """Lane ``l``'s bookkeeping after a block of steps: its sample (the window's tip, tip
-    velocity and slider; a transient's stroboscopic row), the tangents renormalised at a
-    period's end, and the end of a transient block (the steady-state test) or of the window.
-    Returns True when the lane's point is done (its window ended, or its state blew up)."""
-    M, S = config.M, config.samples_per_period
-    tangents = config.lyapunov_count > 0
-    n = pool.n[l]
-    done = False
-    if pool.point[l] < 0:
-        pass
-    elif lane(B, ROW.bad, l) != 0.0:
-        pool.code[l] = status.NONFINITE
-        done = True
-    else:
-        if n > pool.start[l]:
-            pool.countdown[l] -= 1
-            if pool.countdown[l] == 0:
-                pool.countdown[l] = pool.every[l]
-                j = pool.written[l]
-                if pool.window[l]:
-                    pool.samples[l, j, 0] = B[u_tip + l]
-                    pool.samples[l, j, 1] = B[v_tip + l]
-                    pool.samples[l, j, 2] = lane(B, ROW.x, l)
-                else:
-                    strobe_row(B, l, pool, j)
-                pool.written[l] = j + 1
-                if tangents and (not pool.window[l] or j % S == 0):  # a period ends
-                    renormalise_lane(B, l, M, pool, scratch)
-        if n == pool.end[l]:
-            if lane_too_deep(B, l):
-                pool.code[l] = status.DEEP_PENETRATION  # this segment's verdict
-            if pool.window[l]:
-                done = True
-            else:
-                end_block(B, l, pool, points[pool.point[l]], config)
-    return done

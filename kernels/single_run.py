@@ -48,18 +48,28 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     staggered = k.scheme == SCHEME_STAGGERED
     if staggered and staggered_refused(k.dt, k.m, k.kappa):
         return state, stats, status.STAGGERED_UNSTABLE
-    energy, events, splits = record.energy, record.events.shape[0] > 0, k.split != 0.0
+    energy = record.energy
+    events = record.events.shape[0] > 0
+    splits = k.split != 0.0
     n, x, xd, xa, fc, xprev = state.n, state.x, state.xd, state.xa, state.fc, state.xprev
     cs, sn, g_old, p2_old = state.cos, state.sin, state.g_old, state.p2_old
     w_sup, w_vis = state.support_work, state.viscous_loss
-    n_tangents = 0 if staggered else tangents.beam.shape[0]
-    z, r, u_old, v_old, zt, rt = _vectors(M)
+    z = np.empty(M)
+    r = np.empty(M)
     scratch = (np.empty(M), np.empty(M))
+    u_old = np.empty(M)
+    v_old = np.empty(M)
+    no_row = np.empty(0)
     work = new_split_work(M)
-    norms = np.empty(n_tangents)
-    n_rec, rec, countdown = record.samples.shape[0], 0, record.every
+    n_rec = record.samples.shape[0]
+    rec = 0
+    countdown = record.every
     phi_prev = phid_prev = phidd_prev = 0.0
     code = status.OK
+    n_tangents = 0 if staggered else tangents.beam.shape[0]
+    zt = np.empty(M)
+    rt = np.empty(M)
+    norms = np.empty(n_tangents)
     for _ in range(n_steps):
         if energy:
             phi_prev, phid_prev, phidd_prev = k.E * sn, k.E * k.omega * cs, p2_old
@@ -67,7 +77,10 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             v_old[:] = v
         cs0, sn0 = cs, sn
         n += 1
-        cs, sn = _phase(k, n, cs, sn)
+        if resyncs(n):
+            cs, sn = exact_phase(k.omega, n, k.dt)
+        else:
+            cs, sn = rotate_phase(cs, sn, k.cos_dt, k.sin_dt)
         phi, phi_dot, phi_dd, g_new, g_w, p2_w = drive(
             k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
         )
@@ -87,18 +100,28 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             x, xd, xa, fc_new, p, s, frac, tip_v_old, x_v_old, dw, dv = split_step(
                 k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy
             )
-        else:  # one step: the beam and the slider under the contact solved for
+        else:
             for j in range(n_tangents):
                 tangent_step(k, factors, tangents, j, p, zt, rt)
             frac = linear_fraction(s_old, p, s, fc, fc_new, k.g1, k.g2)
-            update_beam(k, w, u, v, a, z, fc_new)  # a_{n+1} = ẑ − cf·fc·w, Newmark updates
-            x, xd, xa, xprev = _slider(k, staggered, x, xd, xa, xprev, fc_new, fc)
+            # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
+            update_beam(k, w, u, v, a, z, fc_new)
+            if staggered:
+                x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
+            else:
+                x, xd, xa = slider_monolithic(
+                    x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m,
+                    k.alpha_m,
+                )  # fmt: skip
             dw = dv = 0.0
             if energy:
-                pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))
-                dw, dv = work_increments(k, factors, u_old, v_old, u, v, pairs, scratch)
+                drive_pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))
+                dw, dv = work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch)
         if n_tangents:
-            _renormalise_when_due(tangents, norms)
+            tangents.countdown[0] -= 1
+            if tangents.countdown[0] == 0:
+                tangents.countdown[0] = tangents.every
+                renormalise(tangents, norms)
         if events and (fc_new != 0.0 or fc != 0.0):
             impact_event(
                 record.events, record.event_count, (n - 1) * k.dt, k.dt, frac, fc_new, fc,
@@ -114,52 +137,11 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         if countdown == 0 and rec < n_rec:
             countdown = record.every
             now = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
-            _sample(k, factors, now, record, rec, scratch)
+            snap = record.snaps[rec] if record.snaps.shape[0] > 0 else no_row
+            sample(k, factors, now, energy, record.samples[rec], snap, scratch)
             rec += 1
 
     state = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
     if code == status.OK and too_deep(stats, k.kappa, k.g1, k.g2):
         code = status.DEEP_PENETRATION
     return state, stats, code
-
-
-@njit(nogil=True, cache=True)
-def _vectors(M):
-    """Scratch vectors of M for :func:`advance`: ẑ, r, the step's start u and v (for the
-    energy's work integrals), and the tangents' ẑ and r."""
-    return np.empty(M), np.empty(M), np.empty(M), np.empty(M), np.empty(M), np.empty(M)
-
-
-@njit(nogil=True, cache=True, inline="always")
-def _phase(k, n, cs, sn):
-    """(cos, sin) of ω t_n: rotated from the last step's, recomputed every PHASE_RESYNC."""
-    if resyncs(n):
-        return exact_phase(k.omega, n, k.dt)
-    return rotate_phase(cs, sn, k.cos_dt, k.sin_dt)
-
-
-@njit(nogil=True, cache=True, inline="always")
-def _slider(k, staggered, x, xd, xa, xprev, fc_new, fc):
-    """The slider's step under the new contact force: (x, ẋ, ẍ, x one step before)."""
-    if staggered:
-        return slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
-    x, xd, xa = slider_monolithic(
-        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m
-    )
-    return x, xd, xa, xprev
-
-
-@njit(nogil=True, cache=True, inline="always")
-def _renormalise_when_due(tangents, norms):
-    """Count the step; renormalise the tangent vectors every ``tangents.every`` steps."""
-    tangents.countdown[0] -= 1
-    if tangents.countdown[0] == 0:
-        tangents.countdown[0] = tangents.every
-        renormalise(tangents, norms)
-
-
-@njit(nogil=True, cache=True, inline="always")
-def _sample(k, factors, now, record, rec, scratch):
-    """Sample row ``rec`` of ``record`` (and its beam, if it keeps snapshots) at ``now``."""
-    snap = record.snaps[rec] if record.snaps.shape[0] > 0 else np.empty(0)
-    sample(k, factors, now, record.energy, record.samples[rec], snap, scratch)
