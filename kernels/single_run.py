@@ -42,6 +42,10 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     (``kernels.tangent``). A step whose gap crosses a stop (``k.split``: monolithic, contact
     resolved) is :func:`split_step`, split at the crossing (numerics §11).
     """
+    # One of the functions over 80 lines (issue 21), on purpose: it is the single-run loop,
+    # carrying 15 scalars of the state from step to step; its phase, slider, renormalisation
+    # and sample pieces moved into inline functions cost 28 % of its speed (3.7e6 against
+    # 5.0e6 steps/s, benchmarks/test_bench_single_run.py, alternating with the code before).
     u, v, a = state.u, state.v, state.a
     w = factors.w
     M = u.shape[0]
