@@ -31,7 +31,7 @@ from sweep.floquet import true_period_orbit
 from sweep.grid import SweepSpec, make_spec, spec_from_json
 from sweep.reductions import spectral_reductions
 from sweep.stability import squares_out_of_range
-from sweep.variables import extra_size
+from sweep.variables import KERNEL_SOURCES, extra_size
 
 
 class Cancelled(Exception):
@@ -69,6 +69,21 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
 
 # the kernel's per-point outputs that are map variables under the same names
 PER_POINT = ChunkOutputs._fields[: ChunkOutputs._fields.index("tips")]
+
+
+def from_kernel(out: ChunkOutputs, first_strobe: int) -> dict:
+    """The map variables the kernel's outputs hold under other names or as components
+    (``variables.KERNEL_SOURCES``); of the strobe rows, those from ``first_strobe`` on."""
+    result = {}
+    for name, (field, component) in KERNEL_SOURCES.items():
+        values = getattr(out, field)
+        if field == "strobe":
+            values = values[:, first_strobe:, component]
+        elif component is not None:
+            # the beam's (n, 3, M) has the component before the nodes; the slider's last
+            values = values[:, component, :] if values.ndim == 3 else values[:, component]
+        result[name] = values.copy() if component is not None else values
+    return result
 
 
 def no_starts(n: int, M: int) -> Starts:
@@ -110,17 +125,7 @@ def compute_points(
     result["spectrum"] = spectral["spectrum"]
     result["noise_fraction"] = spectral["noise_fraction"]
     result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]
-    kept = slice(R + 1 - extra_size(nm, "strobe"), None)
-    for name, component in (("strobe_tip", 0), ("strobe_tip_velocity", 1), ("strobe_slider", 3)):
-        result[name] = out.strobe[:, kept, component].copy()
-    result["status"] = out.codes
-    result["transient_periods_used"] = out.transient_used
-    result["steady"] = out.steady
-    for name, j in (("final_u", 0), ("final_v", 1), ("final_a", 2)):
-        result[name] = out.final_beam[:, j, :].copy()
-    for name, j in (("final_x", 0), ("final_xdot", 1), ("final_xddot", 2)):
-        result[name] = out.final_slider[:, j].copy()
-    result["final_contact_force"] = out.final_slider[:, 3].copy()
+    result.update(from_kernel(out, R + 1 - extra_size(nm, "strobe")))
     out_of_range(nm, rows, out.tips, result)
     if nm["refine"]:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
         levels = []

@@ -19,6 +19,7 @@ from sweep.reductions import resonance_peak_count
 from sweep.variables import (
     MAP_COORDINATES,
     RESONANCE_VARIABLES,
+    UNCOMPRESSED,
     extra_size,
     flag_attributes,
     map_variables,
@@ -134,7 +135,7 @@ class MapsWriter:
                 name,
                 dtype,
                 (*dims, *extra),
-                zlib=name != "spectrum",
+                zlib=name not in UNCOMPRESSED,
                 complevel=4,
                 chunksizes=(*chunks, *extra_sizes),
                 fill_value=np.nan if dtype == "f8" else None,

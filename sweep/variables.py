@@ -294,6 +294,32 @@ def flag_attributes(name: str) -> dict:
     return attrs
 
 
+# Which kernel output fills each map variable the kernels compute under another name or as a
+# component (kernels.ChunkOutputs field; the component on the strobe's and the slider's last
+# axis, on the beam's second, or None for the field as it is); those named as
+# their field (ChunkOutputs' per-point fields, before "tips") are copied as they are, the
+# others are reductions (sweep.reductions, sweep.floquet, sweep.verdict). The strobe
+# variables keep the last strobe_count rows (extra_size "strobe").
+KERNEL_SOURCES: dict[str, tuple[str, int | None]] = {
+    "strobe_tip": ("strobe", 0),
+    "strobe_tip_velocity": ("strobe", 1),
+    "strobe_slider": ("strobe", 3),
+    "status": ("codes", None),
+    "transient_periods_used": ("transient_used", None),
+    "steady": ("steady", None),
+    "final_u": ("final_beam", 0),
+    "final_v": ("final_beam", 1),
+    "final_a": ("final_beam", 2),
+    "final_x": ("final_slider", 0),
+    "final_xdot": ("final_slider", 1),
+    "final_xddot": ("final_slider", 2),
+    "final_contact_force": ("final_slider", 3),
+}
+# stored without zlib: the spectrum's full-precision amplitudes over many decades compress
+# by 13 % and cost more time than every other variable together (store.MapsWriter)
+UNCOMPRESSED = frozenset({"spectrum"})
+
+
 # the size of each dimension a map variable adds beyond the grid's, from the numerics
 # (flox's new_dims_func): the file, failed chunks and the size limits all use these
 EXTRA_DIM_SIZES = {

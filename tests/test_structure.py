@@ -82,3 +82,18 @@ def test_the_readme_layout_names_every_source_file():
         if f"`{p.name}`" not in layout
     ]
     assert not unnamed, unnamed
+
+
+def test_each_variable_the_kernel_fills_names_its_source():
+    """variables.KERNEL_SOURCES names a ChunkOutputs field for each map variable the kernel
+    fills under another name; compute_points copies them from there, no glue by hand."""
+    from kernels import ChunkOutputs
+    from sweep.compute import PER_POINT
+    from sweep.variables import KERNEL_SOURCES, MAP_VARIABLES
+
+    assert set(KERNEL_SOURCES) <= set(MAP_VARIABLES)
+    assert set(PER_POINT) <= set(MAP_VARIABLES)
+    assert not set(KERNEL_SOURCES) & set(PER_POINT)
+    assert {field for field, _ in KERNEL_SOURCES.values()} <= set(ChunkOutputs._fields)
+    source = (REPO / "sweep" / "compute.py").read_text()
+    assert "final_beam[" not in source and "out.codes" not in source

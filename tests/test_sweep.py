@@ -15,7 +15,7 @@ import xarray as xr
 import sweep
 from kernels import status
 from kernels.window import detect_period
-from sweep import dispatch, engine
+from sweep import dispatch
 from sweep.compute import compute_points
 from sweep.grid import make_spec
 from sweep.io import RUN_ATTRIBUTES
