@@ -96,4 +96,4 @@ def test_each_variable_the_kernel_fills_names_its_source():
     assert not set(KERNEL_SOURCES) & set(PER_POINT)
     assert {field for field, _ in KERNEL_SOURCES.values()} <= set(ChunkOutputs._fields)
     source = (REPO / "sweep" / "compute.py").read_text()
-    assert "final_beam[" not in source and "out.codes" not in source
+    assert not any(f'result["{name}"] =' in source for name in KERNEL_SOURCES)  # no glue
