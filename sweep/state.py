@@ -24,8 +24,15 @@ import xarray as xr
 from sweep.attributes import with_attrs
 from sweep.variables import MAP_COORDINATES, MAP_VARIABLES
 
-CORE = ("final_u", "final_v", "final_a", "final_x", "final_xdot", "final_xddot")
-FORCE = "final_contact_force"
+# the final state's variables and the kernels.containers.State field each comes from: the
+# beam's three vectors, the slider's three values, then the contact force
+FROM_STATE = {
+    "final_u": "u", "final_v": "v", "final_a": "a",
+    "final_x": "x", "final_xdot": "xd", "final_xddot": "xa",
+    "final_contact_force": "fc",
+}  # fmt: skip
+CORE = tuple(FROM_STATE)[:6]
+FORCE = tuple(FROM_STATE)[6]
 # a run's clock and drive after its last step: what continuing it bitwise needs
 CLOCK: dict[str, tuple[str, str]] = {
     "final_time": ("1", "time at the end of the run"),
@@ -65,16 +72,12 @@ def final_state(state, M: int, dt: float) -> dict[str, tuple]:
         return {"units": units_long[0], "long_name": units_long[1]}
 
     out = {}
-    for name, values in (("final_u", state.u), ("final_v", state.v), ("final_a", state.a)):
-        out[name] = (("node",), np.array(values), attrs(MAP_VARIABLES[name][2:]))
-    scalars = {
-        "final_x": state.x,
-        "final_xdot": state.xd,
-        "final_xddot": state.xa,
-        FORCE: state.fc,
-    }
-    for name, value in scalars.items():
-        out[name] = ((), float(value), attrs(MAP_VARIABLES[name][2:]))
+    for name, field in FROM_STATE.items():
+        value = getattr(state, field)
+        if name in CORE[:3]:  # the beam's vectors, on the nodes
+            out[name] = (("node",), np.array(value), attrs(MAP_VARIABLES[name][2:]))
+        else:
+            out[name] = ((), float(value), attrs(MAP_VARIABLES[name][2:]))
     clock = {
         "final_time": state.n * dt,
         "final_step": state.n,
