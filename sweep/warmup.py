@@ -109,7 +109,8 @@ class _Helper:
         self.changed = threading.Condition()
         self.ended = False
         threading.Thread(target=self._read_stdout, daemon=True).start()
-        threading.Thread(target=self._read_stderr, daemon=True).start()
+        self._stderr = threading.Thread(target=self._read_stderr, daemon=True)
+        self._stderr.start()
 
     @classmethod
     def start(cls, tangents: bool) -> _Helper | None:
@@ -149,9 +150,11 @@ class _Helper:
         return name in self.written
 
     def stop(self) -> None:
+        """End the helper (killed if still running) and read the rest of its stderr."""
         if self.process.poll() is None:
             self.process.kill()
         self.process.wait()
+        self._stderr.join(timeout=5.0)
 
 
 def _cache_base() -> str:
@@ -167,20 +170,24 @@ def _waiting(dispatcher, helper: _Helper):
     compile_here = type(dispatcher).compile.__get__(dispatcher)
     name = dispatcher.py_func.__name__
 
+    asked = []  # Numba calls compile once per call site: wait, and report, the first time
+
     def compile(sig):
-        start = time.perf_counter()
-        if not helper.wait_for(name, HELPER_TIMEOUT):
-            helper.stop()
-            tail = helper.errors[-1:]
-            log.info(
-                "the compile helper did not write %s (exit %s%s); compiling it here",
-                name,
-                helper.process.returncode,
-                f": {tail[0]}" if tail else "",
-            )
-        else:
-            waited = time.perf_counter() - start
-            log.debug("waited %.1f s for the compile helper's %s", waited, name)
+        if not asked:
+            asked.append(sig)
+            start = time.perf_counter()
+            if helper.wait_for(name, HELPER_TIMEOUT):
+                waited = time.perf_counter() - start
+                log.debug("waited %.1f s for the compile helper's %s", waited, name)
+            else:
+                helper.stop()  # its exit status and the last of its stderr, for the message
+                tail = helper.errors[-1:]
+                log.info(
+                    "the compile helper did not write %s (exit %s%s); compiling it here",
+                    name,
+                    helper.process.returncode,
+                    f": {tail[0]}" if tail else "",
+                )
         return compile_here(sig)
 
     return compile

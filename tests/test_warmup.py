@@ -67,7 +67,9 @@ def test_a_failed_helper_is_reported_and_the_function_compiled_here(caplog):
     compile_ = warmup._waiting(_twice, helper)
     with caplog.at_level("INFO", logger="sweep"):
         compile_((_twice.typeof_pyval(1.5),))
+        compile_((_twice.typeof_pyval(1.5),))  # Numba asks once per call site: said once
     assert "did not write _twice (exit 1: no compiler here)" in caplog.text
+    assert caplog.text.count("did not write _twice") == 1
     assert _twice(np.float64(1.5)) == 3.0
 
 
