@@ -90,11 +90,8 @@ NEARLY_FULL = 16 * 2**20
 def free_space(what: Path) -> str:
     """ ", the disk holding it has only … free" where that explains HDF5's bare "NetCDF: HDF
     error" (a full disk reaches netCDF4 as that, without ENOSPC: issue 19 rerun)."""
-    try:
-        free = shutil.disk_usage(what.parent if str(what.parent) else ".").free
-    except OSError:
-        return ""
-    if free >= NEARLY_FULL:
+    free = _free_bytes(what)
+    if free is None or free >= NEARLY_FULL:
         return ""
     return f" (the disk holding it has only {limits_mod.format_bytes(free)} free: most likely full)"
 
@@ -215,11 +212,8 @@ def warn_if_unsettled(spec: SweepSpec, unsettled: int) -> None:
 
 def warn_if_disk_short(store: Path, file_bytes: float) -> None:
     """The parts and the file each take up to the estimate: say so if the disk has less."""
-    try:
-        free = shutil.disk_usage(store.parent if str(store.parent) else ".").free
-    except OSError:
-        return
-    if 2 * file_bytes > free:
+    free = _free_bytes(store)
+    if free is not None and 2 * file_bytes > free:
         log.warning(
             "%s may not fit: the sweep's parts and file take up to %s (uncompressed), the disk "
             "has %s free; a full disk stops the sweep with its finished chunks kept",
@@ -227,3 +221,11 @@ def warn_if_disk_short(store: Path, file_bytes: float) -> None:
             limits_mod.format_bytes(2 * file_bytes),
             limits_mod.format_bytes(free),
         )
+
+
+def _free_bytes(path: Path) -> int | None:
+    """Free bytes on the disk that holds ``path`` (None where that cannot be asked)."""
+    try:
+        return shutil.disk_usage(path.parent if str(path.parent) else ".").free
+    except OSError:
+        return None
