@@ -216,11 +216,13 @@ def _plan(call: dict) -> _Plan:
         drive = {"omega": model["omega"], "E": model["E"], "dt": step, "forcing": forcing}
         start = read_start(call["initial_state"], M, drive)
     return _Plan(
-        model, M, T, dt, step, alpha, scheme, forcing,
-        Numerics(M, step, alpha, scheme_code, forcing_code), bounds, n_tangents, columns,
-        n_steps, record_every, interval, n_steps // record_every, renorm_every, start,
-        contact_resolution(model["kappa"], model["m"], M, step), call["snapshots"],
-        call["energy"],
+        model=model, M=M, T=T, requested_dt=dt, dt=step, alpha=alpha, scheme=scheme,
+        forcing=forcing, numerics=Numerics(M, step, alpha, scheme_code, forcing_code),
+        bounds=bounds, n_tangents=n_tangents, columns=columns, n_steps=n_steps,
+        record_every=record_every, interval=interval, n_rec=n_steps // record_every,
+        renorm_every=renorm_every, start=start,
+        resolution=contact_resolution(model["kappa"], model["m"], M, step),
+        snapshots=call["snapshots"], energy=call["energy"],
     )  # fmt: skip
 
 
