@@ -10,8 +10,8 @@ import sys
 from sweep import params
 
 # the options' help: the model's from its table (sweep.params.MODEL), then the numerics'
-_HELP = {name: p.help for name, p in params.MODEL.items()}
-_HELP |= {
+OPTION_HELP = {name: p.help for name, p in params.MODEL.items()}
+OPTION_HELP |= {
     "M": "number of beam unknowns (h = 1/M)",
     "T": "simulated time",
     "dt": "largest time step: the step itself where T and --output-dt are whole multiples of "
@@ -90,7 +90,7 @@ def parse_sel(items: list[str]) -> dict:
     return sel
 
 
-def _exists(path) -> bool:
+def path_exists(path) -> bool:
     """Path.exists, False for a name too long to exist (OSError ENAMETOOLONG from a stat)."""
     try:
         return path.exists()

@@ -8,13 +8,13 @@ from typing import TYPE_CHECKING
 
 from sweep import params
 from sweep.cli_options import (
-    _HELP,
-    _exists,
+    OPTION_HELP,
     add_limit_option,
     option,
     parse_limits,
     parse_pairs,
     parse_sel,
+    path_exists,
 )
 from sweep.io import writing
 
@@ -26,16 +26,20 @@ def add_simulate(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("simulate", help="one run: netCDF of the signals and the four-panel figure")
     # default None: a value given with --from is refused (the point's come from the file)
     for name, default in params.MODEL_DEFAULTS.items():
-        option(p, name, type=float, default=None, help=f"{_HELP[name]} [{default:g}]")
+        option(p, name, type=float, default=None, help=f"{OPTION_HELP[name]} [{default:g}]")
     for name, default in params.RUN_NUMERICS_DEFAULTS.items():
         if name in ("scheme", "forcing"):
             choices = params.SCHEMES if name == "scheme" else params.FORCINGS
             option(
-                p, name, choices=sorted(choices), default=None, help=f"{_HELP[name]} [{default}]"
+                p,
+                name,
+                choices=sorted(choices),
+                default=None,
+                help=f"{OPTION_HELP[name]} [{default}]",
             )
         else:
             kind = int if name == "M" else float
-            option(p, name, type=kind, default=None, help=f"{_HELP[name]} [{default}]")
+            option(p, name, type=kind, default=None, help=f"{OPTION_HELP[name]} [{default}]")
     p.add_argument(
         "--lyapunov-count",
         type=int,
@@ -116,7 +120,7 @@ def check_run_output(path, option: str, overwrite: bool) -> None:
             f"{option} {str(path)!r} is a sweep's store (spec hash {finished_store(path)[0]}); "
             "a run would replace it: choose another file, or pass --overwrite"
         )
-    if _exists(parts_of(path)):
+    if path_exists(parts_of(path)):
         raise ValueError(
             f"{option} {str(path)!r} has a sweep's parts folder beside it "
             f"({str(parts_of(path))!r}: an unfinished sweep); choose another file, or pass "
@@ -266,7 +270,7 @@ def initial_state_file(value: str, items: list[str]) -> xr.Dataset:
 
     path = Path(value)
     name = f"--initial-state {value!r}"
-    if not _exists(path) or not path.is_file():
+    if not path_exists(path) or not path.is_file():
         raise ValueError(f"{name} is not an existing file: {STATE_FILES}")
     try:
         ds = open_netcdf(path, f"{name} is not a readable netCDF file")
