@@ -22,13 +22,11 @@ from kernels.layout import (
     FIRST_STATS,
     LANES,
     N_HEADER,
-    N_SAVED_HEADER,
     N_STATS,
     NODE,
     NV,
     ROW,
     lane,
-    saved_offset,
     set_lane,
 )
 
@@ -49,7 +47,7 @@ back_row_next = lanewise(banded.back_row_next)
 bracket, add_forcing = lanewise(hht.bracket), lanewise(hht.add_forcing)
 new_acceleration = lanewise(hht.new_acceleration)
 newmark_u, newmark_v = lanewise(hht.newmark_u), lanewise(hht.newmark_v)
-plus = lanewise(lanes.plus)
+plus, minus = lanewise(lanes.plus), lanewise(lanes.minus)
 # the step's per-run arithmetic (kernels.hht), once per lane, on eight lanes
 rotate_phase = lanewise(hht.rotate_phase, outputs=2)
 drive = lanewise(hht.drive, outputs=6)
@@ -62,12 +60,7 @@ slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
 event_candidate = lanewise(events.event_candidate)
-
-# the rows of a lane's start state that an event step saves: u, v, a of every node, then
-# x, ẋ, ẍ, fc (kernels.block_events.LaneEvents)
-SAVED_NODE_ROWS = (NODE.u, NODE.v, NODE.a)
-SAVED_HEADER_ROWS = (ROW.x, ROW.xd, ROW.xa, ROW.fc, *range(FIRST_STATS, FIRST_STATS + N_STATS))
-assert len(SAVED_HEADER_ROWS) == N_SAVED_HEADER
+kept = lanewise(events.kept)
 
 
 @njit(inline="always")
@@ -103,15 +96,17 @@ def _factor(B, o, c):
 
 
 @njit(inline="always")
-def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt):
-    """The new acceleration and the Newmark updates of the node at ``o`` (single_run.advance)."""
+def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt, keep):
+    """The new acceleration and the Newmark updates of the node at ``o`` (single_run.advance),
+    except on the lanes that ``keep`` their start state for the fix-up pass."""
     L = LANES
     a = load(B, o + NODE.a * L)
     an = new_acceleration(z, cfc, load(B, o + NODE.w * L))
     v = load(B, o + NODE.v * L)
-    store(B, o + NODE.u * L, newmark_u(load(B, o + NODE.u * L), dt, v, c1, a, bdt2, an))
-    store(B, o + NODE.v * L, newmark_v(v, c2, a, gdt, an))
-    store(B, o + NODE.a * L, an)
+    u = load(B, o + NODE.u * L)
+    store(B, o + NODE.u * L, kept(keep, u, newmark_u(u, dt, v, c1, a, bdt2, an)))
+    store(B, o + NODE.v * L, kept(keep, v, newmark_v(v, c2, a, gdt, an)))
+    store(B, o + NODE.a * L, kept(keep, a, an))
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
@@ -146,6 +141,15 @@ def _tangent_contacts(B):
             )
             set_lane(B, ROW.gap, l, ds)
             set_lane(B, ROW.fc_new, l, dfc)
+
+
+@njit(nogil=True, cache=True)
+def _follow_candidates(B):
+    """Row ``candidate`` of each tangent lane set to its base lane's: a tangent vector is
+    redone with the split step of the point it belongs to (block_events.redo_events)."""
+    for l in range(LANES):
+        if lane(B, ROW.tangent, l) != 0.0:
+            set_lane(B, ROW.candidate, l, lane(B, ROW.candidate, int(lane(B, ROW.follow, l))))
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
@@ -284,30 +288,54 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))
     _set_row(B, ROW.fc_new, fc_new)  # through memory, as the ones above
-    # a lane whose gap may cross a stop this step: its start state is kept, the vector step
-    # below runs as for all, and the fix-up pass redoes it as split.split_step (numerics §11)
-    candidates = event_candidate(_row(B, ROW.split), _row(B, ROW.tangent), _row(B, ROW.fc), fc_new)
-    _set_row(B, ROW.candidate, candidates)
-    if _any(candidates):
+    # a lane whose gap crosses a stop this step keeps its start state (the vector step below
+    # runs for all, its results dropped there), and the fix-up pass redoes it as
+    # split.split_step (numerics §11); so do the tangent lanes that follow it
+    s0 = minus(load(B, NB + NODE.u * L), _row(B, ROW.x))
+    keep = event_candidate(
+        _row(B, ROW.split), _row(B, ROW.tangent), s0, p, _row(B, ROW.fc), fc_new,
+        _row(B, ROW.g1), _row(B, ROW.g2),
+    )  # fmt: skip
+    _set_row(B, ROW.candidate, keep)
+    if _any(keep):
         _set_row(B, ROW.p, p)
-        _save_lanes(B, M)
+        if tangents is not None:
+            _follow_candidates(B)
+        _second_pass(B, M, staggered, x0, _row(B, ROW.candidate))
+    else:
+        # the same pass, keeping nothing: LLVM folds its selects away, and this copy, the one
+        # nearly every step takes, holds no mask in registers (holding one spilled the
+        # sweep's eight-lane values to the stack and cost a third of the kernel's speed)
+        _second_pass(B, M, staggered, x0, KEEP_NONE)
 
+
+KEEP_NONE = (0.0,) * LANES  # no lane keeps its start state (block._second_pass)
+
+
+@njit(inline="always")
+def _second_pass(B, M, staggered, x0, keep):
+    """The step after its contact solve (``x0``: the tip's ẑ₀): the second sweep, the
+    slider and the statistics; the lanes flagged in ``keep`` keep their start state for
+    the fix-up pass (``events.kept``)."""
+    L = LANES
+    S_ = NV * L
+    NB = N_HEADER * L
     # beam: the rest of the second sweep, tip to clamp, and with each ẑ_i at once
     # a_{n+1} = ẑ − cf·fc·w and the Newmark updates of node i (single_run.advance)
-    cfc = contact_factor(_row(B, ROW.cf), fc_new)
+    cfc = contact_factor(_row(B, ROW.cf), _row(B, ROW.fc_new))
     k_dt, k_c1, k_c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
     k_bdt2, k_gdt = _row(B, ROW.bdt2), _row(B, ROW.gdt)
     tip_v_old = load(B, NB + NODE.v * L)  # the approach velocity of an onset (hht.accumulate)
-    _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+    _update(B, NB, x0, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt, keep)
     o = NB + S_
     x1 = back_row_next(load(B, o + NODE.y * L), _factor(B, o, 2), _factor(B, o, 3), x0)
-    _update(B, o, x1, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+    _update(B, o, x1, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt, keep)
     for i in range(2, M):
         o = NB + i * S_
         x2 = back_row(
             load(B, o + NODE.y * L), _factor(B, o, 2), _factor(B, o, 4), x0, _factor(B, o, 3), x1
         )
-        _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt)
+        _update(B, o, x2, cfc, k_dt, k_c1, k_c2, k_bdt2, k_gdt, keep)
         x0, x1 = x1, x2
 
     # slider (single_run.advance)
@@ -334,9 +362,9 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
             _row(B, ROW.inv_m),
             _row(B, ROW.alpha_m),
         )
-    _set_row(B, ROW.x, x)
-    _set_row(B, ROW.xd, xd)
-    _set_row(B, ROW.xa, xa)
+    _set_row(B, ROW.x, kept(keep, _row(B, ROW.x), x))
+    _set_row(B, ROW.xd, kept(keep, x_v_old, xd))
+    _set_row(B, ROW.xa, kept(keep, _row(B, ROW.xa), xa))
 
     # statistics (hht.accumulate), then this step's values become the old ones
     T = FIRST_STATS
@@ -361,8 +389,8 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         x_v_old,
     )
     for j in range(N_STATS):
-        _set_row(B, T + j, stats[j])
-    _set_row(B, ROW.fc, fc_new)
+        _set_row(B, T + j, kept(keep, _row(B, T + j), stats[j]))
+    _set_row(B, ROW.fc, kept(keep, fc, fc_new))
 
 
 @njit(inline="always")
@@ -370,25 +398,3 @@ def _any(flags):
     """True if any lane's flag is non-zero."""
     f = flags
     return (f[0] + f[1] + f[2] + f[3]) + (f[4] + f[5] + f[6] + f[7]) != 0.0
-
-
-@njit(inline="always")
-def _save_lanes(B, M):
-    """Every lane's start state (SAVED_NODE_ROWS of each node, SAVED_HEADER_ROWS) into
-    the buffer's saved rows (``layout.saved_offset``), lane innermost: an event step is
-    rare, so it copies all lanes.
-    Inline and call-free: a call inside the step, even one never taken, cost a third of
-    its speed."""
-    L = LANES
-    saved = saved_offset(M)
-    j = 0
-    for i in range(M):
-        o = (N_HEADER + i * NV) * L
-        for f in SAVED_NODE_ROWS:
-            for c in range(L):
-                B[saved + j * L + c] = B[o + f * L + c]
-            j += 1
-    for row in SAVED_HEADER_ROWS:
-        for c in range(L):
-            B[saved + j * L + c] = B[row * L + c]
-        j += 1

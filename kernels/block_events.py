@@ -1,6 +1,6 @@
 """The eight-lane block's fix-up pass for contact events (numerics §11): a step whose gap
-crossed a stop in some lanes is redone, lane by lane, from the start states the step saved
-(``kernels.block._save_lanes``), by ``kernels.split.split_step``, the single-run kernel's
+crossed a stop in some lanes is redone, lane by lane, from the start states the step left
+in those lanes' rows (``events.kept``), by ``kernels.split.split_step``, the single-run kernel's
 own split step, so that the two kernels stay bitwise equal; its flat scratch array
 (:class:`LaneEvents`) is allocated once per pool."""
 
@@ -13,17 +13,16 @@ from kernels import banded, events, hht
 from kernels.block import _any, _row
 from kernels.containers import Factors, Tangents
 from kernels.layout import (
-    FIRST_STATS,
     LANES,
     N_HEADER,
-    N_STATS,
     NODE,
     NV,
     ROW,
     lane,
     lane_constants,
-    saved_offset,
+    lane_stats,
     set_lane,
+    set_lane_stats,
 )
 from kernels.split import split_step
 
@@ -36,7 +35,9 @@ class LaneEvents(NamedTuple):
     some thirty arrays passed to every step halved the batched kernel's speed, and a store
     to a second array in the step, even on a branch seldom taken, cost a third (LLVM must
     then assume it aliases the block, ``kernels.layout``); what the pass needs of a step
-    (drive phase, old drive terms, start states) goes into the block's own rows."""
+    (drive phase, old drive terms, free-flight gap) goes into the block's own rows, and the
+    crossing lanes keep their start states in theirs (``events.kept``): a copy of every
+    lane's state on an event step, even vectorised, cost the step 7 % on all its steps."""
 
     u: np.ndarray  # (M,) one lane's beam, for split.split_step
     v: np.ndarray
@@ -105,40 +106,35 @@ def event_step(B):
 
 @njit(nogil=True, cache=True)
 def redo_events(B, M, E, counters):
-    """The fix-up pass, after the step: each lane whose gap crossed a stop this step (by
-    ``events.crossed_stop`` from its saved start state), in lane order, redone from that
-    state by ``split.split_step`` — the single-run kernel's own split step, so both stay
-    bitwise equal — with its tangent lanes; the vector step's results for it replaced.
-    The block's rows hold every lane's candidate flag, free-flight gap and drive terms of
-    the step and their start states (:func:`_save_lanes`), ``E`` the pass's scratch,
-    ``counters`` an int64 array of one (no allocation per event)."""
+    """The fix-up pass, after the step: each lane whose gap crossed a stop this step (row
+    ``candidate``, ``events.event_candidate``), in lane order, redone from its start state
+    by ``split.split_step`` — the single-run kernel's own split step, so both stay bitwise
+    equal — with its tangent lanes. The step left those lanes' state rows as they were at
+    its start (``events.kept``) and wrote their free-flight gap and the drive terms of the
+    step into rows of the block; ``E`` is the pass's scratch, ``counters`` an int64 array
+    of one (no allocation per event)."""
     L = LANES
     work = event_views(E, M)
-    saved = B[saved_offset(M) :]
-
-    base = 3 * M  # the saved header rows' first index
     for l in range(L):
-        if lane(B, ROW.candidate, l) == 0.0:
+        if lane(B, ROW.candidate, l) == 0.0 or lane(B, ROW.tangent, l) != 0.0:
             continue
         k = lane_constants(B, l)
-        x = saved[base * L + l]
-        fc = saved[(base + 3) * L + l]
-        u0 = saved[l]
+        x, xd = lane(B, ROW.x, l), lane(B, ROW.xd, l)
+        xa, fc = lane(B, ROW.xa, l), lane(B, ROW.fc, l)
         p = lane(B, ROW.p, l)
-        level = events.crossed_stop(u0 - x, p, fc, lane(B, ROW.fc_new, l), k.g1, k.g2)
-        if level != level:
-            continue  # no crossing: the vector step's result is the single-run one
         for i in range(M):
             o = (N_HEADER + i * NV) * L + l
-            work.u[i] = saved[(3 * i) * L + l]
-            work.v[i] = saved[(3 * i + 1) * L + l]
-            work.a[i] = saved[(3 * i + 2) * L + l]
+            work.u[i] = B[o + NODE.u * L]
+            work.v[i] = B[o + NODE.v * L]
+            work.a[i] = B[o + NODE.a * L]
             work.fa[i] = B[o + NODE.fa * L]
             work.fb[i] = B[o + NODE.fb * L]
+        # the stop it crosses: event_candidate's test, on the same start state
+        level = events.crossed_stop(work.u[0] - x, p, fc, lane(B, ROW.fc_new, l), k.g1, k.g2)
         n_t = 0
         for t in range(L):  # its tangent lanes, in order (lane_tangents.fill_tangents)
             if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
-                _saved_tangent(saved, M, t, work.beam[n_t], work.slider[n_t])
+                _tangent_of_lane(B, M, t, work.beam[n_t], work.slider[n_t])
                 n_t += 1
         c = counters  # Tangents' counters, which the split step does not read
         tangents = Tangents(
@@ -149,8 +145,7 @@ def redo_events(B, M, E, counters):
             lane(B, ROW.cos0, l), lane(B, ROW.sin0, l), lane(B, ROW.cos, l),
             lane(B, ROW.sin, l), lane(B, ROW.g_prev, l), lane(B, ROW.p2_prev, l),
         )  # fmt: skip
-        xd = saved[(base + 1) * L + l]
-        xa = saved[(base + 2) * L + l]
+        start = lane_stats(B, l)
         x, xd, xa, fc_new, _, _, _, tip_v, x_v, _, _ = split_step(
             k, factors, work.u, work.v, work.a, x, xd, xa, fc, level, p, phase, tangents,
             work.split, False,
@@ -165,18 +160,8 @@ def redo_events(B, M, E, counters):
         set_lane(B, ROW.xa, l, xa)
         set_lane(B, ROW.fc_new, l, fc_new)
         set_lane(B, ROW.fc, l, fc_new)
-        # its statistics again from the step's start, with the split step's results and
-        # approach velocities (the vector step had added its own)
-        s = base + 4  # the saved stats rows
-        stats = hht.accumulate(
-            saved[s * L + l], saved[(s + 1) * L + l], saved[(s + 2) * L + l],
-            saved[(s + 3) * L + l], saved[(s + 4) * L + l], saved[(s + 5) * L + l],
-            saved[(s + 6) * L + l], saved[(s + 7) * L + l], saved[(s + 8) * L + l],
-            saved[(s + 9) * L + l], saved[(s + 10) * L + l], saved[(s + 11) * L + l],
-            work.u[0], x, fc_new, fc, tip_v, x_v,
-        )  # fmt: skip
-        for j in range(N_STATS):
-            set_lane(B, FIRST_STATS + j, l, stats[j])
+        # its statistics, which the step left as they were at its start, with this step
+        set_lane_stats(B, l, hht.add_step(start, work.u[0], x, fc_new, fc, tip_v, x_v))
         n_t = 0
         for t in range(L):
             if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:
@@ -185,14 +170,18 @@ def redo_events(B, M, E, counters):
 
 
 @njit(inline="always")
-def _saved_tangent(saved, M, t, beam, slider):
-    """Lane t's saved start state as a tangent vector: beam (3, M), slider (4)."""
+def _tangent_of_lane(B, M, t, beam, slider):
+    """Lane t's state, which the step kept, as a tangent vector: beam (3, M), slider (4)."""
     L = LANES
     for i in range(M):
-        for c in range(3):
-            beam[c, i] = saved[(3 * i + c) * L + t]
-    for c in range(4):
-        slider[c] = saved[(3 * M + c) * L + t]
+        o = (N_HEADER + i * NV) * L + t
+        beam[0, i] = B[o + NODE.u * L]
+        beam[1, i] = B[o + NODE.v * L]
+        beam[2, i] = B[o + NODE.a * L]
+    slider[0] = lane(B, ROW.x, t)
+    slider[1] = lane(B, ROW.xd, t)
+    slider[2] = lane(B, ROW.xa, t)
+    slider[3] = lane(B, ROW.fc, t)
 
 
 @njit(inline="always")

@@ -40,6 +40,7 @@ from numba import njit
 from kernels.banded import factor_hht_pair, fill_h_band, tip_response_pair
 from kernels.coefficients import matrix_coefficient, with_step
 from kernels.containers import Factors
+from kernels.lanes import choose
 from kernels.window import contact_resolution
 
 # Steps are split only where the contact is resolved well enough for the parts to mean
@@ -81,10 +82,21 @@ def crossed_stop(s0, p, fc, fc_new, g1, g2):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def event_candidate(split, tangent, fc, fc_new):
-    """1.0 on a lane of ``kernels.block`` whose step may cross a stop (a point's own lane,
-    events located, contact begun or ended: ``crossed_stop`` then decides), else 0.0."""
-    return 1.0 if split != 0.0 and tangent == 0.0 and (fc == 0.0) != (fc_new == 0.0) else 0.0
+def event_candidate(split, tangent, s0, p, fc, fc_new, g1, g2):
+    """1.0 on a lane of ``kernels.block`` whose step crosses a stop (a point's own lane,
+    events located, and :func:`crossed_stop` not NaN), else 0.0: the same test, written
+    with selects, not branches, so that the eight lanes run it side by side."""
+    pushing = choose(fc == 0.0, fc_new, fc)
+    level = choose(pushing > 0.0, g2, -g1)
+    changed = (fc == 0.0) != (fc_new == 0.0)
+    crosses = (s0 - level) * (p - level) < 0.0
+    return choose((split != 0.0) & (tangent == 0.0) & changed & crosses, 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def kept(keep, old, new):
+    """``old`` on a lane that keeps its start state for the fix-up pass, else ``new``."""
+    return choose(keep != 0.0, old, new)
 
 
 @njit(nogil=True, cache=True, inline="always")

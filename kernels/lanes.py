@@ -101,10 +101,30 @@ def store(typingctx, B, o, x):
     return types.void(B, o, x), codegen
 
 
+@intrinsic
+def choose(typingctx, flag, a, b):
+    """``a if flag else b`` for floats, as one LLVM select: Numba lowers a conditional
+    expression to branches, which on eight lanes keep the step's rows out of vector
+    registers (a blend of the block's state cost half the batched kernel's speed so)."""
+    if not (isinstance(flag, types.Boolean) and a == b and isinstance(a, types.Float)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        return builder.select(args[0], args[1], args[2])
+
+    return a(flag, a, b), codegen
+
+
 @njit(inline="always")
 def plus(a, b):
     """a + b (a scalar step for :func:`lanewise`)."""
     return a + b
+
+
+@njit(inline="always")
+def minus(a, b):
+    """a − b (a scalar step for :func:`lanewise`)."""
+    return a - b
 
 
 def lanewise(scalar, outputs: int = 0):

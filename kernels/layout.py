@@ -33,8 +33,9 @@ LANE_STATE = ("x", "xd", "xa", "fc", "xprev", "cos", "sin", "g_old", "p2_old")
 # tangent lanes (kernels.tangent), the gap predictor p and gap of every lane, the lane whose
 # branch a tangent lane follows and 1.0 on a tangent lane; then what the fix-up pass of an
 # event step needs (kernels.block_events.redo_events): the drive phase and old drive terms at the
-# step's start and 1.0 on a lane whose contact began or ended. In rows of the one buffer,
-# not a separate array, so that LLVM still vectorises the step
+# step's start and 1.0 on a lane whose gap crossed a stop (it and its tangent lanes keep
+# their start state, events.kept). In rows of the one buffer, not a separate array, so
+# that LLVM still vectorises the step
 LANE_EXTRA = (
     "bad", "fc_new", "p", "gap", "follow", "tangent",
     "cos0", "sin0", "g_prev", "p2_prev", "candidate",
@@ -68,23 +69,10 @@ NODE = NodeRows(*range(len(NodeRows._fields)))
 NV = len(NodeRows._fields)
 
 
-# after the nodes, the start state of every lane kept on an event step for the fix-up
-# pass (kernels.block._save_lanes): u, v, a of every node, then x, ẋ, ẍ, fc and the stats.
-# In the one buffer too: a store to a second array in the step, even on a branch never
-# taken, cost the step a third of its speed (LLVM must assume the two alias)
-N_SAVED_HEADER = 4 + N_STATS
-
-
-@njit(cache=True)
-def saved_offset(M: int) -> int:
-    """Where in the block buffer of an M-node beam the saved start states begin."""
-    return (N_HEADER + NV * M) * LANES
-
-
 @njit(cache=True)
 def buffer_size(M: int) -> int:
     """Floats in the block buffer of an M-node beam."""
-    return (N_HEADER + NV * M + 3 * M + N_SAVED_HEADER) * LANES
+    return (N_HEADER + NV * M) * LANES
 
 
 @njit(inline="always")

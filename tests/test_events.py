@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 import sweep
-from kernels.events import crossed_stop, crossing_fraction
+from numba import njit
+
+from kernels.events import crossed_stop, crossing_fraction, event_candidate, kept
 from sweep.verdict import PERIODIC
 from tests.reference import make_params, rk4_floquet, rk4_max_dt
 
@@ -48,6 +50,42 @@ def test_which_steps_cross_a_stop():
     assert np.isnan(crossed_stop(0.11, 0.12, 0.0, 5.0, g, g))  # started beyond: no crossing
     assert np.isnan(crossed_stop(0.05, 0.06, 0.0, 0.0, g, g))  # free throughout
     assert np.isnan(crossed_stop(0.11, 0.12, 2.0, 3.0, g, g))  # in contact throughout
+
+
+@njit(cache=True)
+def _candidates(cases):
+    out = np.empty((cases.shape[0], 4))
+    for j in range(cases.shape[0]):
+        s0, p, fc, fc_new, g1, g2, split, tangent = cases[j]
+        out[j, 0] = event_candidate(split, tangent, s0, p, fc, fc_new, g1, g2)
+        out[j, 1] = crossed_stop(s0, p, fc, fc_new, g1, g2)
+        out[j, 2] = kept(1.0, s0, p)
+        out[j, 3] = kept(0.0, s0, p)
+    return out
+
+
+def test_the_eight_lane_crossing_test_is_crossed_stop():
+    """events.event_candidate, the branch-free test kernels.block runs on its lanes, flags
+    exactly the steps crossed_stop splits (on a point's own lane, events located): the
+    fix-up pass redoes every lane it flags, and the lanes it does not flag keep the vector
+    step's result, so a disagreement would break the bitwise equality of the kernels."""
+    rng = np.random.default_rng(3)
+    n = 4000
+    g = rng.choice([0.05, 0.1], size=(n, 2))
+    level = np.where(rng.random(n) < 0.5, g[:, 1], -g[:, 0])
+    s0 = level + rng.choice([-1.0, 1.0], n) * rng.choice([0.0, 1e-3, 0.02], n)
+    p = level + rng.choice([-1.0, 1.0], n) * rng.choice([0.0, 1e-3, 0.03], n)
+    force = rng.choice([0.0, 0.0, 2.0, -2.0], size=(n, 2))
+    split = rng.choice([0.0, 1.0, 1.0], n)
+    tangent = rng.choice([0.0, 0.0, 1.0], n)
+    cases = np.column_stack([s0, p, force, g, split, tangent])
+    out = _candidates(cases)
+    own = (split != 0.0) & (tangent == 0.0)
+    expected = own & ~np.isnan(out[:, 1])
+    assert expected.sum() > 100  # the cases hold crossings, and of both stops
+    assert np.array_equal(out[:, 0] == 1.0, expected)
+    assert np.all((out[:, 0] == 0.0) | (out[:, 0] == 1.0))
+    assert np.array_equal(out[:, 2], s0) and np.array_equal(out[:, 3], p)
 
 
 @pytest.fixture(scope="module")
