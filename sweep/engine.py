@@ -45,7 +45,7 @@ log = logging.getLogger("sweep")
 
 
 # the cold compile of the default sweep's kernels, measured (README, Quick start)
-FIRST_COMPILE = "45 s"
+FIRST_COMPILE = "55 s"
 
 
 def _warm_kernels(spec: SweepSpec) -> float:
