@@ -37,7 +37,7 @@ class LaneEvents(NamedTuple):
     then assume it aliases the block, ``kernels.layout``); what the pass needs of a step
     (drive phase, old drive terms, free-flight gap) goes into the block's own rows, and the
     crossing lanes keep their start states in theirs (``events.kept``): a copy of every
-    lane's state on an event step, even vectorised, cost the step 7 % on all its steps."""
+    lane's state on an event step, its code inside the step, cost 7 % on every step."""
 
     u: np.ndarray  # (M,) one lane's beam, for split.split_step
     v: np.ndarray

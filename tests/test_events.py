@@ -7,10 +7,9 @@ import math
 
 import numpy as np
 import pytest
-
-import sweep
 from numba import njit
 
+import sweep
 from kernels.events import crossed_stop, crossing_fraction, event_candidate, kept
 from sweep.verdict import PERIODIC
 from tests.reference import make_params, rk4_floquet, rk4_max_dt
