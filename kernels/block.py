@@ -61,6 +61,7 @@ slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
 event_candidate = lanewise(events.event_candidate)
 kept = lanewise(events.kept)
+KEEP_NONE = (0.0,) * LANES  # no lane keeps its start state (block._second_pass)
 
 
 @njit(inline="always")
@@ -307,9 +308,6 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         # nearly every step takes, holds no mask in registers (holding one spilled the
         # sweep's eight-lane values to the stack and cost a third of the kernel's speed)
         _second_pass(B, M, staggered, x0, KEEP_NONE)
-
-
-KEEP_NONE = (0.0,) * LANES  # no lane keeps its start state (block._second_pass)
 
 
 @njit(inline="always")

@@ -65,32 +65,35 @@ def splits_events(kappa, m, M, dt):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def crossed_stop(s0, p, fc, fc_new, g1, g2):
-    """The stop (g2 or −g1) the gap crosses in a step from the gap ``s0`` with force ``fc``
-    to the free-flight gap ``p`` at its end with force ``fc_new``; NaN if none.
+def stop_crossing(s0, p, fc, fc_new, g1, g2):
+    """(level, crosses): the stop (g2 or −g1) a step from the gap ``s0`` with force ``fc``
+    to the free-flight gap ``p`` at its end with force ``fc_new`` would cross, and whether
+    it does. Written with selects, not branches, so that ``kernels.block``'s eight lanes
+    run it side by side (:func:`event_candidate`); :func:`crossed_stop` for one run.
 
     An onset (fc = 0, fc_new ≠ 0) crosses the stop fc_new pushes on, a release (fc ≠ 0,
     fc_new = 0) the one fc pushed on (the end gap is then p itself); only where s0 and p lie
     strictly on either side of it (a state that starts beyond a stop is not an event)."""
-    if (fc == 0.0) == (fc_new == 0.0):
-        return np.nan
-    pushing = fc_new if fc == 0.0 else fc
-    level = g2 if pushing > 0.0 else -g1
-    if (s0 - level) * (p - level) < 0.0:
-        return level
-    return np.nan
+    pushing = choose(fc == 0.0, fc_new, fc)
+    level = choose(pushing > 0.0, g2, -g1)
+    changed = (fc == 0.0) != (fc_new == 0.0)
+    return level, changed & ((s0 - level) * (p - level) < 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def crossed_stop(s0, p, fc, fc_new, g1, g2):
+    """The stop the gap crosses in the step (:func:`stop_crossing`); NaN if none."""
+    level, crosses = stop_crossing(s0, p, fc, fc_new, g1, g2)
+    return level if crosses else np.nan
 
 
 @njit(nogil=True, cache=True, inline="always")
 def event_candidate(split, tangent, s0, p, fc, fc_new, g1, g2):
     """1.0 on a lane of ``kernels.block`` whose step crosses a stop (a point's own lane,
-    events located, and :func:`crossed_stop` not NaN), else 0.0: the same test, written
-    with selects, not branches, so that the eight lanes run it side by side."""
-    pushing = choose(fc == 0.0, fc_new, fc)
-    level = choose(pushing > 0.0, g2, -g1)
-    changed = (fc == 0.0) != (fc_new == 0.0)
-    crosses = (s0 - level) * (p - level) < 0.0
-    return choose((split != 0.0) & (tangent == 0.0) & changed & crosses, 1.0, 0.0)
+    events located, and :func:`stop_crossing` true), else 0.0: :func:`crossed_stop`'s own
+    test, so the fix-up pass redoes exactly the steps the single-run kernel splits."""
+    _, crosses = stop_crossing(s0, p, fc, fc_new, g1, g2)
+    return choose((split != 0.0) & (tangent == 0.0) & crosses, 1.0, 0.0)
 
 
 @njit(nogil=True, cache=True, inline="always")

@@ -104,8 +104,8 @@ def store(typingctx, B, o, x):
 @intrinsic
 def choose(typingctx, flag, a, b):
     """``a if flag else b`` for floats, as one LLVM select: Numba lowers a conditional
-    expression to branches, which on eight lanes keep the step's rows out of vector
-    registers (a blend of the block's state cost half the batched kernel's speed so)."""
+    expression to branches, eight of them for a row of the step's lanes, where a select
+    of eight lanes is one vector instruction."""
     if not (isinstance(flag, types.Boolean) and a == b and isinstance(a, types.Float)):
         return None
 
