@@ -1,11 +1,15 @@
-"""What a run's file and a sweep's maps say alike of their variables: units and long names
-(``with_attrs``) and how the Lyapunov exponents were computed (``lyapunov_attributes``)."""
+"""What a run's file and a sweep's maps say of their variables beyond units and long names
+(``with_attrs``): how the Lyapunov exponents were computed (``lyapunov_attributes``), the
+tolerances and methods a map variable's numbers depend on (``numeric_attributes``) and a flag
+variable's CF flags (``flag_attributes``, from ``FLAG_TABLES``)."""
 
 from __future__ import annotations
 
+import numpy as np
 import xarray as xr
 
-from kernels import LAMBDA1_SQUARED
+from kernels import LAMBDA1_SQUARED, status
+from sweep.verdict import REGIME_RULES, REGIMES
 
 # How the tangent vectors behind the exponents are normed, started and renormalised
 # (kernels.tangent, numerics §9): the exponents' numbers depend on each, so a run's and a
@@ -64,3 +68,79 @@ def lyapunov_attributes(run: dict | None = None) -> dict:
 def with_attrs(da: xr.DataArray, units: str, long_name: str) -> xr.DataArray:
     da.attrs.update(units=units, long_name=long_name)
     return da
+
+
+# attributes a map variable takes from the numerics: the tolerances its test used
+NUMERIC_ATTRIBUTES = {
+    "period": ("period_tol", "period_max"),
+    "steady": ("steady_tol", "max_transient_periods"),
+    "contact_resolution": ("max_contact_resolution",),
+    "dt_sensitive": ("refine_tol", "refine_levels"),
+    "spectrum": ("samples_per_period", "record_periods", "max_order", "window"),
+    "dominant_frequency": ("samples_per_period", "record_periods"),
+    "noise_fraction": ("samples_per_period", "record_periods"),
+}
+# how the spectrum is computed from the tip's samples (sweep.reductions.spectral_reductions)
+SPECTRUM_METHOD = {
+    "spectrum_sampling": (
+        "u(0,t) at t_start + i*P/samples_per_period, i = 0 ... record_periods*samples_per_period"
+        " - 1, P = 2*pi/omega: point samples, no filter before them (content beyond "
+        "samples_per_period/2 orders folds onto the bins); bin j is order j/record_periods"
+    ),
+    "spectrum_estimate": (
+        "window none: over whole periods of the detected orbit (period n dividing "
+        "record_periods) the plain FFT, 2|FFT(u)|/N; any other window the Fourier coefficients "
+        "(1/T) integral of u exp(-i omega_j t) over the window T, the FFT with its end corrected "
+        "(trapezoid rule and Euler-Maclaurin to second order in the sample interval, u(T) and "
+        "the end slopes extrapolated from the samples). window hann: 2|FFT(w u)|/sum(w)"
+    ),
+}
+
+
+# the map variables computed from the tangent vectors (lyapunov_attributes)
+LYAPUNOV_MAP_VARIABLES = ("lyapunov", "lyapunov_error", "refined_lyapunov")
+
+
+def numeric_attributes(name: str, numerics: dict) -> dict:
+    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values, for an exponent's variable
+    how its tangent vectors were normed, started and renormalised, and for the spectrum how
+    it was sampled and estimated (SPECTRUM_METHOD)."""
+    attrs = {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
+    if name in LYAPUNOV_MAP_VARIABLES:
+        attrs.update(lyapunov_attributes())
+    if name == "spectrum":
+        attrs.update(SPECTRUM_METHOD)
+    return attrs
+
+
+def _status_flags():
+    codes = sorted(status.MEANINGS)
+    return codes, status.MEANINGS, "; ".join(status.explain(c) for c in codes)
+
+
+def _regime_flags():
+    codes = sorted(REGIMES)
+    return codes, REGIMES, "; ".join(f"{REGIMES[c]}: {REGIME_RULES[c]}" for c in codes)
+
+
+# a flag variable's (codes, their meanings, a comment or None), by MapVariable.flags
+FLAG_TABLES = {
+    "status": _status_flags,
+    "regime": _regime_flags,
+    "yes_no": lambda: ([0, 1], {0: "no", 1: "yes"}, None),
+}
+
+
+def flag_attributes(table: str | None) -> dict:
+    """The CF flag attributes (flag_values, flag_meanings, and what each means) of a flag
+    variable whose ``MapVariable.flags`` is ``table``; {} for None (not a flag)."""
+    if table is None:
+        return {}
+    codes, meanings, comment = FLAG_TABLES[table]()
+    attrs = {
+        "flag_values": np.array(codes, dtype=np.int8),
+        "flag_meanings": " ".join(meanings[c] for c in codes),
+    }
+    if comment:
+        attrs["comment"] = comment
+    return attrs

@@ -67,13 +67,10 @@ def chunk_config(spec: SweepSpec) -> ChunkConfig:
     )
 
 
-# the kernel's per-point outputs that are map variables under the same names
-PER_POINT = ChunkOutputs._fields[: ChunkOutputs._fields.index("tips")]
-
-
 def from_kernel(out: ChunkOutputs, first_strobe: int) -> dict:
-    """The map variables the kernel's outputs hold under other names or as components
-    (``variables.KERNEL_SOURCES``); of the strobe rows, those from ``first_strobe`` on."""
+    """The map variables the kernel fills, from the ChunkOutputs field and component each
+    names (``variables.MapVariable.kernel``); of the strobe rows, those from ``first_strobe``
+    on."""
     result = {}
     for name, (field, component) in KERNEL_SOURCES.items():
         values = getattr(out, field)
@@ -119,13 +116,12 @@ def compute_points(
     config = chunk_config(spec)
     if kernel(rows, config, lines, starts, out, flag):
         raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
-    result = {name: getattr(out, name) for name in PER_POINT}
+    result = from_kernel(out, R + 1 - extra_size(nm, "strobe"))
     result.update(chaos(spec, rows, out))  # the period, Floquet-confirmed with floquet
     spectral = spectral_reductions(out.tips, nm, result["period"])
     result["spectrum"] = spectral["spectrum"]
     result["noise_fraction"] = spectral["noise_fraction"]
     result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]
-    result.update(from_kernel(out, R + 1 - extra_size(nm, "strobe")))
     out_of_range(nm, rows, out.tips, result)
     if nm["refine"]:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
         levels = []

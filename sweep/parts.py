@@ -286,12 +286,12 @@ class ChunkStore:
         if span is None or span.tolist() != [i, lo, hi]:
             got = None if span is None else span.tolist()
             raise ValueError(f"holds points {got}, chunk {i} is points {lo}-{hi - 1}")
-        for name, (extra, dtype, _, _) in map_variables(self.spec.numerics).items():
-            shape = (hi - lo, *(extra_size(self.spec.numerics, e) for e in extra))
+        for name, v in map_variables(self.spec.numerics).items():
+            shape = (hi - lo, *(extra_size(self.spec.numerics, e) for e in v.dims))
             value = arrays.get(name)
-            if value is None or value.shape != shape or value.dtype != np.dtype(dtype):
+            if value is None or value.shape != shape or value.dtype != np.dtype(v.dtype):
                 got = None if value is None else f"{value.dtype}{list(value.shape)}"
-                raise ValueError(f"variable {name}: expected {dtype}{list(shape)}, got {got}")
+                raise ValueError(f"variable {name}: expected {v.dtype}{list(shape)}, got {got}")
         return arrays
 
     def write_chunk(self, i: int, result: dict) -> None:

@@ -203,9 +203,8 @@ def point(store: str | Path, direction: str | None = None, **at: float) -> xr.Da
         initial_state=start,
     )
     for name in (n for n in SUMMARIES if n in summaries):
-        extra, _, units, long_name = MAP_VARIABLES[name]
-        da = xr.DataArray(summaries[name][0], dims=extra)
-        run[name] = with_attrs(da, units, long_name)
+        v = MAP_VARIABLES[name]
+        run[name] = with_attrs(xr.DataArray(summaries[name][0], dims=v.dims), v.units, v.long_name)
     run = run.assign_coords(
         order=np.arange(run.sizes["order"]) / R,
         strobe=np.arange(-run.sizes["strobe"], 0),

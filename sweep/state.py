@@ -22,15 +22,9 @@ import numpy as np
 import xarray as xr
 
 from sweep.attributes import with_attrs
-from sweep.variables import MAP_COORDINATES, MAP_VARIABLES
+from sweep.variables import FROM_STATE, MAP_COORDINATES, MAP_VARIABLES
 
-# the final state's variables and the kernels.containers.State field each comes from: the
-# beam's three vectors, the slider's three values, then the contact force
-FROM_STATE = {
-    "final_u": "u", "final_v": "v", "final_a": "a",
-    "final_x": "x", "final_xdot": "xd", "final_xddot": "xa",
-    "final_contact_force": "fc",
-}  # fmt: skip
+# FROM_STATE: the beam's three vectors, the slider's three values, then the contact force
 CORE = tuple(FROM_STATE)[:6]
 FORCE = tuple(FROM_STATE)[6]
 # a run's clock and drive after its last step: what continuing it bitwise needs
@@ -73,11 +67,9 @@ def final_state(state, M: int, dt: float) -> dict[str, tuple]:
 
     out = {}
     for name, field in FROM_STATE.items():
-        value = getattr(state, field)
-        if name in CORE[:3]:  # the beam's vectors, on the nodes
-            out[name] = (("node",), np.array(value), attrs(MAP_VARIABLES[name][2:]))
-        else:
-            out[name] = ((), float(value), attrs(MAP_VARIABLES[name][2:]))
+        v = MAP_VARIABLES[name]
+        value = np.array(getattr(state, field)) if v.dims else float(getattr(state, field))
+        out[name] = (v.dims, value, attrs((v.units, v.long_name)))
     clock = {
         "final_time": state.n * dt,
         "final_step": state.n,

@@ -14,17 +14,10 @@ import netCDF4
 import numpy as np
 
 from kernels import status
+from sweep.attributes import flag_attributes, numeric_attributes
 from sweep.grid import SweepSpec
 from sweep.reductions import resonance_peak_count
-from sweep.variables import (
-    MAP_COORDINATES,
-    RESONANCE_VARIABLES,
-    UNCOMPRESSED,
-    extra_size,
-    flag_attributes,
-    map_variables,
-    numeric_attributes,
-)
+from sweep.variables import MAP_COORDINATES, RESONANCE_VARIABLES, extra_size, map_variables
 
 # HDF5 refuses chunks over 4 GiB and reads best around a MiB: the ω-extent of a variable's
 # chunk is cut so that one chunk stays under this many bytes
@@ -35,9 +28,9 @@ def failed_chunk(spec: SweepSpec, start: int, stop: int) -> dict:
     """Results for points whose task raised: NaN numbers, status TASK_FAILED."""
     n = stop - start
     out = {}
-    for name, (extra, dtype, _, _) in map_variables(spec.numerics).items():
-        shape = (n, *(extra_size(spec.numerics, e) for e in extra))
-        out[name] = np.full(shape, np.nan) if dtype == "f8" else np.full(shape, -1, dtype=dtype)
+    for name, v in map_variables(spec.numerics).items():
+        shape = (n, *(extra_size(spec.numerics, e) for e in v.dims))
+        out[name] = np.full(shape, np.nan) if v.dtype == "f8" else np.full(shape, -1, dtype=v.dtype)
     out["status"] = np.full(n, status.TASK_FAILED, dtype=np.int8)
     return out
 
@@ -127,22 +120,22 @@ class MapsWriter:
         # each point's rows arrive in exec_dims order; the file is in dims order
         self.to_file = [spec.exec_dims.index(d) for d in dims]
         self.variables = {}
-        for name, (extra, dtype, units, long_name) in map_variables(nm).items():
-            extra_sizes = tuple(sizes[e] for e in extra)
-            extra_bytes = np.dtype(dtype).itemsize * int(np.prod(extra_sizes, dtype=float))
+        for name, v in map_variables(nm).items():
+            extra_sizes = tuple(sizes[e] for e in v.dims)
+            extra_bytes = np.dtype(v.dtype).itemsize * int(np.prod(extra_sizes, dtype=float))
             chunks = (omega_chunk(sizes["omega"], extra_bytes), *(1 for _ in dims[1:]))
             var = nc.createVariable(
                 name,
-                dtype,
-                (*dims, *extra),
-                zlib=name not in UNCOMPRESSED,
+                v.dtype,
+                (*dims, *v.dims),
+                zlib=v.zlib,
                 complevel=4,
                 chunksizes=(*chunks, *extra_sizes),
-                fill_value=np.nan if dtype == "f8" else None,
+                fill_value=np.nan if v.dtype == "f8" else None,
             )
-            var.setncatts({"units": units, "long_name": long_name})
+            var.setncatts({"units": v.units, "long_name": v.long_name})
             var.setncatts(numeric_attributes(name, nm))
-            var.setncatts(flag_attributes(name))
+            var.setncatts(flag_attributes(v.flags))
             self.variables[name] = var
         # tip_amplitude as written, for the resonance maps (8 bytes a point)
         self.amplitude = np.full(spec.shape, np.nan)

@@ -1,6 +1,7 @@
-"""Every variable of a sweep's maps declared once: dims, units, long_name (style §5); those
-of one run's file are in ``sweep.run_variables``, those of a basin sweep's attractors in
-``sweep.basins``.
+"""Every variable of a sweep's maps declared once (:class:`MapVariable`, style §5): dims,
+dtype, units, long_name, what fills it (a kernel output and component, or the sweep function
+that computes it), its encoding and its CF flags; those of one run's file are in
+``sweep.run_variables``, those of a basin sweep's attractors in ``sweep.basins``.
 
 The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
 attributes, and the README's variable list. All quantities are nondimensional (numerics
@@ -10,62 +11,96 @@ exponents were "1/time", which UDUNITS cannot parse: the CF checker's one error)
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from kernels import (
     RESOLVED_CONTACT,
-    status,
 )
 from sweep import params
-from sweep.attributes import lyapunov_attributes
-from sweep.verdict import REGIME_RULES, REGIMES
 
-# --- sweep maps: name → (dims beyond the grid's, dtype, units, long_name) ------------------
-MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
-    "tip_amplitude": ((), "f8", "1", "tip amplitude, half the peak-to-peak u(0,t) over the window"),
-    "tip_rms": ((), "f8", "1", "root mean square of u(0,t) over the window"),
-    "slider_range": ((), "f8", "1", "range (max - min) of the slider position over the window"),
-    "slider_drift": ((), "f8", "1", "mean slider velocity over the window"),
-    "spectrum": (
+
+class MapVariable(NamedTuple):
+    """One map variable of a sweep: what it is, where its values come from, how it is stored.
+
+    Exactly one of ``kernel`` and ``computed_by`` is set: ``kernel`` = (a
+    ``kernels.ChunkOutputs`` field, its component: on the strobe's and the slider's last axis,
+    on the beam's second, None for the field as it is), copied as it is
+    (``sweep.compute.from_kernel``); ``computed_by`` the sweep function that reduces the
+    kernel's outputs to it."""
+
+    dims: tuple[str, ...]  # beyond the grid's (EXTRA_DIM_SIZES)
+    dtype: str  # netCDF type: f8 (fill NaN), i4 or i1 (no fill)
+    units: str
+    long_name: str
+    kernel: tuple[str, int | None] | None = None
+    computed_by: str | None = None
+    state: str | None = None  # the final state's kernels.containers.State field
+    zlib: bool = True  # the encoding: deflated at complevel 4 (store.MapsWriter), or not
+    flags: str | None = None  # a CF flag variable: its table in FLAG_TABLES
+
+
+def scalar(long_name: str, **source) -> MapVariable:
+    """A map variable of one float64 per grid point, nondimensional: the most common kind."""
+    return MapVariable((), "f8", "1", long_name, **source)
+
+
+# --- sweep maps ----------------------------------------------------------------------------
+MAP_VARIABLES: dict[str, MapVariable] = {
+    "tip_amplitude": scalar(
+        "tip amplitude, half the peak-to-peak u(0,t) over the window",
+        kernel=("tip_amplitude", None),
+    ),
+    "tip_rms": scalar("root mean square of u(0,t) over the window", kernel=("tip_rms", None)),
+    "slider_range": scalar(
+        "range (max - min) of the slider position over the window", kernel=("slider_range", None)
+    ),
+    "slider_drift": scalar("mean slider velocity over the window", kernel=("slider_drift", None)),
+    "spectrum": MapVariable(
         ("order",),
         "f8",
         "1",
         "one-sided amplitude spectrum of u(0,t) over the window, twice the modulus of its "
         "Fourier coefficients (spectrum_estimate; 2|FFT(w u)|/sum(w) with numerics window "
         "hann), on frequency / omega",
+        computed_by="sweep.reductions.spectral_reductions",
+        # stored without zlib: full-precision amplitudes over many decades compress by 13 %
+        # and cost more time than every other variable together
+        zlib=False,
     ),
-    "dominant_frequency": (
-        (),
-        "f8",
-        "1",
+    "dominant_frequency": scalar(
         "angular frequency of the largest non-constant spectral line of u(0,t)",
+        computed_by="sweep.reductions.spectral_reductions",
     ),
-    "noise_fraction": (
-        (),
-        "f8",
-        "1",
+    "noise_fraction": scalar(
         "fraction of the tip's spectral energy away from the multiples of omega/n, n the "
         "detected period (omega/2 when none): broadband",
+        computed_by="sweep.reductions.spectral_reductions",
     ),
-    "impacts_per_period": ((), "f8", "1", "contact onsets per drive period over the window"),
-    "contact_fraction": ((), "f8", "1", "fraction of the window with the tip in contact"),
-    "max_penetration": ((), "f8", "1", "largest penetration of the tip into a stop in the window"),
-    "max_contact_force": ((), "f8", "1", "largest |contact force| in the window"),
-    "mean_impact_velocity": (
-        (),
-        "f8",
-        "1",
+    "impacts_per_period": scalar(
+        "contact onsets per drive period over the window", kernel=("impacts_per_period", None)
+    ),
+    "contact_fraction": scalar(
+        "fraction of the window with the tip in contact", kernel=("contact_fraction", None)
+    ),
+    "max_penetration": scalar(
+        "largest penetration of the tip into a stop in the window", kernel=("max_penetration", None)
+    ),
+    "max_contact_force": scalar(
+        "largest |contact force| in the window", kernel=("max_contact_force", None)
+    ),
+    "mean_impact_velocity": scalar(
         "mean impact velocity |u_t(0,t) - x'(t)| over the window's contact onsets, at the "
         "last step before each (the approach); 0 without impacts",
+        kernel=("mean_impact_velocity", None),
     ),
-    "max_impact_velocity": (
-        (),
-        "f8",
-        "1",
+    "max_impact_velocity": scalar(
         "largest impact velocity |u_t(0,t) - x'(t)| over the window's contact onsets; 0 "
         "without impacts",
+        kernel=("max_impact_velocity", None),
     ),
-    "period": (
+    "period": MapVariable(
         (),
         "i4",
         "1",
@@ -73,71 +108,107 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "n drive periods within period_tol times the orbit's size (the tip's range over the "
         "window; omega times it for the velocity); 0: none or not steady (quasi-periodic, "
         "chaotic or still settling); -1: not computed",
+        computed_by="sweep.compute.chaos",
     ),
-    "strobe_tip": (
+    "strobe_tip": MapVariable(
         ("strobe",),
         "f8",
         "1",
         "tip u(0,t) at the last drive-period boundaries of the window (stroboscopic samples)",
+        kernel=("strobe", 0),
     ),
-    "strobe_tip_velocity": (
+    "strobe_tip_velocity": MapVariable(
         ("strobe",),
         "f8",
         "1",
         "tip velocity u_t(0,t) at the same drive-period boundaries (Poincare section)",
+        kernel=("strobe", 1),
     ),
-    "strobe_slider": (
+    "strobe_slider": MapVariable(
         ("strobe",),
         "f8",
         "1",
         "slider position x(t) at the same drive-period boundaries (Poincare section)",
+        kernel=("strobe", 3),
     ),
-    "transient_periods_used": (
+    "transient_periods_used": MapVariable(
         (),
         "i4",
         "1",
         "drive periods of transient simulated before the window (grown in blocks of "
         "transient_periods until steady, up to max_transient_periods)",
+        kernel=("transient_used", None),
     ),
-    "steady": (
+    "steady": MapVariable(
         (),
         "i1",
         "1",
         "1 where the window began on a stroboscopic state repeating every n <= period_max "
         "periods within steady_tol; 0: not settled (quasi-periodic, chaotic or too slow)",
+        kernel=("steady", None),
+        flags="yes_no",
     ),
-    "time_step": ((), "f8", "1", "time step used at this point (whole steps per drive period)"),
-    "contact_resolution": (
-        (),
-        "f8",
-        "1",
+    "time_step": scalar(
+        "time step used at this point (whole steps per drive period)", kernel=("time_step", None)
+    ),
+    "contact_resolution": scalar(
         "time step times the contact frequency sqrt(kappa (2/h + 1/m)); impacts are resolved "
         f"up to {RESOLVED_CONTACT:g} (numerics §8), beyond it with impacts status is "
         "contact_under_resolved",
+        kernel=("contact_resolution", None),
     ),
-    "status": ((), "i1", "1", "kernel status of the grid point"),
+    "status": MapVariable(
+        (), "i1", "1", "kernel status of the grid point", kernel=("codes", None), flags="status"
+    ),
     # the state at the window's end (drive phase 0): what a continuation carries (numerics §10)
-    "final_u": (("node",), "f8", "1", "beam displacement u at the nodes at the window's end"),
-    "final_v": (("node",), "f8", "1", "beam velocity u_t at the nodes at the window's end"),
-    "final_a": (
+    "final_u": MapVariable(
+        ("node",),
+        "f8",
+        "1",
+        "beam displacement u at the nodes at the window's end",
+        kernel=("final_beam", 0),
+        state="u",
+    ),
+    "final_v": MapVariable(
+        ("node",),
+        "f8",
+        "1",
+        "beam velocity u_t at the nodes at the window's end",
+        kernel=("final_beam", 1),
+        state="v",
+    ),
+    "final_a": MapVariable(
         ("node",),
         "f8",
         "1",
         "beam acceleration of the HHT state at the nodes at the window's end",
+        kernel=("final_beam", 2),
+        state="a",
     ),
-    "final_x": ((), "f8", "1", "slider position x at the window's end"),
-    "final_xdot": ((), "f8", "1", "slider velocity x' at the window's end"),
-    "final_xddot": ((), "f8", "1", "slider acceleration x'' of the HHT state at the window's end"),
-    "final_contact_force": ((), "f8", "1", "contact force fc at the window's end"),
-    "lyapunov": (
+    "final_x": scalar(
+        "slider position x at the window's end", kernel=("final_slider", 0), state="x"
+    ),
+    "final_xdot": scalar(
+        "slider velocity x' at the window's end", kernel=("final_slider", 1), state="xd"
+    ),
+    "final_xddot": scalar(
+        "slider acceleration x'' of the HHT state at the window's end",
+        kernel=("final_slider", 2),
+        state="xa",
+    ),
+    "final_contact_force": scalar(
+        "contact force fc at the window's end", kernel=("final_slider", 3), state="fc"
+    ),
+    "lyapunov": MapVariable(
         ("exponent",),
         "f8",
         "1",
         "largest Lyapunov exponents of the HHT map over the window per unit time, by "
         "decreasing value (exact tangent map, contact events located inside the step, numerics "
         "§9, §11); judge their sign with lyapunov_error, or read regime",
+        computed_by="sweep.compute.chaos",
     ),
-    "lyapunov_error": (
+    "lyapunov_error": MapVariable(
         ("exponent",),
         "f8",
         "1",
@@ -145,62 +216,73 @@ MAP_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
         "the window (whole orbits of a periodic point), or half the range of the running "
         "estimate over the last block where larger (a tangent vector turned by a complex "
         "pair of multipliers)",
+        computed_by="sweep.compute.chaos",
     ),
-    "regime": (
+    "regime": MapVariable(
         (),
         "i1",
         "1",
         "what the point is, from status, dt_sensitive, impacts, period and the leading "
         "exponent with its error (never the sign of a raw exponent alone); see comment",
+        computed_by="sweep.verdict.regime",
+        flags="regime",
     ),
-    "floquet_modulus": (
-        (),
-        "f8",
-        "1",
+    "floquet_modulus": scalar(
         "largest |Floquet multiplier| of the periodic orbit: eigenvalues of the Jacobian of "
         "the period-n stroboscopic map at its Newton-corrected fixed point, n the true period; "
         "NaN: not periodic or Newton did not converge",
+        computed_by="sweep.compute.floquet",
     ),
-    "floquet_argument": (
+    "floquet_argument": MapVariable(
         (),
         "f8",
         "rad",
         "argument of that multiplier: pi at a period doubling, 0 at a fold, else a "
         "Neimark-Sacker pair",
+        computed_by="sweep.compute.floquet",
     ),
-    "floquet_residual": (
-        (),
-        "f8",
-        "1",
+    "floquet_residual": scalar(
         "relative residual |P^n(z) - z| / |z| of the fixed point the multipliers belong to, "
         "in the norm (u, v/omega_ref, x, x'/omega_ref); converged <= 1e-10",
+        computed_by="sweep.compute.floquet",
     ),
-    "refined_tip_amplitude": (
+    "refined_tip_amplitude": MapVariable(
         ("refinement",),
         "f8",
         "1",
         "tip_amplitude of the same point run at time_step / refinement",
+        computed_by="sweep.compute.refined",
     ),
-    "refined_period": (("refinement",), "i4", "1", "period of the same point run there"),
-    "refined_lyapunov": (
+    "refined_period": MapVariable(
+        ("refinement",),
+        "i4",
+        "1",
+        "period of the same point run there",
+        computed_by="sweep.compute.refined",
+    ),
+    "refined_lyapunov": MapVariable(
         ("refinement",),
         "f8",
         "1",
         "leading Lyapunov exponent of the same point run there",
+        computed_by="sweep.compute.refined",
     ),
-    "refined_floquet_modulus": (
+    "refined_floquet_modulus": MapVariable(
         ("refinement",),
         "f8",
         "1",
         "floquet_modulus of the same point run there",
+        computed_by="sweep.compute.refined",
     ),
-    "dt_sensitive": (
+    "dt_sensitive": MapVariable(
         (),
         "i1",
         "1",
         "1 where a refined run changes the period, takes |mu| across 1, or moves an exponent "
         "by more than its error plus refine_tol of its size: numerical, not physical, "
         "behaviour (an amplitude that jitters, as chaos does, is not a flag)",
+        computed_by="sweep.compute.refined",
+        flags="yes_no",
     ),
 }
 # variables a sweep writes only when its numerics ask for them
@@ -228,96 +310,16 @@ def map_variables(numerics: dict) -> dict:
     }
 
 
-# attributes a map variable takes from the numerics: the tolerances its test used
-NUMERIC_ATTRIBUTES = {
-    "period": ("period_tol", "period_max"),
-    "steady": ("steady_tol", "max_transient_periods"),
-    "contact_resolution": ("max_contact_resolution",),
-    "dt_sensitive": ("refine_tol", "refine_levels"),
-    "spectrum": ("samples_per_period", "record_periods", "max_order", "window"),
-    "dominant_frequency": ("samples_per_period", "record_periods"),
-    "noise_fraction": ("samples_per_period", "record_periods"),
-}
-# how the spectrum is computed from the tip's samples (sweep.reductions.spectral_reductions)
-SPECTRUM_METHOD = {
-    "spectrum_sampling": (
-        "u(0,t) at t_start + i*P/samples_per_period, i = 0 ... record_periods*samples_per_period"
-        " - 1, P = 2*pi/omega: point samples, no filter before them (content beyond "
-        "samples_per_period/2 orders folds onto the bins); bin j is order j/record_periods"
-    ),
-    "spectrum_estimate": (
-        "window none: over whole periods of the detected orbit (period n dividing "
-        "record_periods) the plain FFT, 2|FFT(u)|/N; any other window the Fourier coefficients "
-        "(1/T) integral of u exp(-i omega_j t) over the window T, the FFT with its end corrected "
-        "(trapezoid rule and Euler-Maclaurin to second order in the sample interval, u(T) and "
-        "the end slopes extrapolated from the samples). window hann: 2|FFT(w u)|/sum(w)"
-    ),
-}
-
-
-# the map variables computed from the tangent vectors (lyapunov_attributes)
-LYAPUNOV_MAP_VARIABLES = ("lyapunov", "lyapunov_error", "refined_lyapunov")
-
-
-def numeric_attributes(name: str, numerics: dict) -> dict:
-    """``name``'s NUMERIC_ATTRIBUTES with this sweep's values, for an exponent's variable
-    how its tangent vectors were normed, started and renormalised, and for the spectrum how
-    it was sampled and estimated (SPECTRUM_METHOD)."""
-    attrs = {key: numerics[key] for key in NUMERIC_ATTRIBUTES.get(name, ())}
-    if name in LYAPUNOV_MAP_VARIABLES:
-        attrs.update(lyapunov_attributes())
-    if name == "spectrum":
-        attrs.update(SPECTRUM_METHOD)
-    return attrs
-
-
-def flag_attributes(name: str) -> dict:
-    """The CF flag attributes (flag_values, flag_meanings, and what each means) of a flag
-    variable; {} for any other."""
-    if name == "status":
-        codes = sorted(status.MEANINGS)
-        meanings, comment = status.MEANINGS, "; ".join(status.explain(c) for c in codes)
-    elif name == "regime":
-        codes = sorted(REGIMES)
-        meanings = REGIMES
-        comment = "; ".join(f"{REGIMES[c]}: {REGIME_RULES[c]}" for c in codes)
-    elif name in ("steady", "dt_sensitive"):
-        codes, meanings, comment = [0, 1], {0: "no", 1: "yes"}, None
-    else:
-        return {}
-    attrs = {
-        "flag_values": np.array(codes, dtype=np.int8),
-        "flag_meanings": " ".join(meanings[c] for c in codes),
-    }
-    if comment:
-        attrs["comment"] = comment
-    return attrs
-
-
-# Which kernel output fills each map variable the kernels compute under another name or as a
-# component (kernels.ChunkOutputs field; the component on the strobe's and the slider's last
-# axis, on the beam's second, or None for the field as it is); those named as
-# their field (ChunkOutputs' per-point fields, before "tips") are copied as they are, the
-# others are reductions (sweep.reductions, sweep.floquet, sweep.verdict). The strobe
-# variables keep the last strobe_count rows (extra_size "strobe").
+# the map variables the kernel fills (MapVariable.kernel): name → (ChunkOutputs field,
+# component); the strobe variables keep the last strobe_count rows (extra_size "strobe")
 KERNEL_SOURCES: dict[str, tuple[str, int | None]] = {
-    "strobe_tip": ("strobe", 0),
-    "strobe_tip_velocity": ("strobe", 1),
-    "strobe_slider": ("strobe", 3),
-    "status": ("codes", None),
-    "transient_periods_used": ("transient_used", None),
-    "steady": ("steady", None),
-    "final_u": ("final_beam", 0),
-    "final_v": ("final_beam", 1),
-    "final_a": ("final_beam", 2),
-    "final_x": ("final_slider", 0),
-    "final_xdot": ("final_slider", 1),
-    "final_xddot": ("final_slider", 2),
-    "final_contact_force": ("final_slider", 3),
+    name: spec.kernel for name, spec in MAP_VARIABLES.items() if spec.kernel is not None
 }
-# stored without zlib: the spectrum's full-precision amplitudes over many decades compress
-# by 13 % and cost more time than every other variable together (store.MapsWriter)
-UNCOMPRESSED = frozenset({"spectrum"})
+# the final state's variables and the kernels.containers.State field each is: the beam's three
+# vectors, the slider's three values, then the contact force (sweep.state)
+FROM_STATE: dict[str, str] = {
+    name: spec.state for name, spec in MAP_VARIABLES.items() if spec.state is not None
+}
 
 
 # the size of each dimension a map variable adds beyond the grid's, from the numerics
@@ -339,11 +341,11 @@ def extra_size(numerics: dict, dim: str) -> int:
 def map_bytes_per_point(numerics: dict) -> int:
     """Bytes one grid point takes in the map variables, uncompressed."""
     total = 0
-    for extra, dtype, _, _ in map_variables(numerics).values():
+    for v in map_variables(numerics).values():
         count = 1
-        for dim in extra:
+        for dim in v.dims:
             count *= extra_size(numerics, dim)
-        total += count * np.dtype(dtype).itemsize
+        total += count * np.dtype(v.dtype).itemsize
     return total
 
 

@@ -757,7 +757,7 @@ def test_one_contact_resolution_threshold_for_flag_warning_cap_and_long_name(war
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warm_simulate(dt=4.3e-5, **kw)
-    assert "resolved up to 0.1 (numerics §8)" in MAP_VARIABLES["contact_resolution"][3]
+    assert "resolved up to 0.1 (numerics §8)" in MAP_VARIABLES["contact_resolution"].long_name
 
 
 def test_a_refusal_caused_by_the_contact_cap_says_so():

@@ -15,7 +15,7 @@ from sweep.compute import compute_points
 from sweep.grid import make_spec
 from sweep.reductions import _amplitudes, spectral_reductions
 from sweep.sweep_numerics import SWEEP_NUMERICS_DEFAULTS
-from sweep.variables import numeric_attributes
+from sweep.attributes import numeric_attributes
 
 DEFAULT_S = SWEEP_NUMERICS_DEFAULTS["samples_per_period"]
 FINE_S = 16 * DEFAULT_S  # the reference: 4096 samples a period

@@ -84,16 +84,31 @@ def test_the_readme_layout_names_every_source_file():
     assert not unnamed, unnamed
 
 
-def test_each_variable_the_kernel_fills_names_its_source():
-    """variables.KERNEL_SOURCES names a ChunkOutputs field for each map variable the kernel
-    fills under another name; compute_points copies them from there, no glue by hand."""
-    from kernels import ChunkOutputs
-    from sweep.compute import PER_POINT
-    from sweep.variables import KERNEL_SOURCES, MAP_VARIABLES
+def test_each_map_variable_names_its_source_encoding_and_flags():
+    """Each MAP_VARIABLES entry says what fills it: a ChunkOutputs field and component
+    (copied by compute.from_kernel, no glue by hand) or the sweep function that computes it,
+    never both; every per-point kernel output is some variable's source; its flags name a
+    table, and the final state's State fields are those of kernels.containers.State."""
+    import importlib
 
-    assert set(KERNEL_SOURCES) <= set(MAP_VARIABLES)
-    assert set(PER_POINT) <= set(MAP_VARIABLES)
-    assert not set(KERNEL_SOURCES) & set(PER_POINT)
-    assert {field for field, _ in KERNEL_SOURCES.values()} <= set(ChunkOutputs._fields)
+    from kernels import ChunkOutputs
+    from kernels.containers import State
+    from sweep.attributes import FLAG_TABLES
+    from sweep.variables import FROM_STATE, KERNEL_SOURCES, MAP_VARIABLES
+
+    for name, v in MAP_VARIABLES.items():
+        assert (v.kernel is None) != (v.computed_by is None), name
+        if v.kernel is not None:
+            assert v.kernel[0] in ChunkOutputs._fields, name
+        else:
+            module, _, function = v.computed_by.rpartition(".")
+            assert callable(getattr(importlib.import_module(module), function)), name
+        assert v.flags is None or v.flags in FLAG_TABLES, name
+    per_point = ChunkOutputs._fields[: ChunkOutputs._fields.index("tips")]
+    assert set(per_point) <= {field for field, _ in KERNEL_SOURCES.values()}
+    assert list(FROM_STATE) == [n for n in MAP_VARIABLES if n.startswith("final_")]
+    assert set(FROM_STATE.values()) <= set(State._fields)
     source = (REPO / "sweep" / "compute.py").read_text()
     assert not any(f'result["{name}"] =' in source for name in KERNEL_SOURCES)  # no glue
+    writer = (REPO / "sweep" / "store.py").read_text()  # encoding and flags by entry, not name
+    assert not re.search(r"\bname (==|!=|in|not in) [\"({A-Z]", writer)
