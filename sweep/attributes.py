@@ -128,6 +128,7 @@ FLAG_TABLES = {
     "status": _status_flags,
     "regime": _regime_flags,
     "yes_no": lambda: ([0, 1], {0: "no", 1: "yes"}, None),
+    "stop": lambda: ([-1, 1], {-1: "lower", 1: "upper"}, None),  # a run's impact_stop
 }
 
 

@@ -26,6 +26,7 @@ import numpy as np
 import xarray as xr
 
 from kernels import status
+from sweep.attributes import flag_attributes
 from sweep.verdict import REGIMES
 
 log = logging.getLogger("sweep")
@@ -243,10 +244,7 @@ def basin_variables(ds: xr.Dataset, tolerance: float = BASIN_TOLERANCE) -> xr.Da
         comment=f"starts grouped by {', '.join(FEATURES)} (sweep.basins), each within "
         "basin_tolerance times the orbit's size (the group's largest tip_amplitude)",
     )
-    result["attractor_regime"].attrs.update(
-        flag_values=np.array(sorted(REGIMES), dtype=np.int8),
-        flag_meanings=" ".join(REGIMES[c] for c in sorted(REGIMES)),
-    )
+    result["attractor_regime"].attrs.update(flag_attributes("regime"))
     units, long_name = BASIN_COORDINATES["attractor"]
     result["attractor"].attrs.update(units=units, long_name=long_name)
     for d in other:  # the basins' coordinates, for describing them

@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from kernels import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
-from sweep.attributes import with_attrs
+from sweep.attributes import flag_attributes, with_attrs
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
 # that column; the others are derived here
@@ -134,6 +134,8 @@ IMPACT_VARIABLES: dict[str, tuple[str, str]] = {
     ),
     "impact_peak_force": ("1", "largest |contact force| over the contact"),
 }
+# the impact variables that are CF flags: their table (attributes.FLAG_TABLES)
+IMPACT_FLAGS = {"impact_stop": "stop"}
 
 
 def impact_variables(events: np.ndarray, omega: float) -> dict:
@@ -154,7 +156,6 @@ def impact_variables(events: np.ndarray, omega: float) -> dict:
     for name, data in values.items():
         units, long_name = IMPACT_VARIABLES[name]
         attrs = {"units": units, "long_name": long_name}
-        if name == "impact_stop":
-            attrs.update(flag_values=np.array([-1, 1], dtype=np.int8), flag_meanings="lower upper")
+        attrs.update(flag_attributes(IMPACT_FLAGS.get(name)))
         out[name] = (("impact",), data, attrs)
     return out
