@@ -2,8 +2,8 @@
 steps: the lane filled with its point (from rest, from a given state, or carrying the state
 its line's previous point left in the lane, numerics §10), its transient in blocks, each
 ended by the steady-state test (stroboscopic samples, ``window.settled``), its window
-started, and the point finished and reduced (``window.finish_point``) — the same schedule
-``reduce.run_chunk`` runs for one point at a time."""
+started, and the point finished and reduced — the decisions of ``kernels.schedule``, which
+``reduce.run_chunk`` takes for one point at a time; here only the lane mechanics."""
 
 from numba import njit
 
@@ -30,12 +30,8 @@ from kernels.layout import (
     set_lane_stats,
 )
 from kernels.reduce import point_model
-from kernels.window import (
-    finish_point,
-    lyapunov_exponents,
-    point_steps,
-    settled,
-)
+from kernels.schedule import block_steady, carries, finish, first_block, next_block
+from kernels.window import finish_point, point_steps
 
 
 @njit(nogil=True, cache=True)
@@ -47,12 +43,10 @@ def finish_lane(B, l, points, config, pool, out):
     ends = Window(
         pool.dt[l], pool.code[l], pool.x_start[l], lane(B, ROW.x, l), pool.used[l], steady
     )
-    finish_point(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], out)
-    if pool.code[l] in status.STOPPED:
+    history, written = pool.lyapunov_history[l], pool.lyapunov_written[l]
+    stats, samples, steps = lane_stats(B, l), pool.samples[l], pool.steps[l]
+    if not finish(p, points[p], config, ends, stats, samples, history, written, steps, out):
         return
-    written = pool.lyapunov_written[l]
-    history, steps, dt = pool.lyapunov_history[l], pool.steps[l], pool.dt[l]
-    lyapunov_exponents(out, p, history, written, steps, dt, out.periods[p])
     for i in range(config.M):
         o = (N_HEADER + i * NV) * L + l
         out.final_beam[p, 0, i] = B[o + NODE.u * L]
@@ -87,7 +81,7 @@ def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, 
     (next_line, 1 if the lane now runs a point else 0).
     """
     M, S = config.M, config.samples_per_period
-    carry = pool.point[l] >= 0 and pool.code[l] not in status.STOPPED
+    carry = carries(pool.point[l], pool.code[l])
     at = pool.at[l] + 1
     if pool.point[l] < 0 or at >= pool.line_end[l]:
         carry = False
@@ -129,10 +123,7 @@ def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, 
     pool.steady[l] = 0
     pool.code[l] = status.OK
     pool.dt[l] = dtp
-    if config.transient_periods > 0 and config.max_transient_periods > 0:
-        start_block(B, l, pool, min(config.transient_periods, config.max_transient_periods))
-    else:
-        start_window(B, l, pool, config)
+    _next_segment(B, l, pool, config, first_block(config))
     return next_line, 1
 
 
@@ -216,16 +207,17 @@ def end_block(B, l, pool, point, config):
     transient has reached max_transient_periods, else another block."""
     nb = pool.written[l] - 1
     pool.used[l] += nb
-    stats = lane_stats(B, l)
-    omega = point[PARAM.omega]
-    tip_range = stats.tip_max - stats.tip_min
-    if settled(pool.strobe[l], nb + 1, omega, tip_range, config.period_max, config.steady_tol):
-        pool.steady[l] = 1
-    left = config.max_transient_periods - pool.used[l]
-    if pool.steady[l] or left <= 0:
-        start_window(B, l, pool, config)
+    pool.steady[l] = block_steady(pool.strobe[l], nb + 1, point, lane_stats(B, l), config)
+    _next_segment(B, l, pool, config, next_block(config, pool.used[l], pool.steady[l]))
+
+
+@njit(nogil=True, cache=True)
+def _next_segment(B, l, pool, config, periods):
+    """Lane ``l``'s next segment: a transient block of ``periods``, or its window for 0."""
+    if periods > 0:
+        start_block(B, l, pool, periods)
     else:
-        start_block(B, l, pool, min(config.transient_periods, left))
+        start_window(B, l, pool, config)
 
 
 @njit(nogil=True, cache=True)

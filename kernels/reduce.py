@@ -1,8 +1,8 @@
 """A chunk of sweep points in one Numba call, one point after the other (the reference).
 
-Each point: ``single_run.advance`` over its transient, in blocks of ``transient_periods`` until its
-stroboscopic state repeats (``window.settled``) or ``max_transient_periods`` is reached, then
-over its recorded window, then the reductions of ``kernels.window``. The points of a line
+Each point runs the schedule of ``kernels.schedule`` with ``single_run.advance``: its
+transient in blocks until its stroboscopic state repeats or ``max_transient_periods`` is
+reached, then its recorded window, then its reductions. The points of a line
 (``containers.Lines``) run in its order, each from the final state of the one before it
 (numerics §10, ``constants.restart``). ``kernels.batch.run_chunk_batched`` computes the same
 bits with eight lines in lockstep and is what sweeps run; this kernel is what it is checked
@@ -25,14 +25,9 @@ from kernels.containers import (
     no_events,
 )
 from kernels.record import sample
+from kernels.schedule import block_steady, finish, first_block, next_block, stopped
 from kernels.tangent import new_tangents
-from kernels.window import (
-    N_STROBE_COMPONENTS,
-    finish_point,
-    lyapunov_exponents,
-    point_steps,
-    settled,
-)
+from kernels.window import N_STROBE_COMPONENTS, point_steps
 
 
 @njit(nogil=True, cache=True)
@@ -86,7 +81,6 @@ def run_chunk(points, config, lines, starts, out, stop):
             if cancel.raised(stop):
                 return 1
             point = points[p]
-            omega = point[PARAM.omega]
             dtp, steps = point_steps(
                 point, config.dt, S, M, config.max_resolution, config.step_divisor
             )
@@ -100,13 +94,12 @@ def run_chunk(points, config, lines, starts, out, stop):
                 state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
             tangents = new_tangents(config.lyapunov_count, M, steps, R, point[PARAM.a2])
             state, code, used, steady = _transient(
-                k, factors, state, tangents, steps, config, omega, strobe, block_rows
+                k, factors, state, tangents, steps, config, point, strobe, block_rows
             )
             stats = new_stats()
             x_start = state.x
             sample(k, factors, state, False, first, no_row, scratch)
-            fatal = code in status.STOPPED
-            if not fatal:
+            if not stopped(code):
                 window = Record(steps // S, rows, no_snaps, False, *no_events())
                 tangents.counting[0] = 1  # the exponents are the window's
                 state, stats, code2 = single_run.advance(
@@ -116,13 +109,12 @@ def run_chunk(points, config, lines, starts, out, stop):
                     code = code2
             _window_samples(first, rows, n_samples, window_samples)
             ends = Window(dtp, code, x_start, state.x, used, steady)
-            finish_point(p, point, config, ends, stats, window_samples, out)
-            have = code not in status.STOPPED
+            history, written = tangents.history, tangents.written[0]
+            have = finish(
+                p, point, config, ends, stats, window_samples, history, written, steps, out
+            )
             if have:
                 write_final(out, p, state)
-                lyapunov_exponents(
-                    out, p, tangents.history, tangents.written[0], steps, dtp, out.periods[p]
-                )
                 carried[0][:] = state.u
                 carried[1][:] = state.v
                 carried[2][:] = state.a
@@ -131,17 +123,16 @@ def run_chunk(points, config, lines, starts, out, stop):
 
 
 @njit(nogil=True, cache=True)
-def _transient(k, factors, state, tangents, steps, config, omega, strobe, block_rows):
+def _transient(k, factors, state, tangents, steps, config, point, strobe, block_rows):
     """A point's transient: blocks of ``transient_periods`` periods, each ended by the
     steady-state test on its stroboscopic samples, up to ``max_transient_periods`` (numerics
     §10). Returns (state, code, periods used, steady)."""
-    B, cap = config.transient_periods, config.max_transient_periods
     no_snaps = np.empty((0, config.M + 1))
     code = status.OK
     used = 0
     steady = 0
-    while used < cap and B > 0:
-        nb = min(B, cap - used)
+    nb = first_block(config)
+    while nb > 0:
         strobe[0, 0], strobe[0, 1] = state.u[0], state.v[0]
         strobe[0, 2] = state.u[0] - state.x
         block = Record(steps, block_rows[:nb], no_snaps, False, *no_events())
@@ -150,7 +141,7 @@ def _transient(k, factors, state, tangents, steps, config, omega, strobe, block_
         )
         if c != status.OK:
             code = c
-            if c in status.STOPPED:
+            if stopped(c):
                 break  # the block did not end: not counted (as in batch)
         used += nb
         for i in range(nb):
@@ -158,10 +149,8 @@ def _transient(k, factors, state, tangents, steps, config, omega, strobe, block_
             strobe[i + 1, 0] = tip
             strobe[i + 1, 1] = block_rows[i, COLUMN.tip_velocity]
             strobe[i + 1, 2] = tip - block_rows[i, COLUMN.slider]
-        tip_range = st.tip_max - st.tip_min
-        if settled(strobe, nb + 1, omega, tip_range, config.period_max, config.steady_tol):
-            steady = 1
-            break
+        steady = block_steady(strobe, nb + 1, point, st, config)
+        nb = next_block(config, used, steady)
     return state, code, used, steady
 
 
