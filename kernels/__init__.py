@@ -56,10 +56,11 @@ from kernels.containers import (  # noqa: E402
     max_penetration,
     new_stats,
     no_events,
+    point_model,
 )
 from kernels.layout import LANES, buffer_size  # noqa: E402
 from kernels.record import sample  # noqa: E402
-from kernels.reduce import point_model, run_chunk  # noqa: E402
+from kernels.reduce import run_chunk  # noqa: E402
 from kernels.single_run import advance  # noqa: E402
 from kernels.tangent import (  # noqa: E402
     LAMBDA1_SQUARED,

@@ -23,7 +23,6 @@ from kernels.containers import (
     FORCING_CONSISTENT,
     SCHEME_STAGGERED,
 )
-from kernels.lane_schedule import end_block, fill_lane, finish_lane, lane_too_deep, strobe_row
 from kernels.lane_tangents import fill_tangents, renormalise_lane
 from kernels.layout import (
     LANES,
@@ -33,6 +32,7 @@ from kernels.layout import (
     buffer_size,
     lane,
 )
+from kernels.schedule import end_block, fill_lane, finish_lane, lane_too_deep, strobe_row
 from kernels.window import (
     N_STROBE_COMPONENTS,
     total_steps,

@@ -140,6 +140,15 @@ class Stats(NamedTuple):
 
 
 @njit(nogil=True, cache=True)
+def point_model(point):
+    """The ``Model`` of a sweep point: its parameter row (:data:`PARAM`)."""
+    return Model(
+        point[0], point[1], point[2], point[3], point[4], point[5],
+        point[6], point[7], point[8], point[9], point[10], point[11],
+    )  # fmt: skip
+
+
+@njit(nogil=True, cache=True)
 def new_stats() -> Stats:
     """An empty accumulator: counts 0, extremes at ∓inf (speeds ≥ 0: their max at 0)."""
     inf = np.inf

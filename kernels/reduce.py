@@ -17,26 +17,17 @@ from kernels.constants import prepare, restart
 from kernels.containers import (
     COLUMN,
     PARAM,
-    Model,
     Numerics,
     Record,
     Window,
     new_stats,
     no_events,
+    point_model,
 )
 from kernels.record import sample
 from kernels.schedule import block_steady, finish, first_block, next_block, stopped
 from kernels.tangent import new_tangents
 from kernels.window import N_STROBE_COMPONENTS, point_steps
-
-
-@njit(nogil=True, cache=True)
-def point_model(point):
-    """The ``Model`` of a sweep point: its parameter row (``containers.PARAM``)."""
-    return Model(
-        point[0], point[1], point[2], point[3], point[4], point[5],
-        point[6], point[7], point[8], point[9], point[10], point[11],
-    )  # fmt: skip
 
 
 @njit(nogil=True, cache=True)
