@@ -100,10 +100,8 @@ def run_chunk(points, config, lines, starts, out, stop):
                     code = code2
             _window_samples(first, rows, n_samples, window_samples)
             ends = Window(dtp, code, x_start, state.x, used, steady)
-            history, written = tangents.history, tangents.written[0]
-            have = finish(
-                p, point, config, ends, stats, window_samples, history, written, steps, out
-            )
+            exponents = (tangents.history, tangents.written[0], steps)
+            have = finish(p, point, config, ends, stats, window_samples, exponents, out)
             if have:
                 write_final(out, p, state)
                 carried[0][:] = state.u

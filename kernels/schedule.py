@@ -89,13 +89,15 @@ def block_steady(strobe, n_rows, point, stats, config):
 
 
 @njit(nogil=True, cache=True)
-def finish(p, point, config, ends, stats, samples, history, written, steps, out):
+def finish(p, point, config, ends, stats, samples, exponents, out):
     """Point ``p``'s reductions into ``out`` (``window.finish_point``) and, when it ran to
-    its end, its Lyapunov exponents from the tangents' ``history``; returns True if it did
-    (its caller then writes the final state it holds)."""
+    its end, its Lyapunov exponents from ``exponents`` = (the tangents' history, the rows
+    written, steps per period); returns True if it did (its caller then writes the final
+    state it holds)."""
     finish_point(p, point, config, ends, stats, samples, out)
     if stopped(ends.code):
         return False
+    history, written, steps = exponents
     lyapunov_exponents(out, p, history, written, steps, ends.dt, out.periods[p])
     return True
 
@@ -105,16 +107,15 @@ def finish(p, point, config, ends, stats, samples, history, written, steps, out)
 
 @njit(nogil=True, cache=True)
 def finish_lane(B, l, points, config, pool, out):
-    """Reduce lane ``l``'s point (window.finish_point) and keep its final state."""
+    """Lane ``l``'s point finished (:func:`finish`), and the final state it holds kept."""
     L = LANES
     p = pool.point[l]
     steady = pool.steady[l]
     ends = Window(
         pool.dt[l], pool.code[l], pool.x_start[l], lane(B, ROW.x, l), pool.used[l], steady
     )
-    history, written = pool.lyapunov_history[l], pool.lyapunov_written[l]
-    stats, samples, steps = lane_stats(B, l), pool.samples[l], pool.steps[l]
-    if not finish(p, points[p], config, ends, stats, samples, history, written, steps, out):
+    exponents = (pool.lyapunov_history[l], pool.lyapunov_written[l], pool.steps[l])
+    if not finish(p, points[p], config, ends, lane_stats(B, l), pool.samples[l], exponents, out):
         return
     for i in range(config.M):
         o = (N_HEADER + i * NV) * L + l
