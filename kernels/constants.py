@@ -54,11 +54,13 @@ def carried_xprev(x, xd, dt):
 
 
 @njit(nogil=True, cache=True)
-def restart(k, state, u, v, a, x, xd, xa, fc):
-    """``state`` (a run's initial State from :func:`prepare`) with the beam and slider of a
-    carried state at drive phase 0 (numerics §10): u, v, a, x, ẋ, ẍ, fc are physical values
-    and are kept; the drive starts at phase 0 with this run's constants; x_{n−1} is rebuilt
-    for this run's Δt. The carried arrays are copied into ``state``'s."""
+def restart(k, state, beam, slider):
+    """``state`` (a run's initial State from :func:`prepare`) with the beam (u, v, a) and
+    slider (x, ẋ, ẍ, fc) of a carried state at drive phase 0 (numerics §10): they are
+    physical values and are kept; the drive starts at phase 0 with this run's constants;
+    x_{n−1} is rebuilt for this run's Δt. The carried arrays are copied into ``state``'s."""
+    u, v, a = beam
+    x, xd, xa, fc = slider
     state.u[:] = u
     state.v[:] = v
     state.a[:] = a
@@ -69,10 +71,15 @@ def restart(k, state, u, v, a, x, xd, xa, fc):
 
 
 @njit(nogil=True, cache=True)
-def resume(k, state, u, v, a, n, x, xd, xa, fc, xprev, cs, sn, support_work, viscous_loss):
-    """``state`` (from :func:`prepare`) replaced by a run's state after its step ``n``, for
-    a run that goes on with the same constants: bitwise the run it continues. The drive's
-    old terms are recomputed from (cos, sin) ωt_n as the step computes them (hht.drive)."""
+def resume(k, state, beam, slider, clock):
+    """``state`` (from :func:`prepare`) replaced by a run's state after its step n, for a
+    run that goes on with the same constants: bitwise the run it continues. ``beam`` (u, v,
+    a), ``slider`` (x, ẋ, ẍ, fc), ``clock`` (n, x_{n−1}, cos ωt_n, sin ωt_n, support work,
+    viscous loss). The drive's old terms are recomputed from (cos, sin) ωt_n as the step
+    computes them (hht.drive)."""
+    u, v, a = beam
+    x, xd, xa, fc = slider
+    n, xprev, cs, sn, support_work, viscous_loss = clock
     state.u[:] = u
     state.v[:] = v
     state.a[:] = a

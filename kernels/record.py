@@ -151,16 +151,18 @@ def linear_fraction(s_old, p, s, fc, fc_new, g1, g2):
 
 
 @njit(nogil=True, cache=True)
-def impact_event(events, count, t_old, dt, frac, fc_new, fc, tip_v, x_v):
+def impact_event(events, count, t_old, dt, frac, forces, approach):
     """Advance the impact events over one step from t_old that had contact at either end.
 
     ``frac`` is where in the step the gap crosses the stop (an onset or a release): the
     located crossing of a split step (``split.split_step``), else ``linear_fraction``;
-    ``tip_v`` and ``x_v`` the approach velocities of an onset, at that crossing (at the
-    step's start where not split); ``fc_new`` and ``fc`` the contact force at the step's
+    ``approach`` = (tip_v, x_v) the approach velocities of an onset, at that crossing (at the
+    step's start where not split); ``forces`` = (fc_new, fc) the contact force at the step's
     end and start. An onset (fc = 0 → fc_new ≠ 0) opens an event at t_old + frac·dt; the
     release (fc ≠ 0 → 0) closes it there. ``count``: Record.event_count.
     """
+    fc_new, fc = forces
+    tip_v, x_v = approach
     if fc == 0.0:  # onset
         i = count[0]
         if i >= events.shape[0]:

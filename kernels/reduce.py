@@ -78,11 +78,11 @@ def run_chunk(points, config, lines, starts, out, stop):
             numerics = Numerics(M, dtp, config.alpha, config.scheme, config.forcing)
             k, factors, state = prepare(point_model(point), numerics)
             if have:
-                state = restart(k, state, carried[0], carried[1], carried[2], cx, cxd, cxa, cfc)
+                state = restart(k, state, carried, (cx, cxd, cxa, cfc))
             elif starts.index[p] >= 0:
                 g = starts.index[p]
                 beam, sl = starts.beam[g], starts.slider[g]
-                state = restart(k, state, beam[0], beam[1], beam[2], sl[0], sl[1], sl[2], sl[3])
+                state = restart(k, state, (beam[0], beam[1], beam[2]), (sl[0], sl[1], sl[2], sl[3]))
             tangents = new_tangents(config.lyapunov_count, M, steps, R, point[PARAM.a2])
             state, code, used, steady = _transient(
                 k, factors, state, tangents, steps, config, point, strobe, block_rows

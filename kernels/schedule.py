@@ -141,15 +141,18 @@ def clear_group(B, l, G, M):
 
 
 @njit(nogil=True, cache=True)
-def fill_lane(B, l, points, lines, line_order, next_line, config, starts, pool, out):
+def fill_lane(B, l, chunk, next_line, config, pool, out):
     """Load lane ``l``'s next point: the next of its line, which carries the state the lane
     holds (numerics §10, as ``constants.restart``), or the first of the next line, from its
-    own initial state (``constants.prepare``) or a given one (``starts``).
+    own initial state (``constants.prepare``) or a given one (``starts``). ``chunk`` =
+    (points, lines, line_order, starts): the chunk's parameter rows, its ``Lines``, the order
+    the lines are taken in and its ``Starts``.
 
     Points the staggered scheme refuses are reduced at once and skipped (the line's next
     point then starts from its own initial state, as after any fatal status). Returns
     (next_line, 1 if the lane now runs a point else 0).
     """
+    points, lines, line_order, starts = chunk
     M, S = config.M, config.samples_per_period
     carry = carries(pool.point[l], pool.code[l])
     at = pool.at[l] + 1

@@ -128,8 +128,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
                 renormalise(tangents, norms)
         if events and (fc_new != 0.0 or fc != 0.0):
             impact_event(
-                record.events, record.event_count, (n - 1) * k.dt, k.dt, frac, fc_new, fc,
-                tip_v_old, x_v_old,
+                record.events, record.event_count, (n - 1) * k.dt, k.dt, frac, (fc_new, fc),
+                (tip_v_old, x_v_old),
             )  # fmt: skip
         stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old)
         fc = fc_new

@@ -76,10 +76,8 @@ class _Map:
         """(Φⁿ(z), DΦⁿ(z) or None, status)."""
         M = self.numerics.M
         k, factors, state = prepare(self.model, self.numerics)
-        state = restart(
-            k, state, z[:M], z[M : 2 * M], z[2 * M : 3 * M], z[3 * M], z[3 * M + 1],
-            z[3 * M + 2], z[3 * M + 3],
-        )  # fmt: skip
+        beam = (z[:M], z[M : 2 * M], z[2 * M : 3 * M])
+        state = restart(k, state, beam, (z[3 * M], z[3 * M + 1], z[3 * M + 2], z[3 * M + 3]))
         tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
         state, _, code = advance(
             k, factors, state, self.n_steps, self.record, new_stats(), tangents

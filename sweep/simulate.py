@@ -257,14 +257,11 @@ def _prepared(plan: _Plan):
         stats = new_stats()
         if start is not None and start.clock is not None:
             n0, cs, sn, xprev, work, loss = start.clock
-            state = resume(
-                k, state, start.u, start.v, start.a, n0, start.x, start.xd, start.xa,
-                start.fc, xprev, cs, sn, work, loss,
-            )  # fmt: skip
+            beam, slider = (start.u, start.v, start.a), (start.x, start.xd, start.xa, start.fc)
+            state = resume(k, state, beam, slider, (n0, xprev, cs, sn, work, loss))
         elif start is not None:
-            state = restart(
-                k, state, start.u, start.v, start.a, start.x, start.xd, start.xa, start.fc
-            )
+            beam, slider = (start.u, start.v, start.a), (start.x, start.xd, start.xa, start.fc)
+            state = restart(k, state, beam, slider)
     return k, factors, state, stats
 
 

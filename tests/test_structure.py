@@ -112,3 +112,47 @@ def test_each_map_variable_names_its_source_encoding_and_flags():
     assert not any(f'result["{name}"] =' in source for name in KERNEL_SOURCES)  # no glue
     writer = (REPO / "sweep" / "store.py").read_text()  # encoding and flags by entry, not name
     assert not re.search(r"\bname (==|!=|in|not in) [\"({A-Z]", writer)
+
+
+# The functions over 80 lines, each on purpose (its comment says why): the eight-lane step's
+# body, whose eight-lane values ride in registers from node to node; the pool's per-lane
+# bookkeeping, which cost 10-50 % of the kernel's speed cut into functions; the single-run
+# step loop, read beside the eight-lane one. And the kernel functions over 8 parameters: the
+# split step and its part, the step's scalar pieces, which take the step's state one value
+# at a time as single_run.advance holds it (a tuple of them would be built on every event).
+LONG_FUNCTIONS = {"block._rest_of_step", "batch.run_pool", "single_run.advance"}
+WIDE_FUNCTIONS = {"split.split_step", "split.monolithic_part"}
+
+
+def _functions(top: str):
+    for path in sorted((REPO / top).glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.FunctionDef):  # methods and nested functions too
+                yield path, node
+
+
+def test_files_functions_and_kernel_signatures_stay_within_the_house_sizes():
+    """No source file over 400 lines, no function over 80 lines and no public kernel
+    function over 8 parameters (the inline pieces of the step aside) but those named above."""
+    long_files = [
+        p.name
+        for top in ("sweep", "kernels")
+        for p in sorted((REPO / top).glob("*.py"))
+        if len(p.read_text().splitlines()) > 400
+    ]
+    assert not long_files
+    long = {
+        f"{path.stem}.{f.name}"
+        for top in ("sweep", "kernels")
+        for path, f in _functions(top)
+        if f.end_lineno - f.lineno + 1 > 80
+    }
+    assert long == LONG_FUNCTIONS
+    wide = {
+        f"{path.stem}.{f.name}"
+        for path, f in _functions("kernels")
+        if not f.name.startswith("_")
+        and not any("inline" in ast.unparse(d) for d in f.decorator_list)
+        and len(f.args.args) > 8
+    }
+    assert wide == WIDE_FUNCTIONS
