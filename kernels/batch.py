@@ -158,7 +158,6 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
     tangents = n_tangents > 0
     R = config.record_periods
     pool = new_pool(R * S, config.transient_periods, n_tangents, R)
-    chunk = (points, lines, line_order, starts)  # what fill_lane takes its next point from
     scratch = (np.empty((n_tangents, 3, M)), np.empty((n_tangents, 4)), np.empty(n_tangents))
     events = lane_events(M)  # the fix-up pass's flat scratch (block_events.LaneEvents)
     split_counters = np.ones(1, dtype=np.int64)  # redo_events: Tangents counters it ignores
@@ -209,6 +208,7 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
                 busy += 1
                 continue
             if done or next_line < n_lines:
+                chunk = (points, lines, line_order, starts)  # built here, not held by the loop
                 next_line, started = fill_lane(B, l, chunk, next_line, config, pool, out)
                 busy += started
                 if started and tangents:
