@@ -59,21 +59,20 @@ def carries(previous_point, previous_code):
 
 
 @njit(nogil=True, cache=True)
-def first_block(config):
-    """Drive periods of a point's first transient block; 0: no transient, the window now."""
-    if config.transient_periods > 0 and config.max_transient_periods > 0:
-        return min(config.transient_periods, config.max_transient_periods)
-    return 0
-
-
-@njit(nogil=True, cache=True)
 def next_block(config, used, steady):
     """Drive periods of the next transient block after ``used`` periods of transient, the
-    last block ``steady`` or not; 0: the window now (steady, or max_transient_periods used)."""
+    last block ``steady`` or not; 0: the window now (steady, max_transient_periods used, or
+    transient_periods 0)."""
     left = config.max_transient_periods - used
     if steady or left <= 0:
         return 0
     return min(config.transient_periods, left)
+
+
+@njit(nogil=True, cache=True)
+def first_block(config):
+    """Drive periods of a point's first transient block: the next after none."""
+    return next_block(config, 0, 0)
 
 
 @njit(nogil=True, cache=True)
