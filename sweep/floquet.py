@@ -16,23 +16,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernels import (
-    COLUMN,
-    PARAM,
-    Numerics,
-    Record,
-    advance,
-    identity_tangents,
-    jacobian,
-    new_stats,
-    no_events,
-    no_tangents,
-    point_model,
-    prepare,
-    reference_frequency,
-    restart,
-    status,
-)
+from kernels import PARAM, Numerics, reference_frequency, status
+from sweep.orbit_map import OrbitMap
 
 NEWTON_ITERATIONS = 8
 # the relative residual (in the norm of ``scaled``) of a fixed point called converged
@@ -61,31 +46,6 @@ def scaled(z: np.ndarray, M: int, v_scale: float) -> np.ndarray:
                            v_scale * z[3 * M + 1 : 3 * M + 2]))  # fmt: skip
 
 
-class _Map:
-    """Φⁿ and DΦⁿ of one point: the HHT map over n drive periods from phase 0."""
-
-    def __init__(self, row: np.ndarray, numerics: Numerics, steps: int, period: int):
-        self.model, self.numerics = point_model(row), numerics
-        self.n_steps = period * steps
-        self.record = Record(
-            steps, np.empty((0, len(COLUMN))), np.empty((0, numerics.M + 1)), False,
-            *no_events(),
-        )  # fmt: skip
-
-    def __call__(self, z: np.ndarray, jacobian_too: bool = True):
-        """(Φⁿ(z), DΦⁿ(z) or None, status)."""
-        M = self.numerics.M
-        k, factors, state = prepare(self.model, self.numerics)
-        beam = (z[:M], z[M : 2 * M], z[2 * M : 3 * M])
-        state = restart(k, state, beam, (z[3 * M], z[3 * M + 1], z[3 * M + 2], z[3 * M + 3]))
-        tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
-        state, _, code = advance(
-            k, factors, state, self.n_steps, self.record, new_stats(), tangents
-        )
-        end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))
-        return end, jacobian(tangents) if jacobian_too else None, code
-
-
 def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
                 z0: np.ndarray) -> Orbit | None:  # fmt: skip
     """Newton on Φⁿ(z) − z from ``z0``: least-squares steps (the free slider's neutral
@@ -95,11 +55,12 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
     point if Newton moved it by more than REEVALUATE of its size. None if a run fails."""
     M = numerics.M
     v_scale = 1.0 / reference_frequency(row[PARAM.a2])
-    phi = _Map(row, numerics, steps, period)
+    phi = OrbitMap(row, numerics, steps, period)
     eye = np.eye(z0.size)
     z = z0.copy()
-    end, J, code = phi(z)
-    if code in status.FATAL:
+    first = phi(z)
+    end, J = first.end, first.jacobian
+    if first.code in status.FATAL:
         return None
 
     def size(dz):
@@ -114,8 +75,9 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
         step = np.linalg.lstsq(J - eye, -(end - z), rcond=None)[0]
         for _ in range(6):
             trial = z + step
-            t_end, _, t_code = phi(trial, jacobian_too=False)
-            t_res = size(t_end - trial) / norm if t_code not in status.FATAL else np.inf
+            t = phi(trial, jacobian_too=False)
+            t_end = t.end
+            t_res = size(t_end - trial) / norm if t.code not in status.FATAL else np.inf
             if t_res < res:
                 break
             step = 0.5 * step
@@ -124,9 +86,10 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
         z, end, res = trial, t_end, t_res
         moved += size(step) / norm
     if moved > REEVALUATE:
-        _, J, code = phi(z)
-        if code in status.FATAL:
+        again = phi(z)
+        if again.code in status.FATAL:
             return None
+        J = again.jacobian
     mu = np.linalg.eigvals(J)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     return Orbit(z, res, mu, period, bool(res <= FLOQUET_TOL))
