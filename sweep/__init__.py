@@ -14,6 +14,8 @@ try:  # NumPy, xarray, dask and the kernels take seconds to import
     from sweep.engine import run
     from sweep.errors import SweepError
     from sweep.limits import LIMITS_DEFAULTS, LimitError
+    from sweep.orbit import find_orbit
+    from sweep.orbit_branch import continue_orbit
     from sweep.point import point
     from sweep.run_loop import SimulationError
     from sweep.simulate import simulate
@@ -27,5 +29,5 @@ except KeyboardInterrupt:
 
 __all__ = [
     "SimulationError", "simulate", "__version__", "run", "point", "SweepError", "LimitError",
-    "LIMITS_DEFAULTS",
+    "LIMITS_DEFAULTS", "find_orbit", "continue_orbit",
 ]  # fmt: skip
