@@ -1,6 +1,7 @@
-"""Command line: ``python -m sweep run [grid.toml]`` (a sweep), ``simulate`` (one run) and
-``plot`` (a store's maps); each command's options and work are in ``cli_maps`` and
-``cli_simulate``, what they share in ``cli_options``."""
+"""Command line: ``python -m sweep run [grid.toml]`` (a sweep), ``simulate`` (one run),
+``plot`` (a store's maps, or a branch) and ``orbit`` (a periodic orbit or its branch); each
+command's options and work are in ``cli_maps``, ``cli_simulate`` and ``cli_orbit``, what
+they share in ``cli_options``."""
 
 from __future__ import annotations
 
@@ -9,12 +10,13 @@ import sys
 
 from sweep.cli_maps import add_plot, add_run, run_plot, run_sweep
 from sweep.cli_options import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_REFUSED, Parser
+from sweep.cli_orbit import add_orbit, run_orbit
 from sweep.cli_simulate import add_simulate, run_simulate
 from sweep.errors import SweepError
 
 DESCRIPTION = (
     "The beam with a slider: `run` a sweep over a grid into netCDF maps, `simulate` one run, "
-    "`plot` the maps of a sweep's file."
+    "`plot` the maps of a sweep's file (or a branch), `orbit` a periodic orbit or its branch."
 )
 
 
@@ -80,6 +82,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_run(sub)
     add_simulate(sub)
     add_plot(sub)
+    add_orbit(sub)
     return parser
 
 
@@ -96,6 +99,8 @@ def _main(argv: list[str]) -> int:
             return run_sweep(args, argv)
         if args.command == "plot":
             return run_plot(args)
+        if args.command == "orbit":
+            return run_orbit(args, argv)
     except ValueError as err:
         parser.exit(EXIT_REFUSED, f"error: {err}\n")
     except (SweepError, SimulationError) as err:

@@ -153,6 +153,12 @@ def add_plot(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--svg", action="store_true", help="write SVG instead of PNG")
     p.add_argument(
+        "--over",
+        default=None,
+        help="for a branch file (sweep orbit): a sweep file of the same parameters whose "
+        "points are drawn on the branch",
+    )
+    p.add_argument(
         "--same-scale",
         action="store_true",
         help="one colour scale across the panels (resonance, spectral, noise, impacts maps)",
@@ -170,6 +176,7 @@ def run_plot(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from sweep.io import open_netcdf
+    from sweep.maps_branch import is_branch_file
     from sweep.maps_plot import PLOTS, impact_map, select, unavailable
     from sweep.point import point as sweep_point
     from sweep.point import sweep_spec
@@ -193,6 +200,13 @@ def run_plot(args: argparse.Namespace) -> int:
         print(f"wrote {path}")
 
     with ds, writing(out_dir):
+        if is_branch_file(ds):  # sweep orbit's branch
+            return _plot_branch(args, ds, out_dir / f"{store.stem}_branch.{fmt}")
+        if args.over:
+            raise ValueError(
+                "--over draws a sweep on a branch: the store must be a branch "
+                "file of `python -m sweep orbit --axis ...`"
+            )
         if "tip_amplitude" not in ds and "impact_time" in ds:  # a simulate run's file
             if (args.kind or []) != ["impact"] or sel:
                 raise ValueError(
@@ -233,4 +247,20 @@ def run_plot(args: argparse.Namespace) -> int:
             PLOTS[kind](ds, sel=sel, path=path, **kwargs)
             args.written.append(path)
             print(f"wrote {path}")
+    return 0
+
+
+def _plot_branch(args: argparse.Namespace, ds, path) -> int:
+    """``plot`` of a branch file (``sweep orbit --axis``), with ``--over``'s sweep on top."""
+    from pathlib import Path
+
+    from sweep.io import open_netcdf
+    from sweep.maps_branch import branch_figure
+
+    over = None
+    if args.over:
+        over = open_netcdf(Path(args.over), f"--over {args.over!r} is not a readable netCDF file")
+    branch_figure(ds, path, sweep=over)
+    args.written.append(path)
+    print(f"wrote {path}")
     return 0
