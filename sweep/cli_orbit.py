@@ -36,6 +36,11 @@ def add_orbit(sub: argparse._SubParsersAction) -> None:
         "--direction", default=None, help="with --from on a continuation sweep: up or down"
     )
     p.add_argument(
+        "--every",
+        action="store_true",
+        help="with --from: every settled periodic point of the sweep file, on its grid",
+    )
+    p.add_argument(
         "--axis",
         default=None,
         help="continue along this parameter (omega, E, m, "
@@ -79,8 +84,10 @@ def run_orbit(args: argparse.Namespace, argv: list[str]) -> int:
         raise ValueError("--axis and --to go together: the branch's parameter and its end")
     if plot is not None and args.axis is None:
         raise ValueError("--plot draws a branch: give --axis and --to")
-    start, numerics, state = _start(args)
     began = time.perf_counter()
+    if args.every:
+        return _every(args, argv, out, began)
+    start, numerics, state = _start(args)
     if args.axis is None:
         ds = find_orbit(start, period=args.period, initial_state=state, numerics=numerics)
         what = f"orbit: {ds.orbit_status.attrs['flag_meanings'].split()[int(ds.orbit_status)]}"
@@ -147,3 +154,32 @@ def _start(args: argparse.Namespace):
     model = {**spec.fixed, **{d: float(state[d]) for d in params.MODEL_NAMES if d in state.coords}}
     keep = ("dt", "M", "alpha", "samples_per_period", "max_contact_resolution")
     return model, {**{k: spec.numerics[k] for k in keep}, **numerics}, state
+
+
+def _every(args: argparse.Namespace, argv: list[str], out, began: float) -> int:
+    """``orbit --from maps.nc --every``: ``sweep.find_orbits`` of the whole file."""
+    from sweep.io import history_line, write_netcdf
+    from sweep.orbits_of_sweep import find_orbits
+
+    if args.source is None:
+        raise ValueError("--every corrects the periodic points of a sweep file: give --from")
+    clash = [
+        f
+        for f, v in (
+            ("--at", args.at),
+            ("--axis", args.axis),
+            ("--plot", args.plot),
+            ("--from-bifurcation", args.from_bifurcation),
+        )
+        if v
+    ]
+    if clash:
+        raise ValueError(f"--every takes the whole file: {clash[0]} cannot be combined with it")
+    ds = find_orbits(args.source)
+    ds.attrs["history"] = history_line(argv)
+    with writing(out):
+        write_netcdf(ds, out)
+    args.written.append(out)
+    found = int((ds.orbit_status == 0).sum())
+    print(f"wrote {out} ({found} orbits; {time.perf_counter() - began:.1f} s)")
+    return 0

@@ -138,13 +138,13 @@ def correct(
         for _ in range(HALVINGS):
             trial_z, trial_lam = _moved(problem, z, lam, d, arc)
             trial = _residual(problem, trial_z, trial_lam, arc, pin, pinned)
-            if np.linalg.norm(trial) < np.linalg.norm(G):
+            if _merit(problem, trial) < _merit(problem, G):
                 break
             d = 0.5 * d
         else:
             break  # no step lowers the residual: as close as Newton gets
         iterations += 1
-        if np.linalg.norm(trial) > STALLED * np.linalg.norm(G):
+        if _merit(problem, trial) > STALLED * _merit(problem, G):
             # Broyden's matrix has drifted (a start far from the orbit): DΦⁿ afresh
             z, lam = trial_z, trial_lam
             here = _at(problem, lam, arc).phi()(z, jacobian_too=True)
@@ -200,6 +200,14 @@ def _residual(problem, z, lam, arc, pin, pinned, ev=None):
         parts.append([z[problem.x_index] - pin])
     out = np.concatenate(parts)
     return out if np.all(np.isfinite(out)) else np.full(out.size, np.inf)
+
+
+def _merit(problem, G):
+    """The residual a step must lower: the map's rows in the branch's metric (u, v, x, ẋ:
+    the rows of the accelerations and the force, where the split step's tangent is off by
+    O(1) after an event, would make a Newton step look uphill), the others whole."""
+    n = problem.weights.size
+    return float(np.hypot(np.linalg.norm(G[:n] * problem.mask[:n]), np.linalg.norm(G[n:])))
 
 
 def _size(problem, G, z):

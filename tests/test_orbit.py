@@ -271,3 +271,27 @@ def test_the_orbit_command_writes_the_branch_and_plot_draws_it(tmp_path, capsys)
     assert code == 2 and "--axis and --to go together" in err
     code, err = exits(["orbit", "--at", "omega=x", "--out", tmp_path / "x.nc"], capsys)
     assert code == 2 and "--at omega must be a number" in err
+
+
+def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
+    from sweep.orbits_of_sweep import find_orbits
+    from tests.adversary import exits
+
+    store = tmp_path / "cascade.nc"
+    maps = sweep.run({"omega": [112.0, 116.0, 120.0]}, CASCADE, {"floquet": True},
+                     store=store, scheduler=None)  # fmt: skip
+    ds = find_orbits(store)
+    assert ds.orbit_status.dims == maps.period.dims
+    got = ds.floquet_modulus.isel(multiplier=0).values.ravel()
+    # the sweep's own Newton (sweep.floquet, least squares in the physical norm) on the
+    # same states: the same orbits, period 2 below the doubling at 116.78, 1 above
+    np.testing.assert_array_equal(ds.period.values.ravel(), [2, 2, 1])
+    np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-5)
+    assert (ds.orbit_status == 0).all() and (ds.stable == 1).all()
+    assert float(ds.newton_residual.max()) <= 1e-10
+    out = tmp_path / "orbits.nc"
+    code, err = exits(["orbit", "--from", store, "--every", "--out", out], capsys)
+    assert code == 0, err
+    np.testing.assert_array_equal(xr.load_dataset(out).period.values, ds.period.values)
+    code, err = exits(["orbit", "--every", "--out", tmp_path / "x.nc"], capsys)
+    assert code == 2 and "give --from" in err
