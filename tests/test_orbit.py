@@ -145,6 +145,9 @@ def test_the_hysteresis_branch_folds_where_the_sweeps_jump(hysteresis, tmp_path)
     i_top = int(np.argmin(abs(omega - top)))
     assert stable[i_top - 3] == 1 and stable[i_top + 3] == 0
     assert abs(float(hysteresis.floquet_modulus[i_top, 0]) - 1) < 1e-4
+    # a fold is where the branch turns: no point of it beyond the located one (to 1e-7)
+    i_bottom = int(np.nonzero(hysteresis.bifurcation.values == branch.FLAG["fold"])[0][1])
+    assert omega[:i_bottom].max() <= top * (1 + 1e-7)
     # the grazing orbit's tip just reaches the stop: the linear response there (stops never
     # reached, a long run) plus the slider's offset is the gap
     i_graze = int(np.argmin(abs(omega - grazes[0])))
