@@ -13,6 +13,8 @@ are ``not_periodic``. The file holds, per point, ``orbit_status``, ``newton_resi
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,7 @@ from kernels import PARAM, Numerics, status
 from sweep import params
 from sweep.attributes import with_attrs
 from sweep.io import check_writable, provenance, write_netcdf
-from sweep.orbit import STABILITY_MARGIN
+from sweep.orbit import RETRIES, STABILITY_MARGIN, STALL
 from sweep.orbit_map import multipliers
 from sweep.orbit_newton import Problem, correct
 from sweep.point import open_sweep
@@ -31,61 +33,94 @@ from sweep.state import CORE, FORCE
 STATUS = {0: "converged", 1: "not_converged", 2: "run_failed", 3: "not_periodic"}
 
 
-def find_orbits(store: str | Path, out: str | Path | None = None) -> xr.Dataset:
+def find_orbits(
+    store: str | Path, out: str | Path | None = None, workers: int | None = None
+) -> xr.Dataset:
     """The orbits of every settled periodic point of the sweep file ``store`` (module
-    docstring); written to ``out`` if given. Points run one after the other: about one
-    tangent run of their n periods each (0.03 s a period at M = 25)."""
+    docstring); written to ``out`` if given. About one tangent run of its n periods a
+    point (0.03 s a period at M = 25), on ``workers`` threads (default: the CPUs; the
+    kernels and LAPACK release the GIL)."""
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise ValueError(f"workers must be None (the CPUs) or an integer >= 1, got {workers!r}")
     target = check_writable(out, "out") if out is not None else None
     ds, spec = open_sweep(store)
     with ds:
         grid = ds[[*CORE, FORCE, "period", "status", "steady", "time_step"]].load()
-    dims = spec.dims
-    shape = spec.shape
+    dims, shape = spec.dims, spec.shape
     M, D = spec.numerics["M"], 3 * spec.numerics["M"] + 4
     codes = np.full(shape, 3, dtype=np.int8)
     residual, periods = np.full(shape, np.nan), np.zeros(shape, dtype=np.int64)
     modulus, argument = np.full((*shape, D), np.nan), np.full((*shape, D), np.nan)
     stable, neutral = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=np.int8)
-    rows = spec.points(0, spec.n_points)
-    for flat in range(spec.n_points):
-        where = {d: int(i[0]) for d, i in spec.indices(np.array([flat])).items()}
-        index = tuple(where[d] for d in dims)
-        point = grid.isel(where)
-        period = int(point["period"])
-        if period < 1 or int(point["status"]) in status.FATAL or int(point["steady"]) != 1:
-            continue
-        z = np.concatenate([np.ravel(point[name].values) for name in (*CORE, FORCE)])
-        n, sol = _orbit(rows[flat], spec.numerics, float(point["time_step"]), period, z)
-        codes[index] = 0 if sol.converged else (2 if not math.isfinite(sol.residual) else 1)
-        residual[index], periods[index] = sol.residual, n
-        if sol.converged:
-            mu, neutral[index] = multipliers(sol.evaluation.jacobian, M, sol.evaluation.coupled)
-            modulus[index], argument[index] = np.abs(mu), np.angle(mu)
-            stable[index] = np.abs(mu[neutral[index] :]).max() <= 1 + STABILITY_MARGIN
+    steps = np.full(shape, np.nan)
+    jobs = _periodic_points(spec, grid)
+    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+        found = pool.map(lambda job: _orbit(*job[1:]), jobs)
+        for (index, *_), (n, sol, dt) in zip(jobs, found, strict=True):
+            codes[index] = 0 if sol.converged else (2 if not math.isfinite(sol.residual) else 1)
+            residual[index], periods[index], steps[index] = sol.residual, n, dt
+            if sol.converged:
+                ev = sol.evaluation
+                mu, neutral[index] = multipliers(ev.jacobian, M, ev.coupled)
+                modulus[index], argument[index] = np.abs(mu), np.angle(mu)
+                stable[index] = np.abs(mu[neutral[index] :]).max() <= 1 + STABILITY_MARGIN
     result = _dataset(spec, dims, codes, residual, periods, modulus, argument, stable, neutral)
+    result["time_step"] = with_attrs(
+        xr.DataArray(steps, dims=dims),
+        "1",
+        "time step of the orbit: the point's, or finer where the map jumps there",
+    )
     result.attrs.update(source_sweep=str(store), sweep_spec=spec.to_json())
     if target is not None:
         write_netcdf(result, target)
     return result
 
 
+def _periodic_points(spec, grid: xr.Dataset) -> list:
+    """(index, row, numerics, Δt, period, z) of each settled periodic point, in grid order."""
+    rows = spec.points(0, spec.n_points)
+    jobs = []
+    for flat in range(spec.n_points):
+        where = {d: int(i[0]) for d, i in spec.indices(np.array([flat])).items()}
+        point = grid.isel(where)
+        period = int(point["period"])
+        if period < 1 or int(point["status"]) in status.FATAL or int(point["steady"]) != 1:
+            continue
+        z = np.concatenate([np.ravel(point[name].values) for name in (*CORE, FORCE)])
+        index = tuple(where[d] for d in spec.dims)
+        jobs.append((index, rows[flat], spec.numerics, float(point["time_step"]), period, z))
+    return jobs
+
+
 def _orbit(row, nm: dict, dt: float, period: int, z: np.ndarray):
-    """(n, solution): the point's n-period orbit, or its 2n-period one where that one is
-    the stable orbit the point settled on (``floquet.true_period_orbit``'s rule)."""
+    """(n, solution, Δt): the point's n-period orbit, or its 2n-period one where that one
+    is the stable orbit the point settled on (``floquet.true_period_orbit``'s rule); at the
+    point's step, or, where Newton stalls on a jump of the discrete map, at the next finer
+    step count (``orbit.solve``'s rule)."""
     omega = row[PARAM.omega]
     steps = round(2 * math.pi / omega / dt)
-    disc = Numerics(
-        nm["M"], dt, nm["alpha"], params.SCHEMES[nm["scheme"]], params.FORCINGS[nm["forcing"]]
-    )
-    sol = correct(Problem(row, None, disc, steps, period), z)
+    for _ in range(RETRIES + 1):
+        disc = Numerics(
+            nm["M"],
+            2 * math.pi / omega / steps,
+            nm["alpha"],
+            params.SCHEMES[nm["scheme"]],
+            params.FORCINGS[nm["forcing"]],
+        )
+        sol = correct(Problem(row, None, disc, steps, period), z)
+        if sol.converged or not sol.residual < STALL:
+            break
+        steps += nm["samples_per_period"]
     if sol.converged and 2 * period <= nm["period_max"]:
         mu, neutral = multipliers(sol.evaluation.jacobian, nm["M"], sol.evaluation.coupled)
         if np.abs(mu[neutral:]).max() > 1 + 1e-3:
             double = correct(Problem(row, None, disc, steps, 2 * period), z)
             mu2, n2 = multipliers(double.evaluation.jacobian, nm["M"], double.evaluation.coupled)
             if double.converged and np.abs(mu2[n2:]).max() <= 1 + 1e-3:
-                return 2 * period, double
-    return period, sol
+                return 2 * period, double, disc.dt
+    return period, sol, disc.dt
 
 
 def _dataset(spec, dims, codes, residual, periods, modulus, argument, stable, neutral):

@@ -290,6 +290,7 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     # same states: the same orbits, period 2 below the doubling at 116.78, 1 above
     np.testing.assert_array_equal(ds.period.values.ravel(), [2, 2, 1])
     np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-5)
+    np.testing.assert_array_equal(ds.time_step.values, maps.time_step.values)  # no retry
     assert (ds.orbit_status == 0).all() and (ds.stable == 1).all()
     assert float(ds.newton_residual.max()) <= 1e-10
     out = tmp_path / "orbits.nc"
