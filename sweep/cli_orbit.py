@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import time
 
-from sweep import params
 from sweep.cli_options import parse_pairs
 from sweep.cli_simulate import check_run_output
 from sweep.io import writing
@@ -137,21 +136,14 @@ def _start(args: argparse.Namespace):
         if args.direction is not None:
             raise ValueError("--direction chooses a point of a sweep file: give --from")
         return at, numerics, None
-    from sweep.point import open_sweep
+    from sweep.point import locate, open_sweep
+    from sweep.state import CORE, FORCE
 
     ds, spec = open_sweep(args.source)
     with ds:
-        sel = dict(at)
-        if args.direction is not None:
-            sel["direction"] = args.direction
-        missing = [
-            d for d in ds["final_u"].dims if d != "node" and d not in sel and ds.sizes[d] > 1
-        ]
-        if missing:
-            raise ValueError(f"--at must choose one point of {args.source!r}: give {missing}")
-        point = ds.sel({k: v for k, v in sel.items() if k in ds.dims}, method=None)
-        state = point.squeeze().load()
-    model = {**spec.fixed, **{d: float(state[d]) for d in params.MODEL_NAMES if d in state.coords}}
+        where = locate(spec, at, args.direction)
+        state = ds[[*CORE, FORCE]].isel(where).load()
+    model = {**spec.fixed, **{name: float(v[where[name]]) for name, v in spec.axes.items()}}
     keep = ("dt", "M", "alpha", "samples_per_period", "max_contact_resolution")
     return model, {**{k: spec.numerics[k] for k in keep}, **numerics}, state
 

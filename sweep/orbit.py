@@ -18,7 +18,7 @@ import xarray as xr
 
 from kernels import COLUMN, PARAM, Numerics, steps_per_period
 from sweep import params
-from sweep.attributes import with_attrs
+from sweep.attributes import flag_attributes, with_attrs
 from sweep.compute import compute_points
 from sweep.grid import make_spec
 from sweep.io import provenance
@@ -29,6 +29,10 @@ from sweep.sweep_numerics import check_numerics
 
 # |μ| up to 1 + this is stable: a heavy slider's slow pair sits within 4e-6 of the circle
 STABILITY_MARGIN = 1e-6
+# the longest orbit Newton is asked for, and the most steps a drive period may take: a run
+# of Φⁿ keeps every step's samples (12 numbers) and 3M + 4 tangent vectors
+MAX_PERIOD = 64
+MAX_STEPS_PER_PERIOD = 100_000
 # an orbit of n periods that repeats within this (relative) after d | n periods has period d
 REPEAT_TOL = 1e-7
 # Newton stalled below this residual: the discrete map jumps there; a finer step is tried
@@ -91,6 +95,13 @@ def setting(values: dict, numerics: dict | None, omegas=None, axis_values=None) 
         )
         for r in rows
     )
+    if steps > MAX_STEPS_PER_PERIOD:
+        slowest = min(r[PARAM.omega] for r in rows)
+        raise ValueError(
+            f"an orbit at omega = {slowest!r} with dt = {nm['dt']!r} takes {steps} steps a drive "
+            f"period; at most {MAX_STEPS_PER_PERIOD} are allowed (each run of the orbit's map "
+            "keeps every step): raise dt or omega, or lower max_contact_resolution's demand"
+        )
     disc = Numerics(
         nm["M"],
         2 * math.pi / row[PARAM.omega] / steps,
@@ -176,8 +187,14 @@ def _solve_at(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -
 def check_period(period) -> int | None:
     if period is None:
         return None
-    if isinstance(period, bool) or not isinstance(period, (int, np.integer)) or period < 1:
-        raise ValueError(f"period must be None (found) or an integer >= 1, got {period!r}")
+    if (
+        isinstance(period, bool)
+        or not isinstance(period, (int, np.integer))
+        or not 1 <= period <= MAX_PERIOD
+    ):
+        raise ValueError(
+            f"period must be None (found) or an integer from 1 to {MAX_PERIOD}, got {period!r}"
+        )
     return int(period)
 
 
@@ -225,6 +242,13 @@ def orbit_dataset(s: Setting, n: int, sol: Solution) -> xr.Dataset:
     ds["newton_residual"] = _scalar(sol.residual, "relative residual |W(Phi^n(z) - z)|/|W z|")
     ds["newton_iterations"] = _scalar(sol.iterations, "Newton (Broyden) steps taken")
     ds["period"] = _scalar(n, "period of the orbit in drive periods")
+    ds["status"] = xr.DataArray(
+        np.int8(ev.code),
+        attrs={
+            "long_name": "kernel status of the orbit's run (as a sweep point's)",
+            **flag_attributes("status"),
+        },
+    )
     for name, value in orbit_values(s, sol, mu, neutral).items():
         ds[name] = value if ok else value.where(False)
     ds["node"] = node_coordinate(M)

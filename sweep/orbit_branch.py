@@ -188,6 +188,7 @@ def branch_dataset(problem: Problem, traced: branch.Branch, bounds: tuple) -> xr
     ]
     for name in (
         "tip_amplitude",
+        "status",
         "newton_residual",
         "newton_iterations",
         "impacts_per_period",

@@ -235,6 +235,9 @@ def test_an_unconverged_newton_says_so(monkeypatch):
         (lambda: continue_orbit({"omega": 50.0}, "omega", 60.0, max_points=1), "max_points"),
         (lambda: continue_orbit([50.0], "omega", 60.0), "start must be a mapping"),
         (lambda: find_orbit({"omega": 50.0}, period=0), "period must be None"),
+        (lambda: find_orbit({"omega": 50.0}, period=10**9), "from 1 to 64"),
+        (lambda: continue_orbit({"omega": 50.0}, "omega", 1e-3), "steps a drive period"),
+        (lambda: find_orbit({"omega": 50.0}, numerics={"dt": 1e-9}), "steps a drive period"),
         (lambda: find_orbit({"omega": 50.0, "mass": 1.0}), "unknown model parameter"),
         (lambda: find_orbit({"omega": 50.0}, numerics={"scheme": "staggered"}), "monolithic"),
         (lambda: find_orbit({"omega": 50.0}, initial_state=3), "initial_state must be"),
@@ -281,8 +284,9 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     from tests.adversary import exits
 
     store = tmp_path / "cascade.nc"
-    maps = sweep.run({"omega": [112.0, 116.0, 120.0]}, CASCADE, {"floquet": True},
-                     store=store, scheduler=None)  # fmt: skip
+    maps = sweep.run(
+        {"omega": [112.0, 116.0, 120.0]}, CASCADE, {"floquet": True}, store=store, scheduler=None
+    )
     ds = find_orbits(store)
     assert ds.orbit_status.dims == maps.period.dims
     got = ds.floquet_modulus.isel(multiplier=0).values.ravel()
@@ -299,3 +303,27 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     np.testing.assert_array_equal(xr.load_dataset(out).period.values, ds.period.values)
     code, err = exits(["orbit", "--every", "--out", tmp_path / "x.nc"], capsys)
     assert code == 2 and "give --from" in err
+
+
+def test_the_orbit_command_starts_from_a_sweep_point(tmp_path, capsys):
+    from tests.adversary import exits
+
+    store = tmp_path / "hysteresis.nc"
+    sweep.run(
+        {"omega": [60.0, 64.0]},
+        {**HYSTERESIS, "v0": 12.0},
+        {"transient_periods": 40, "record_periods": 20},
+        continuation={"axis": "omega", "direction": "up"},
+        store=store,
+        scheduler=None,
+    )
+    out = tmp_path / "orbit.nc"
+    argv = ["orbit", "--from", store, "--at", "omega=64", "--direction", "up", "--out", out]
+    code, err = exits(argv, capsys)
+    assert code == 0, err
+    ds = xr.load_dataset(out)
+    # the sweep's point is on the impacting orbit: two impacts a period, one period
+    assert int(ds.orbit_status) == 0 and int(ds.period) == 1
+    assert float(ds.impacts_per_period) == 2.0 and ds.attrs["kappa"] == 3e3
+    code, err = exits([*argv[:-2], "--out", tmp_path / "x.nc", "--at", "omega=63"], capsys)
+    assert code == 2 and "not on the grid" in err
