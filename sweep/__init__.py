@@ -15,7 +15,7 @@ try:  # NumPy, xarray, dask and the kernels take seconds to import
     from sweep.errors import SweepError
     from sweep.limits import LIMITS_DEFAULTS, LimitError
     from sweep.orbit import find_orbit
-    from sweep.orbit_branch import continue_orbit
+    from sweep.orbit_branch import continue_orbit, continue_orbits
     from sweep.orbits_of_sweep import find_orbits
     from sweep.point import point
     from sweep.run_loop import SimulationError
@@ -31,5 +31,5 @@ except KeyboardInterrupt:
 __all__ = [
     "SimulationError", "simulate", "__version__", "run", "point", "SweepError", "LimitError",
     "LIMITS_DEFAULTS", "find_orbit", "continue_orbit",
-    "find_orbits",
+    "find_orbits", "continue_orbits",
 ]  # fmt: skip

@@ -237,3 +237,34 @@ def _setting_at(problem: Problem, lam: float) -> Setting:
     row = problem.at(lam).row
     disc = problem.at(lam).phi().numerics
     return Setting(row, model, problem.numerics_dict, disc, problem.steps)
+
+
+def continue_orbits(
+    starts: list, axis: str, stop: float, workers: int | None = None, **options
+) -> list:
+    """Several branches at once: ``continue_orbit(start, axis, stop, **options)`` for each
+    start of ``starts``, on ``workers`` threads (default: the CPUs; the kernels and LAPACK
+    release the GIL, so two branches take the time of one on two cores). Returns the
+    Datasets in the order of ``starts``; the first error raised is raised (naming nothing
+    else computed: each start is checked before any runs)."""
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    if not isinstance(starts, (list, tuple)) or not starts:
+        raise ValueError(
+            f"starts must be a non-empty list of model parameter mappings, got {starts!r}"
+        )
+    if workers is not None and (
+        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
+    ):
+        raise ValueError(f"workers must be None (the CPUs) or an integer >= 1, got {workers!r}")
+    if "store" in options:
+        raise ValueError("continue_orbits returns the branches; write each with its own store")
+    _check_branch(axis, stop, options.get("max_points", MAX_POINTS))
+    for start in starts:
+        if not isinstance(start, dict):
+            raise ValueError(
+                f"each start must be a mapping of model parameter names, got {start!r}"
+            )
+    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+        return list(pool.map(lambda s: continue_orbit(s, axis, stop, **options), starts))

@@ -327,3 +327,16 @@ def test_the_orbit_command_starts_from_a_sweep_point(tmp_path, capsys):
     assert float(ds.impacts_per_period) == 2.0 and ds.attrs["kappa"] == 3e3
     code, err = exits([*argv[:-2], "--out", tmp_path / "x.nc", "--at", "omega=63"], capsys)
     assert code == 2 and "not on the grid" in err
+
+
+def test_several_branches_at_once_are_the_branches_one_by_one(cascade):
+    starts = [{**CASCADE, "omega": 122.0}, {**CASCADE, "omega": 122.0, "d": 0.012}]
+    together = sweep.continue_orbits(starts, "omega", 119.0, workers=2)
+    alone = continue_orbit(starts[1], "omega", 119.0)
+    np.testing.assert_array_equal(together[1].tip_amplitude.values, alone.tip_amplitude.values)
+    np.testing.assert_array_equal(together[1].omega.values, alone.omega.values)
+    assert together[0].attrs["d"] == 0.01 and together[1].attrs["d"] == 0.012
+    with pytest.raises(ValueError, match="starts must be a non-empty list"):
+        sweep.continue_orbits([], "omega", 119.0)
+    with pytest.raises(ValueError, match="each start must be a mapping"):
+        sweep.continue_orbits([3.0], "omega", 119.0)
