@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from kernels import PARAM
-from sweep.orbit_map import excursion, multipliers, test_values
+from sweep.orbit_map import excursion, multipliers, test_values, turning_beyond
 from sweep.orbit_newton import Arclength, Problem, Solution, _dphi, correct, tangent
 
 BIFURCATIONS = ("none", "fold", "period_doubling", "neimark_sacker", "grazing", "branch_point")
@@ -33,8 +33,9 @@ GROW, SHRINK = 1.5, 0.7
 HOPS = (2.0, 4.0, 8.0)  # multiples of a failed step tried to hop a jump of the discrete map
 LOCATE_TOL = 1e-7  # of max(|λ|, the branch's range)
 LOCATE_ITERATIONS = 40
-# test values (t_λ, fold, flip, torus, excursion) within these of 0 are not trusted for a sign
-NOISE = (0.0, 0.0, 0.0, 1e-5, 0.0)
+# test values (t_λ, fold, flip, torus, excursion, turning points beyond a stop) within these
+# of 0 are not trusted for a sign
+NOISE = (0.0, 0.0, 0.0, 1e-5, 0.0, 0.0)
 
 
 class Point(NamedTuple):
@@ -44,7 +45,7 @@ class Point(NamedTuple):
     tangent: np.ndarray  # unit, scaled (ζ, λ)
     mu: np.ndarray  # multipliers by decreasing modulus, the neutral pair first
     neutral: int
-    tests: tuple  # (t_λ, fold, flip, torus, excursion)
+    tests: tuple  # (t_λ, fold, flip, torus, excursion, turning points beyond a stop)
     bifurcation: int  # FLAG
 
 
@@ -63,9 +64,9 @@ def read(problem: Problem, solution: Solution, previous: np.ndarray, bifurcation
     row = problem.at(solution.lam).row if problem.axis else problem.row
     g1, g2 = row[PARAM.g1], row[PARAM.g2]
     gap = excursion(ev.samples, solution.z, M, g1, g2)
-    return Point(
-        solution, t, mu, neutral, (float(t[-1]), *test_values(mu, neutral), gap), bifurcation
-    )
+    beyond = float(turning_beyond(ev.samples, solution.z, M, g1, g2))
+    tests = (float(t[-1]), *test_values(mu, neutral), gap, beyond)
+    return Point(solution, t, mu, neutral, tests, bifurcation)
 
 
 def start(problem: Problem, solution: Solution, direction: float) -> Point:
@@ -207,10 +208,18 @@ def _located(problem: Problem, a: Point, b: Point) -> list:
             found.append((index, flag))
     if _changes(a.tests[1], b.tests[1]) and not _changes(a.tests[0], b.tests[0]):
         found.append((1, FLAG["branch_point"]))
+    if a.tests[5] != b.tests[5] and not _changes(a.tests[4], b.tests[4]):
+        found.append((5, FLAG["grazing"]))  # an inner turning point grazes: bisection
     out = []
     for index, flag in found:
+        middle = 0.5 * (a.tests[5] + b.tests[5]) if index == 5 else 0.0
         point = _secant(
-            problem, a, (0.0, a.tests[index]), (h1, b.tests[index]), lambda p, i=index: p.tests[i]
+            problem,
+            a,
+            (0.0, a.tests[index] - middle),
+            (h1, b.tests[index] - middle),
+            lambda p, i=index, c=middle: p.tests[i] - c,
+            bisect=index == 5,
         )
         if point is not None:
             out.append((_h_between(problem, a, point), point._replace(bifurcation=flag)))
@@ -221,14 +230,17 @@ def _changes(x: float, y: float, noise: float = 0.0) -> bool:
     return x * y < 0.0 and min(abs(x), abs(y)) > noise and math.isfinite(x * y)
 
 
-def _secant(problem: Problem, a: Point, lo: tuple, hi: tuple, f) -> Point | None:
+def _secant(
+    problem: Problem, a: Point, lo: tuple, hi: tuple, f, bisect: bool = False
+) -> Point | None:
     """The point on ``a``'s tangent hyperplanes where f changes sign between h = lo[0] and
-    hi[0] (values lo[1], hi[1]): the Illinois variant of regula falsi, to LOCATE_TOL of λ."""
+    hi[0] (values lo[1], hi[1]): the Illinois variant of regula falsi (``bisect``: halving,
+    for a count), to LOCATE_TOL of λ."""
     (h0, f0), (h1, f1) = lo, hi
     tol = LOCATE_TOL * max(abs(a.solution.lam), problem.scale)
     best, side = None, 0
     for _ in range(LOCATE_ITERATIONS):
-        h = (h0 * f1 - h1 * f0) / (f1 - f0) if f1 != f0 else 0.5 * (h0 + h1)
+        h = (h0 * f1 - h1 * f0) / (f1 - f0) if f1 != f0 and not bisect else 0.5 * (h0 + h1)
         if not (min(h0, h1) < h < max(h0, h1)):
             h = 0.5 * (h0 + h1)
         point = step_from(problem, a, h)

@@ -133,6 +133,29 @@ def excursion(samples: np.ndarray, start: np.ndarray, M: int, g1: float, g2: flo
     return max(_peak(s - g2), _peak(-g1 - s))
 
 
+def turning_beyond(samples: np.ndarray, start: np.ndarray, M: int, g1: float, g2: float) -> int:
+    """How many turning points of the gap lie beyond a stop over the orbit: the local maxima
+    of s − g2 and of −g1 − s above 0 (each refined by its parabola). It changes where an
+    inner turning point grazes a stop (a new shallow impact), which the deepest
+    excursion (:func:`excursion`) does not see."""
+    s = np.concatenate(
+        ([start[0] - start[3 * M]], samples[:, COLUMN.tip] - samples[:, COLUMN.slider])
+    )
+    return sum(int((_maxima(y) > 0.0).sum()) for y in (s - g2, -g1 - s))
+
+
+def _maxima(y: np.ndarray) -> np.ndarray:
+    """The local maxima of the periodic samples ``y`` (y[-1] is y[0]), parabola-refined."""
+    n = y.size - 1
+    a, b, c = np.roll(y[:n], 1), y[:n], np.roll(y[:n], -1)
+    top = (b > a) & (b >= c)
+    curvature = a[top] - 2.0 * b[top] + c[top]
+    shift = np.where(
+        curvature < 0.0, 0.125 * (c[top] - a[top]) ** 2 / np.minimum(curvature, -1e-300), 0.0
+    )
+    return b[top] - shift
+
+
 def _peak(y: np.ndarray) -> float:
     """The largest value of the periodic samples ``y`` (y[-1] is y[0] a period later),
     refined by the parabola through it and its neighbours."""
