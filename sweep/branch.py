@@ -30,7 +30,7 @@ BIFURCATIONS = ("none", "fold", "period_doubling", "neimark_sacker", "grazing", 
 FLAG = {name: code for code, name in enumerate(BIFURCATIONS)}
 MAX_TURN = 0.3  # radians between consecutive tangents
 GROW, SHRINK = 1.5, 0.7
-HOPS = (2.0, 4.0, 8.0)  # multiples of a failed step tried to hop a jump of the discrete map
+HOPS = (1.7, 2.9, 4.3, 7.1, 11.3, 17.9, 31.7)  # multiples of the failed step tried for a hop
 LOCATE_TOL = 1e-7  # of max(|λ|, the branch's range)
 LOCATE_ITERATIONS = 40
 # test values (t_λ, fold, flip, torus, excursion, turning points beyond a stop) within these
@@ -116,7 +116,7 @@ def trace(
             return Branch(
                 points,
                 f"Newton failed beyond {problem.axis} = {lam:.9g} at every "
-                f"step from {h_min:g} to {h * HOPS[-1]:g}",
+                f"step from {h_min:g} to {h * HOPS[-1]:g}{_near_grazing(points)}",
                 hops,
             )
         if hopped:
@@ -158,6 +158,20 @@ def _next(problem: Problem, here: Point, h: float, h_min: float, h_max: float):
         if new is not None and _turn(problem, here, new) <= MAX_TURN:
             return new, trial, True
     return None, h, False
+
+
+def _near_grazing(points: list) -> str:
+    """What a failure next to a graze says: the map is not smooth there (numerics §13)."""
+    last = points[-3:]
+    impacts = [p.solution.evaluation.impacts for p in last]
+    beyond = [p.tests[5] for p in last]
+    if len(set(impacts)) > 1 or len(set(beyond)) > 1:
+        return (
+            f" (near a grazing: the impacts over the orbit went from {impacts[0]:g} to "
+            f"{impacts[-1]:g} over the last {len(last) - 1} steps; the discrete map is not "
+            "smooth where a contact shorter than a step appears)"
+        )
+    return ""
 
 
 def _turn(problem: Problem, a: Point, b: Point) -> float:

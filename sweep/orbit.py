@@ -179,9 +179,18 @@ def _solve_at(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -
             end = problem.phi()(sol.z, jacobian_too=False).end
             if problem.size(end - sol.z) <= REPEAT_TOL * problem.size(sol.z):
                 shorter = correct(problem, sol.z)
-                if shorter.converged:
+                # a d-orbit that is unstable where the n-orbit is not is another orbit:
+                # the n-orbit split by less than REPEAT_TOL (numerics §12's true period)
+                if shorter.converged and _lead(shorter, s) <= _lead(sol, s) + 1e-3:
                     return d, shorter
     return n, sol
+
+
+def _lead(sol: Solution, s: Setting) -> float:
+    """|μ| of the leading multiplier but the neutral ones, per drive period."""
+    mu, neutral = multipliers(sol.evaluation.jacobian, s.numerics["M"], sol.evaluation.coupled)
+    periods = sol.evaluation.samples.shape[0] / s.steps
+    return float(np.abs(mu[neutral:]).max()) ** (1.0 / periods)
 
 
 def check_period(period) -> int | None:

@@ -153,7 +153,10 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     at = correct(Problem(s.row, None, s.discretisation, s.steps, n), z)
     mu, vectors = np.linalg.eig(at.evaluation.jacobian)
     v = np.real(vectors[:, int(np.argmin(np.abs(mu + 1.0)))])
-    problem = _problem(s, axis, 2 * n, abs(stop - lam), model)
+    # λ scaled as on the parent branch at least: a short way to stop would make the
+    # arclength's steps in λ as short, and the new branch's first points crawl
+    lo, hi = float(ds.attrs["range_low"]), float(ds.attrs["range_high"])
+    problem = _problem(s, axis, 2 * n, max(abs(stop - lam), hi - lo), model)
     t = np.concatenate((problem.weights * v, [0.0]))
     t /= np.linalg.norm(t * problem.mask)
     h = 1e-2 * max(problem.size(z * problem.mask[:-1]), 1e-6)
@@ -164,8 +167,9 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
             f"the period-{2 * n} branch could not be entered at {axis} = {lam!r}: "
             f"Newton's residual {off.residual:.3g}"
         )
-    lo, hi = float(ds.attrs["range_low"]), float(ds.attrs["range_high"])
-    bounds = (min(lo, stop, lam), max(hi, stop, lam))
+    # towards stop the branch ends there; the other way (a subcritical doubling) at the end
+    # of the parent branch's range
+    bounds = (stop, max(hi, lam)) if stop < lam else (min(lo, lam), stop)
     return problem, branch.read(problem, off, t), bounds
 
 

@@ -44,7 +44,10 @@ def hysteresis():
 
 @pytest.fixture(scope="module")
 def cascade():
-    return continue_orbit({**CASCADE, "omega": 122.0}, "omega", 112.0)
+    # to 100: the branch's step count (1536 a period) is that of the README's case; at the
+    # 1280 of a range ending at 112 the period-2 branch's first points meet the discrete
+    # map's jumps at nearly every step (numerics §13) and crawl
+    return continue_orbit({**CASCADE, "omega": 122.0}, "omega", 100.0)
 
 
 def run_from(ds, i, periods):
@@ -180,9 +183,22 @@ def test_a_period_doubling_is_located_and_switched_to(cascade):
     mu = cascade.floquet_modulus.values[k] * np.exp(1j * cascade.floquet_argument.values[k])
     assert np.min(np.abs(mu + 1)) < 1e-4  # a real multiplier at −1
     assert cascade.stable.values[k - 2] == 1 and cascade.stable.values[k + 2] == 0
-    doubled = continue_orbit(None, "omega", 112.0, from_bifurcation=cascade, point=k, max_points=30)
-    assert doubled.attrs["period"] == 2 and (doubled.stable == 1).all()
-    i = doubled.sizes["point"] - 1
+    doubled = continue_orbit(None, "omega", 100.0, from_bifurcation=cascade, point=k)
+    assert doubled.attrs["period"] == 2
+    omega = doubled.omega.values
+    # its own doubling (period 2 → 4) where it loses stability
+    (second,) = flags(doubled, "period_doubling")
+    assert 107.0 < second < 108.5
+    assert (doubled.stable.values[omega > second + 0.05] == 1).all()
+    assert (doubled.stable.values[omega < second - 0.05] == 0).all()
+    # on the way down an inner turning point leaves a stop: one impact of the six in two
+    # periods is gone (the kernel's own onset count), located as a grazing
+    grazes = flags(doubled, "grazing")
+    assert len(grazes) == 1 and 114.0 < grazes[0] < 115.0
+    above = doubled.impacts_per_period.values[omega > grazes[0] + 0.01]
+    below = doubled.impacts_per_period.values[(omega < grazes[0] - 0.01) & (omega > 110.0)]
+    assert set(above) == {3.0} and set(below) == {2.5}
+    i = int(np.argmin(abs(omega - 111.0)))  # a stable point of the period-2 branch
     # a period-2 orbit, not the period-1 one counted twice: a long run repeats after two
     # periods, not after one
     tip, steps = run_from(doubled, i, 200)
