@@ -15,7 +15,7 @@ import pytest
 from benchmarks.conftest import RESULTS, record
 from sweep import branch
 from sweep.orbit import setting, settled, solve
-from sweep.orbit_branch import continue_orbit
+from sweep.orbit_branch import branch_problem, continue_orbit
 from sweep.orbit_newton import Problem, correct
 
 HYSTERESIS = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4, "v0": 12.0}
@@ -29,8 +29,7 @@ def orbit():
     z0, _ = settled(s)
     n, sol, s = solve(s, z0, 1, 1)
     assert sol.converged and sol.evaluation.impacts == 2
-    problem = Problem(s.row, "omega", s.discretisation, s.steps, n, 15.0)
-    problem.model, problem.numerics_dict = s.model, s.numerics
+    problem = branch_problem(s, "omega", n, 15.0)
     return problem, branch.start(problem, sol._replace(lam=80.0), 1.0)
 
 

@@ -22,7 +22,7 @@ from sweep.attributes import flag_attributes, with_attrs
 from sweep.compute import compute_points
 from sweep.grid import make_spec
 from sweep.io import provenance
-from sweep.orbit_map import excursion, multipliers
+from sweep.orbit_map import excursion, leading, multipliers
 from sweep.orbit_newton import Problem, Solution, correct
 from sweep.state import CORE, FORCE, node_coordinate, read_start
 from sweep.sweep_numerics import check_numerics
@@ -190,7 +190,7 @@ def _lead(sol: Solution, s: Setting) -> float:
     """|μ| of the leading multiplier but the neutral ones, per drive period."""
     mu, neutral = multipliers(sol.evaluation.jacobian, s.numerics["M"], sol.evaluation.coupled)
     periods = sol.evaluation.samples.shape[0] / s.steps
-    return float(np.abs(mu[neutral:]).max()) ** (1.0 / periods)
+    return leading(mu, neutral) ** (1.0 / periods)
 
 
 def check_period(period) -> int | None:
@@ -226,26 +226,33 @@ def find_orbit(
     ``tip_amplitude``, ``impacts_per_period``, ``stop_excursion`` (the gap's excursion
     beyond the nearer stop: > 0 impacting, < 0 clear of both), the state ``orbit_u(node)``,
     …, and the time series ``tip``, ``slider``, … over the n periods (``orbit_time``)."""
+    n, sol, s = first_orbit(setting(params, numerics), period, initial_state)
+    return orbit_dataset(s, n, sol)
+
+
+def first_orbit(s: Setting, period, initial_state) -> tuple:
+    """(n, orbit, setting) of ``find_orbit`` and of a branch's first point: Newton from
+    ``initial_state`` or the point's settled run, on ``period`` or the one found."""
     n = check_period(period)
-    s = setting(params, numerics)
     if initial_state is not None:
         z0 = start_state(s, initial_state)
     else:
         z0, found = settled(s)
         n = n if n is not None else (found if found >= 1 else None)
-    n, sol, s = solve(s, z0, n, s.numerics["period_max"])
-    return orbit_dataset(s, n, sol)
+    return solve(s, z0, n, s.numerics["period_max"])
 
 
-def orbit_dataset(s: Setting, n: int, sol: Solution) -> xr.Dataset:
-    """One orbit as a Dataset (``find_orbit``)."""
+def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = None) -> xr.Dataset:
+    """One orbit as a Dataset (``find_orbit``); ``spectrum``: its (μ, neutral) if known
+    (a branch's point has them)."""
     M = s.numerics["M"]
     ev = sol.evaluation
     ok = sol.converged
     code = 0 if ok else (2 if not math.isfinite(sol.residual) else 1)
-    mu, neutral = (
-        multipliers(ev.jacobian, M, ev.coupled) if ok else (np.full(3 * M + 4, np.nan + 0j), 0)
-    )
+    if not ok:
+        mu, neutral = np.full(3 * M + 4, np.nan + 0j), 0
+    else:
+        mu, neutral = spectrum if spectrum is not None else multipliers(ev.jacobian, M, ev.coupled)
     ds = xr.Dataset(attrs={**provenance(), "title": "periodic orbit (sweep.find_orbit)"})
     ds["orbit_status"] = _flag(code, ORBIT_STATUS, "whether Newton found the orbit")
     ds["newton_residual"] = _scalar(sol.residual, "relative residual |W(Phi^n(z) - z)|/|W z|")
@@ -284,7 +291,7 @@ def orbit_values(s: Setting, sol: Solution, mu: np.ndarray, neutral: int) -> dic
     ev, M = sol.evaluation, s.numerics["M"]
     tip = ev.samples[:, COLUMN.tip] if ev.samples is not None else np.array([np.nan])
     periods = ev.samples.shape[0] / s.steps if ev.samples is not None else 1.0
-    lead = np.abs(mu[neutral:]).max() if np.all(np.isfinite(mu)) else np.nan
+    lead = leading(mu, neutral)
     return {
         "floquet_modulus": with_attrs(
             xr.DataArray(np.abs(mu), dims=("multiplier",)),

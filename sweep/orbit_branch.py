@@ -19,14 +19,12 @@ from sweep.orbit import (
     STABILITY_MARGIN,
     STATE_NAMES,
     Setting,
-    check_period,
+    first_orbit,
     orbit_dataset,
     setting,
-    settled,
-    solve,
-    start_state,
 )
 from sweep.orbit_newton import Arclength, Problem, correct
+from sweep.orbits_of_sweep import check_workers, in_threads
 from sweep.state import node_coordinate
 
 # the parameters a branch can follow (the initial-condition ones define no orbit)
@@ -99,21 +97,16 @@ def _first(start, axis, stop, period, numerics, initial_state):
     lam0 = params.check_real(axis, start.get(axis, params.MODEL_DEFAULTS[axis]))
     if lam0 == stop:
         raise ValueError(f"stop must differ from the start's {axis} = {lam0!r}, got {stop!r}")
-    s = setting(start, numerics, axis_values=(axis, [stop]))
-    n = check_period(period)
-    if initial_state is not None:
-        z0 = start_state(s, initial_state)
-    else:
-        z0, found = settled(s)
-        n = n if n is not None else (found if found >= 1 else None)
-    n, sol, s = solve(s, z0, n, s.numerics["period_max"])
+    n, sol, s = first_orbit(
+        setting(start, numerics, axis_values=(axis, [stop])), period, initial_state
+    )
     if not sol.converged:
         raise ValueError(
             f"no periodic orbit found at the start ({axis} = {lam0!r}): Newton's residual "
             f"{sol.residual:.3g} after {sol.iterations} steps (period {n}); give period= or "
             "initial_state= (a state on the orbit), or start where the motion settles"
         )
-    problem = _problem(s, axis, n, abs(stop - lam0), start)
+    problem = branch_problem(s, axis, n, abs(stop - lam0))
     bounds = (min(lam0, stop), max(lam0, stop))
     return (
         problem,
@@ -122,7 +115,9 @@ def _first(start, axis, stop, period, numerics, initial_state):
     )
 
 
-def _problem(s: Setting, axis: str, n: int, scale: float, model: dict) -> Problem:
+def branch_problem(s: Setting, axis: str, n: int, scale: float) -> Problem:
+    """The branch's ``Problem`` along ``axis`` from the checked setting ``s``, with the
+    model and numerics its Dataset is written with."""
     p = Problem(s.row, axis, s.discretisation, s.steps, n, scale)
     p.model, p.numerics_dict = s.model, s.numerics
     return p
@@ -156,7 +151,7 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     # λ scaled as on the parent branch at least: a short way to stop would make the
     # arclength's steps in λ as short, and the new branch's first points crawl
     lo, hi = float(ds.attrs["range_low"]), float(ds.attrs["range_high"])
-    problem = _problem(s, axis, 2 * n, max(abs(stop - lam), hi - lo), model)
+    problem = branch_problem(s, axis, 2 * n, max(abs(stop - lam), hi - lo))
     t = np.concatenate((problem.weights * v, [0.0]))
     t /= np.linalg.norm(t * problem.mask)
     h = 1e-2 * max(problem.size(z * problem.mask[:-1]), 1e-6)
@@ -188,7 +183,10 @@ def branch_dataset(problem: Problem, traced: branch.Branch, bounds: tuple) -> xr
         xr.DataArray(lam, dims=("point",)), "1", params.MODEL[problem.axis].long_name
     )
     per = [
-        orbit_dataset(_setting_at(problem, p.solution.lam), problem.period, p.solution) for p in pts
+        orbit_dataset(
+            _setting_at(problem, p.solution.lam), problem.period, p.solution, (p.mu, p.neutral)
+        )
+        for p in pts
     ]
     for name in (
         "tip_amplitude",
@@ -237,10 +235,9 @@ def branch_dataset(problem: Problem, traced: branch.Branch, bounds: tuple) -> xr
 
 
 def _setting_at(problem: Problem, lam: float) -> Setting:
+    here = problem.at(lam)
     model = {**problem.model, problem.axis: lam}
-    row = problem.at(lam).row
-    disc = problem.at(lam).phi().numerics
-    return Setting(row, model, problem.numerics_dict, disc, problem.steps)
+    return Setting(here.row, model, problem.numerics_dict, here.phi().numerics, problem.steps)
 
 
 def continue_orbits(
@@ -251,17 +248,11 @@ def continue_orbits(
     release the GIL, so two branches take the time of one on two cores). Returns the
     Datasets in the order of ``starts``; the first error raised is raised (naming nothing
     else computed: each start is checked before any runs)."""
-    import os
-    from concurrent.futures import ThreadPoolExecutor
-
     if not isinstance(starts, (list, tuple)) or not starts:
         raise ValueError(
             f"starts must be a non-empty list of model parameter mappings, got {starts!r}"
         )
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
-    ):
-        raise ValueError(f"workers must be None (the CPUs) or an integer >= 1, got {workers!r}")
+    workers = check_workers(workers)
     if "store" in options:
         raise ValueError("continue_orbits returns the branches; write each with its own store")
     _check_branch(axis, stop, options.get("max_points", MAX_POINTS))
@@ -270,5 +261,4 @@ def continue_orbits(
             raise ValueError(
                 f"each start must be a mapping of model parameter names, got {start!r}"
             )
-    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-        return list(pool.map(lambda s: continue_orbit(s, axis, stop, **options), starts))
+    return in_threads(lambda s: continue_orbit(s, axis, stop, **options), starts, workers)

@@ -100,6 +100,11 @@ def multipliers(J: np.ndarray, M: int, coupled: bool) -> tuple[np.ndarray, int]:
     return np.concatenate(([1.0 + 0j, 1.0 + 0j], mu, [0j, 0j])), 2
 
 
+def leading(mu: np.ndarray, neutral: int) -> float:
+    """|μ| of the leading multiplier but the neutral ones (NaN where the μ are)."""
+    return float(np.abs(mu[neutral:]).max())
+
+
 def is_real(mu: np.ndarray) -> np.ndarray:
     return np.abs(mu.imag) <= REAL_TOL * np.maximum(np.abs(mu), 1e-300)
 

@@ -23,14 +23,31 @@ import xarray as xr
 from kernels import PARAM, Numerics, status
 from sweep import params
 from sweep.attributes import with_attrs
+from sweep.floquet import NEUTRAL_MARGIN
 from sweep.io import check_writable, provenance, write_netcdf
-from sweep.orbit import RETRIES, STABILITY_MARGIN, STALL
-from sweep.orbit_map import multipliers
+from sweep.orbit import STABILITY_MARGIN, Setting, solve
+from sweep.orbit_map import leading, multipliers
 from sweep.orbit_newton import Problem, correct
 from sweep.point import open_sweep
 from sweep.state import CORE, FORCE
 
 STATUS = {0: "converged", 1: "not_converged", 2: "run_failed", 3: "not_periodic"}
+
+
+def check_workers(workers) -> int:
+    """The threads of ``find_orbits`` and ``continue_orbits``: None (the CPUs) or ≥ 1."""
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be None (the CPUs) or an integer >= 1, got {workers!r}")
+    return workers
+
+
+def in_threads(function, items: list, workers: int) -> list:
+    """``function`` of each item, in order, on ``workers`` threads: the kernels (``nogil``)
+    and LAPACK release the GIL, so orbits run side by side."""
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(function, items))
 
 
 def find_orbits(
@@ -40,10 +57,7 @@ def find_orbits(
     docstring); written to ``out`` if given. About one tangent run of its n periods a
     point (0.03 s a period at M = 25), on ``workers`` threads (default: the CPUs; the
     kernels and LAPACK release the GIL)."""
-    if workers is not None and (
-        isinstance(workers, bool) or not isinstance(workers, int) or workers < 1
-    ):
-        raise ValueError(f"workers must be None (the CPUs) or an integer >= 1, got {workers!r}")
+    workers = check_workers(workers)
     target = check_writable(out, "out") if out is not None else None
     ds, spec = open_sweep(store)
     with ds:
@@ -56,16 +70,14 @@ def find_orbits(
     stable, neutral = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=np.int8)
     steps = np.full(shape, np.nan)
     jobs = _periodic_points(spec, grid)
-    with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-        found = pool.map(lambda job: _orbit(*job[1:]), jobs)
-        for (index, *_), (n, sol, dt) in zip(jobs, found, strict=True):
-            codes[index] = 0 if sol.converged else (2 if not math.isfinite(sol.residual) else 1)
-            residual[index], periods[index], steps[index] = sol.residual, n, dt
-            if sol.converged:
-                ev = sol.evaluation
-                mu, neutral[index] = multipliers(ev.jacobian, M, ev.coupled)
-                modulus[index], argument[index] = np.abs(mu), np.angle(mu)
-                stable[index] = np.abs(mu[neutral[index] :]).max() <= 1 + STABILITY_MARGIN
+    found = in_threads(lambda job: _orbit(*job[1:]), jobs, workers)
+    for (index, *_), (n, sol, dt) in zip(jobs, found, strict=True):
+        codes[index] = 0 if sol.converged else (2 if not math.isfinite(sol.residual) else 1)
+        residual[index], periods[index], steps[index] = sol.residual, n, dt
+        if sol.converged:
+            mu, neutral[index] = _spectrum(sol, M)
+            modulus[index], argument[index] = np.abs(mu), np.angle(mu)
+            stable[index] = leading(mu, neutral[index]) <= 1 + STABILITY_MARGIN
     result = _dataset(spec, dims, codes, residual, periods, modulus, argument, stable, neutral)
     result["time_step"] = with_attrs(
         xr.DataArray(steps, dims=dims),
@@ -95,32 +107,31 @@ def _periodic_points(spec, grid: xr.Dataset) -> list:
 
 
 def _orbit(row, nm: dict, dt: float, period: int, z: np.ndarray):
-    """(n, solution, Δt): the point's n-period orbit, or its 2n-period one where that one
-    is the stable orbit the point settled on (``floquet.true_period_orbit``'s rule); at the
-    point's step, or, where Newton stalls on a jump of the discrete map, at the next finer
-    step count (``orbit.solve``'s rule)."""
+    """(n, solution, Δt): the point's n-period orbit (``orbit.solve``: at the point's step,
+    or finer where Newton stalls on a jump of the discrete map), or its 2n-period one where
+    that one is the stable orbit the point settled on (``floquet.true_period_orbit``'s
+    rule)."""
     omega = row[PARAM.omega]
     steps = round(2 * math.pi / omega / dt)
-    for _ in range(RETRIES + 1):
-        disc = Numerics(
-            nm["M"],
-            2 * math.pi / omega / steps,
-            nm["alpha"],
-            params.SCHEMES[nm["scheme"]],
-            params.FORCINGS[nm["forcing"]],
-        )
-        sol = correct(Problem(row, None, disc, steps, period), z)
-        if sol.converged or not sol.residual < STALL:
-            break
-        steps += nm["samples_per_period"]
+    disc = Numerics(
+        nm["M"],
+        2 * math.pi / omega / steps,
+        nm["alpha"],
+        params.SCHEMES[nm["scheme"]],
+        params.FORCINGS[nm["forcing"]],
+    )
+    s = Setting(row, dict(zip(PARAM._fields, row, strict=True)), nm, disc, steps)
+    n, sol, s = solve(s, z, period, period)
     if sol.converged and 2 * period <= nm["period_max"]:
-        mu, neutral = multipliers(sol.evaluation.jacobian, nm["M"], sol.evaluation.coupled)
-        if np.abs(mu[neutral:]).max() > 1 + 1e-3:
-            double = correct(Problem(row, None, disc, steps, 2 * period), z)
-            mu2, n2 = multipliers(double.evaluation.jacobian, nm["M"], double.evaluation.coupled)
-            if double.converged and np.abs(mu2[n2:]).max() <= 1 + 1e-3:
-                return 2 * period, double, disc.dt
-    return period, sol, disc.dt
+        if leading(*_spectrum(sol, nm["M"])) > 1 + NEUTRAL_MARGIN:
+            double = correct(Problem(row, None, s.discretisation, s.steps, 2 * period), z)
+            if double.converged and leading(*_spectrum(double, nm["M"])) <= 1 + NEUTRAL_MARGIN:
+                return 2 * period, double, s.discretisation.dt
+    return period, sol, s.discretisation.dt
+
+
+def _spectrum(sol, M: int) -> tuple:
+    return multipliers(sol.evaluation.jacobian, M, sol.evaluation.coupled)
 
 
 def _dataset(spec, dims, codes, residual, periods, modulus, argument, stable, neutral):
