@@ -27,6 +27,7 @@ from kernels.layout import (
     NV,
     ROW,
     lane,
+    lane_constants,
     set_lane,
 )
 
@@ -54,14 +55,18 @@ drive = lanewise(hht.drive, outputs=6)
 contact_row = lanewise(hht.contact_row)
 tip_predictor = lanewise(hht.tip_predictor)
 gap_monolithic, gap_staggered = lanewise(hht.gap_monolithic), lanewise(hht.gap_staggered)
-contact = lanewise(hht.contact, outputs=2)
+contact = lanewise(hht.contact_branch, outputs=3)
 still_bad, contact_factor = lanewise(hht.still_bad), lanewise(hht.contact_factor)
 slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
+stuck = lanewise(hht.stuck, outputs=3)
+rail_acceleration, tip_rate = lanewise(hht.rail_acceleration), lanewise(hht.tip_rate)
+gap_rate = lanewise(hht.gap_rate)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
 event_candidate = lanewise(events.event_candidate)
 kept = lanewise(events.kept)
 KEEP_NONE = (0.0,) * LANES  # no lane keeps its start state (block._second_pass)
+ZEROS = KEEP_NONE
 
 
 @njit(inline="always")
@@ -128,20 +133,30 @@ def step(B, M, staggered, f_lo, tangents):
 @njit(nogil=True, cache=True)
 def _tangent_contacts(B):
     """On tangent lanes, the contact of hht.tangent_step: the derivative on the branch its
-    base lane's contact took this step (``p`` and ``gap``, ``fc_new`` rows of every lane)."""
+    base lane's contact took this step (its ``p``, ``pv``, ``stick`` and ``hold`` rows),
+    from the lane's own predictors; a stuck base holds the lane's δx (numerics §14)."""
     for l in range(LANES):
         if lane(B, ROW.tangent, l) != 0.0:
             base = int(lane(B, ROW.follow, l))
-            ds, dfc = hht.tangent_contact(
-                lane(B, ROW.p, base),
-                lane(B, ROW.p, l),
-                lane(B, ROW.q, l),
-                lane(B, ROW.inv_q_kappa, l),
-                lane(B, ROW.g1, l),
-                lane(B, ROW.g2, l),
-            )
+            stick = lane(B, ROW.stick, base)
+            p, pv = lane(B, ROW.p, base), lane(B, ROW.pv, base)
+            cs_k, g1, g2 = lane(B, ROW.cs_k, l), lane(B, ROW.g1, l), lane(B, ROW.g2, l)
+            if stick != 0.0:
+                dx_st = lane(B, ROW.x, l) + lane(B, ROW.hold, base) * lane(B, ROW.xd, l)
+                ds, dfc = hht.tangent_contact(
+                    p, pv, lane(B, ROW.u0_pred, l) - dx_st, lane(B, ROW.v0_pred, l),
+                    lane(B, ROW.q_b, l), lane(B, ROW.inv_qb_kappa, l), cs_k, g1, g2,
+                )  # fmt: skip
+            else:
+                dx_st = lane(B, ROW.x, l)
+                ds, dfc = hht.tangent_contact(
+                    p, pv, lane(B, ROW.p, l), lane(B, ROW.pv, l), lane(B, ROW.q, l),
+                    lane(B, ROW.inv_q_kappa, l), cs_k, g1, g2,
+                )  # fmt: skip
             set_lane(B, ROW.gap, l, ds)
             set_lane(B, ROW.fc_new, l, dfc)
+            set_lane(B, ROW.stick, l, stick)
+            set_lane(B, ROW.x_stick, l, dx_st)
 
 
 @njit(nogil=True, cache=True)
@@ -264,25 +279,19 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     )
     if staggered:
         p = gap_staggered(u0_pred, _row(B, ROW.x))
+        pv = ZEROS
+        s, fc_new, _ = contact(
+            p, pv, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), ZEROS, _row(B, ROW.g1),
+            _row(B, ROW.g2),
+        )  # fmt: skip
     else:
-        p = gap_monolithic(
-            u0_pred,
-            _row(B, ROW.x),
-            _row(B, ROW.xd),
-            _row(B, ROW.xa),
-            _row(B, ROW.fc),
-            _row(B, ROW.dt),
-            _row(B, ROW.c1),
-            _row(B, ROW.bdt2),
-            _row(B, ROW.alpha_m),
-        )
-    s, fc_new = contact(
-        p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
-    )
+        p, pv, s, fc_new = _contact(B, u0_pred, x0, tangents)
     # tangent lanes take their base lane's branch (hht.tangent_step); ``tangents`` is None
     # without them, and Numba then compiles the step without this branch at all
     if tangents is not None:
         _set_row(B, ROW.p, p)
+        _set_row(B, ROW.pv, pv)
+        _set_row(B, ROW.u0_pred, u0_pred)
         _set_row(B, ROW.gap, s)
         _set_row(B, ROW.fc_new, fc_new)
         _tangent_contacts(B)
@@ -308,6 +317,77 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         # nearly every step takes, holds no mask in registers (holding one spilled the
         # sweep's eight-lane values to the stack and cost a third of the kernel's speed)
         _second_pass(B, M, staggered, x0, KEEP_NONE)
+
+
+@njit(inline="always")
+def _contact(B, u0_pred, z0, tangents):
+    """The monolithic contact solve of every lane (hht.predict, hht.solve_contact) from the
+    tip's predictor ``u0_pred`` and ẑ₀ ``z0``: returns (p, pv, s, fc_new) of the branch
+    taken, the rail's forces and the friction's stick into rows ``rail``, ``stick``,
+    ``x_stick``, ``hold`` (numerics §14). The friction's pass (:func:`_friction_pass`) runs
+    only where some lane has F_r > 0."""
+    x, xd, xa, fc = _row(B, ROW.x), _row(B, ROW.xd), _row(B, ROW.xa), _row(B, ROW.fc)
+    dt, c1, c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
+    bdt2, gdt, opa = _row(B, ROW.bdt2), _row(B, ROW.gdt), _row(B, ROW.opa)
+    inv_m, alpha_m = _row(B, ROW.inv_m), _row(B, ROW.alpha_m)
+    rail = rail_acceleration(
+        x, xd, xa, dt, c1, c2, opa, _row(B, ROW.alpha), _row(B, ROW.c_r), _row(B, ROW.k_r),
+        inv_m,
+    )  # fmt: skip
+    p = gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail)
+    v0_pred = tip_rate(load(B, N_HEADER * LANES + NODE.v * LANES), _tip_a(B), z0, c2, gdt)
+    pv = gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail)
+    q, iqk, cs_k = _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.cs_k)
+    g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
+    s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
+    _set_row(B, ROW.rail, rail)
+    _set_row(B, ROW.stick, ZEROS)
+    if _any(_row(B, ROW.F_r)):
+        _set_row(B, ROW.p, p)
+        _set_row(B, ROW.pv, pv)
+        _set_row(B, ROW.u0_pred, u0_pred)
+        _set_row(B, ROW.v0_pred, v0_pred)
+        _set_row(B, ROW.gap, s)
+        _set_row(B, ROW.fc_new, fc_new)
+        _friction_pass(B)
+        p, pv, s, fc_new = _row(B, ROW.p), _row(B, ROW.pv), _row(B, ROW.gap), _row(B, ROW.fc_new)
+    _set_row(B, ROW.v0_pred, v0_pred)
+    return p, pv, s, fc_new
+
+
+@njit(nogil=True, cache=True)
+def _friction_pass(B):
+    """hht.friction on each lane with F_r > 0 that is not a tangent lane, lane by lane
+    (the single-run kernel's own function, and few lanes of most blocks have friction):
+    from the rows the plain contact solve wrote (p, pv, u0_pred, v0_pred, rail, gap,
+    fc_new), into them and rows stick, x_stick, hold (numerics §14)."""
+    for l in range(LANES):
+        F_r = lane(B, ROW.F_r, l)
+        if F_r <= 0.0 or lane(B, ROW.tangent, l) != 0.0:
+            continue
+        k = lane_constants(B, l)
+        rail = lane(B, ROW.rail, l)
+        s, fc_new, f, stick, x_st, hold, p, pv = hht.friction(
+            F_r, k.k_r, lane(B, ROW.p, l), lane(B, ROW.pv, l), lane(B, ROW.u0_pred, l),
+            lane(B, ROW.v0_pred, l), lane(B, ROW.x, l), lane(B, ROW.xd, l),
+            lane(B, ROW.xa, l), lane(B, ROW.fc, l), rail, k.dt, k.c2, k.gdt, k.bdt2, k.opa,
+            k.inv_m, k.alpha_m, k.q, k.inv_q_kappa, k.q_b, k.inv_qb_kappa, k.cs_k, k.g1,
+            k.g2,
+        )  # fmt: skip
+        set_lane(B, ROW.gap, l, s)
+        set_lane(B, ROW.fc_new, l, fc_new)
+        set_lane(B, ROW.p, l, p)
+        set_lane(B, ROW.pv, l, pv)
+        set_lane(B, ROW.rail, l, rail + f * k.inv_m)
+        set_lane(B, ROW.stick, l, stick)
+        set_lane(B, ROW.x_stick, l, x_st)
+        set_lane(B, ROW.hold, l, hold)
+
+
+@njit(inline="always")
+def _tip_a(B):
+    """The tip's acceleration a₀ of every lane."""
+    return load(B, N_HEADER * LANES + NODE.a * LANES)
 
 
 @njit(inline="always")
@@ -347,7 +427,7 @@ def _second_pass(B, M, staggered, x0, keep):
     else:
         x, xd, xa = slider_monolithic(
             _row(B, ROW.x),
-            _row(B, ROW.xd),
+            x_v_old,
             _row(B, ROW.xa),
             fc_new,
             fc,
@@ -359,7 +439,9 @@ def _second_pass(B, M, staggered, x0, keep):
             _row(B, ROW.opa),
             _row(B, ROW.inv_m),
             _row(B, ROW.alpha_m),
+            _row(B, ROW.rail),
         )
+        x, xd, xa = stuck(_row(B, ROW.stick), _row(B, ROW.x_stick), x, xd, xa)
     _set_row(B, ROW.x, kept(keep, _row(B, ROW.x), x))
     _set_row(B, ROW.xd, kept(keep, x_v_old, xd))
     _set_row(B, ROW.xa, kept(keep, _row(B, ROW.xa), xa))

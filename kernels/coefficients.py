@@ -40,21 +40,32 @@ def with_step(k, dt, w0, alpha):
     h4 = k.h**4
     c1 = dt * dt * (0.5 - beta)
     c2 = dt * (1.0 - gamma)
+    # the rail's damper and spring are implicit in the slider's own equation: its new
+    # acceleration divides by the effective mass m_e (numerics §14; m itself without them)
+    inv_m = 1.0 / (k.m + opa * (k.c_r * gamma * dt + k.k_r * beta * dt * dt))
+    q_b = beta * dt * dt * k.two_h * w0
     if k.scheme == SCHEME_MONOLITHIC:
-        q = beta * dt * dt * opa * (k.inv_m + k.two_h * w0)
+        q = beta * dt * dt * opa * (inv_m + k.two_h * w0)
         cf = opa * k.two_h
+        q_b = opa * q_b
     else:
-        q = beta * dt * dt * k.two_h * w0  # slider frozen at x_n, contact unweighted (seed)
+        q = q_b  # slider frozen at x_n, contact unweighted (seed)
         cf = k.two_h
+    # the stops' damping acts on the gap's rate, which moves with fc by γ/(βΔt) of the gap
+    # (numerics §14): the contact equation's compliance grows by that factor
+    cs_k = k.c_s / k.kappa
+    damped = 1.0 + cs_k * (gamma / (beta * dt))
     return Constants(
         dt=dt, c1=c1, c2=c2, bdt2=beta * dt * dt, gdt=gamma * dt,
         zu=k.zu,
         zv=(opa * (a2 * dt + dbar) - alpha * dbar) / h4,
         za=opa * (a2 * c1 + dbar * c2) / h4,
         alpha=alpha, opa=opa, two_h=k.two_h, a2=a2, dbar=dbar, E=k.E, omega=k.omega,
-        kappa=k.kappa, g1=k.g1, g2=k.g2, inv_m=k.inv_m, alpha_m=alpha * k.inv_m,
+        kappa=k.kappa, g1=k.g1, g2=k.g2, inv_m=inv_m, alpha_m=alpha * inv_m,
         # 1/(q + 1/κ), not 1/(1 + qκ): numerics §5's stable form, exact up to κ = ∞ (contact)
-        q=q, inv_q_kappa=1.0 / (q + 1.0 / k.kappa), cf=cf,
+        q=q, inv_q_kappa=1.0 / (q * damped + 1.0 / k.kappa), cf=cf,
         cos_dt=math.cos(k.omega * dt), sin_dt=math.sin(k.omega * dt),
         scheme=k.scheme, forcing=k.forcing, f_lo=k.f_lo, h=k.h, m=k.m, split=k.split,
+        F_r=k.F_r, c_r=k.c_r, k_r=k.k_r, c_s=k.c_s, cs_k=cs_k,
+        q_b=q_b, inv_qb_kappa=1.0 / (q_b * damped + 1.0 / k.kappa),
     )  # fmt: skip

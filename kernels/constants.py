@@ -141,6 +141,8 @@ def prepare(model, numerics):
         cos_dt=1.0, sin_dt=0.0, scheme=float(scheme), forcing=float(forcing),
         f_lo=float(f_lo), h=h, m=m,
         split=split,
+        F_r=model.F_r, c_r=model.c_r, k_r=model.k_r, c_s=model.c_s, cs_k=0.0,
+        q_b=0.0, inv_qb_kappa=0.0,
     )  # fmt: skip
     k = with_step(base, dt, w[0], alpha)
 

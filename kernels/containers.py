@@ -36,6 +36,10 @@ class Model(NamedTuple):
     a2: float  # a² = EI/(Aρ)
     u0: float = 0.0  # initial tip displacement: the beam starts in its first discrete mode
     v0: float = 0.0  # shape with this tip displacement and velocity (constants.first_mode)
+    F_r: float = 0.0  # Coulomb friction limit μ_r·N_r of the slider on the rail (numerics §14)
+    c_r: float = 0.0  # viscous damping of the slider on the rail
+    k_r: float = 0.0  # spring holding the slider to x = 0 on the rail
+    c_s: float = 0.0  # damping of the stops (Kelvin–Voigt: κ·penetration + c_s·its rate, ≥ 0)
 
 
 # a sweep point is one row of these parameters (the fields of Model, in its order), so
@@ -77,8 +81,8 @@ class Constants(NamedTuple):
     kappa: float
     g1: float
     g2: float
-    inv_m: float  # 1/m
-    alpha_m: float  # α/m
+    inv_m: float  # 1/m_e, m_e = m + (1+α)(γΔt c_r + βΔt² k_r) the slider's effective mass
+    alpha_m: float  # α/m_e
     q: float  # the contact equation's s = p − q·fc (numerics §5)
     inv_q_kappa: float  # 1/(q + 1/κ): fc = (p − g)/(q + 1/κ), exact up to κ = ∞
     cf: float  # factor of fc in the new acceleration
@@ -90,6 +94,13 @@ class Constants(NamedTuple):
     h: float
     m: float
     split: float  # 1.0: contact onsets and releases located inside the step (kernels.events)
+    F_r: float  # the rail's friction limit, damper and spring, the stops' damping (§14)
+    c_r: float
+    k_r: float
+    c_s: float
+    cs_k: float  # c_s/κ
+    q_b: float  # q with the slider held (stuck): the beam's compliance alone
+    inv_qb_kappa: float  # inv_q_kappa of q_b
 
 
 class Factors(NamedTuple):
@@ -145,6 +156,7 @@ def point_model(point):
     return Model(
         point[0], point[1], point[2], point[3], point[4], point[5],
         point[6], point[7], point[8], point[9], point[10], point[11],
+        point[12], point[13], point[14], point[15],
     )  # fmt: skip
 
 

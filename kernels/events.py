@@ -186,9 +186,10 @@ def substep_factors(k, first, fa, fb, work):
 @njit(nogil=True, cache=True, inline="always")
 def switch_branch(k, tangents, j, onset):
     """Tangent vector j at the crossing, its force terms moved to the new branch with u, v,
-    x, ẋ held (module docstring): δfc = κ(δu₀ − δx) after an onset, 0 after a release."""
+    x, ẋ held (module docstring): δfc = κ(δu₀ − δx) + c_s(δu₀' − δẋ) after an onset (the
+    stops' damping, numerics §14), 0 after a release."""
     beam, sl = tangents.beam, tangents.slider[j]
-    new = k.kappa * (beam[j, 0, 0] - sl[0]) if onset else 0.0
+    new = k.kappa * (beam[j, 0, 0] - sl[0]) + k.c_s * (beam[j, 1, 0] - sl[1]) if onset else 0.0
     change = new - sl[3]
     beam[j, 2, 0] -= k.cf * change  # a = (1+α)F − αF_n, F's tip row −(2/h)fc
     sl[2] += k.opa * change * k.inv_m  # ẍ = ((1+α)fc − α fc_n)/m (α of the part, ``k``)

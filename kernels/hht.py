@@ -34,6 +34,7 @@ from numba import njit
 
 from kernels.banded import h_matvec, ul_solve
 from kernels.containers import Stats
+from kernels.lanes import choose
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
 # PHASE_RESYNC steps, so that no step pays for sin/cos and rounding cannot accumulate.
@@ -114,11 +115,35 @@ def tip_predictor(u0, v0, a0, z0, dt, c1, bdt2):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m):
-    """p of the contact equation s = p − q·fc(s) (numerics §5): the slider's own predictor and
-    its α-weighted force."""
+def tip_rate(v0, a0, z0, c2, gdt):
+    """The tip's velocity if the new contact force were 0 (the rate of tip_predictor)."""
+    return v0 + c2 * a0 + gdt * z0
+
+
+@njit(nogil=True, cache=True, inline="always")
+def rail_acceleration(x, xd, xa, dt, c1, c2, opa, alpha, c_r, k_r, inv_m):
+    """The rail's damper c_r and spring k_r in the slider's new acceleration (numerics §14):
+    [α(c_r ẋ + k_r x) − (1+α)(c_r ẋ̃ + k_r x̃)]/m_e, ẋ̃ and x̃ the Newmark predictors, m_e
+    the effective mass of ``coefficients.with_step`` (``inv_m``). 0 without them."""
+    xt_d = xd + c2 * xa
+    xt = x + (dt * xd + c1 * xa)
+    return (alpha * (c_r * xd + k_r * x) - opa * (c_r * xt_d + k_r * xt)) * inv_m
+
+
+@njit(nogil=True, cache=True, inline="always")
+def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail):
+    """p of the contact equation s = p − q·fc(s) (numerics §5): the slider's own predictor,
+    its α-weighted contact force and the rail's forces (``rail``: rail_acceleration, plus
+    the friction's f/m_e, numerics §14)."""
     x_pred = x + dt * xd + c1 * xa
-    return u0_pred - x_pred + bdt2 * alpha_m * fc
+    return u0_pred - x_pred + bdt2 * alpha_m * fc - bdt2 * rail
+
+
+@njit(nogil=True, cache=True, inline="always")
+def gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail):
+    """The rate of the gap at the step's end if the new contact force were 0: what the stops'
+    damping c_s acts on (numerics §14); the rate of gap_monolithic."""
+    return v0_pred - (xd + c2 * xa) + gdt * alpha_m * fc - gdt * rail
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -128,26 +153,52 @@ def gap_staggered(u0_pred, x):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def contact(p, q, inv_q_kappa, g1, g2):
-    """(s, fc): the root of s = p − q·fc(s), fc(s) = κ[(s − g2)₊ − (−s − g1)₊] (numerics §5).
+def contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2):
+    """(s, fc, kink): the root fc of s = p − q·fc(s) (numerics §5) with Kelvin–Voigt stops,
+    fc(s) = κ(s − g2)₊ + c_s·ṡ on the stop at g2 (and its mirror at −g1), ṡ = pv − (γ/βΔt)q·fc
+    the gap's rate (numerics §14); ``cs_k`` = c_s/κ.
 
-    Unique since fc is nondecreasing and q > 0. The force comes first, fc = (p − g)/(q +
-    1/κ), then s = p − q·fc: the textbook s = (p + qκg)/(1 + qκ), fc = κ(s − g) cancels once
-    qκ ≳ 1e16 (at κ = 1e25 it gave fc = 0, the stops ignored). Tends to the Signorini limit
-    fc = (p − g)/q as κ → ∞. Branch-free (selects), so that it vectorises over lanes.
+    Unique since fc is nondecreasing in s and ṡ and q > 0. The force comes first, fc =
+    (p − g + (c_s/κ)·pv)/(q(1 + (c_s/κ)γ/(βΔt)) + 1/κ) (``inv_q_kappa``), then s = p − q·fc:
+    the textbook s = (p + qκg)/(1 + qκ), fc = κ(s − g) cancels once qκ ≳ 1e16 (at κ = 1e25 it
+    gave fc = 0, the stops ignored). Tends to the Signorini limit fc = (p − g)/q as κ → ∞.
+    A damped stop never pulls (fc clipped at 0: the tip leaves faster than the stop
+    relaxes), and where its damping would push the tip back out of it within the step, the
+    tip meets the stop's face (``kink``: s = g, fc = (p − g)/q). Without damping neither
+    select changes anything; ``kink`` is 1.0 there. Branch-free (selects), so that it
+    vectorises over lanes.
     """
-    fc_hi = (p - g2) * inv_q_kappa
-    fc_lo = (p + g1) * inv_q_kappa
-    fc = fc_hi if p > g2 else (fc_lo if p < -g1 else 0.0)
-    return p - q * fc, fc
+    fc_hi = ((p - g2) + cs_k * pv) * inv_q_kappa
+    fc_lo = ((p + g1) + cs_k * pv) * inv_q_kappa
+    upper = p > g2
+    lower = p < -g1
+    fc = choose(upper, fc_hi, choose(lower, fc_lo, 0.0))
+    damped = cs_k > 0.0
+    fc = choose(damped & ((upper & (fc < 0.0)) | (lower & (fc > 0.0))), 0.0, fc)
+    s = p - q * fc
+    kink = damped & (fc != 0.0) & ((upper & (s < g2)) | (lower & (s > -g1)))
+    fc = choose(kink, (p - choose(upper, g2, -g1)) / q, fc)
+    s = choose(kink, p - q * fc, s)
+    return s, fc, choose(kink, 1.0, 0.0)
 
 
 @njit(nogil=True, cache=True, inline="always")
-def tangent_contact(p, dp, q, inv_q_kappa, g1, g2):
-    """(δs, δfc): the derivative of :func:`contact` at p applied to δp (numerics §9): on the
-    branch the step took, fc = (p − g)/(q + 1/κ), so δfc = δp/(q + 1/κ); free, δfc = 0.
-    The contact force is continuous in p: no saltation term."""
-    dfc = dp * inv_q_kappa if (p > g2 or p < -g1) else 0.0
+def contact(p, pv, q, inv_q_kappa, cs_k, g1, g2):
+    """(s, fc): the gap and contact force at the step's end (:func:`contact_branch`)."""
+    s, fc, _ = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
+    return s, fc
+
+
+@njit(nogil=True, cache=True, inline="always")
+def tangent_contact(p, pv, dp, dpv, q, inv_q_kappa, cs_k, g1, g2):
+    """(δs, δfc): the derivative of :func:`contact` at (p, pv) applied to (δp, δpv)
+    (numerics §9): on the branch the step took, fc = (p − g + (c_s/κ)pv)/(q' + 1/κ), so
+    δfc = (δp + (c_s/κ)δpv)/(q' + 1/κ); at the stop's face δfc = δp/q; free or clipped,
+    δfc = 0. The undamped contact force is continuous in p: no saltation term."""
+    _, fc, kink = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
+    touching = (p > g2 or p < -g1) and not ((cs_k > 0.0) & (fc == 0.0))
+    dfc = (dp + cs_k * dpv) * inv_q_kappa if touching else 0.0
+    dfc = dp / q if kink != 0.0 else dfc
     return dp - q * dfc, dfc
 
 
@@ -170,10 +221,58 @@ def contact_factor(cf, fc_new):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m):
-    """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (numerics §5)."""
-    xa_new = opa * fc_new * inv_m - alpha_m * fc
+def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m, rail):
+    """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (numerics §5)
+    and the rail's forces ``rail`` (as in gap_monolithic, numerics §14)."""
+    xa_new = opa * fc_new * inv_m - alpha_m * fc + rail
     return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
+
+
+@njit(nogil=True, cache=True, inline="always")
+def stuck(stick, x_stick, x, xd, xa):
+    """The slider's (x, ẋ, ẍ) after a step in which it sticks to the rail (``stick`` 1.0):
+    held at ``x_stick`` at rest, exactly (numerics §14); else (x, ẋ, ẍ) unchanged."""
+    held = stick != 0.0
+    return choose(held, x_stick, x), choose(held, 0.0, xd), choose(held, 0.0, xa)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def friction(F_r, k_r, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail, dt, c2, gdt, bdt2, opa,
+             inv_m, alpha_m, q, inv_q_kappa, q_b, inv_qb_kappa, cs_k, g1, g2):  # fmt: skip
+    """Coulomb friction of limit ``F_r`` between slider and rail, set-valued (numerics §14):
+    returns (s, fc_new, f, stick, x_stick, hold, p, pv) for the step, f the friction force
+    in the slider's new acceleration (slip), stick 1.0 where the slider sticks, held at
+    ``x_stick`` = x + hold·ẋ, and p, pv those of the contact solve taken (for the tangent).
+
+    A moving slider (ẋ ≠ 0) first slips against its motion, f = −F_r sign ẋ. If its
+    velocity then changes sign within the step (at θΔt, linearly), or it was at rest, it
+    sticks at x + ½θΔt·ẋ if the friction that holds it there, f = k_r x − fc (the contact
+    solved with the slider held: the beam's compliance ``q_b`` only), is within ±F_r. If
+    not, it slips: from rest against the net force, past a reversal with the step's mean
+    friction F_r sign ẋ·(1 − 2θ). Each contact solve is the closed form of
+    :func:`contact`; straight-line selects, so that it vectorises over lanes."""
+    moving = xd != 0.0
+    f1 = -math.copysign(F_r, xd) if moving else 0.0
+    s1, fc1 = contact(p - bdt2 * f1 * inv_m, pv - gdt * f1 * inv_m, q, inv_q_kappa, cs_k, g1, g2)
+    v1 = xd + c2 * xa + gdt * (opa * fc1 * inv_m - alpha_m * fc + rail + f1 * inv_m)
+    crossed = moving & (v1 * xd <= 0.0)
+    theta = xd / (xd - v1) if crossed else 0.0
+    x_st = x + 0.5 * theta * dt * xd
+    s_st, fc_st = contact(u0_pred - x_st, v0_pred, q_b, inv_qb_kappa, cs_k, g1, g2)
+    f_hold = k_r * x_st - fc_st
+    tried = crossed | (not moving)
+    stick = tried & (abs(f_hold) <= F_r)
+    slip2 = tried & (not stick)
+    f2 = math.copysign(F_r, xd) * (1.0 - 2.0 * theta) if moving else math.copysign(F_r, f_hold)
+    p2 = p - bdt2 * f2 * inv_m
+    pv2 = pv - gdt * f2 * inv_m
+    s2, fc2 = contact(p2, pv2, q, inv_q_kappa, cs_k, g1, g2)
+    s = s_st if stick else (s2 if slip2 else s1)
+    fc_new = fc_st if stick else (fc2 if slip2 else fc1)
+    f = 0.0 if stick else (f2 if slip2 else f1)
+    p_b = (u0_pred - x_st) if stick else (p2 if slip2 else p - bdt2 * f1 * inv_m)
+    pv_b = v0_pred if stick else (pv2 if slip2 else pv - gdt * f1 * inv_m)
+    return s, fc_new, f, (1.0 if stick else 0.0), x_st, 0.5 * theta * dt, p_b, pv_b
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -277,29 +376,66 @@ def update_beam(k, w, u, v, a, z, fc_new):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r):
-    """ẑ = S⁻¹r into ``z`` (:func:`solve_free`) and p of the contact equation s = p − q·fc
-    (numerics §5): the gap u₀ − x at the step's end if its new contact force were 0."""
+def predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r):
+    """ẑ = S⁻¹r into ``z`` (:func:`solve_free`) and what the contact solve needs: (p, pv,
+    u₀, u₀', rail): p of the contact equation s = p − q·fc (numerics §5), the gap u₀ − x
+    at the step's end if its new contact force were 0, and its rate pv; the tip's own
+    predictors; the rail's forces in the slider's acceleration (numerics §14)."""
     solve_free(k, factors, u, v, a, p2_w, g_w, fc, staggered, z, r)
     u0_pred = tip_predictor(u[0], v[0], a[0], z[0], k.dt, k.c1, k.bdt2)
     if staggered:
-        return gap_staggered(u0_pred, x)
-    return gap_monolithic(u0_pred, x, xd, xa, fc, k.dt, k.c1, k.bdt2, k.alpha_m)
+        return gap_staggered(u0_pred, x), 0.0, u0_pred, 0.0, 0.0
+    v0_pred = tip_rate(v[0], a[0], z[0], k.c2, k.gdt)
+    rail = rail_acceleration(x, xd, xa, k.dt, k.c1, k.c2, k.opa, k.alpha, k.c_r, k.k_r, k.inv_m)
+    p = gap_monolithic(u0_pred, x, xd, xa, fc, k.dt, k.c1, k.bdt2, k.alpha_m, rail)
+    pv = gap_rate(v0_pred, xd, xa, fc, k.c2, k.gdt, k.alpha_m, rail)
+    return p, pv, u0_pred, v0_pred, rail
+
+
+@njit(nogil=True, cache=True, inline="always")
+def solve_contact(k, predicted, x, xd, xa, fc):
+    """The step's contact and, with F_r > 0, its rail friction (:func:`friction`), from
+    :func:`predict`'s ``predicted``: (s, fc_new, rail, stick, x_stick, branch), ``rail`` the
+    rail's forces in the slider's new acceleration, ``branch`` = (p, pv, stick, hold) what
+    :func:`tangent_step` follows."""
+    p, pv, u0_pred, v0_pred, rail = predicted
+    if k.F_r > 0.0:
+        s, fc_new, f, stick, x_st, hold, p_b, pv_b = friction(
+            k.F_r, k.k_r, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail, k.dt, k.c2, k.gdt,
+            k.bdt2, k.opa, k.inv_m, k.alpha_m, k.q, k.inv_q_kappa, k.q_b, k.inv_qb_kappa,
+            k.cs_k, k.g1, k.g2,
+        )  # fmt: skip
+        return s, fc_new, rail + f * k.inv_m, stick, x_st, (p_b, pv_b, stick, hold)
+    s, fc_new = contact(p, pv, k.q, k.inv_q_kappa, k.cs_k, k.g1, k.g2)
+    return s, fc_new, rail, 0.0, x, (p, pv, 0.0, 0.0)
 
 
 @njit(nogil=True, cache=True)
-def tangent_step(k, factors, tangents, j, p, zt, rt):
-    """Tangent vector j through the derivative of the step whose gap predictor was ``p``
-    (numerics §9): the same functions as the step, the drive removed (its forcing added as
-    zeros, so that the arithmetic is the step's), the contact by :func:`tangent_contact`.
-    ``zt``, ``rt``: scratch arrays of M."""
+def tangent_step(k, factors, tangents, j, branch, zt, rt):
+    """Tangent vector j through the derivative of the step whose contact ``branch`` (p, pv,
+    stick, hold) :func:`solve_contact` gave (numerics §9, §14): the same functions as the
+    step, the drive removed (its forcing added as zeros, so that the arithmetic is the
+    step's), the contact by :func:`tangent_contact`; a stuck slider's δx held at
+    δx + hold·δẋ, its δẋ = δẍ = 0, the contact then on the beam's compliance alone; the
+    friction of a slip is a constant force (no δ). ``zt``, ``rt``: scratch arrays of M."""
+    p, pv, stick, hold = branch
     du, dv, da = tangents.beam[j, 0], tangents.beam[j, 1], tangents.beam[j, 2]
     sl = tangents.slider[j]
-    dp = free_gap(k, factors, du, dv, da, sl[0], sl[1], sl[2], sl[3], 0.0, 0.0, False, zt, rt)
-    _, dfc_new = tangent_contact(p, dp, k.q, k.inv_q_kappa, k.g1, k.g2)
+    dp, dpv, du0, dv0, drail = predict(
+        k, factors, du, dv, da, sl[0], sl[1], sl[2], sl[3], 0.0, 0.0, False, zt, rt
+    )
+    if stick != 0.0:
+        dx_st = sl[0] + hold * sl[1]
+        _, dfc_new = tangent_contact(
+            p, pv, du0 - dx_st, dv0, k.q_b, k.inv_qb_kappa, k.cs_k, k.g1, k.g2
+        )
+    else:
+        dx_st = sl[0]
+        _, dfc_new = tangent_contact(p, pv, dp, dpv, k.q, k.inv_q_kappa, k.cs_k, k.g1, k.g2)
     update_beam(k, factors.w, du, dv, da, zt, dfc_new)
-    sl[0], sl[1], sl[2] = slider_monolithic(
+    x, xd, xa = slider_monolithic(
         sl[0], sl[1], sl[2], dfc_new, sl[3], k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa,
-        k.inv_m, k.alpha_m,
+        k.inv_m, k.alpha_m, drail,
     )  # fmt: skip
+    sl[0], sl[1], sl[2] = stuck(stick, dx_st, x, xd, xa)
     sl[3] = dfc_new

@@ -34,11 +34,14 @@ LANE_STATE = ("x", "xd", "xa", "fc", "xprev", "cos", "sin", "g_old", "p2_old")
 # branch a tangent lane follows and 1.0 on a tangent lane; then what the fix-up pass of an
 # event step needs (kernels.block_events.redo_events): the drive phase and old drive terms at the
 # step's start and 1.0 on a lane whose gap crossed a stop (it and its tangent lanes keep
-# their start state, events.kept). In rows of the one buffer, not a separate array, so
-# that LLVM still vectorises the step
+# their start state, events.kept); then the rail's terms of the step (numerics §14, its
+# friction stick or slip and the gap's rate pv with the tip's predictors, which tangent
+# lanes follow). In rows of the one buffer, not a separate array, so that LLVM still
+# vectorises the step
 LANE_EXTRA = (
     "bad", "fc_new", "p", "gap", "follow", "tangent",
     "cos0", "sin0", "g_prev", "p2_prev", "candidate",
+    "pv", "rail", "stick", "x_stick", "hold", "u0_pred", "v0_pred",
 )  # fmt: skip
 HEADER = (*Constants._fields, *LANE_STATE, *LANE_EXTRA, *Stats._fields)
 Rows = NamedTuple("Rows", [(name, int) for name in HEADER])

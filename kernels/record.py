@@ -76,6 +76,32 @@ def work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch):
     return dw, dv
 
 
+@njit(nogil=True, cache=True, inline="always")
+def stop_energy(k, s):
+    """½κ[(s − g2)₊² + (−s − g1)₊²]: the stops' elastic energy at the gap s."""
+    pen = max(s - k.g2, 0.0) + max(-s - k.g1, 0.0)
+    return 0.5 * k.kappa * pen * pen
+
+
+@njit(nogil=True, cache=True)
+def slider_loss(k, ends):
+    """The energy the rail and the stops' damping took over one step (numerics §14), from
+    ``ends`` = ((x, ẋ, s, fc) at its start, at its end): the rail's damper c_r·ẋ̄²Δt with
+    ẋ̄ the step's mean velocity (the trapezoidal rule's own), its friction F_r·|Δx| (the
+    slip's work; a stuck slider does not move), and with c_s the stops' damping as the work
+    fc̄·Δs done on them less the elastic energy they stored."""
+    (x0, xd0, s0, fc0), (x1, xd1, s1, fc1) = ends
+    loss = 0.0
+    if k.c_r > 0.0:
+        mean = 0.5 * (xd0 + xd1)
+        loss += k.dt * k.c_r * mean * mean
+    if k.F_r > 0.0:
+        loss += k.F_r * abs(x1 - x0)
+    if k.c_s > 0.0:
+        loss += 0.5 * (fc0 + fc1) * (s1 - s0) - (stop_energy(k, s1) - stop_energy(k, s0))
+    return loss
+
+
 @njit(nogil=True, cache=True)
 def sample(k, factors, state, energy, row, snap, scratch):
     """Write one recorded sample (columns ``COLUMN``) and, if ``snap`` has M+1 entries, the
@@ -83,7 +109,8 @@ def sample(k, factors, state, energy, row, snap, scratch):
 
     Recorded displacements are true ones: u = ū + ηφ in the paper variant (η(0) = 0, so
     the tip is ū₀ either way). Energies (numerics §2) are those whose balance the run keeps:
-    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ, slider ½mẋ²;
+    kinetic ½vᵀWv, elastic −½a²wᵀWℍw, contact ½κ[(s−g2)₊² + (−s−g1)₊²] = ½fc²/κ (without
+    the stops' damping), slider ½mẋ² + ½k_r x²;
     w = u − φ (consistent) or ū (paper). Without ``energy`` those columns are NaN.
     ``scratch``: two arrays of M.
     """
@@ -121,8 +148,11 @@ def sample(k, factors, state, energy, row, snap, scratch):
         fc = state.fc
         row[COLUMN.kinetic_energy] = kin
         row[COLUMN.elastic_energy] = ela
-        row[COLUMN.contact_energy] = 0.5 * fc * (fc / k.kappa)
-        row[COLUMN.slider_energy] = 0.5 * k.m * state.xd**2
+        if k.c_s > 0.0:  # the damped stops' force is not κ·penetration: from the gap
+            row[COLUMN.contact_energy] = stop_energy(k, u[0] - state.x)
+        else:
+            row[COLUMN.contact_energy] = 0.5 * fc * (fc / k.kappa)
+        row[COLUMN.slider_energy] = 0.5 * k.m * state.xd**2 + 0.5 * k.k_r * state.x**2
         row[COLUMN.support_work] = state.support_work
         row[COLUMN.viscous_dissipation] = state.viscous_loss
     else:

@@ -11,20 +11,27 @@ from kernels.containers import SCHEME_STAGGERED, State, too_deep
 from kernels.events import crossed_stop, new_split_work
 from kernels.hht import (
     add_step,
-    contact,
     drive,
     exact_phase,
     finite_gap,
-    free_gap,
+    predict,
     resyncs,
     rotate_phase,
     slider_monolithic,
     slider_staggered,
+    solve_contact,
     staggered_refused,
+    stuck,
     tangent_step,
     update_beam,
 )
-from kernels.record import impact_event, linear_fraction, sample, work_increments
+from kernels.record import (
+    impact_event,
+    linear_fraction,
+    sample,
+    slider_loss,
+    work_increments,
+)
 from kernels.split import split_step
 from kernels.tangent import renormalise
 
@@ -91,8 +98,10 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
 
         # z ← ẑ = S⁻¹r, r the α-weighted known terms (module docstring), and the contact:
         # one scalar equation for the new gap s = u₀ − x (numerics §5)
-        p = free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
-        s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
+        # z ← ẑ, and the contact (with the rail's friction, numerics §14)
+        predicted = predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
+        s, fc_new, rail, stick, x_st, branch = solve_contact(k, predicted, x, xd, xa, fc)
+        p = branch[0]
         if not finite_gap(s):
             code = status.NONFINITE
             break
@@ -106,21 +115,25 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             )
         else:
             for j in range(n_tangents):
-                tangent_step(k, factors, tangents, j, p, zt, rt)
+                tangent_step(k, factors, tangents, j, branch, zt, rt)
             frac = linear_fraction(s_old, p, s, fc, fc_new, k.g1, k.g2)
             # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
             update_beam(k, w, u, v, a, z, fc_new)
+            x_old, xd_old = x, xd
             if staggered:
                 x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
             else:
                 x, xd, xa = slider_monolithic(
                     x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m,
-                    k.alpha_m,
+                    k.alpha_m, rail,
                 )  # fmt: skip
+                x, xd, xa = stuck(stick, x_st, x, xd, xa)
             dw = dv = 0.0
             if energy:
                 drive_pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))
                 dw, dv = work_increments(k, factors, u_old, v_old, u, v, drive_pairs, scratch)
+                ends = ((x_old, xd_old, s_old, fc), (x, xd, s, fc_new))
+                dv += slider_loss(k, ends)
         if n_tangents:
             tangents.countdown[0] -= 1
             if tangents.countdown[0] == 0:

@@ -9,31 +9,34 @@ from numba import njit
 
 from kernels.events import crossing_fraction, substep_factors, switch_branch
 from kernels.hht import (
-    contact,
     drive,
-    free_gap,
+    predict,
     rotate_phase,
     slider_monolithic,
+    solve_contact,
+    stuck,
     tangent_step,
     update_beam,
 )
-from kernels.record import work_increments
+from kernels.record import slider_loss, work_increments
 
 
 @njit(nogil=True, cache=True)
 def monolithic_part(k, factors, u, v, a, x, xd, xa, fc, cs, sn, g_old, p2_old, z, r):
     """One monolithic step of length k.dt ending at the drive phase (cs, sn), u, v, a in
-    place: a part of :func:`split_step`. Returns (x, ẋ, ẍ, fc_new, p, s, G_new, φ''_new)."""
+    place: a part of :func:`split_step`. Returns (x, ẋ, ẍ, fc_new, s, G_new, φ''_new,
+    branch): ``branch`` as hht.solve_contact's, p its first entry."""
     _, _, phi_dd, g_new, g_w, p2_w = drive(
         k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
     )
-    p = free_gap(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, False, z, r)
-    s, fc_new = contact(p, k.q, k.inv_q_kappa, k.g1, k.g2)
+    predicted = predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, False, z, r)
+    s, fc_new, rail, stick, x_st, branch = solve_contact(k, predicted, x, xd, xa, fc)
     update_beam(k, factors.w, u, v, a, z, fc_new)
     x, xd, xa = slider_monolithic(
-        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m
+        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m, rail
     )
-    return x, xd, xa, fc_new, p, s, g_new, phi_dd
+    x, xd, xa = stuck(stick, x_st, x, xd, xa)
+    return x, xd, xa, fc_new, s, g_new, phi_dd, branch
 
 
 @njit(nogil=True, cache=True)
@@ -63,28 +66,32 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
     if energy:
         work.u_old[:] = u
         work.v_old[:] = v
-    x, xd, xa, fc1, _, _, g_mid, p2_mid = monolithic_part(
+    x_start, xd_start = x, xd
+    x, xd, xa, fc1, s1, g_mid, p2_mid, branch1 = monolithic_part(
         k1, f1, u, v, a, x, xd, xa, fc, cm, sm, g_old, p2_old, work.z, work.r
     )
+    _, pv1, stick1, hold1 = branch1
     for j in range(n_tangents):
-        tangent_step(k1, f1, tangents, j, s0, work.zt, work.rt)
+        tangent_step(k1, f1, tangents, j, (s0, pv1, stick1, hold1), work.zt, work.rt)
         switch_branch(k1, tangents, j, onset)
     dw = dv = 0.0
     if energy:
         pairs = ((E * sn0, E * sm), (E * omega * cs0, E * omega * cm), (p2_old, p2_mid))
         dw, dv = work_increments(k1, f1, work.u_old, work.v_old, u, v, pairs, scratch)
+        dv += slider_loss(k1, ((x_start, xd_start, s0, fc), (x, xd, s1, fc1)))
         work.u_old[:] = u
         work.v_old[:] = v
     tip_v, x_v = v[0], xd
+    x_mid, xd_mid = x, xd
     # the second part, from the crossing, on the branch its own contact solve finds
-    x, xd, xa, fc_new, p2, s2, _, p2_new = monolithic_part(
+    x, xd, xa, fc_new, s2, _, p2_new, branch2 = monolithic_part(
         k2, f2, u, v, a, x, xd, xa, fc1, cs1, sn1, g_mid, p2_mid, work.z, work.r
     )
     for j in range(n_tangents):
-        tangent_step(k2, f2, tangents, j, p2, work.zt, work.rt)
+        tangent_step(k2, f2, tangents, j, branch2, work.zt, work.rt)
     if energy:
         pairs = ((E * sm, E * sn1), (E * omega * cm, E * omega * cs1), (p2_mid, p2_new))
         dw2, dv2 = work_increments(k2, f2, work.u_old, work.v_old, u, v, pairs, scratch)
         dw += dw2
-        dv += dv2
-    return x, xd, xa, fc_new, p2, s2, theta, tip_v, x_v, dw, dv
+        dv += dv2 + slider_loss(k2, ((x_mid, xd_mid, s1, fc1), (x, xd, s2, fc_new)))
+    return x, xd, xa, fc_new, branch2[0], s2, theta, tip_v, x_v, dw, dv

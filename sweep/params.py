@@ -87,6 +87,25 @@ MODEL: dict[str, Parameter] = {
         0.0, _any, "finite", "v₀", f"initial tip velocity v0 {_MODE_SHAPE}",
         "initial tip velocity (beam in its first mode shape)", False,
     ),
+    # the slider's rail and the stops' damping (numerics §14): 0, the paper's model, bitwise
+    "F_r": Parameter(
+        0.0, _non_negative, ">= 0 (0: no friction)", "F_r",
+        "Coulomb friction limit F_r = mu_r N_r of the slider on the rail",
+        "Coulomb friction limit μ_r·N_r of the slider on the rail (≥ 0)", False,
+    ),
+    "c_r": Parameter(
+        0.0, _non_negative, ">= 0", "c_r", "viscous damping c_r of the slider on the rail",
+        "viscous damping of the slider on the rail (≥ 0)", False,
+    ),
+    "k_r": Parameter(
+        0.0, _non_negative, ">= 0", "k_r", "rail spring k_r holding the slider to x = 0",
+        "spring holding the slider to x = 0 on the rail (≥ 0)", False,
+    ),
+    "c_s": Parameter(
+        0.0, _non_negative, ">= 0", "c_s", "stop damping c_s (Kelvin-Voigt stops)",
+        "damping of the stops: force κ·penetration + c_s·its rate, never pulling (≥ 0)",
+        False,
+    ),
 }  # fmt: skip
 MODEL_DEFAULTS: dict[str, float] = {name: p.default for name, p in MODEL.items()}
 AXES = tuple(name for name, p in MODEL.items() if p.always_axis)  # dims of every sweep file

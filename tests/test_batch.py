@@ -7,7 +7,10 @@ from kernels import cancel, reduce, status, window
 from kernels.batch import run_chunk_batched
 from kernels.containers import PARAM, ChunkConfig, Lines, Starts
 
-FIXED = dict(E=0.2, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0, u0=0.0, v0=0.0)
+FIXED = dict(
+    E=0.2, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0, u0=0.0, v0=0.0, F_r=0.0, c_r=0.0, k_r=0.0,
+    c_s=0.0,
+)
 S = 32
 M = 25
 

@@ -51,8 +51,8 @@ contact = lanes.lanewise(hht.contact, outputs=2)
 
 
 @njit
-def _contact_lanes(p, q, inv, g1, g2):
-    return contact(p, q, inv, g1, g2)
+def _contact_lanes(p, pv, q, inv, cs_k, g1, g2):
+    return contact(p, pv, q, inv, cs_k, g1, g2)
 
 
 def test_lanewise_regroups_a_tuple_result_by_value():
@@ -60,7 +60,8 @@ def test_lanewise_regroups_a_tuple_result_by_value():
     p = (0.3, -0.3, 0.0, 0.11, -0.11, 0.09, 1e300, -1e300)  # both stops, free, extremes
     q, inv = (1e-6,) * 8, (1.0 / (1e-6 + 1e-5),) * 8
     g = (0.1,) * 8
-    s, fc = _contact_lanes(p, q, inv, g, g)
+    zero = (0.0,) * 8
+    s, fc = _contact_lanes(p, zero, q, inv, zero, g, g)
     for lane in range(8):
-        assert (s[lane], fc[lane]) == hht.contact(p[lane], q[lane], inv[lane], 0.1, 0.1)
+        assert (s[lane], fc[lane]) == hht.contact(p[lane], 0.0, q[lane], inv[lane], 0.0, 0.1, 0.1)
     assert fc[2] == 0.0 and fc[0] > 0.0 > fc[1]
