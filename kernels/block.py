@@ -341,6 +341,8 @@ def _contact(B, u0_pred, z0, tangents):
     g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
     s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
     _set_row(B, ROW.rail, rail)
+    _set_row(B, ROW.d_x, ZEROS)
+    _set_row(B, ROW.d_v, ZEROS)
     _set_row(B, ROW.stick, ZEROS)
     if _any(_row(B, ROW.F_r)):
         _set_row(B, ROW.p, p)
@@ -360,28 +362,27 @@ def _friction_pass(B):
     """hht.friction on each lane with F_r > 0 that is not a tangent lane, lane by lane
     (the single-run kernel's own function, and few lanes of most blocks have friction):
     from the rows the plain contact solve wrote (p, pv, u0_pred, v0_pred, rail, gap,
-    fc_new), into them and rows stick, x_stick, hold (numerics §14)."""
+    fc_new), into them and rows d_x, d_v, stick, x_stick, hold (numerics §14)."""
     for l in range(LANES):
         F_r = lane(B, ROW.F_r, l)
         if F_r <= 0.0 or lane(B, ROW.tangent, l) != 0.0:
             continue
         k = lane_constants(B, l)
-        rail = lane(B, ROW.rail, l)
-        s, fc_new, f, stick, x_st, hold, p, pv = hht.friction(
-            F_r, k.k_r, lane(B, ROW.p, l), lane(B, ROW.pv, l), lane(B, ROW.u0_pred, l),
+        s, fc_new, slide, branch = hht.friction(
+            F_r, k, lane(B, ROW.p, l), lane(B, ROW.pv, l), lane(B, ROW.u0_pred, l),
             lane(B, ROW.v0_pred, l), lane(B, ROW.x, l), lane(B, ROW.xd, l),
-            lane(B, ROW.xa, l), lane(B, ROW.fc, l), rail, k.dt, k.c2, k.gdt, k.bdt2, k.opa,
-            k.inv_m, k.alpha_m, k.q, k.inv_q_kappa, k.q_b, k.inv_qb_kappa, k.cs_k, k.g1,
-            k.g2,
+            lane(B, ROW.xa, l), lane(B, ROW.fc, l), lane(B, ROW.rail, l),
         )  # fmt: skip
         set_lane(B, ROW.gap, l, s)
         set_lane(B, ROW.fc_new, l, fc_new)
-        set_lane(B, ROW.p, l, p)
-        set_lane(B, ROW.pv, l, pv)
-        set_lane(B, ROW.rail, l, rail + f * k.inv_m)
-        set_lane(B, ROW.stick, l, stick)
-        set_lane(B, ROW.x_stick, l, x_st)
-        set_lane(B, ROW.hold, l, hold)
+        set_lane(B, ROW.p, l, branch[0])
+        set_lane(B, ROW.pv, l, branch[1])
+        set_lane(B, ROW.hold, l, branch[3])
+        set_lane(B, ROW.rail, l, slide[0])
+        set_lane(B, ROW.d_x, l, slide[1])
+        set_lane(B, ROW.d_v, l, slide[2])
+        set_lane(B, ROW.stick, l, slide[3])
+        set_lane(B, ROW.x_stick, l, slide[4])
 
 
 @njit(inline="always")
@@ -441,6 +442,7 @@ def _second_pass(B, M, staggered, x0, keep):
             _row(B, ROW.alpha_m),
             _row(B, ROW.rail),
         )
+        x, xd = plus(x, _row(B, ROW.d_x)), plus(xd, _row(B, ROW.d_v))
         x, xd, xa = stuck(_row(B, ROW.stick), _row(B, ROW.x_stick), x, xd, xa)
     _set_row(B, ROW.x, kept(keep, _row(B, ROW.x), x))
     _set_row(B, ROW.xd, kept(keep, x_v_old, xd))

@@ -171,5 +171,9 @@ def prepare(model, numerics):
     for i in range(M):
         a[i] += fb[i] * g0  # φ''(0) = 0, so fa does not enter
     x0, xdot0 = model.x0, model.xdot0
-    state = State(u, v, a, 0, x0, xdot0, 0.0, 0.0, x0 - dt * xdot0, 1.0, 0.0, g0, 0.0, 0.0, 0.0)
+    # the slider's start acceleration is that of its rail's spring and damper (numerics
+    # §14); the friction is an impulse of the step (hht.friction), not in ẍ
+    rail = model.k_r * x0 + model.c_r * xdot0
+    xa0 = -rail / m if rail != 0.0 else 0.0
+    state = State(u, v, a, 0, x0, xdot0, xa0, 0.0, x0 - dt * xdot0, 1.0, 0.0, g0, 0.0, 0.0, 0.0)
     return k, Factors(ul, w, fa, fb), state

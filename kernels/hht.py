@@ -237,42 +237,56 @@ def stuck(stick, x_stick, x, xd, xa):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def friction(F_r, k_r, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail, dt, c2, gdt, bdt2, opa,
-             inv_m, alpha_m, q, inv_q_kappa, q_b, inv_qb_kappa, cs_k, g1, g2):  # fmt: skip
-    """Coulomb friction of limit ``F_r`` between slider and rail, set-valued (numerics §14):
-    returns (s, fc_new, f, stick, x_stick, hold, p, pv) for the step, f the friction force
-    in the slider's new acceleration (slip), stick 1.0 where the slider sticks, held at
-    ``x_stick`` = x + hold·ẋ, and p, pv those of the contact solve taken (for the tangent).
+def slip(f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt):
+    """What a slip with friction f_a to θΔt and f_b after it adds to the slider's step
+    (numerics §14): its exact impulse and displacement (d_x, d_v), and the rail's forces
+    and the contact equation's p, pv with them: (d_x, d_v, rail, p, pv)."""
+    d_v = dt * (theta * f_a + (1.0 - theta) * f_b) / m
+    d_x = dt * dt * (f_a * (theta - 0.5 * theta * theta) + f_b * 0.5 * (1.0 - theta) ** 2) / m
+    shift = -opa * (c_r * d_v + k_r * d_x) * inv_m
+    return d_x, d_v, rail + shift, p - d_x - bdt2 * shift, pv - d_v - gdt * shift
 
-    A moving slider (ẋ ≠ 0) first slips against its motion, f = −F_r sign ẋ. If its
-    velocity then changes sign within the step (at θΔt, linearly), or it was at rest, it
-    sticks at x + ½θΔt·ẋ if the friction that holds it there, f = k_r x − fc (the contact
-    solved with the slider held: the beam's compliance ``q_b`` only), is within ±F_r. If
-    not, it slips: from rest against the net force, past a reversal with the step's mean
-    friction F_r sign ẋ·(1 − 2θ). Each contact solve is the closed form of
-    :func:`contact`; straight-line selects, so that it vectorises over lanes."""
+
+@njit(nogil=True, cache=True, inline="always")
+def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
+    """Coulomb friction of limit ``F_r`` between slider and rail, set-valued (numerics §14),
+    for the step of constants ``k`` from :func:`predict`'s values: returns (s, fc_new,
+    slide, branch) as :func:`solve_contact`.
+
+    The friction is not a force of the HHT step but its exact impulse and displacement,
+    added to the slider's Newmark predictors (:func:`slip`): constant over a slip, so
+    that a reversal or a start from rest inside a step costs no order of accuracy. A
+    moving slider (ẋ ≠ 0) first slips against its motion over the whole step. If its
+    velocity then reaches zero within the step (at θΔt, linearly), or it was at rest, it
+    sticks at x + ½θΔt·ẋ, held there with ẋ = ẍ = 0, if the friction that holds it,
+    k_r x − fc (the contact solved with the slider held: the beam's compliance ``q_b``
+    alone), is within ±F_r. If not, it slips: past a reversal with the friction turned at
+    θΔt, from rest against the net force."""
+    m, dt, bdt2, gdt, opa, inv_m = k.m, k.dt, k.bdt2, k.gdt, k.opa, k.inv_m
+    c_r, k_r, cs_k, g1, g2 = k.c_r, k.k_r, k.cs_k, k.g1, k.g2
     moving = xd != 0.0
-    f1 = -math.copysign(F_r, xd) if moving else 0.0
-    s1, fc1 = contact(p - bdt2 * f1 * inv_m, pv - gdt * f1 * inv_m, q, inv_q_kappa, cs_k, g1, g2)
-    v1 = xd + c2 * xa + gdt * (opa * fc1 * inv_m - alpha_m * fc + rail + f1 * inv_m)
-    crossed = moving & (v1 * xd <= 0.0)
+    f_a = -math.copysign(F_r, xd) if moving else 0.0
+    dx1, dv1, r1, p1, pv1 = slip(
+        f_a, f_a, 0.0, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
+    )
+    s1, fc1 = contact(p1, pv1, k.q, k.inv_q_kappa, cs_k, g1, g2)
+    v1 = xd + k.c2 * xa + dv1 + gdt * (opa * fc1 * inv_m - k.alpha_m * fc + r1)
+    crossed = moving and v1 * xd <= 0.0
     theta = xd / (xd - v1) if crossed else 0.0
     x_st = x + 0.5 * theta * dt * xd
-    s_st, fc_st = contact(u0_pred - x_st, v0_pred, q_b, inv_qb_kappa, cs_k, g1, g2)
+    s_st, fc_st = contact(u0_pred - x_st, v0_pred, k.q_b, k.inv_qb_kappa, cs_k, g1, g2)
     f_hold = k_r * x_st - fc_st
-    tried = crossed | (not moving)
-    stick = tried & (abs(f_hold) <= F_r)
-    slip2 = tried & (not stick)
-    f2 = math.copysign(F_r, xd) * (1.0 - 2.0 * theta) if moving else math.copysign(F_r, f_hold)
-    p2 = p - bdt2 * f2 * inv_m
-    pv2 = pv - gdt * f2 * inv_m
-    s2, fc2 = contact(p2, pv2, q, inv_q_kappa, cs_k, g1, g2)
-    s = s_st if stick else (s2 if slip2 else s1)
-    fc_new = fc_st if stick else (fc2 if slip2 else fc1)
-    f = 0.0 if stick else (f2 if slip2 else f1)
-    p_b = (u0_pred - x_st) if stick else (p2 if slip2 else p - bdt2 * f1 * inv_m)
-    pv_b = v0_pred if stick else (pv2 if slip2 else pv - gdt * f1 * inv_m)
-    return s, fc_new, f, (1.0 if stick else 0.0), x_st, 0.5 * theta * dt, p_b, pv_b
+    if (crossed or not moving) and abs(f_hold) <= F_r:
+        slide = (rail, 0.0, 0.0, 1.0, x_st)
+        return s_st, fc_st, slide, (u0_pred - x_st, v0_pred, 1.0, 0.5 * theta * dt)
+    if not (crossed or not moving):
+        return s1, fc1, (r1, dx1, dv1, 0.0, x), (p1, pv1, 0.0, 0.0)
+    f_b = -f_a if moving else math.copysign(F_r, f_hold)
+    dx2, dv2, r2, p2, pv2 = slip(
+        f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
+    )
+    s2, fc2 = contact(p2, pv2, k.q, k.inv_q_kappa, cs_k, g1, g2)
+    return s2, fc2, (r2, dx2, dv2, 0.0, x), (p2, pv2, 0.0, 0.0)
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -395,19 +409,28 @@ def predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r):
 @njit(nogil=True, cache=True, inline="always")
 def solve_contact(k, predicted, x, xd, xa, fc):
     """The step's contact and, with F_r > 0, its rail friction (:func:`friction`), from
-    :func:`predict`'s ``predicted``: (s, fc_new, rail, stick, x_stick, branch), ``rail`` the
-    rail's forces in the slider's new acceleration, ``branch`` = (p, pv, stick, hold) what
-    :func:`tangent_step` follows."""
+    :func:`predict`'s ``predicted``: (s, fc_new, slide, branch). ``slide`` = (rail, d_x,
+    d_v, stick, x_stick): the rail's forces in the slider's new acceleration, the
+    friction's displacement and impulse, and 1.0 where the slider sticks, held at x_stick
+    (:func:`slider_step`); ``branch`` = (p, pv, stick, hold) what :func:`tangent_step`
+    follows."""
     p, pv, u0_pred, v0_pred, rail = predicted
     if k.F_r > 0.0:
-        s, fc_new, f, stick, x_st, hold, p_b, pv_b = friction(
-            k.F_r, k.k_r, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail, k.dt, k.c2, k.gdt,
-            k.bdt2, k.opa, k.inv_m, k.alpha_m, k.q, k.inv_q_kappa, k.q_b, k.inv_qb_kappa,
-            k.cs_k, k.g1, k.g2,
-        )  # fmt: skip
-        return s, fc_new, rail + f * k.inv_m, stick, x_st, (p_b, pv_b, stick, hold)
+        return friction(k.F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail)
     s, fc_new = contact(p, pv, k.q, k.inv_q_kappa, k.cs_k, k.g1, k.g2)
-    return s, fc_new, rail, 0.0, x, (p, pv, 0.0, 0.0)
+    return s, fc_new, (rail, 0.0, 0.0, 0.0, x), (p, pv, 0.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slider_step(k, x, xd, xa, fc_new, fc, slide):
+    """(x, ẋ, ẍ) at the new step (monolithic): :func:`slider_monolithic` with the rail's
+    forces, plus the friction's displacement and impulse, or held where it sticks
+    (``slide`` of :func:`solve_contact`)."""
+    rail, d_x, d_v, stick, x_st = slide
+    x1, v1, a1 = slider_monolithic(
+        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m, rail
+    )
+    return stuck(stick, x_st, x1 + d_x, v1 + d_v, a1)
 
 
 @njit(nogil=True, cache=True)

@@ -17,11 +17,10 @@ from kernels.hht import (
     predict,
     resyncs,
     rotate_phase,
-    slider_monolithic,
     slider_staggered,
+    slider_step,
     solve_contact,
     staggered_refused,
-    stuck,
     tangent_step,
     update_beam,
 )
@@ -100,7 +99,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         # one scalar equation for the new gap s = u₀ − x (numerics §5)
         # z ← ẑ, and the contact (with the rail's friction, numerics §14)
         predicted = predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
-        s, fc_new, rail, stick, x_st, branch = solve_contact(k, predicted, x, xd, xa, fc)
+        s, fc_new, slide, branch = solve_contact(k, predicted, x, xd, xa, fc)
         p = branch[0]
         if not finite_gap(s):
             code = status.NONFINITE
@@ -123,11 +122,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             if staggered:
                 x, xd, xa, xprev = slider_staggered(x, xprev, fc_new, k.inv_m, k.dt)
             else:
-                x, xd, xa = slider_monolithic(
-                    x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m,
-                    k.alpha_m, rail,
-                )  # fmt: skip
-                x, xd, xa = stuck(stick, x_st, x, xd, xa)
+                x, xd, xa = slider_step(k, x, xd, xa, fc_new, fc, slide)
             dw = dv = 0.0
             if energy:
                 drive_pairs = ((phi_prev, phi), (phid_prev, phi_dot), (phidd_prev, phi_dd))

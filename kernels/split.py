@@ -12,9 +12,8 @@ from kernels.hht import (
     drive,
     predict,
     rotate_phase,
-    slider_monolithic,
+    slider_step,
     solve_contact,
-    stuck,
     tangent_step,
     update_beam,
 )
@@ -30,12 +29,9 @@ def monolithic_part(k, factors, u, v, a, x, xd, xa, fc, cs, sn, g_old, p2_old, z
         k.E, k.omega, k.a2, k.dbar, k.opa, k.alpha, cs, sn, g_old, p2_old
     )
     predicted = predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, False, z, r)
-    s, fc_new, rail, stick, x_st, branch = solve_contact(k, predicted, x, xd, xa, fc)
+    s, fc_new, slide, branch = solve_contact(k, predicted, x, xd, xa, fc)
     update_beam(k, factors.w, u, v, a, z, fc_new)
-    x, xd, xa = slider_monolithic(
-        x, xd, xa, fc_new, fc, k.dt, k.c1, k.c2, k.bdt2, k.gdt, k.opa, k.inv_m, k.alpha_m, rail
-    )
-    x, xd, xa = stuck(stick, x_st, x, xd, xa)
+    x, xd, xa = slider_step(k, x, xd, xa, fc_new, fc, slide)
     return x, xd, xa, fc_new, s, g_new, phi_dd, branch
 
 

@@ -218,6 +218,9 @@ def make_spec(
                 name, fixed.get(name, params.MODEL_DEFAULTS[name])
             )
     checked = check_numerics(numerics)
+    params.check_rail_scheme(
+        {**fixed_values, **{a: p.sample() for a, p in plans.items()}}, checked["scheme"]
+    )
     continuation = _check_continuation(continuation, plans, checked)
     _check_initial_tips(plans, fixed_values)
     lengths = {a: p.length for a, p in plans.items()}

@@ -11,6 +11,8 @@ from collections.abc import Callable
 from numbers import Integral, Real
 from typing import NamedTuple
 
+import numpy as np
+
 from kernels import (
     FORCING_CONSISTENT,
     FORCING_PAPER,
@@ -205,6 +207,26 @@ def validate_model(values: dict) -> dict:
     out = {name: check_real(name, values[name]) for name in MODEL_NAMES}
     check_initial_tip(out["x0"], out["g1"], out["g2"], out["u0"])
     return out
+
+
+RAIL = ("F_r", "c_r", "k_r", "c_s")  # the rail's and the stops' damping terms (numerics §14)
+
+
+def check_rail_scheme(values: dict, scheme: str) -> None:
+    """The rail's friction, damper and spring and the stops' damping are terms of the
+    monolithic step (numerics §14): with the staggered scheme (the seed's explicit slider
+    step, (3.7)) they must be 0. ``values``: each name's value or values (an axis)."""
+    if scheme == "monolithic":
+        return
+    for name in RAIL:
+        given = np.atleast_1d(np.asarray(values.get(name, 0.0), dtype=float))
+        if (given != 0.0).any():
+            raise ValueError(
+                f"{name} = {float(given[given != 0.0][0])!r} needs scheme = 'monolithic' (the seed's "
+                "staggered slider step has no rail friction, rail damper or spring and no stop "
+                f"damping, numerics §14), got scheme = {scheme!r}; set {name} = 0 or use the "
+                "monolithic scheme"
+            )
 
 
 def check_lyapunov_count(value: object, M: int, scheme: str) -> int:

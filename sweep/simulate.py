@@ -195,6 +195,7 @@ def _plan(call: dict) -> _Plan:
     forcing_code = params.check_choice("forcing", forcing, params.FORCINGS)
     bounds = check_limits(call["limits"])
     n_tangents = params.check_lyapunov_count(call["lyapunov_count"], M, scheme)
+    params.check_rail_scheme(model, scheme)
     # the cost first, in floating point: T/dt can exceed any integer the kernel counts in;
     # the work is nodes × steps (× lanes), so M = 1e6 is refused, not run for an hour
     columns = len(COLUMN) + (M + 1 if call["snapshots"] else 0)
