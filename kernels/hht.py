@@ -34,7 +34,15 @@ from numba import njit
 
 from kernels.banded import h_matvec, ul_solve
 from kernels.containers import Stats
-from kernels.lanes import choose
+from kernels.rail import (  # noqa: F401 (the step's functions, re-exported for kernels.block)
+    contact,
+    contact_branch,
+    friction,
+    rail_acceleration,
+    slip,
+    stuck,
+    tangent_contact,
+)
 
 # The drive phase (cos ωt, sin ωt) is advanced by a rotation and recomputed exactly every
 # PHASE_RESYNC steps, so that no step pays for sin/cos and rounding cannot accumulate.
@@ -121,16 +129,6 @@ def tip_rate(v0, a0, z0, c2, gdt):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def rail_acceleration(x, xd, xa, dt, c1, c2, opa, alpha, c_r, k_r, inv_m):
-    """The rail's damper c_r and spring k_r in the slider's new acceleration (numerics §14):
-    [α(c_r ẋ + k_r x) − (1+α)(c_r ẋ̃ + k_r x̃)]/m_e, ẋ̃ and x̃ the Newmark predictors, m_e
-    the effective mass of ``coefficients.with_step`` (``inv_m``). 0 without them."""
-    xt_d = xd + c2 * xa
-    xt = x + (dt * xd + c1 * xa)
-    return (alpha * (c_r * xd + k_r * x) - opa * (c_r * xt_d + k_r * xt)) * inv_m
-
-
-@njit(nogil=True, cache=True, inline="always")
 def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail):
     """p of the contact equation s = p − q·fc(s) (numerics §5): the slider's own predictor,
     its α-weighted contact force and the rail's forces (``rail``: rail_acceleration, plus
@@ -150,56 +148,6 @@ def gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail):
 def gap_staggered(u0_pred, x):
     """p with the slider frozen at x_n (seed (3.7))."""
     return u0_pred - x
-
-
-@njit(nogil=True, cache=True, inline="always")
-def contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2):
-    """(s, fc, kink): the root fc of s = p − q·fc(s) (numerics §5) with Kelvin–Voigt stops,
-    fc(s) = κ(s − g2)₊ + c_s·ṡ on the stop at g2 (and its mirror at −g1), ṡ = pv − (γ/βΔt)q·fc
-    the gap's rate (numerics §14); ``cs_k`` = c_s/κ.
-
-    Unique since fc is nondecreasing in s and ṡ and q > 0. The force comes first, fc =
-    (p − g + (c_s/κ)·pv)/(q(1 + (c_s/κ)γ/(βΔt)) + 1/κ) (``inv_q_kappa``), then s = p − q·fc:
-    the textbook s = (p + qκg)/(1 + qκ), fc = κ(s − g) cancels once qκ ≳ 1e16 (at κ = 1e25 it
-    gave fc = 0, the stops ignored). Tends to the Signorini limit fc = (p − g)/q as κ → ∞.
-    A damped stop never pulls (fc clipped at 0: the tip leaves faster than the stop
-    relaxes), and where its damping would push the tip back out of it within the step, the
-    tip meets the stop's face (``kink``: s = g, fc = (p − g)/q). Without damping neither
-    select changes anything; ``kink`` is 1.0 there. Branch-free (selects), so that it
-    vectorises over lanes.
-    """
-    fc_hi = ((p - g2) + cs_k * pv) * inv_q_kappa
-    fc_lo = ((p + g1) + cs_k * pv) * inv_q_kappa
-    upper = p > g2
-    lower = p < -g1
-    fc = choose(upper, fc_hi, choose(lower, fc_lo, 0.0))
-    damped = cs_k > 0.0
-    fc = choose(damped & ((upper & (fc < 0.0)) | (lower & (fc > 0.0))), 0.0, fc)
-    s = p - q * fc
-    kink = damped & (fc != 0.0) & ((upper & (s < g2)) | (lower & (s > -g1)))
-    fc = choose(kink, (p - choose(upper, g2, -g1)) / q, fc)
-    s = choose(kink, p - q * fc, s)
-    return s, fc, choose(kink, 1.0, 0.0)
-
-
-@njit(nogil=True, cache=True, inline="always")
-def contact(p, pv, q, inv_q_kappa, cs_k, g1, g2):
-    """(s, fc): the gap and contact force at the step's end (:func:`contact_branch`)."""
-    s, fc, _ = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
-    return s, fc
-
-
-@njit(nogil=True, cache=True, inline="always")
-def tangent_contact(p, pv, dp, dpv, q, inv_q_kappa, cs_k, g1, g2):
-    """(δs, δfc): the derivative of :func:`contact` at (p, pv) applied to (δp, δpv)
-    (numerics §9): on the branch the step took, fc = (p − g + (c_s/κ)pv)/(q' + 1/κ), so
-    δfc = (δp + (c_s/κ)δpv)/(q' + 1/κ); at the stop's face δfc = δp/q; free or clipped,
-    δfc = 0. The undamped contact force is continuous in p: no saltation term."""
-    _, fc, kink = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
-    touching = (p > g2 or p < -g1) and not ((cs_k > 0.0) & (fc == 0.0))
-    dfc = (dp + cs_k * dpv) * inv_q_kappa if touching else 0.0
-    dfc = dp / q if kink != 0.0 else dfc
-    return dp - q * dfc, dfc
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -226,67 +174,6 @@ def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, 
     and the rail's forces ``rail`` (as in gap_monolithic, numerics §14)."""
     xa_new = opa * fc_new * inv_m - alpha_m * fc + rail
     return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
-
-
-@njit(nogil=True, cache=True, inline="always")
-def stuck(stick, x_stick, x, xd, xa):
-    """The slider's (x, ẋ, ẍ) after a step in which it sticks to the rail (``stick`` 1.0):
-    held at ``x_stick`` at rest, exactly (numerics §14); else (x, ẋ, ẍ) unchanged."""
-    held = stick != 0.0
-    return choose(held, x_stick, x), choose(held, 0.0, xd), choose(held, 0.0, xa)
-
-
-@njit(nogil=True, cache=True, inline="always")
-def slip(f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt):
-    """What a slip with friction f_a to θΔt and f_b after it adds to the slider's step
-    (numerics §14): its exact impulse and displacement (d_x, d_v), and the rail's forces
-    and the contact equation's p, pv with them: (d_x, d_v, rail, p, pv)."""
-    d_v = dt * (theta * f_a + (1.0 - theta) * f_b) / m
-    d_x = dt * dt * (f_a * (theta - 0.5 * theta * theta) + f_b * 0.5 * (1.0 - theta) ** 2) / m
-    shift = -opa * (c_r * d_v + k_r * d_x) * inv_m
-    return d_x, d_v, rail + shift, p - d_x - bdt2 * shift, pv - d_v - gdt * shift
-
-
-@njit(nogil=True, cache=True, inline="always")
-def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
-    """Coulomb friction of limit ``F_r`` between slider and rail, set-valued (numerics §14),
-    for the step of constants ``k`` from :func:`predict`'s values: returns (s, fc_new,
-    slide, branch) as :func:`solve_contact`.
-
-    The friction is not a force of the HHT step but its exact impulse and displacement,
-    added to the slider's Newmark predictors (:func:`slip`): constant over a slip, so
-    that a reversal or a start from rest inside a step costs no order of accuracy. A
-    moving slider (ẋ ≠ 0) first slips against its motion over the whole step. If its
-    velocity then reaches zero within the step (at θΔt, linearly), or it was at rest, it
-    sticks at x + ½θΔt·ẋ, held there with ẋ = ẍ = 0, if the friction that holds it,
-    k_r x − fc (the contact solved with the slider held: the beam's compliance ``q_b``
-    alone), is within ±F_r. If not, it slips: past a reversal with the friction turned at
-    θΔt, from rest against the net force."""
-    m, dt, bdt2, gdt, opa, inv_m = k.m, k.dt, k.bdt2, k.gdt, k.opa, k.inv_m
-    c_r, k_r, cs_k, g1, g2 = k.c_r, k.k_r, k.cs_k, k.g1, k.g2
-    moving = xd != 0.0
-    f_a = -math.copysign(F_r, xd) if moving else 0.0
-    dx1, dv1, r1, p1, pv1 = slip(
-        f_a, f_a, 0.0, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
-    )
-    s1, fc1 = contact(p1, pv1, k.q, k.inv_q_kappa, cs_k, g1, g2)
-    v1 = xd + k.c2 * xa + dv1 + gdt * (opa * fc1 * inv_m - k.alpha_m * fc + r1)
-    crossed = moving and v1 * xd <= 0.0
-    theta = xd / (xd - v1) if crossed else 0.0
-    x_st = x + 0.5 * theta * dt * xd
-    s_st, fc_st = contact(u0_pred - x_st, v0_pred, k.q_b, k.inv_qb_kappa, cs_k, g1, g2)
-    f_hold = k_r * x_st - fc_st
-    if (crossed or not moving) and abs(f_hold) <= F_r:
-        slide = (rail, 0.0, 0.0, 1.0, x_st)
-        return s_st, fc_st, slide, (u0_pred - x_st, v0_pred, 1.0, 0.5 * theta * dt)
-    if not (crossed or not moving):
-        return s1, fc1, (r1, dx1, dv1, 0.0, x), (p1, pv1, 0.0, 0.0)
-    f_b = -f_a if moving else math.copysign(F_r, f_hold)
-    dx2, dv2, r2, p2, pv2 = slip(
-        f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
-    )
-    s2, fc2 = contact(p2, pv2, k.q, k.inv_q_kappa, cs_k, g1, g2)
-    return s2, fc2, (r2, dx2, dv2, 0.0, x), (p2, pv2, 0.0, 0.0)
 
 
 @njit(nogil=True, cache=True, inline="always")
