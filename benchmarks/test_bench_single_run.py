@@ -38,7 +38,7 @@ CASE = dict(
 )
 
 
-MODEL = Model(**{name: CASE[name] for name in Model._fields})
+MODEL = Model(**{name: CASE[name] for name in Model._fields if name in CASE})  # rail terms 0
 NUMERICS = Numerics(**{name: CASE[name] for name in Numerics._fields})
 
 
