@@ -319,21 +319,9 @@ def _second_pass(B, M, staggered, x0, keep):
         _set_row(B, ROW.xprev, xprev)
     else:
         x, xd, xa = slider_monolithic(
-            _row(B, ROW.x),
-            x_v_old,
-            _row(B, ROW.xa),
-            fc_new,
-            fc,
-            k_dt,
-            k_c1,
-            k_c2,
-            k_bdt2,
-            k_gdt,
-            _row(B, ROW.opa),
-            _row(B, ROW.inv_m),
-            _row(B, ROW.alpha_m),
-            _row(B, ROW.rail),
-        )
+            _row(B, ROW.x), x_v_old, _row(B, ROW.xa), fc_new, fc, k_dt, k_c1, k_c2, k_bdt2,
+            k_gdt, _row(B, ROW.opa), _row(B, ROW.inv_m), _row(B, ROW.alpha_m), _row(B, ROW.rail),
+        )  # fmt: skip
         x, xd = plus(x, _row(B, ROW.d_x)), plus(xd, _row(B, ROW.d_v))
         x, xd, xa = stuck(_row(B, ROW.stick), _row(B, ROW.x_stick), x, xd, xa)
     _set_row(B, ROW.x, kept(keep, _row(B, ROW.x), x))

@@ -54,7 +54,7 @@ def with_step(k, dt, w0, alpha):
     # the stops' damping acts on the gap's rate, which moves with fc by γ/(βΔt) of the gap
     # (numerics §14): the contact equation's compliance grows by that factor
     cs_k = k.c_s / k.kappa
-    damped = 1.0 + cs_k * (gamma / (beta * dt))
+    damped = 1.0 + (cs_k * (gamma / (beta * dt)) if k.c_s > 0.0 else 0.0)
     return Constants(
         dt=dt, c1=c1, c2=c2, bdt2=beta * dt * dt, gdt=gamma * dt,
         zu=k.zu,

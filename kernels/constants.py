@@ -91,6 +91,29 @@ def resume(k, state, beam, slider, clock):
 
 
 @njit(nogil=True, cache=True)
+def forcing_shapes(M, forcing):
+    """(fa, fb, f_lo): the support forcing added to r is fa·Φ'' + fb·G (numerics §3), from row
+    f_lo on."""
+    h = 1.0 / M
+    h4 = h**4
+    fa = np.zeros(M)
+    fb = np.zeros(M)
+    y = np.arange(M) * h
+    if forcing == FORCING_CONSISTENT:
+        # u_M = φ in the stencil: rows M−2, M−1 get (a²φ + d̄φ')(−1, +4)/h⁴ (numerics §3)
+        fb[M - 2] = -1.0 / h4
+        fb[M - 1] = 4.0 / h4
+        f_lo = M - 2
+    else:
+        # seed (3.5): f̄ = −ηφ'' − η''''(a²φ + d̄φ'), η = y⁴(5 − 4y), η'''' = 120 − 480y
+        for i in range(M):
+            fa[i] = -(y[i] ** 4) * (5.0 - 4.0 * y[i])
+            fb[i] = -(120.0 - 480.0 * y[i])
+        f_lo = 0
+    return fa, fb, f_lo
+
+
+@njit(nogil=True, cache=True)
 def prepare(model, numerics):
     """Factor S, build the constants, forcing shapes and the initial state of one run.
 
@@ -114,20 +137,7 @@ def prepare(model, numerics):
     w = np.zeros(M)
     ul_solve(ul, e0, w)  # w = S⁻¹e₀ (numerics §4): the tip's response to a unit contact force
 
-    fa = np.zeros(M)
-    fb = np.zeros(M)
-    y = np.arange(M) * h
-    if forcing == FORCING_CONSISTENT:
-        # u_M = φ in the stencil: rows M−2, M−1 get (a²φ + d̄φ')(−1, +4)/h⁴ (numerics §3)
-        fb[M - 2] = -1.0 / h4
-        fb[M - 1] = 4.0 / h4
-        f_lo = M - 2
-    else:
-        # seed (3.5): f̄ = −ηφ'' − η''''(a²φ + d̄φ'), η = y⁴(5 − 4y), η'''' = 120 − 480y
-        for i in range(M):
-            fa[i] = -(y[i] ** 4) * (5.0 - 4.0 * y[i])
-            fb[i] = -(120.0 - 480.0 * y[i])
-        f_lo = 0
+    fa, fb, f_lo = forcing_shapes(M, forcing)
 
     two_h = 2.0 / h
     monolithic = scheme == SCHEME_MONOLITHIC

@@ -46,7 +46,7 @@ def contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2):
     fc = choose(damped & ((upper & (fc < 0.0)) | (lower & (fc > 0.0))), 0.0, fc)
     s = p - q * fc
     kink = damped & (fc != 0.0) & ((upper & (s < g2)) | (lower & (s > -g1)))
-    fc = choose(kink, (p - choose(upper, g2, -g1)) / q, fc)
+    fc = choose(kink, (p - choose(upper, g2, -g1)) / choose(kink, q, 1.0), fc)
     s = choose(kink, p - q * fc, s)
     return s, fc, choose(kink, 1.0, 0.0)
 

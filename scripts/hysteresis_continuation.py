@@ -8,7 +8,9 @@ towards higher ω and lasts to ω ≈ 86.8; going down, the response jumps onto 
 ω ≈ 69.5. At ω = 72 … 84 the two directions differ by 42 … 74 % (tests/test_continuation.py
 checks the case, and the jump with single runs carried by hand).
 
-    python scripts/hysteresis_continuation.py [--out hysteresis.nc]
+    python scripts/hysteresis_continuation.py [--out hysteresis.nc] [--F-r F]
+
+``--F-r``: the same with a Coulomb friction limit F on the slider's rail (numerics §14).
 
 About a second on 2 cores once the kernels are compiled.
 """
@@ -29,8 +31,10 @@ CONTINUATION = {"axis": "omega", "direction": "both"}
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default="hysteresis.nc")
+    parser.add_argument("--F-r", type=float, default=0.0, help="rail friction limit [0]")
     args = parser.parse_args(argv)
-    ds = sweep.run(GRID, FIXED, NUMERICS, store=args.out, continuation=CONTINUATION, chunk_size=1)
+    fixed = {**FIXED, "F_r": args.F_r}
+    ds = sweep.run(GRID, fixed, NUMERICS, store=args.out, continuation=CONTINUATION, chunk_size=1)
     amp = ds.tip_amplitude.squeeze(("m", "kappa", "d"))
     up, down = amp.sel(direction="up").values, amp.sel(direction="down").values
     print("omega    up        down      |up-down|/max")

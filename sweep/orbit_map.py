@@ -72,7 +72,8 @@ class OrbitMap:
         end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))
         J = jacobian(tangents) if jacobian_too else None
         samples = record.samples if every else None
-        coupled = bool(stats.contact_steps > 0)
+        # a rail spring holds the slider to x = 0: no family of rest positions (numerics §14)
+        coupled = bool(stats.contact_steps > 0) or self.model.k_r > 0.0
         return Evaluation(end, J, int(code), float(stats.impacts), coupled, samples)
 
 
@@ -89,10 +90,20 @@ def multipliers(J: np.ndarray, M: int, coupled: bool) -> tuple[np.ndarray, int]:
     some step of the orbit in contact; two stops at g1 = g2 = 0 keep it in contact with no
     onset at all). That pair is
     exactly 1, 1, ``neutral`` = 2, and listed first; the beam's multipliers come from its
-    own block (the Jordan pair's eigenvalues in floating point are 1 ± 1e-8, not 1)."""
+    own block (the Jordan pair's eigenvalues in floating point are 1 ± 1e-8, not 1). With
+    the rail's damper or friction the pair is one multiplier 1, ``neutral`` = 1; with its
+    spring the slider is coupled to its rest position (no neutral one)."""
     if coupled:
         mu = np.linalg.eigvals(J)
         return mu[np.argsort(-np.abs(mu), kind="stable")], 0
+    x, xd = 3 * M, 3 * M + 1
+    if J[xd, xd] != 1.0:
+        # the rail's damper or friction (numerics §14): δẋ decays or is held at 0, and δx
+        # is carried unchanged and moves nothing else (any rest position is as good): one
+        # multiplier exactly 1, the others those of the map without δx
+        rest = np.delete(np.arange(J.shape[0]), x)
+        mu = np.linalg.eigvals(J[np.ix_(rest, rest)])
+        return np.concatenate(([1.0 + 0j], mu[np.argsort(-np.abs(mu), kind="stable")])), 1
     beam = np.arange(3 * M)
     mu = np.linalg.eigvals(J[np.ix_(beam, beam)])
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]

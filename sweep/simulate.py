@@ -114,19 +114,17 @@ def simulate(
     beam shape ``beam(time, y)`` (if ``snapshots``), the impact statistics, every impact
     as an event on the ``impact`` dimension (``run_variables.IMPACT_VARIABLES``: onset time,
     stop, approach velocities, phase, duration, peak force; as many as ``max_memory``
-    leaves room for, the rest counted with a warning) and the final
-    state ``final_u(node)``, ``final_v``, ``final_a``, ``final_x``, … (``sweep.state``);
-    parameters and numerics are attributes (from ``initial_state``: x0, xdot0, u0, v0 as the
-    state had them, and ``initial_state``, where it came from), ``history`` the call as
-    made. ``lyapunov_count`` = k > 0 carries k tangent
-    vectors through the exact derivative of the step (numerics §9, monolithic scheme),
+    leaves room for, the rest counted with a warning) and the final state ``final_u(node)``,
+    ``final_v``, … (``sweep.state``); parameters (the rail's F_r, c_r, k_r and the stops' c_s:
+    numerics §14) and numerics are attributes (x0, xdot0, u0, v0 as an ``initial_state`` had
+    them), ``history`` the call as made. ``lyapunov_count`` = k > 0 carries k tangent vectors
+    through the exact derivative of the step (numerics §9, monolithic scheme),
     renormalised once a drive period (the nearest whole number of steps), and adds the k
     largest Lyapunov exponents over the run, ``lyapunov(exponent)`` (per unit time), and their
     running estimate ``lyapunov_running(lyapunov_time, exponent)``, each with its tangents'
     norm, start and renormalisation as attributes (``variables.lyapunov_attributes``).
-    Raises ``ValueError``
-    for bad input (a step the beam or the drive cannot follow, a slider offset float64
-    cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
+    Raises ``ValueError`` for bad input (a step the beam or the drive cannot follow, a
+    slider offset float64 cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
     ``limits`` (``max_steps_per_point``, ``max_node_steps_per_point``, ``max_memory`` of
     ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
     the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), numerics
@@ -142,11 +140,8 @@ def simulate(
     state, stats, code = advance_in_slices(
         k, factors, state, plan.n_steps, record, stats, tangents, log
     )
-    raise_for_status(
-        code,
-        f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})",
-        state.n * plan.dt,
-    )
+    where = f"simulate(omega={omega!r}, m={m!r}, kappa={kappa!r}, d={d!r})"
+    raise_for_status(code, where, state.n * plan.dt)
     ds, events = _dataset(plan, samples, snaps, state, stats, log, tangents, n_first)
     _warn_if_events_dropped(events.shape[0], stats.impacts, plan.bounds)
     if energy:

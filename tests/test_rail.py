@@ -150,3 +150,27 @@ def test_rail_needs_the_monolithic_scheme(warm_simulate):
     with pytest.raises(ValueError, match="c_s must be >= 0, got -1"):
         warm_simulate(c_s=-1.0, T=0.01)
     assert params.RAIL == ("F_r", "c_r", "k_r", "c_s")
+
+
+def test_orbit_multipliers_of_the_rail_slider():
+    """Stops out of reach: the slider's own multipliers over a period T are analytic, the
+    damped oscillator's exp((−c_r/2m ± iω_d)T), the damper's exp(−c_r T/m) beside the one
+    multiplier 1 of any rest position, and friction's 1 (stuck anywhere) beside 0."""
+    import sweep
+
+    m, k_r, c_r, omega = 2.0, 200.0, 0.4, 30.0
+    base = dict(omega=omega, E=0.05, m=m, kappa=1e4, d=0.01, g1=5.0, g2=5.0)
+    T = 2 * math.pi / omega
+    zeta = c_r / (2 * m)
+    w_d = math.sqrt(k_r / m - zeta**2)
+    ds = sweep.find_orbit(dict(base, k_r=k_r, c_r=c_r))
+    assert int(ds.orbit_status) == 0 and int(ds.neutral_multipliers) == 0
+    assert float(ds.floquet_modulus[0]) == pytest.approx(math.exp(-zeta * T), rel=1e-7)
+    angle = (w_d * T + math.pi) % (2 * math.pi) - math.pi
+    assert abs(float(ds.floquet_argument[0])) == pytest.approx(abs(angle), rel=1e-6)
+    ds = sweep.find_orbit(dict(base, c_r=c_r))
+    assert int(ds.neutral_multipliers) == 1 and float(ds.floquet_modulus[0]) == 1.0
+    assert float(ds.floquet_modulus[1]) == pytest.approx(math.exp(-c_r * T / m), rel=1e-7)
+    ds = sweep.find_orbit(dict(base, F_r=0.01))
+    assert int(ds.neutral_multipliers) == 1 and float(ds.floquet_modulus[0]) == 1.0
+    assert float(ds.floquet_modulus[-1]) == 0.0
