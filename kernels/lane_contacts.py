@@ -4,13 +4,18 @@ branches (numerics §9, §14), lane by lane, with the single-run kernel's own fu
 
 from numba import njit
 
-from kernels import hht
+from kernels import events, hht, lanes, rail
 from kernels.lanes import lanewise, load, store
 from kernels.layout import LANES, N_HEADER, NODE, ROW, lane, lane_constants, set_lane
 
 gap_monolithic, contact = lanewise(hht.gap_monolithic), lanewise(hht.contact_branch, outputs=3)
 rail_acceleration, tip_rate = lanewise(hht.rail_acceleration), lanewise(hht.tip_rate)
 gap_rate = lanewise(hht.gap_rate)
+held_at_rest = lanewise(rail.held_at_rest)
+friction_lanes = lanewise(rail.friction_lanes)
+against_motion, keeps_sliding = lanewise(rail.against_motion), lanewise(rail.keeps_sliding)
+slip, slip_velocity = lanewise(rail.slip, outputs=5), lanewise(rail.slip_velocity)
+minus, plus, kept = lanewise(lanes.minus), lanewise(lanes.plus), lanewise(events.kept)
 ZEROS = (0.0,) * LANES
 
 
@@ -45,13 +50,15 @@ def tangent_contacts(B):
 
 @njit(nogil=True, cache=True)
 def friction_pass(B):
-    """hht.friction on each lane with F_r > 0 that is not a tangent lane, lane by lane
-    (the single-run kernel's own function, and few lanes of most blocks have friction):
+    """hht.friction on each lane with F_r > 0 that is not a tangent lane and not already
+    held at rest or slipping on (``rail.held_at_rest``, ``rail.keeps_sliding``: row
+    ``taken``), lane by lane (the single-run
+    kernel's own function):
     from the rows the plain contact solve wrote (p, pv, u0_pred, v0_pred, rail, gap,
     fc_new), into them and rows d_x, d_v, stick, x_stick, hold (numerics §14)."""
     for l in range(LANES):
         F_r = lane(B, ROW.F_r, l)
-        if F_r <= 0.0 or lane(B, ROW.tangent, l) != 0.0:
+        if F_r <= 0.0 or lane(B, ROW.tangent, l) != 0.0 or lane(B, ROW.taken, l) != 0.0:
             continue
         k = lane_constants(B, l)
         s, fc_new, slide, branch = hht.friction(
@@ -87,6 +94,8 @@ def _any(flags):
     """True if any lane's flag is non-zero."""
     f = flags
     return (f[0] + f[1] + f[2] + f[3]) + (f[4] + f[5] + f[6] + f[7]) != 0.0
+
+
 @njit(inline="always")
 def lane_contact(B, u0_pred, z0):
     """The monolithic contact solve of every lane (hht.predict, hht.solve_contact) from the
@@ -112,15 +121,49 @@ def lane_contact(B, u0_pred, z0):
     _set_row(B, ROW.d_x, ZEROS)
     _set_row(B, ROW.d_v, ZEROS)
     _set_row(B, ROW.stick, ZEROS)
-    if _any(_row(B, ROW.F_r)):
-        _set_row(B, ROW.p, p)
-        _set_row(B, ROW.pv, pv)
-        _set_row(B, ROW.u0_pred, u0_pred)
-        _set_row(B, ROW.v0_pred, v0_pred)
-        _set_row(B, ROW.gap, s)
-        _set_row(B, ROW.fc_new, fc_new)
-        friction_pass(B)
-        p, pv, s, fc_new = _row(B, ROW.p), _row(B, ROW.pv), _row(B, ROW.gap), _row(B, ROW.fc_new)
+    F_r = _row(B, ROW.F_r)
+    if _any(F_r):
+        # a slider at rest that stays stuck out of contact (most friction lane-steps of a
+        # sweep): hht.friction's own values, in vector form; the other lanes lane by lane
+        x_held = _row(B, ROW.x)
+        p_held = minus(u0_pred, x_held)
+        tangent = _row(B, ROW.tangent)
+        s_st, fc_st, _ = contact(
+            p_held, v0_pred, _row(B, ROW.q_b), _row(B, ROW.inv_qb_kappa), cs_k, g1, g2
+        )
+        held = held_at_rest(F_r, _row(B, ROW.k_r), x_held, xd, fc_st, tangent)
+        # a slip that keeps its direction (hht.friction's first case), in vector form too
+        f_a = against_motion(F_r, xd)
+        dx1, dv1, r1, p1, pv1 = slip(
+            f_a, f_a, ZEROS, _row(B, ROW.m), dt, rail, _row(B, ROW.c_r), _row(B, ROW.k_r),
+            opa, inv_m, p, pv, bdt2, gdt,
+        )  # fmt: skip
+        s1, fc1, _ = contact(p1, pv1, q, iqk, cs_k, g1, g2)
+        v1 = slip_velocity(xd, c2, xa, dv1, gdt, opa, fc1, inv_m, alpha_m, fc, r1)
+        sliding = keeps_sliding(F_r, xd, v1, tangent)
+        s = kept(held, s_st, kept(sliding, s1, s))
+        fc_new = kept(held, fc_st, kept(sliding, fc1, fc_new))
+        p, pv = (
+            kept(held, p_held, kept(sliding, p1, p)),
+            kept(held, v0_pred, kept(sliding, pv1, pv)),
+        )
+        _set_row(B, ROW.rail, kept(sliding, r1, rail))
+        _set_row(B, ROW.d_x, kept(sliding, dx1, ZEROS))
+        _set_row(B, ROW.d_v, kept(sliding, dv1, ZEROS))
+        _set_row(B, ROW.stick, held)
+        _set_row(B, ROW.x_stick, x_held)
+        _set_row(B, ROW.hold, ZEROS)
+        if _any(friction_lanes(F_r, plus(held, sliding), tangent)):
+            _set_row(B, ROW.p, p)
+            _set_row(B, ROW.pv, pv)
+            _set_row(B, ROW.u0_pred, u0_pred)
+            _set_row(B, ROW.v0_pred, v0_pred)
+            _set_row(B, ROW.gap, s)
+            _set_row(B, ROW.fc_new, fc_new)
+            _set_row(B, ROW.taken, plus(held, sliding))
+            friction_pass(B)
+            p, pv = _row(B, ROW.p), _row(B, ROW.pv)
+            s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
     _set_row(B, ROW.v0_pred, v0_pred)
     return p, pv, s, fc_new
 

@@ -41,7 +41,7 @@ LANE_STATE = ("x", "xd", "xa", "fc", "xprev", "cos", "sin", "g_old", "p2_old")
 LANE_EXTRA = (
     "bad", "fc_new", "p", "gap", "follow", "tangent",
     "cos0", "sin0", "g_prev", "p2_prev", "candidate",
-    "pv", "rail", "d_x", "d_v", "stick", "x_stick", "hold", "u0_pred", "v0_pred",
+    "pv", "rail", "d_x", "d_v", "stick", "x_stick", "hold", "u0_pred", "v0_pred", "taken",
 )  # fmt: skip
 HEADER = (*Constants._fields, *LANE_STATE, *LANE_EXTRA, *Stats._fields)
 Rows = NamedTuple("Rows", [(name, int) for name in HEADER])

@@ -108,23 +108,62 @@ def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
     m, dt, bdt2, gdt, opa, inv_m = k.m, k.dt, k.bdt2, k.gdt, k.opa, k.inv_m
     c_r, k_r, cs_k, g1, g2 = k.c_r, k.k_r, k.cs_k, k.g1, k.g2
     moving = xd != 0.0
-    f_a = -math.copysign(F_r, xd) if moving else 0.0
-    dx1, dv1, r1, p1, pv1 = slip(f_a, f_a, 0.0, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt)
-    s1, fc1 = contact(p1, pv1, k.q, k.inv_q_kappa, cs_k, g1, g2)
-    v1 = xd + k.c2 * xa + dv1 + gdt * (opa * fc1 * inv_m - k.alpha_m * fc + r1)
-    crossed = moving and v1 * xd <= 0.0
-    theta = xd / (xd - v1) if crossed else 0.0
+    f_a = theta = 0.0
+    if moving:  # the common case first: a slip that keeps its direction, one contact solve
+        f_a = against_motion(F_r, xd)
+        dx1, dv1, r1, p1, pv1 = slip(
+            f_a, f_a, 0.0, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
+        )
+        s1, fc1 = contact(p1, pv1, k.q, k.inv_q_kappa, cs_k, g1, g2)
+        v1 = slip_velocity(xd, k.c2, xa, dv1, gdt, opa, fc1, inv_m, k.alpha_m, fc, r1)
+        if v1 * xd > 0.0:
+            return s1, fc1, (r1, dx1, dv1, 0.0, x), (p1, pv1, 0.0, 0.0)
+        theta = xd / (xd - v1)
     x_st = x + 0.5 * theta * dt * xd
     s_st, fc_st = contact(u0_pred - x_st, v0_pred, k.q_b, k.inv_qb_kappa, cs_k, g1, g2)
     f_hold = k_r * x_st - fc_st
-    if (crossed or not moving) and abs(f_hold) <= F_r:
+    if abs(f_hold) <= F_r:
         slide = (rail, 0.0, 0.0, 1.0, x_st)
         return s_st, fc_st, slide, (u0_pred - x_st, v0_pred, 1.0, 0.5 * theta * dt)
-    if not (crossed or not moving):
-        return s1, fc1, (r1, dx1, dv1, 0.0, x), (p1, pv1, 0.0, 0.0)
     f_b = -f_a if moving else math.copysign(F_r, f_hold)
     dx2, dv2, r2, p2, pv2 = slip(
         f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
     )
     s2, fc2 = contact(p2, pv2, k.q, k.inv_q_kappa, cs_k, g1, g2)
     return s2, fc2, (r2, dx2, dv2, 0.0, x), (p2, pv2, 0.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def held_at_rest(F_r, k_r, x, xd, fc_held, tangent):
+    """1.0 on a lane whose slider is at rest and stays stuck this step: :func:`friction`'s
+    test, the friction that holds it, k_r x − fc (``fc_held``: the contact solved with the
+    slider held), within ±F_r; so that the batched kernel takes such lanes, most of a
+    sweep's with friction, in vector form."""
+    rest = (F_r > 0.0) & (xd == 0.0) & (tangent == 0.0)
+    return choose(rest & (abs(k_r * x - fc_held) <= F_r), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def friction_lanes(F_r, held, tangent):
+    """1.0 on a lane the batched kernel's friction pass takes: F_r > 0, not held at rest
+    (:func:`held_at_rest`), not a tangent lane."""
+    return choose((F_r > 0.0) & (held == 0.0) & (tangent == 0.0), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def against_motion(F_r, xd):
+    """The friction of a slip: −F_r sign ẋ (0 at rest)."""
+    return -math.copysign(F_r, xd) if xd != 0.0 else 0.0
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slip_velocity(xd, c2, xa, d_v, gdt, opa, fc_new, inv_m, alpha_m, fc, rail):
+    """ẋ at the step's end of a slip (Newmark's velocity with the friction's impulse d_v)."""
+    return xd + c2 * xa + d_v + gdt * (opa * fc_new * inv_m - alpha_m * fc + rail)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def keeps_sliding(F_r, xd, v1, tangent):
+    """1.0 on a lane whose slider slips on in its direction (:func:`friction`'s first case),
+    its velocity at the step's end ``v1`` of the same sign as ẋ."""
+    return choose((F_r > 0.0) & (xd != 0.0) & (v1 * xd > 0.0) & (tangent == 0.0), 1.0, 0.0)
