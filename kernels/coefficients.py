@@ -67,5 +67,5 @@ def with_step(k, dt, w0, alpha):
         cos_dt=math.cos(k.omega * dt), sin_dt=math.sin(k.omega * dt),
         scheme=k.scheme, forcing=k.forcing, f_lo=k.f_lo, h=k.h, m=k.m, split=k.split,
         F_r=k.F_r, c_r=k.c_r, k_r=k.k_r, c_s=k.c_s, cs_k=cs_k,
-        q_b=q_b, inv_qb_kappa=1.0 / (q_b * damped + 1.0 / k.kappa),
+        q_b=q_b, inv_qb_kappa=1.0 / (q_b * damped + 1.0 / k.kappa), inv_mass=1.0 / k.m,
     )  # fmt: skip

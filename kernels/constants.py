@@ -152,7 +152,7 @@ def prepare(model, numerics):
         f_lo=float(f_lo), h=h, m=m,
         split=split,
         F_r=model.F_r, c_r=model.c_r, k_r=model.k_r, c_s=model.c_s, cs_k=0.0,
-        q_b=0.0, inv_qb_kappa=0.0,
+        q_b=0.0, inv_qb_kappa=0.0, inv_mass=0.0,
     )  # fmt: skip
     k = with_step(base, dt, w[0], alpha)
 

@@ -101,6 +101,7 @@ class Constants(NamedTuple):
     cs_k: float  # c_s/κ
     q_b: float  # q with the slider held (stuck): the beam's compliance alone
     inv_qb_kappa: float  # inv_q_kappa of q_b
+    inv_mass: float  # 1/m (the friction's impulse, rail.slip)
 
 
 class Factors(NamedTuple):

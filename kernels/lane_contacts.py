@@ -135,7 +135,7 @@ def lane_contact(B, u0_pred, z0):
         # a slip that keeps its direction (hht.friction's first case), in vector form too
         f_a = against_motion(F_r, xd)
         dx1, dv1, r1, p1, pv1 = slip(
-            f_a, f_a, ZEROS, _row(B, ROW.m), dt, rail, _row(B, ROW.c_r), _row(B, ROW.k_r),
+            f_a, f_a, ZEROS, _row(B, ROW.inv_mass), dt, rail, _row(B, ROW.c_r), _row(B, ROW.k_r),
             opa, inv_m, p, pv, bdt2, gdt,
         )  # fmt: skip
         s1, fc1, _ = contact(p1, pv1, q, iqk, cs_k, g1, g2)

@@ -80,12 +80,14 @@ def stuck(stick, x_stick, x, xd, xa):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def slip(f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt):
+def slip(f_a, f_b, theta, inv_mass, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt):
     """What a slip with friction f_a to θΔt and f_b after it adds to the slider's step
     (numerics §14): its exact impulse and displacement (d_x, d_v), and the rail's forces
     and the contact equation's p, pv with them: (d_x, d_v, rail, p, pv)."""
-    d_v = dt * (theta * f_a + (1.0 - theta) * f_b) / m
-    d_x = dt * dt * (f_a * (theta - 0.5 * theta * theta) + f_b * 0.5 * (1.0 - theta) ** 2) / m
+    d_v = dt * (theta * f_a + (1.0 - theta) * f_b) * inv_mass
+    d_x = (
+        dt * dt * (f_a * (theta - 0.5 * theta * theta) + f_b * 0.5 * (1.0 - theta) ** 2) * inv_mass
+    )
     shift = -opa * (c_r * d_v + k_r * d_x) * inv_m
     return d_x, d_v, rail + shift, p - d_x - bdt2 * shift, pv - d_v - gdt * shift
 
@@ -105,14 +107,14 @@ def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
     k_r x − fc (the contact solved with the slider held: the beam's compliance ``q_b``
     alone), is within ±F_r. If not, it slips: past a reversal with the friction turned at
     θΔt, from rest against the net force."""
-    m, dt, bdt2, gdt, opa, inv_m = k.m, k.dt, k.bdt2, k.gdt, k.opa, k.inv_m
+    inv_mass, dt, bdt2, gdt, opa, inv_m = k.inv_mass, k.dt, k.bdt2, k.gdt, k.opa, k.inv_m
     c_r, k_r, cs_k, g1, g2 = k.c_r, k.k_r, k.cs_k, k.g1, k.g2
     moving = xd != 0.0
     f_a = theta = 0.0
     if moving:  # the common case first: a slip that keeps its direction, one contact solve
         f_a = against_motion(F_r, xd)
         dx1, dv1, r1, p1, pv1 = slip(
-            f_a, f_a, 0.0, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
+            f_a, f_a, 0.0, inv_mass, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
         )
         s1, fc1 = contact(p1, pv1, k.q, k.inv_q_kappa, cs_k, g1, g2)
         v1 = slip_velocity(xd, k.c2, xa, dv1, gdt, opa, fc1, inv_m, k.alpha_m, fc, r1)
@@ -127,7 +129,7 @@ def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
         return s_st, fc_st, slide, (u0_pred - x_st, v0_pred, 1.0, 0.5 * theta * dt)
     f_b = -f_a if moving else math.copysign(F_r, f_hold)
     dx2, dv2, r2, p2, pv2 = slip(
-        f_a, f_b, theta, m, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
+        f_a, f_b, theta, inv_mass, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt
     )
     s2, fc2 = contact(p2, pv2, k.q, k.inv_q_kappa, cs_k, g1, g2)
     return s2, fc2, (r2, dx2, dv2, 0.0, x), (p2, pv2, 0.0, 0.0)
