@@ -22,7 +22,7 @@ from kernels.lane_contacts import (  # noqa: F401 (_any, _row for block_events)
     _any,
     _row,
     _set_row,
-    contact,
+    elastic_contact,
     lane_contact,
     tangent_contacts,
 )
@@ -244,10 +244,9 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
     if staggered:
         p = gap_staggered(u0_pred, _row(B, ROW.x))
         pv = ZEROS
-        s, fc_new, _ = contact(
-            p, pv, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), ZEROS, _row(B, ROW.g1),
-            _row(B, ROW.g2),
-        )  # fmt: skip
+        s, fc_new = elastic_contact(
+            p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
+        )
     else:
         p, pv, s, fc_new = lane_contact(B, u0_pred, x0)
     # tangent lanes take their base lane's branch (hht.tangent_step); ``tangents`` is None

@@ -11,7 +11,7 @@ from kernels.layout import LANES, N_HEADER, NODE, ROW, lane, lane_constants, set
 gap_monolithic, contact = lanewise(hht.gap_monolithic), lanewise(hht.contact_branch, outputs=3)
 rail_acceleration, tip_rate = lanewise(hht.rail_acceleration), lanewise(hht.tip_rate)
 gap_rate = lanewise(hht.gap_rate)
-held_at_rest = lanewise(rail.held_at_rest)
+held_at_rest, elastic_contact = lanewise(rail.held_at_rest), lanewise(rail.elastic_contact, 2)
 friction_lanes = lanewise(rail.friction_lanes)
 against_motion, keeps_sliding = lanewise(rail.against_motion), lanewise(rail.keeps_sliding)
 slip, slip_velocity = lanewise(rail.slip, outputs=5), lanewise(rail.slip_velocity)
@@ -116,7 +116,10 @@ def lane_contact(B, u0_pred, z0):
     pv = gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail)
     q, iqk, cs_k = _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.cs_k)
     g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
-    s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
+    if _any(cs_k):
+        s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
+    else:
+        s, fc_new = elastic_contact(p, q, iqk, g1, g2)
     _set_row(B, ROW.rail, rail)
     _set_row(B, ROW.d_x, ZEROS)
     _set_row(B, ROW.d_v, ZEROS)

@@ -52,6 +52,17 @@ def contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def elastic_contact(p, q, inv_q_kappa, g1, g2):
+    """(s, fc) of :func:`contact_branch` without the stops' damping (c_s = 0), bitwise: its
+    selects and the kink's division left out, for the batched kernel's blocks with no
+    damped stop."""
+    fc_hi = (p - g2) * inv_q_kappa
+    fc_lo = (p + g1) * inv_q_kappa
+    fc = choose(p > g2, fc_hi, choose(p < -g1, fc_lo, 0.0))
+    return p - q * fc, fc
+
+
+@njit(nogil=True, cache=True, inline="always")
 def contact(p, pv, q, inv_q_kappa, cs_k, g1, g2):
     """(s, fc): the gap and contact force at the step's end (:func:`contact_branch`)."""
     s, fc, _ = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
