@@ -43,7 +43,7 @@ def add_orbit(sub: argparse._SubParsersAction) -> None:
         "--axis",
         default=None,
         help="continue along this parameter (omega, E, m, "
-        "kappa, d, g1, g2, a2); without it, one orbit",
+        "kappa, d, g1, g2, a2, F_r, c_r, k_r, c_s); without it, one orbit",
     )
     p.add_argument("--to", type=float, default=None, help="with --axis: where the branch ends")
     p.add_argument("--period", type=int, default=None, help="the orbit's period [found]")

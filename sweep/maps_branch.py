@@ -73,8 +73,8 @@ def branch_figure(ds: xr.Dataset, path, sweep: xr.Dataset | None = None) -> None
     ax.set_ylabel("tip amplitude")
     fixed = ", ".join(
         f"{params.MODEL[n].symbol} = {ds.attrs[n]:g}"
-        for n in ("E", "m", "kappa", "d", "g1", "g2")
-        if n != axis
+        for n in ("E", "m", "kappa", "d", "g1", "g2", *params.RAIL)
+        if n != axis and (n not in params.RAIL or float(ds.attrs.get(n, 0.0)) != 0.0)
     )
     ax.set_title(f"branch of periodic orbits: {fixed}", fontsize=9)
     ax.legend(fontsize=8)

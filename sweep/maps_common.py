@@ -127,11 +127,20 @@ def edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(e) if log else e
 
 
+def rail_text(attrs: dict) -> str:
+    """", F_r = …" for each of the rail's and the stops' damping terms a file has non-zero
+    (numerics §14; a figure of the paper's model names none of them)."""
+    from sweep.params import RAIL
+
+    return "".join(f", {k} = {attrs[k]:g}" for k in RAIL if float(attrs.get(k, 0.0)) != 0.0)
+
+
 def title_of(ds: xr.Dataset, extra: str = "", note: str | None = None) -> str:
     """The figure's title: ``extra``, the fixed parameters and numerics, and a note of what
     is hatched (``status_note`` of ``ds`` unless ``note`` is given)."""
     a = ds.attrs
     fixed = ", ".join(f"{k} = {a[k]:g}" for k in ("E", "g1", "g2", "a2") if k in a)
+    fixed += rail_text(a)
     note = status_note(ds) if note is None and "status" in ds else note
     numerics = f"({fixed}; Δt ≤ {a.get('dt', float('nan')):g}, {a.get('scheme', '')})"
     return "\n".join(t for t in (extra, numerics, note) if t)

@@ -28,7 +28,7 @@ from sweep.orbits_of_sweep import check_workers, in_threads
 from sweep.state import node_coordinate
 
 # the parameters a branch can follow (the initial-condition ones define no orbit)
-AXES = ("omega", "E", "m", "kappa", "d", "g1", "g2", "a2")
+AXES = ("omega", "E", "m", "kappa", "d", "g1", "g2", "a2", "F_r", "c_r", "k_r", "c_s")
 FIRST_STEP, SMALLEST_STEP, LARGEST_STEP = 0.02, 1e-4, 0.1  # of the scaled arclength
 MAX_POINTS = 400
 

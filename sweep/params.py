@@ -222,9 +222,9 @@ def check_rail_scheme(values: dict, scheme: str) -> None:
         given = np.atleast_1d(np.asarray(values.get(name, 0.0), dtype=float))
         if (given != 0.0).any():
             raise ValueError(
-                f"{name} = {float(given[given != 0.0][0])!r} needs scheme = 'monolithic' (the seed's "
-                "staggered slider step has no rail friction, rail damper or spring and no stop "
-                f"damping, numerics §14), got scheme = {scheme!r}; set {name} = 0 or use the "
+                f"{name} = {float(given[given != 0.0][0])!r} needs scheme = 'monolithic' (the "
+                "seed's staggered slider step has no rail friction, rail damper or spring and no "
+                f"stop damping, numerics §14), got scheme = {scheme!r}; set {name} = 0 or use the "
                 "monolithic scheme"
             )
 

@@ -16,6 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
+from sweep.maps_common import rail_text  # noqa: E402
+
 # The two stops, in every panel and in the force panel's impacts: (impact_stop code, label,
 # colour, line style, marker); fc > 0 at the upper stop (numerics §1)
 STOPS = (
@@ -181,7 +183,7 @@ def run_figure(ds: xr.Dataset, path: str | Path | None = None) -> plt.Figure:
     a = ds.attrs
     fig.suptitle(
         f"ω = {a['omega']:g}, E = {a['E']:g}, m = {a['m']:g}, κ = {a['kappa']:g}, d = {a['d']:g}, "
-        f"g1 = {a['g1']:g}, g2 = {a['g2']:g}, x'(0) = {a['xdot0']:g}  "
+        f"g1 = {a['g1']:g}, g2 = {a['g2']:g}, x'(0) = {a['xdot0']:g}{rail_text(a)}  "
         f"(M = {a['M']}, Δt = {a['dt']:g}, α = {a['alpha']:g}, {a['scheme']}, {a['forcing']})",
         fontsize=9,
     )

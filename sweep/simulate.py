@@ -124,12 +124,12 @@ def simulate(
     running estimate ``lyapunov_running(lyapunov_time, exponent)``, each with its tangents'
     norm, start and renormalisation as attributes (``variables.lyapunov_attributes``).
     Raises ``ValueError`` for bad input (a step the beam or the drive cannot follow, a
-    slider offset float64 cannot resolve: ``sweep.stability``), ``LimitError`` (a ValueError) for a run beyond
-    ``limits`` (``max_steps_per_point``, ``max_node_steps_per_point``, ``max_memory`` of
-    ``sweep.limits``: checked before anything is allocated), ``SimulationError`` for a run
-    the kernel stopped (non-finite state) or refused (staggered step beyond 2√(m/κ), numerics
-    §5), and KeyboardInterrupt promptly on Ctrl-C (the kernel runs in slices of
-    ``SLICE_STEPS``).
+    slider offset float64 cannot resolve: ``sweep.stability``), ``LimitError`` (a
+    ValueError) for a run beyond ``limits`` (``max_steps_per_point``,
+    ``max_node_steps_per_point``, ``max_memory`` of ``sweep.limits``: checked before anything
+    is allocated), ``SimulationError`` for a run the kernel stopped (non-finite state) or
+    refused (staggered step beyond 2√(m/κ), numerics §5), and KeyboardInterrupt promptly on
+    Ctrl-C (the kernel runs in slices of ``SLICE_STEPS``).
     """
     call = dict(locals())  # the arguments as passed, for history (before any is checked)
     plan = _plan(call)
