@@ -174,3 +174,34 @@ def test_orbit_multipliers_of_the_rail_slider():
     ds = sweep.find_orbit(dict(base, F_r=0.01))
     assert int(ds.neutral_multipliers) == 1 and float(ds.floquet_modulus[0]) == 1.0
     assert float(ds.floquet_modulus[-1]) == 0.0
+
+
+def test_sweep_continuation_refine_and_branch_with_the_rail(tmp_path):
+    """The rail's terms as a sweep axis through continuation, Lyapunov, Floquet and refine,
+    and as a branch's parameter: every point computed, the friction's effect where impacts
+    move the slider, the branch converged all the way."""
+    import sweep
+
+    grid = {"omega": [80.0, 100.0, 120.0], "m": [1.0], "kappa": [1e5], "d": [0.01]}
+    numerics = {"dt": 1e-4, "transient_periods": 20, "record_periods": 20, "lyapunov_count": 1}
+    ds = sweep.run(
+        {**grid, "F_r": [0.0, 5.0]}, {"E": 0.2}, {**numerics, "refine": True, "floquet": True},
+        store=tmp_path / "rail.nc", continuation={"axis": "omega", "direction": "both"},
+        progress=False,
+    )  # fmt: skip
+    assert (ds.status.values == 0).all()
+    amp = ds.tip_amplitude
+    assert np.isfinite(amp.values).all()
+    drift = abs(ds.slider_drift.sel(F_r=5.0).values).max()
+    assert drift <= abs(ds.slider_drift.sel(F_r=0.0).values).max()
+    branch = sweep.continue_orbit(
+        {"omega": 120.0, "E": 0.2, "m": 1.0, "kappa": 1e5, "d": 0.01}, "c_s", 2.0
+    )
+    assert (branch.status.values == 0).all() and float(branch.c_s.max()) == pytest.approx(2.0)
+    assert (branch.newton_residual.values < 1e-8).all()
+    # the branch's end is the orbit Newton finds from a settled run at c_s = 2 on its own
+    alone = sweep.find_orbit(
+        {"omega": 120.0, "E": 0.2, "m": 1.0, "kappa": 1e5, "d": 0.01, "c_s": 2.0}
+    )
+    assert float(branch.tip_amplitude[-1]) == pytest.approx(float(alone.tip_amplitude), rel=1e-8)
+    assert float(branch.tip_amplitude[-1]) != float(branch.tip_amplitude[0])
