@@ -92,7 +92,8 @@ def test_energy_balance_closes_with_the_rail_and_damped_stops(warm_simulate, for
     xd = ds.slider_velocity.values
     rail_loss = float(np.sum(rail["c_r"] * xd**2 + rail["F_r"] * abs(xd)) * 1e-3)
     assert rail_loss > 1e-3 * work
-    assert abs(ds.energy_balance_error.values).max() < 1e-6 * work
+    # measured 2.2e-11 (consistent) and 1.8e-12 (paper): the trapezoidal rule's own balance
+    assert abs(ds.energy_balance_error.values).max() < 1e-9 * work
 
 
 def test_vanishing_rail_terms_tend_to_the_frictionless_run(warm_simulate):
