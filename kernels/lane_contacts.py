@@ -52,10 +52,9 @@ def tangent_contacts(B):
 def friction_pass(B):
     """hht.friction on each lane with F_r > 0 that is not a tangent lane and not already
     held at rest or slipping on (``rail.held_at_rest``, ``rail.keeps_sliding``: row
-    ``taken``), lane by lane (the single-run
-    kernel's own function):
-    from the rows the plain contact solve wrote (p, pv, u0_pred, v0_pred, rail, gap,
-    fc_new), into them and rows d_x, d_v, stick, x_stick, hold (numerics §14)."""
+    ``taken``), lane by lane (the single-run kernel's own function): from the rows the
+    plain contact solve wrote (p, pv, u0_pred, v0_pred, rail, gap, fc_new), into them and
+    rows d_x, d_v, stick, x_stick, hold (numerics §14)."""
     for l in range(LANES):
         F_r = lane(B, ROW.F_r, l)
         if F_r <= 0.0 or lane(B, ROW.tangent, l) != 0.0 or lane(B, ROW.taken, l) != 0.0:
