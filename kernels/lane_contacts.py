@@ -25,27 +25,32 @@ def tangent_contacts(B):
     base lane's contact took this step (its ``p``, ``pv``, ``stick`` and ``hold`` rows),
     from the lane's own predictors; a stuck base holds the lane's δx (numerics §14)."""
     for l in range(LANES):
-        if lane(B, ROW.tangent, l) != 0.0:
-            base = int(lane(B, ROW.follow, l))
-            stick = lane(B, ROW.stick, base)
-            p, pv = lane(B, ROW.p, base), lane(B, ROW.pv, base)
-            cs_k, g1, g2 = lane(B, ROW.cs_k, l), lane(B, ROW.g1, l), lane(B, ROW.g2, l)
-            if stick != 0.0:
-                dx_st = lane(B, ROW.x, l) + lane(B, ROW.hold, base) * lane(B, ROW.xd, l)
-                ds, dfc = hht.tangent_contact(
-                    p, pv, lane(B, ROW.u0_pred, l) - dx_st, lane(B, ROW.v0_pred, l),
-                    lane(B, ROW.q_b, l), lane(B, ROW.inv_qb_kappa, l), cs_k, g1, g2,
-                )  # fmt: skip
-            else:
-                dx_st = lane(B, ROW.x, l)
-                ds, dfc = hht.tangent_contact(
-                    p, pv, lane(B, ROW.p, l), lane(B, ROW.pv, l), lane(B, ROW.q, l),
-                    lane(B, ROW.inv_q_kappa, l), cs_k, g1, g2,
-                )  # fmt: skip
-            set_lane(B, ROW.gap, l, ds)
-            set_lane(B, ROW.fc_new, l, dfc)
-            set_lane(B, ROW.stick, l, stick)
+        if lane(B, ROW.tangent, l) == 0.0:
+            continue
+        base = int(lane(B, ROW.follow, l))
+        cs_k, g1, g2 = lane(B, ROW.cs_k, l), lane(B, ROW.g1, l), lane(B, ROW.g2, l)
+        if lane(B, ROW.stick, base) != 0.0:  # the lane's stick row is 0 until set here
+            dx_st = lane(B, ROW.x, l) + lane(B, ROW.hold, base) * lane(B, ROW.xd, l)
+            ds, dfc = hht.tangent_contact(
+                lane(B, ROW.p, base), lane(B, ROW.pv, base), lane(B, ROW.u0_pred, l) - dx_st,
+                lane(B, ROW.v0_pred, l), lane(B, ROW.q_b, l), lane(B, ROW.inv_qb_kappa, l),
+                cs_k, g1, g2,
+            )  # fmt: skip
+            set_lane(B, ROW.stick, l, 1.0)
             set_lane(B, ROW.x_stick, l, dx_st)
+        elif cs_k == 0.0:  # elastic stops: no rates (the step nearly every sweep takes)
+            ds, dfc = hht.tangent_contact(
+                lane(B, ROW.p, base), 0.0, lane(B, ROW.p, l), 0.0, lane(B, ROW.q, l),
+                lane(B, ROW.inv_q_kappa, l), 0.0, g1, g2,
+            )  # fmt: skip
+        else:
+            ds, dfc = hht.tangent_contact(
+                lane(B, ROW.p, base), lane(B, ROW.pv, base), lane(B, ROW.p, l),
+                lane(B, ROW.pv, l), lane(B, ROW.q, l), lane(B, ROW.inv_q_kappa, l), cs_k, g1,
+                g2,
+            )  # fmt: skip
+        set_lane(B, ROW.gap, l, ds)
+        set_lane(B, ROW.fc_new, l, dfc)
 
 
 @njit(nogil=True, cache=True)
