@@ -38,11 +38,6 @@ def tangent_contacts(B):
             )  # fmt: skip
             set_lane(B, ROW.stick, l, 1.0)
             set_lane(B, ROW.x_stick, l, dx_st)
-        elif cs_k == 0.0:  # elastic stops: no rates (the step nearly every sweep takes)
-            ds, dfc = hht.tangent_contact(
-                lane(B, ROW.p, base), 0.0, lane(B, ROW.p, l), 0.0, lane(B, ROW.q, l),
-                lane(B, ROW.inv_q_kappa, l), 0.0, g1, g2,
-            )  # fmt: skip
         else:
             ds, dfc = hht.tangent_contact(
                 lane(B, ROW.p, base), lane(B, ROW.pv, base), lane(B, ROW.p, l),
@@ -104,9 +99,10 @@ def _any(flags):
 def lane_contact(B, u0_pred, z0):
     """The monolithic contact solve of every lane (hht.predict, hht.solve_contact) from the
     tip's predictor ``u0_pred`` and ẑ₀ ``z0``: returns (p, pv, s, fc_new) of the branch
-    taken, the rail's forces and the friction's stick into rows ``rail``, ``stick``,
-    ``x_stick``, ``hold`` (numerics §14). The friction's pass (``lane_contacts.friction_pass``) runs
-    only where some lane has F_r > 0."""
+    taken, the rail's forces and the friction's stick into rows ``rail``, ``d_x``, ``d_v``,
+    ``stick``, ``x_stick``, ``hold`` and the tip's rate into ``v0_pred`` (numerics §14). The
+    friction's stage runs only where some lane has F_r > 0, :func:`friction_pass` only for
+    the lanes its vector cases leave."""
     x, xd, xa, fc = _row(B, ROW.x), _row(B, ROW.xd), _row(B, ROW.xa), _row(B, ROW.fc)
     dt, c1, c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
     bdt2, gdt, opa = _row(B, ROW.bdt2), _row(B, ROW.gdt), _row(B, ROW.opa)
@@ -124,21 +120,22 @@ def lane_contact(B, u0_pred, z0):
         s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
     else:
         s, fc_new = elastic_contact(p, q, iqk, g1, g2)
-    _set_row(B, ROW.rail, rail)
-    _set_row(B, ROW.d_x, ZEROS)
-    _set_row(B, ROW.d_v, ZEROS)
-    _set_row(B, ROW.stick, ZEROS)
+    _set_row(B, ROW.v0_pred, v0_pred)
     F_r = _row(B, ROW.F_r)
-    if _any(F_r):
-        # a slider at rest that stays stuck out of contact (most friction lane-steps of a
+    if not _any(F_r):
+        _set_row(B, ROW.rail, rail)
+        _set_row(B, ROW.d_x, ZEROS)
+        _set_row(B, ROW.d_v, ZEROS)
+        _set_row(B, ROW.stick, ZEROS)
+    else:
+        # a slider at rest that stays stuck, in contact or not (most friction lane-steps of a
         # sweep): hht.friction's own values, in vector form; the other lanes lane by lane
-        x_held = _row(B, ROW.x)
-        p_held = minus(u0_pred, x_held)
+        p_held = minus(u0_pred, x)
         tangent = _row(B, ROW.tangent)
         s_st, fc_st, _ = contact(
             p_held, v0_pred, _row(B, ROW.q_b), _row(B, ROW.inv_qb_kappa), cs_k, g1, g2
         )
-        held = held_at_rest(F_r, _row(B, ROW.k_r), x_held, xd, fc_st, tangent)
+        held = held_at_rest(F_r, _row(B, ROW.k_r), x, xd, fc_st, tangent)
         # a slip that keeps its direction (hht.friction's first case), in vector form too
         f_a = against_motion(F_r, xd)
         dx1, dv1, r1, p1, pv1 = slip(
@@ -158,20 +155,19 @@ def lane_contact(B, u0_pred, z0):
         _set_row(B, ROW.d_x, kept(sliding, dx1, ZEROS))
         _set_row(B, ROW.d_v, kept(sliding, dv1, ZEROS))
         _set_row(B, ROW.stick, held)
-        _set_row(B, ROW.x_stick, x_held)
+        _set_row(B, ROW.x_stick, x)
         _set_row(B, ROW.hold, ZEROS)
-        if _any(friction_lanes(F_r, plus(held, sliding), tangent)):
+        taken = plus(held, sliding)
+        if _any(friction_lanes(F_r, taken, tangent)):
             _set_row(B, ROW.p, p)
             _set_row(B, ROW.pv, pv)
             _set_row(B, ROW.u0_pred, u0_pred)
-            _set_row(B, ROW.v0_pred, v0_pred)
             _set_row(B, ROW.gap, s)
             _set_row(B, ROW.fc_new, fc_new)
-            _set_row(B, ROW.taken, plus(held, sliding))
+            _set_row(B, ROW.taken, taken)
             friction_pass(B)
             p, pv = _row(B, ROW.p), _row(B, ROW.pv)
             s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
-    _set_row(B, ROW.v0_pred, v0_pred)
     return p, pv, s, fc_new
 
 

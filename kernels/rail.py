@@ -79,7 +79,7 @@ def tangent_contact(p, pv, dp, dpv, q, inv_q_kappa, cs_k, g1, g2):
         dfc = dp * inv_q_kappa if (p > g2 or p < -g1) else 0.0
         return dp - q * dfc, dfc
     _, fc, kink = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
-    touching = (p > g2 or p < -g1) and not ((cs_k > 0.0) & (fc == 0.0))
+    touching = (p > g2 or p < -g1) and fc != 0.0  # damped: not clipped
     dfc = (dp + cs_k * dpv) * inv_q_kappa if touching else 0.0
     dfc = dp / q if kink != 0.0 else dfc
     return dp - q * dfc, dfc

@@ -96,8 +96,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         )
 
         # z ← ẑ = S⁻¹r, r the α-weighted known terms (module docstring), and the contact:
-        # one scalar equation for the new gap s = u₀ − x (numerics §5)
-        # z ← ẑ, and the contact (with the rail's friction, numerics §14)
+        # one scalar equation for the new gap s = u₀ − x (numerics §5), with the rail's
+        # friction (numerics §14)
         predicted = predict(k, factors, u, v, a, x, xd, xa, fc, p2_w, g_w, staggered, z, r)
         s, fc_new, slide, branch = solve_contact(k, predicted, x, xd, xa, fc)
         p = branch[0]
