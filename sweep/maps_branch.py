@@ -15,6 +15,7 @@ import xarray as xr  # noqa: E402
 from sweep import params  # noqa: E402
 from sweep.branch import BIFURCATIONS  # noqa: E402
 from sweep.grid import spec_from_json  # noqa: E402
+from sweep.maps_common import rail_text  # noqa: E402
 
 MARKERS = {
     "fold": "s",
@@ -73,9 +74,9 @@ def branch_figure(ds: xr.Dataset, path, sweep: xr.Dataset | None = None) -> None
     ax.set_ylabel("tip amplitude")
     fixed = ", ".join(
         f"{params.MODEL[n].symbol} = {ds.attrs[n]:g}"
-        for n in ("E", "m", "kappa", "d", "g1", "g2", *params.RAIL)
-        if n != axis and (n not in params.RAIL or float(ds.attrs.get(n, 0.0)) != 0.0)
-    )
+        for n in ("E", "m", "kappa", "d", "g1", "g2")
+        if n != axis
+    ) + rail_text(ds.attrs, skip=axis)
     ax.set_title(f"branch of periodic orbits: {fixed}", fontsize=9)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=130)
@@ -88,10 +89,11 @@ def _sweep_points(ax, ds: xr.Dataset, sweep: xr.Dataset, axis: str) -> None:
         raise ValueError(f"the sweep file has no axis {axis!r} to draw along the branch")
     sub = sweep
     fixed = spec_from_json(sweep.attrs["spec"]).fixed if "spec" in sweep.attrs else {}
+    model = params.model_of_attrs(ds.attrs)
     for name in params.MODEL_NAMES:
         if name == axis:
             continue
-        want = float(ds.attrs[name])
+        want = model[name]
         if name in sub.dims:
             values = sub[name].values
             if not np.isclose(values, want, rtol=1e-9, atol=0).any():

@@ -127,12 +127,14 @@ def edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(e) if log else e
 
 
-def rail_text(attrs: dict) -> str:
-    """", F_r = …" for each of the rail's and the stops' damping terms a file has non-zero
-    (numerics §14; a figure of the paper's model names none of them)."""
+def rail_text(attrs: dict, skip: str = "") -> str:
+    """The text ", F_r = …" for each of the rail's and the stops' damping terms a file has
+    non-zero but ``skip`` (numerics §14; a figure of the paper's model names none of them)."""
     from sweep.params import RAIL
 
-    return "".join(f", {k} = {attrs[k]:g}" for k in RAIL if float(attrs.get(k, 0.0)) != 0.0)
+    return "".join(
+        f", {k} = {attrs[k]:g}" for k in RAIL if k != skip and float(attrs.get(k, 0.0)) != 0.0
+    )
 
 
 def title_of(ds: xr.Dataset, extra: str = "", note: str | None = None) -> str:

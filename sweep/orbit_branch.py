@@ -28,7 +28,7 @@ from sweep.orbits_of_sweep import check_workers, in_threads
 from sweep.state import node_coordinate
 
 # the parameters a branch can follow (the initial-condition ones define no orbit)
-AXES = ("omega", "E", "m", "kappa", "d", "g1", "g2", "a2", "F_r", "c_r", "k_r", "c_s")
+AXES = ("omega", "E", "m", "kappa", "d", "g1", "g2", "a2", *params.RAIL)
 FIRST_STEP, SMALLEST_STEP, LARGEST_STEP = 0.02, 1e-4, 0.1  # of the scaled arclength
 MAX_POINTS = 400
 
@@ -139,7 +139,7 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
             "point must be the index of a period-doubling point of from_bifurcation (those: "
             f"{doubling}), got {point!r}"
         )
-    model = {name: float(ds.attrs[name]) for name in params.MODEL_NAMES}
+    model = params.model_of_attrs(ds.attrs)
     lam = float(ds[axis].values[point])
     model[axis] = lam
     s = setting(model, {**_numerics_of(ds), **(numerics or {})}, axis_values=(axis, [stop]))

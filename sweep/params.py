@@ -212,6 +212,19 @@ def validate_model(values: dict) -> dict:
 RAIL = ("F_r", "c_r", "k_r", "c_s")  # the rail's and the stops' damping terms (numerics §14)
 
 
+def model_of_attrs(attrs: dict) -> dict:
+    """The model parameters a file's attributes record, as floats. A file written before the
+    rail's terms existed records none of them: the model it ran had them at 0. Any other
+    missing one: the file is not this package's (ValueError naming it)."""
+    missing = [n for n in MODEL_NAMES if n not in attrs and n not in RAIL]
+    if missing:
+        raise ValueError(
+            f"the file records no model parameter(s) {missing} in its attributes: not a file "
+            "this package wrote"
+        )
+    return {n: float(attrs.get(n, 0.0)) for n in MODEL_NAMES}
+
+
 def check_rail_scheme(values: dict, scheme: str) -> None:
     """The rail's friction, damper and spring and the stops' damping are terms of the
     monolithic step (numerics §14): with the staggered scheme (the seed's explicit slider

@@ -206,3 +206,13 @@ def test_sweep_continuation_refine_and_branch_with_the_rail(tmp_path):
     )
     assert float(branch.tip_amplitude[-1]) == pytest.approx(float(alone.tip_amplitude), rel=1e-8)
     assert float(branch.tip_amplitude[-1]) != float(branch.tip_amplitude[0])
+
+
+def test_a_file_from_before_the_rail_reads_as_the_paper_model():
+    """A branch file written before the rail's terms existed has none of them in its
+    attributes: they were 0. A file missing another model parameter is refused by name."""
+    attrs = {n: float(i + 1) for i, n in enumerate(params.MODEL_NAMES) if n not in params.RAIL}
+    model = params.model_of_attrs(attrs)
+    assert [model[n] for n in params.RAIL] == [0.0] * 4 and model["omega"] == attrs["omega"]
+    with pytest.raises(ValueError, match=r"no model parameter\(s\) \['kappa'\]"):
+        params.model_of_attrs({n: v for n, v in attrs.items() if n != "kappa"})
