@@ -21,6 +21,7 @@ from kernels.block import last_step, step
 from kernels.block_events import event_step, lane_events, redo_events
 from kernels.containers import (
     FORCING_CONSISTENT,
+    PARAM,
     SCHEME_STAGGERED,
 )
 from kernels.lane_tangents import fill_tangents, renormalise_lane
@@ -37,6 +38,9 @@ from kernels.window import (
     N_STROBE_COMPONENTS,
     total_steps,
 )
+
+# the rail's terms (numerics §14): a chunk without any runs block.step's version without them
+RAIL_PARAMS = [PARAM.F_r, PARAM.c_r, PARAM.k_r, PARAM.c_s]
 
 
 class LanePool(NamedTuple):
@@ -101,7 +105,8 @@ def new_pool(n_samples, block_periods, k, record_periods):
 
 def run_chunk_batched(points, config, lines, starts, out, stop):
     """``reduce.run_chunk`` with LANES lines advanced in lockstep, bitwise the same
-    (:func:`run_pool`, compiled for the step with tangent lanes or the one without).
+    (:func:`run_pool`, compiled for the step with tangent lanes or the one without, and
+    with the rail's terms or without).
 
     A plain function, so that a sweep compiles only the version of the step it runs: the
     choice is a type (True or None), not a value read inside one compiled function, which
@@ -110,15 +115,17 @@ def run_chunk_batched(points, config, lines, starts, out, stop):
     fell from 149 s to 93 s (issue 20).
     """
     tangent_mode = True if config.lyapunov_count > 0 else None
-    return run_pool(points, config, lines, starts, out, stop, tangent_mode)
+    rail_mode = True if np.any(points[:, RAIL_PARAMS] != 0.0) else None
+    return run_pool(points, config, lines, starts, out, stop, tangent_mode, rail_mode)
 
 
 # error_model="numpy": idle lanes (no point left for them) hold zeros and divide by a zero
 # Δt; IEEE inf/NaN there is harmless and ignored, and no per-division check is compiled in.
 @njit(nogil=True, cache=True, error_model="numpy")
-def run_pool(points, config, lines, starts, out, stop, tangent_mode):
+def run_pool(points, config, lines, starts, out, stop, tangent_mode, rail_mode):
     """The batched kernel (:func:`run_chunk_batched`): ``tangent_mode`` True where the
-    points carry tangent lanes, None where none do (``block.step``'s two versions).
+    points carry tangent lanes, None where none do; ``rail_mode`` True where some point has
+    a rail term, None where none has (``block.step``'s versions).
 
     A pool of LANES lanes: each takes the next line (longest first) and runs its points in
     order; when a point's window ends the lane is reduced (``window.finish_point``) and
@@ -230,10 +237,10 @@ def run_pool(points, config, lines, starts, out, stop, tangent_mode):
         # after a step in which some lane's contact began or ended, the fix-up pass redoes
         # its lanes as the single-run kernel's split step (numerics §11, block_events.redo_events)
         for _ in range(k - 1):
-            step(B, M, staggered, f_lo, tangent_mode)
+            step(B, M, staggered, f_lo, tangent_mode, rail_mode)
             if event_step(B):
                 redo_events(B, M, events, split_counters)
-        last_step(B, M, staggered, f_lo, pool.n, k, tangent_mode)
+        last_step(B, M, staggered, f_lo, pool.n, k, tangent_mode, rail_mode)
         if event_step(B):
             redo_events(B, M, events, split_counters)
         for l in range(L):

@@ -65,6 +65,7 @@ tip_predictor = lanewise(hht.tip_predictor)
 gap_staggered = lanewise(hht.gap_staggered)
 still_bad, contact_factor = lanewise(hht.still_bad), lanewise(hht.contact_factor)
 slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
+slider_paper = lanewise(hht.slider_paper, outputs=3)
 stuck = lanewise(hht.stuck, outputs=3)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
@@ -109,18 +110,20 @@ def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt, keep):
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def step(B, M, staggered, f_lo, tangents):
+def step(B, M, staggered, f_lo, tangents, rail_terms):
     """One HHT step of every lane (single_run.advance, operation for operation): the drive phase
     advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: True where some lanes
     carry tangent vectors of others (``lane_contacts.tangent_contacts``), None where none do (a
-    version of its own, as fast as the step without tangents)."""
+    version of its own, as fast as the step without tangents). ``rail_terms``: True where some
+    lane has a rail term (F_r, c_r, k_r or c_s: numerics §14), None where none has: a version
+    without the rail's rows and selects, bitwise the same at those terms' 0."""
     cs0, sn0 = _row(B, ROW.cos), _row(B, ROW.sin)
     _set_row(B, ROW.cos0, cs0)
     _set_row(B, ROW.sin0, sn0)
     cs, sn = rotate_phase(cs0, sn0, _row(B, ROW.cos_dt), _row(B, ROW.sin_dt))
     _set_row(B, ROW.cos, cs)
     _set_row(B, ROW.sin, sn)
-    _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents)
+    _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms)
 
 
 @njit(nogil=True, cache=True)
@@ -133,7 +136,7 @@ def _follow_candidates(B):
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
+def last_step(B, M, staggered, f_lo, n_lane, steps, tangents, rail_terms):
     """:func:`step` as the last of a block of ``steps`` (batch.run_chunk_batched): the lanes
     whose count ``n_lane`` + ``steps`` reaches a multiple of PHASE_RESYNC take the exact
     drive phase instead of the rotation (no other step of a block can). A function of its
@@ -150,11 +153,12 @@ def last_step(B, M, staggered, f_lo, n_lane, steps, tangents):
             c, s = hht.exact_phase(lane(B, ROW.omega, l), n, lane(B, ROW.dt, l))
             set_lane(B, ROW.cos, l, c)
             set_lane(B, ROW.sin, l, s)
-    _rest_of_step(B, M, staggered, f_lo, _row(B, ROW.cos), _row(B, ROW.sin), tangents)
+    cs, sn = _row(B, ROW.cos), _row(B, ROW.sin)
+    _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
-def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
+def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms):
     """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too;
     at its start in rows cos0, sin0 for the fix-up pass)."""
     # The one function over 80 lines (style: issue 21), and on purpose: its two passes over
@@ -248,7 +252,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
             p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
         )
     else:
-        p, pv, s, fc_new = lane_contact(B, u0_pred, x0)
+        p, pv, s, fc_new = lane_contact(B, u0_pred, x0, rail_terms)
     # tangent lanes take their base lane's branch (hht.tangent_step); ``tangents`` is None
     # without them, and Numba then compiles the step without this branch at all
     if tangents is not None:
@@ -274,16 +278,16 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents):
         _set_row(B, ROW.p, p)
         if tangents is not None:
             _follow_candidates(B)
-        _second_pass(B, M, staggered, x0, _row(B, ROW.candidate))
+        _second_pass(B, M, staggered, x0, _row(B, ROW.candidate), rail_terms)
     else:
         # the same pass, keeping nothing: LLVM folds its selects away, and this copy, the one
         # nearly every step takes, holds no mask in registers (holding one spilled the
         # sweep's eight-lane values to the stack and cost a third of the kernel's speed)
-        _second_pass(B, M, staggered, x0, KEEP_NONE)
+        _second_pass(B, M, staggered, x0, KEEP_NONE, rail_terms)
 
 
 @njit(inline="always")
-def _second_pass(B, M, staggered, x0, keep):
+def _second_pass(B, M, staggered, x0, keep, rail_terms):
     """The step after its contact solve (``x0``: the tip's ẑ₀): the second sweep, the
     slider and the statistics; the lanes flagged in ``keep`` keep their start state for
     the fix-up pass (``events.kept``)."""
@@ -316,6 +320,11 @@ def _second_pass(B, M, staggered, x0, keep):
             _row(B, ROW.x), _row(B, ROW.xprev), fc_new, _row(B, ROW.inv_m), k_dt
         )
         _set_row(B, ROW.xprev, xprev)
+    elif rail_terms is None:
+        x, xd, xa = slider_paper(
+            _row(B, ROW.x), x_v_old, _row(B, ROW.xa), fc_new, fc, k_dt, k_c1, k_c2, k_bdt2,
+            k_gdt, _row(B, ROW.opa), _row(B, ROW.inv_m), _row(B, ROW.alpha_m),
+        )  # fmt: skip
     else:
         x, xd, xa = slider_monolithic(
             _row(B, ROW.x), x_v_old, _row(B, ROW.xa), fc_new, fc, k_dt, k_c1, k_c2, k_bdt2,

@@ -133,8 +133,16 @@ def gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail):
     """p of the contact equation s = p − q·fc(s) (numerics §5): the slider's own predictor,
     its α-weighted contact force and the rail's forces (``rail``: rail_acceleration, plus
     the friction's f/m_e, numerics §14)."""
+    return gap_paper(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m) - bdt2 * rail
+
+
+@njit(nogil=True, cache=True, inline="always")
+def gap_paper(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m):
+    """gap_monolithic without the rail's forces: the paper's model, which the batched
+    kernel's steps without rail terms take (``block.step``); bitwise gap_monolithic at
+    ``rail`` = 0 (p − 0 = p) but for the sign of an exactly zero p."""
     x_pred = x + dt * xd + c1 * xa
-    return u0_pred - x_pred + bdt2 * alpha_m * fc - bdt2 * rail
+    return u0_pred - x_pred + bdt2 * alpha_m * fc
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -172,7 +180,21 @@ def contact_factor(cf, fc_new):
 def slider_monolithic(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m, rail):
     """(x, ẋ, ẍ) at the new step: Newmark with the α-weighted contact force (numerics §5)
     and the rail's forces ``rail`` (as in gap_monolithic, numerics §14)."""
-    xa_new = opa * fc_new * inv_m - alpha_m * fc + rail
+    xa_new = slider_acceleration(fc_new, fc, opa, inv_m, alpha_m) + rail
+    return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slider_acceleration(fc_new, fc, opa, inv_m, alpha_m):
+    """The slider's new acceleration from the α-weighted contact force alone (numerics §5)."""
+    return opa * fc_new * inv_m - alpha_m * fc
+
+
+@njit(nogil=True, cache=True, inline="always")
+def slider_paper(x, xd, xa, fc_new, fc, dt, c1, c2, bdt2, gdt, opa, inv_m, alpha_m):
+    """slider_monolithic without the rail's forces (as gap_paper): bitwise the same at
+    ``rail`` = 0 but for the sign of an exactly zero acceleration."""
+    xa_new = slider_acceleration(fc_new, fc, opa, inv_m, alpha_m)
     return newmark_u(x, dt, xd, c1, xa, bdt2, xa_new), newmark_v(xd, c2, xa, gdt, xa_new), xa_new
 
 

@@ -9,6 +9,7 @@ from kernels.lanes import lanewise, load, store
 from kernels.layout import LANES, N_HEADER, NODE, ROW, lane, lane_constants, set_lane
 
 gap_monolithic, contact = lanewise(hht.gap_monolithic), lanewise(hht.contact_branch, outputs=3)
+gap_paper = lanewise(hht.gap_paper)
 rail_acceleration, tip_rate = lanewise(hht.rail_acceleration), lanewise(hht.tip_rate)
 gap_rate = lanewise(hht.gap_rate)
 held_at_rest, elastic_contact = lanewise(rail.held_at_rest), lanewise(rail.elastic_contact, 2)
@@ -96,17 +97,24 @@ def _any(flags):
 
 
 @njit(inline="always")
-def lane_contact(B, u0_pred, z0):
+def lane_contact(B, u0_pred, z0, rail_terms):
     """The monolithic contact solve of every lane (hht.predict, hht.solve_contact) from the
     tip's predictor ``u0_pred`` and ẑ₀ ``z0``: returns (p, pv, s, fc_new) of the branch
     taken, the rail's forces and the friction's stick into rows ``rail``, ``d_x``, ``d_v``,
     ``stick``, ``x_stick``, ``hold`` and the tip's rate into ``v0_pred`` (numerics §14). The
     friction's stage runs only where some lane has F_r > 0, :func:`friction_pass` only for
-    the lanes its vector cases leave."""
+    the lanes its vector cases leave. ``rail_terms`` None (no lane of the chunk has one):
+    the paper's contact alone, with none of those rows (pv is then 0, and unused)."""
     x, xd, xa, fc = _row(B, ROW.x), _row(B, ROW.xd), _row(B, ROW.xa), _row(B, ROW.fc)
     dt, c1, c2 = _row(B, ROW.dt), _row(B, ROW.c1), _row(B, ROW.c2)
     bdt2, gdt, opa = _row(B, ROW.bdt2), _row(B, ROW.gdt), _row(B, ROW.opa)
     inv_m, alpha_m = _row(B, ROW.inv_m), _row(B, ROW.alpha_m)
+    if rail_terms is None:
+        p = gap_paper(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m)
+        s, fc_new = elastic_contact(
+            p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
+        )
+        return p, ZEROS, s, fc_new
     rail = rail_acceleration(
         x, xd, xa, dt, c1, c2, opa, _row(B, ROW.alpha), _row(B, ROW.c_r), _row(B, ROW.k_r),
         inv_m,
