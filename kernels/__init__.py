@@ -45,6 +45,7 @@ from kernels.containers import (  # noqa: E402
     SAMPLE_COLUMNS,
     SCHEME_MONOLITHIC,
     SCHEME_STAGGERED,
+    STICK_COLUMNS,
     ChunkConfig,
     ChunkOutputs,
     Lines,
@@ -83,8 +84,8 @@ from kernels.window import (  # noqa: E402
 __all__ = [
     "COLUMN", "EVENT_COLUMNS", "FORCING_CONSISTENT", "FORCING_PAPER", "KERNELS_HASH",
     "LAMBDA1_SQUARED", "LANES", "PARAM", "RESOLVED_CONTACT", "SAMPLE_COLUMNS",
-    "SCHEME_MONOLITHIC", "SCHEME_STAGGERED", "ChunkConfig", "ChunkOutputs", "Lines", "Model",
-    "Numerics", "Record", "Starts", "advance", "buffer_size", "chunk_outputs",
+    "SCHEME_MONOLITHIC", "SCHEME_STAGGERED", "STICK_COLUMNS", "ChunkConfig", "ChunkOutputs",
+    "Lines", "Model", "Numerics", "Record", "Starts", "advance", "buffer_size", "chunk_outputs",
     "contact_resolution", "helper_signatures", "identity_tangents", "jacobian",
     "max_contact_force", "max_penetration", "new_flag", "new_stats", "new_tangents",
     "no_events", "no_tangents", "point_model", "point_time_step", "prepare",

@@ -12,16 +12,19 @@ from numba import types
 from kernels import block, block_events
 
 
-def helper_signatures(tangents: bool) -> list[tuple[object, tuple]]:
+def helper_signatures(tangents: bool, rail: bool = False) -> list[tuple[object, tuple]]:
     """(dispatcher, signature) of each function a helper compiles, in its order, exactly as
     ``run_pool`` calls them: the block buffer and the fix-up scratch are 1-d C arrays of
     float64 (``np.zeros`` and its slices), M and f_lo int64, the drive phase two 8-tuples of
-    float64 (``block.step``), ``tangents`` a boolean or None (``block.step``'s two versions).
+    float64 (``block.step``), ``tangents`` and ``rail`` each a boolean or None
+    (``block.step``'s versions: with tangent lanes or not, with the rail's terms or not).
     ``constants.prepare`` (5 s) is not among them: ``run_pool`` needs it first."""
     B = types.Array(types.float64, 1, "C")
     lanes = types.UniTuple(types.float64, block.LANES)
     mode = types.boolean if tangents else types.none
+    rail_mode = types.boolean if rail else types.none
+    head = (B, types.int64, types.boolean, types.int64, lanes, lanes)
     return [
-        (block._rest_of_step, (B, types.int64, types.boolean, types.int64, lanes, lanes, mode)),
+        (block._rest_of_step, (*head, mode, rail_mode)),
         (block_events.redo_events, (B, types.int64, B, types.Array(types.int64, 1, "C"))),
     ]

@@ -216,6 +216,8 @@ class Record(NamedTuple):
     # (3,) int64: events closed in ``events``, 1 while events[closed] is an open contact,
     # onsets not recorded for want of rows
     event_count: np.ndarray
+    sticks: np.ndarray  # (rows, len(STICK_COLUMNS)): the slider's stick phases on the rail
+    stick_count: np.ndarray  # (3,) int64: as event_count, of the stick phases
 
 
 # the columns of an impact event (a contact onset to its release), as the run's variables
@@ -234,10 +236,26 @@ EVENT = EventColumns(*range(len(EVENT_COLUMNS)))
 N_EVENT_COLUMNS = len(EVENT_COLUMNS)
 
 
+# the columns of a stick phase of the slider on the rail (F_r > 0, numerics §14): from the
+# step it comes to rest in to the step it slips again (record.stick_event)
+STICK_COLUMNS = (
+    "stick_time",  # the onset: where the slider's velocity reaches 0, within the step
+    "stick_position",  # x where it is held
+    "stick_slider_velocity",  # ẋ at the step's start (the slip that ends; 0 from rest)
+    "stick_duration",  # to the start of the step it slips in; NaN: stuck at the end
+    "stick_peak_force",  # largest |friction force| that holds it, ≤ F_r
+)
+StickColumns = NamedTuple("StickColumns", [(name, int) for name in STICK_COLUMNS])
+STICK = StickColumns(*range(len(STICK_COLUMNS)))
+N_STICK_COLUMNS = len(STICK_COLUMNS)
+
+
 @njit(cache=True)
 def no_events():
-    """(events, event_count) of a Record that records no impact events."""
-    return np.empty((0, N_EVENT_COLUMNS)), np.zeros(3, dtype=np.int64)
+    """(events, event_count, sticks, stick_count) of a Record that records no impact events
+    and no stick phases."""
+    count, stick_count = np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64)
+    return np.empty((0, N_EVENT_COLUMNS)), count, np.empty((0, N_STICK_COLUMNS)), stick_count
 
 
 # the columns of a recorded sample row, named as the run's output variables

@@ -16,6 +16,7 @@ from kernels.containers import (
     FIRST_ENERGY_COLUMN,
     FORCING_CONSISTENT,
     FORCING_PAPER,
+    STICK,
 )
 
 
@@ -216,3 +217,42 @@ def impact_event(events, count, t_old, dt, frac, forces, approach):
             events[i, EVENT.impact_duration] = t_old + frac * dt - events[i, EVENT.impact_time]
             count[0] = i + 1
             count[1] = 0
+
+
+@njit(nogil=True, cache=True)
+def stick_event(sticks, count, t_old, dt, ends, f_hold, first):
+    """Advance the slider's stick phases over one step from t_old (F_r > 0, numerics §14).
+
+    ``ends`` = (x, ẋ) at the step's start and (x, ẋ, ẍ) at its end; the slider is stuck at
+    the end where ẋ = ẍ = 0 exactly (rail.stuck sets both; a slip never ends on both). A
+    stick onset (moving at the start, or the run's ``first`` step) opens a phase at
+    t_old + θΔt, θ from the held position x_st = x + ½θΔt·ẋ of rail.friction (exact; in a
+    step also split at a contact crossing, its whole-step value); each stuck step keeps the
+    largest |``f_hold``|, the friction that holds the slider; the first step that slips
+    again closes it at its start, where the friction's rule takes the slip from
+    (rail.friction). ``count``: Record.stick_count, as impact_event's.
+    """
+    x0, xd0, x, xd, xa = ends
+    stuck = xd == 0.0 and xa == 0.0
+    if stuck and count[1] == 0 and (xd0 != 0.0 or first):  # onset
+        i = count[0]
+        if i >= sticks.shape[0]:
+            count[2] += 1
+            return
+        theta = 0.0
+        if xd0 != 0.0:
+            theta = min(max(2.0 * (x - x0) / (dt * xd0), 0.0), 1.0)
+        sticks[i, STICK.stick_time] = t_old + theta * dt
+        sticks[i, STICK.stick_position] = x
+        sticks[i, STICK.stick_slider_velocity] = xd0
+        sticks[i, STICK.stick_duration] = np.nan
+        sticks[i, STICK.stick_peak_force] = abs(f_hold)
+        count[1] = 1
+    elif stuck and count[1] == 1:
+        i = count[0]
+        sticks[i, STICK.stick_peak_force] = max(sticks[i, STICK.stick_peak_force], abs(f_hold))
+    elif count[1] == 1:  # slips again
+        i = count[0]
+        sticks[i, STICK.stick_duration] = t_old - sticks[i, STICK.stick_time]
+        count[0] = i + 1
+        count[1] = 0

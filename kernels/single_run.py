@@ -29,6 +29,7 @@ from kernels.record import (
     linear_fraction,
     sample,
     slider_loss,
+    stick_event,
     work_increments,
 )
 from kernels.split import split_step
@@ -60,6 +61,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         return state, stats, status.STAGGERED_UNSTABLE
     energy = record.energy
     events = record.events.shape[0] > 0
+    sticks = record.sticks.shape[0] > 0 and k.F_r > 0.0
     splits = k.split != 0.0
     n, x, xd, xa, fc, xprev = state.n, state.x, state.xd, state.xa, state.fc, state.xprev
     cs, sn, g_old, p2_old = state.cos, state.sin, state.g_old, state.p2_old
@@ -106,6 +108,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             break
         s_old = u[0] - x
         tip_v_old, x_v_old = v[0], xd  # the approach velocities of an onset (accumulate)
+        x_start, xd_start = x, xd  # split_step returns x_v_old at the crossing
         level = crossed_stop(s_old, p, fc, fc_new, k.g1, k.g2) if splits else np.nan
         if level == level:  # the gap crosses a stop: the step in two parts (numerics §11)
             phase = (cs0, sn0, cs, sn, g_old, p2_old)
@@ -138,6 +141,11 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             impact_event(
                 record.events, record.event_count, (n - 1) * k.dt, k.dt, frac, (fc_new, fc),
                 (tip_v_old, x_v_old),
+            )  # fmt: skip
+        if sticks:  # the held slider's friction: rail.friction's k_r x − fc
+            stick_event(
+                record.sticks, record.stick_count, (n - 1) * k.dt, k.dt,
+                (x_start, xd_start, x, xd, xa), k.k_r * x - fc_new, n == 1,
             )  # fmt: skip
         stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old)
         fc = fc_new

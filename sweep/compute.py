@@ -246,9 +246,10 @@ def floquet(nm: dict, rows: np.ndarray, out: ChunkOutputs) -> dict:
     }
 
 
-def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
+def warm_kernels(lyapunov_count: int = 1, rail: bool = False) -> tuple[float, bool]:
     """Compile the sweep's kernels, or load them from Numba's on-disk cache, once: the
-    step with tangent lanes (``lyapunov_count`` > 0) or the one without.
+    step with tangent lanes (``lyapunov_count`` > 0) or the one without, with the rail's
+    terms (``rail``: some point has one, ``SweepSpec.rail``) or without.
 
     Returns (seconds, loaded_from_cache). A tiny chunk exercises every kernel a sweep
     calls, so no task pays for compilation afterwards; a cold one compiles on two cores
@@ -260,9 +261,11 @@ def warm_kernels(lyapunov_count: int = 1) -> tuple[float, bool]:
 
     start = time.perf_counter()
     quick = {"transient_periods": 0, "record_periods": 2, "samples_per_period": 8, "max_order": 2}
-    spec = make_spec({"omega": [100.0]}, {}, {**quick, "lyapunov_count": lyapunov_count})
+    fixed = {"c_r": 1.0} if rail else {}  # any rail term: the step's version with them
+    spec = make_spec({"omega": [100.0]}, fixed, {**quick, "lyapunov_count": lyapunov_count})
     tangents = lyapunov_count > 0
-    cold = contextlib.nullcontext() if warmup.on_disk(tangents) else warmup.compiling(tangents)
+    on_disk = warmup.on_disk(tangents, rail)
+    cold = contextlib.nullcontext() if on_disk else warmup.compiling(tangents, rail=rail)
     with cold:
         compute_points(spec, spec.points(0, 1), spec.lines(0, 1))
     hits = sum(run_pool.stats.cache_hits.values())

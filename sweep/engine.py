@@ -56,13 +56,13 @@ def _warm_kernels(spec: SweepSpec) -> float:
     from sweep.warmup import on_disk
 
     tangents = spec.numerics["lyapunov_count"] > 0
-    if not on_disk(tangents):
+    if not on_disk(tangents, spec.rail):
         log.info(
             "compiling the Numba kernels for this machine: once, about %s on a 2-core machine "
             "(README, Quick start); later runs load them from the disk cache",
             FIRST_COMPILE,
         )
-    seconds, cached = warm_kernels(int(tangents))
+    seconds, cached = warm_kernels(int(tangents), spec.rail)
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"

@@ -61,6 +61,14 @@ class SweepSpec:
         return DIRECTIONS[self.continuation["direction"]] if self.continuation else ()
 
     @property
+    def rail(self) -> bool:
+        """True if some point has a rail term (params.RAIL: the batched kernel's step with
+        them, numerics §14)."""
+        names = params.RAIL
+        fixed = any(self.fixed.get(name, 0.0) != 0.0 for name in names)
+        return fixed or any(np.any(self.axes[name] != 0.0) for name in names if name in self.axes)
+
+    @property
     def dims(self) -> tuple[str, ...]:
         """The file's grid dimensions: the axes, then ``direction`` with continuation."""
         return (*self.axes, *(("direction",) if self.continuation else ()))

@@ -70,11 +70,13 @@ EVENT_BYTES = 8 * len(EVENT_COLUMNS)
 
 class ImpactLog:
     """The impact events of a run, gathered slice by slice from the kernel's buffer
-    (``Record.events``), up to ``max_events`` of them (the rest are counted, not kept)."""
+    (``Record.events``), up to ``max_events`` of them (the rest are counted, not kept); with
+    ``columns`` = STICK_COLUMNS, the slider's stick phases (``Record.sticks``), which open
+    and close as contacts do (``record.stick_event``)."""
 
-    def __init__(self, n_steps: int, max_events: int):
+    def __init__(self, n_steps: int, max_events: int, columns: tuple = EVENT_COLUMNS):
         rows = min(EVENT_ROWS, n_steps // 2 + 2, max(max_events, 1))
-        self.buffer = np.empty((rows, len(EVENT_COLUMNS)))
+        self.buffer = np.empty((rows, len(columns)))
         self.count = np.zeros(3, dtype=np.int64)
         self.parts: list[np.ndarray] = []
         self.kept = 0
@@ -102,20 +104,20 @@ class ImpactLog:
                 self.count[1] = 0
 
     def events(self) -> np.ndarray:
-        """(n, len(EVENT_COLUMNS)): every kept event, an open one last (duration NaN)."""
+        """(n, len(columns)): every kept event, an open one last (duration NaN)."""
         open_row = [self.buffer[:1].copy()] if self.count[1] and not self.full else []
         parts = self.parts + open_row
-        return np.concatenate(parts) if parts else np.empty((0, len(EVENT_COLUMNS)))
+        return np.concatenate(parts) if parts else self.buffer[:0].copy()
 
 
-def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, impacts=None):
+def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, logs=None):
     """``single_run.advance`` over ``n_steps`` in calls of at most SLICE_STEPS steps, bitwise the
     same as one call: each slice ends on a sample (or, for samples further apart than a
-    slice, runs unrecorded up to the step before one); ``impacts`` (an ImpactLog) gathers
-    the impact events. Returns (state, stats, status)."""
+    slice, runs unrecorded up to the step before one); ``logs`` (ImpactLogs of the impacts
+    and of the stick phases) gather the events. Returns (state, stats, status)."""
     every, samples, snaps = record.every, record.samples, record.snaps
     no_samples, no_snaps = samples[:0], snaps[:0]
-    log = impacts
+    log, sticks = logs if logs is not None else (None, None)
     done = 0
     row = 0
     code = status.OK
@@ -130,12 +132,17 @@ def advance_in_slices(k, factors, state, n_steps, record, stats, tangents, impac
             step_every = count if rows else every
         recorded = samples[row : row + rows] if rows else no_samples
         snapped = snaps[row : row + rows] if rows and snaps.shape[0] else no_snaps
-        events, event_count = (log.rows(), log.count) if log is not None else no_events()
-        part = Record(step_every, recorded, snapped, record.energy, events, event_count)
+        events = list(no_events())
+        if log is not None:
+            events[:2] = log.rows(), log.count
+        if sticks is not None:
+            events[2:] = sticks.rows(), sticks.count
+        part = Record(step_every, recorded, snapped, record.energy, *events)
         with held_interrupts():
             state, stats, code = advance(k, factors, state, count, part, stats, tangents)
-        if log is not None:
-            log.collect()
+        for each in (log, sticks):
+            if each is not None:
+                each.collect()
         done += count
         row += rows
         if code in status.FATAL:

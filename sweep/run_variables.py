@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from kernels import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS
+from kernels import COLUMN, EVENT_COLUMNS, SAMPLE_COLUMNS, STICK_COLUMNS
 from sweep.attributes import flag_attributes, with_attrs
 
 # name: (units, long_name); the kernel records those named in containers.SAMPLE_COLUMNS, in
@@ -57,6 +57,10 @@ RUN_SUMMARIES: dict[str, tuple[str, str]] = {
     "contact_fraction": ("1", "fraction of time steps with the tip in contact"),
     "max_penetration": ("1", "largest penetration of the tip into a stop"),
     "max_contact_force": ("1", "largest |contact_force|"),
+    "stick_fraction": (
+        "1",
+        "fraction of the run's time the rail's friction holds the slider at rest (stick phases)",
+    ),
 }
 
 
@@ -159,3 +163,44 @@ def impact_variables(events: np.ndarray, omega: float) -> dict:
         attrs.update(flag_attributes(IMPACT_FLAGS.get(name)))
         out[name] = (("impact",), data, attrs)
     return out
+
+
+# --- the slider's stick phases on the rail (F_r > 0): one entry each (record.stick_event) -----
+STICK_VARIABLES: dict[str, tuple[str, str]] = {
+    "stick_time": ("1", "time the slider comes to rest on the rail, where its velocity reaches 0"),
+    "stick_position": ("1", "slider position x where the rail's friction holds it"),
+    "stick_slider_velocity": (
+        "1",
+        "slider velocity x'(t) at the start of the step it comes to rest in (0: from rest)",
+    ),
+    "stick_duration": (
+        "1",
+        "time from the onset to the start of the step the slider slips again; NaN: stuck at "
+        "the run's end",
+    ),
+    "stick_peak_force": (
+        "1",
+        "largest |friction force| holding the slider over the phase (at most F_r)",
+    ),
+}
+
+
+def stick_variables(sticks: np.ndarray) -> dict:
+    """The ``stick``-dimension variables of a run from its stick phases (rows of
+    ``containers.STICK_COLUMNS``), for an ``xr.Dataset`` constructor."""
+    out = {}
+    for j, name in enumerate(STICK_COLUMNS):
+        units, long_name = STICK_VARIABLES[name]
+        out[name] = (("stick",), sticks[:, j], {"units": units, "long_name": long_name})
+    return out
+
+
+def stick_fraction(sticks: np.ndarray, t0: float, t_end: float) -> float:
+    """The fraction of the run from ``t0`` to ``t_end`` that its stick phases hold, an open
+    one (duration NaN) counted to the end; 0 without friction or phases."""
+    if t_end <= t0 or sticks.shape[0] == 0:
+        return 0.0
+    start = sticks[:, STICK_COLUMNS.index("stick_time")]
+    duration = sticks[:, STICK_COLUMNS.index("stick_duration")]
+    held = np.where(np.isnan(duration), t_end - start, duration)
+    return float(held.sum() / (t_end - t0))

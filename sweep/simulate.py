@@ -11,6 +11,7 @@ import xarray as xr
 from kernels import (
     COLUMN,
     RESOLVED_CONTACT,
+    STICK_COLUMNS,
     Model,
     Numerics,
     Record,
@@ -44,6 +45,8 @@ from sweep.run_variables import (
     RUN_SUMMARIES,
     impact_variables,
     run_dataset,
+    stick_fraction,
+    stick_variables,
 )
 from sweep.stability import check_offset, check_run_step
 from sweep.state import final_state, node_coordinate, read_start
@@ -276,7 +279,10 @@ def _buffers(plan: _Plan, k, factors, state):
     record = Record(plan.record_every, samples[1:], snaps[1:], plan.energy, *no_events())
     # the events may take what the limit leaves beside the samples (check_run counted those)
     room = plan.bounds["max_memory"] - run_memory(n_rec + 1, plan.columns, M)
-    log = ImpactLog(plan.n_steps, int(min(max(room, 0.0) / EVENT_BYTES, 2**62)))
+    # and the stick phases (F_r > 0) half of it, as rows of as many bytes at most
+    share = 0.5 if plan.model["F_r"] > 0.0 else 1.0
+    rows = int(min(max(room, 0.0) * share / EVENT_BYTES, 2**62))
+    log = (ImpactLog(plan.n_steps, rows), ImpactLog(plan.n_steps, rows, STICK_COLUMNS))
     with held_interrupts():
         tangents = new_tangents(
             plan.n_tangents, M, plan.renorm_every, plan.n_steps // plan.renorm_every,
@@ -306,8 +312,13 @@ def _dataset(plan: _Plan, samples, snaps, state, stats, log, tangents, n_first: 
         for name, value in summaries.items()
     }
     extra.update(final_state(state, M, dt))
-    events = log.events()
+    events, sticks = log[0].events(), log[1].events()
     extra.update(impact_variables(events, plan.model["omega"]))
+    extra.update(stick_variables(sticks))
+    t0 = n_first * dt
+    held = stick_fraction(sticks, t0, t0 + plan.n_steps * dt)
+    units, long_name = RUN_SUMMARIES["stick_fraction"]
+    extra["stick_fraction"] = ((), held, {"units": units, "long_name": long_name})
     if plan.n_tangents:
         renorm = plan.renorm_every
         extra.update(lyapunov_variables(tangents, n_first * dt, renorm * dt))

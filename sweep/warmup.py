@@ -9,7 +9,8 @@ here waits until the helper has said that function is written (a line on its std
 before it looks (``Dispatcher.compile`` reads the cache first). Where the helper fails or
 the signature it compiled is not the one asked for, this process compiles the function
 itself, as without a helper: slower, never wrong. Run as ``python -m sweep.warmup MODE``
-(the helper; MODE ``tangents`` or ``plain``, ``block.step``'s two versions).
+(the helper; MODE ``tangents`` or ``plain``, ``block.step``'s two versions, and ``rail`` after
+it for their versions with the rail's terms).
 """
 
 from __future__ import annotations
@@ -30,17 +31,18 @@ log = logging.getLogger("sweep")
 HELPER_TIMEOUT = 600.0  # s (it takes about 30 s on the project's 2-core machine)
 
 
-def helped(tangents: bool) -> list[tuple[object, tuple]]:
+def helped(tangents: bool, rail: bool = False) -> list[tuple[object, tuple]]:
     """(dispatcher, signature) of what the helper compiles (``kernels.helper_signatures``)."""
     from kernels import helper_signatures
 
-    return helper_signatures(tangents)
+    return helper_signatures(tangents, rail)
 
 
-def on_disk(tangents: bool | None = None) -> bool:
+def on_disk(tangents: bool | None = None, rail: bool = False) -> bool:
     """True if Numba's cache folder holds ``run_pool`` already (its index, read as Numba
     reads it: Numba has no public way to ask), in the version ``tangents`` names (None:
-    either); True when unsure, so that nothing is announced or started for nothing."""
+    either) and ``rail`` (with the rail's terms or without); True when unsure, so that
+    nothing is announced or started for nothing."""
     from kernels import run_pool
 
     try:
@@ -50,26 +52,35 @@ def on_disk(tangents: bool | None = None) -> bool:
     except Exception:  # noqa: BLE001 (Numba's internals: unsure)
         return True
     wanted = {None: ("bool", "none"), True: ("bool",), False: ("none",)}[tangents]
+    rail_type = "bool" if rail else "none"
     try:
-        return any(str(key[0][-1]) in wanted for key in index)
+        return any(str(key[0][-2]) in wanted and str(key[0][-1]) == rail_type for key in index)
     except (TypeError, IndexError):
         return True
 
 
 def _helper_main(argv: list[str]) -> int:
     """The helper: compile :func:`helped` into the cache, in order, and exit."""
-    if len(argv) != 1 or argv[0] not in ("tangents", "plain"):
-        print("usage: python -m sweep.warmup tangents|plain", file=sys.stderr)
+    if (
+        len(argv) not in (1, 2)
+        or argv[0] not in ("tangents", "plain")
+        or argv[1:]
+        not in (
+            [],
+            ["rail"],
+        )
+    ):
+        print("usage: python -m sweep.warmup tangents|plain [rail]", file=sys.stderr)
         return 2
     gc.disable()  # see compiling(): the compile's objects are garbage only at its end
-    for dispatcher, signature in helped(argv[0] == "tangents"):
+    for dispatcher, signature in helped(argv[0] == "tangents", argv[1:] == ["rail"]):
         dispatcher.compile(signature)
         print(dispatcher.py_func.__name__, flush=True)  # compiling() waits for this line
     return 0
 
 
 @contextlib.contextmanager
-def compiling(tangents: bool, parallel: bool = True) -> Iterator[None]:
+def compiling(tangents: bool, parallel: bool = True, rail: bool = False) -> Iterator[None]:
     """Around a cold compile of ``run_pool``: start the helper (``parallel``, and more than
     one core to run it on) and make :func:`helped`'s dispatchers wait for it; the garbage
     collector is held for the compile (it walks the millions of live objects of Numba's
@@ -79,9 +90,9 @@ def compiling(tangents: bool, parallel: bool = True) -> Iterator[None]:
     hooked: list[object] = []
     helper = None
     if parallel and (os.cpu_count() or 1) > 1 and numba.config.CACHE_DIR:
-        helper = _Helper.start(tangents)
+        helper = _Helper.start(tangents, rail)
     if helper is not None:
-        for dispatcher, _ in helped(tangents):
+        for dispatcher, _ in helped(tangents, rail):
             dispatcher.compile = _waiting(dispatcher, helper)
             hooked.append(dispatcher)
     enabled = gc.isenabled()
@@ -113,10 +124,11 @@ class _Helper:
         self._stderr.start()
 
     @classmethod
-    def start(cls, tangents: bool) -> _Helper | None:
+    def start(cls, tangents: bool, rail: bool = False) -> _Helper | None:
+        mode = ["tangents" if tangents else "plain", *(["rail"] if rail else [])]
         try:
             process = subprocess.Popen(
-                [sys.executable, "-m", "sweep.warmup", "tangents" if tangents else "plain"],
+                [sys.executable, "-m", "sweep.warmup", *mode],
                 stdin=subprocess.DEVNULL,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,

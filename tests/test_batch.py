@@ -160,11 +160,12 @@ def test_a_sweep_compiles_only_the_step_it_runs():
 
     probe = (
         "import sys; from sweep.compute import warm_kernels; from kernels.batch import run_pool;"
-        " warm_kernels(int(sys.argv[1])); print([str(s[-1]) for s in run_pool.signatures])"
+        " warm_kernels(int(sys.argv[1]));"
+        " print([(str(s[-2]), str(s[-1])) for s in run_pool.signatures])"
     )
-    for k, mode in ((1, "bool"), (0, "none")):
+    for k, mode in ((1, "bool"), (0, "none")):  # and no rail terms: the version without
         out = subprocess.run(
             [sys.executable, "-c", probe, str(k)], capture_output=True, text=True, timeout=900
         )
         assert out.returncode == 0, out.stderr
-        assert out.stdout.strip() == str([mode])
+        assert out.stdout.strip() == str([(mode, "none")])

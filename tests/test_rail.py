@@ -39,6 +39,11 @@ def test_sliding_to_rest_then_stuck_exactly(warm_simulate):
     assert abs(x - np.where(t < 2.0, t - t * t / 4, 1.0)).max() < 1e-9
     assert (xd[t > 2.0 + 1e-4] == 0.0).all() and (x[t > 2.0 + 1e-4] == x[-1]).all()
     assert (xd[t < 2.0 - 1e-4] > 0.0).all()
+    # one stick phase (an event, record.stick_event), from the velocity's zero at t = 2
+    assert ds.sizes["stick"] == 1 and abs(ds.stick_time.values[0] - 2.0) < 1e-9
+    assert ds.stick_position.values[0] == x[-1] and np.isnan(ds.stick_duration.values[0])
+    assert ds.stick_peak_force.values[0] == 0.0  # nothing pushes it: no friction holds it
+    assert float(ds.stick_fraction) == pytest.approx(1.0 / 3.0, abs=1e-9)
 
 
 def test_stick_slip_against_the_closed_form(warm_simulate):
@@ -55,6 +60,12 @@ def test_stick_slip_against_the_closed_form(warm_simulate):
     assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.1)  # second order, events too
     assert ds.slider.values[-1] == pytest.approx(0.02, abs=1e-9)
     assert ds.slider_velocity.values[-1] == 0.0
+    # the turning points at |x| > a reverse without sticking: one stick phase, from t = π
+    # (ten half-cycles of π/ω), held by the spring's k_r·0.02 = 2 against F_r = 5
+    assert ds.sizes["stick"] == 1 and abs(ds.stick_time.values[0] - math.pi) < 1e-5
+    assert ds.stick_position.values[0] == ds.slider.values[-1]
+    assert ds.stick_peak_force.values[0] == pytest.approx(2.0, abs=1e-6)
+    assert float(ds.stick_fraction) == pytest.approx((4.0 - math.pi) / 4.0, abs=1e-5)
 
 
 def test_rail_spring_and_damper_frequency_and_exponents(warm_simulate):

@@ -28,7 +28,8 @@ def test_the_helper_compiles_the_signatures_run_pool_asks_for(warm, tangents):
     import numba
 
     assert numba.config.CACHE_DIR
-    wanted = {tuple(signature) for _, signature in warmup.helped(True) + warmup.helped(False)}
+    versions = [(tangents, rail) for tangents in (True, False) for rail in (True, False)]
+    wanted = {tuple(sig) for version in versions for _, sig in warmup.helped(*version)}
     for dispatcher, signature in warmup.helped(tangents):
         index = dispatcher._cache._cache_file._load_index()
         cached = {tuple(key[0]) for key in index}
