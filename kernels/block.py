@@ -330,8 +330,9 @@ def _second_pass(B, M, staggered, x0, keep, rail_terms):
             _row(B, ROW.x), x_v_old, _row(B, ROW.xa), fc_new, fc, k_dt, k_c1, k_c2, k_bdt2,
             k_gdt, _row(B, ROW.opa), _row(B, ROW.inv_m), _row(B, ROW.alpha_m), _row(B, ROW.rail),
         )  # fmt: skip
-        x, xd = plus(x, _row(B, ROW.d_x)), plus(xd, _row(B, ROW.d_v))
-        x, xd, xa = stuck(_row(B, ROW.stick), _row(B, ROW.x_stick), x, xd, xa)
+        if _any(_row(B, ROW.F_r)):  # the friction's impulse, or the slider held
+            x, xd = plus(x, _row(B, ROW.d_x)), plus(xd, _row(B, ROW.d_v))
+            x, xd, xa = stuck(_row(B, ROW.stick), _row(B, ROW.x_stick), x, xd, xa)
     _set_row(B, ROW.x, kept(keep, _row(B, ROW.x), x))
     _set_row(B, ROW.xd, kept(keep, x_v_old, xd))
     _set_row(B, ROW.xa, kept(keep, _row(B, ROW.xa), xa))

@@ -115,26 +115,27 @@ def lane_contact(B, u0_pred, z0, rail_terms):
             p, _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.g1), _row(B, ROW.g2)
         )
         return p, ZEROS, s, fc_new
-    rail = rail_acceleration(
-        x, xd, xa, dt, c1, c2, opa, _row(B, ROW.alpha), _row(B, ROW.c_r), _row(B, ROW.k_r),
-        inv_m,
-    )  # fmt: skip
-    p = gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail)
-    v0_pred = tip_rate(load(B, N_HEADER * LANES + NODE.v * LANES), _tip_a(B), z0, c2, gdt)
-    pv = gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail)
+    # each term's work only in the blocks where some lane has it (0 where none has: the
+    # rail's acceleration is then ±0 on every lane, and p − 0 = p)
+    c_r, k_r, F_r = _row(B, ROW.c_r), _row(B, ROW.k_r), _row(B, ROW.F_r)
     q, iqk, cs_k = _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.cs_k)
+    rail = ZEROS
+    if _any(plus(c_r, k_r)):
+        rail = rail_acceleration(x, xd, xa, dt, c1, c2, opa, _row(B, ROW.alpha), c_r, k_r, inv_m)
+    p = gap_monolithic(u0_pred, x, xd, xa, fc, dt, c1, bdt2, alpha_m, rail)
+    v0_pred = pv = ZEROS  # the gap's rate: for damped stops and friction alone
+    if _any(plus(cs_k, F_r)):
+        v0_pred = tip_rate(load(B, N_HEADER * LANES + NODE.v * LANES), _tip_a(B), z0, c2, gdt)
+        pv = gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail)
     g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
     if _any(cs_k):
         s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
     else:
         s, fc_new = elastic_contact(p, q, iqk, g1, g2)
     _set_row(B, ROW.v0_pred, v0_pred)
-    F_r = _row(B, ROW.F_r)
-    if not _any(F_r):
+    if not _any(F_r):  # block._second_pass adds no friction either
         _set_row(B, ROW.rail, rail)
-        _set_row(B, ROW.d_x, ZEROS)
-        _set_row(B, ROW.d_v, ZEROS)
-        _set_row(B, ROW.stick, ZEROS)
+        _set_row(B, ROW.stick, ZEROS)  # a refilled lane's stick row, for tangent_contacts
     else:
         # a slider at rest that stays stuck, in contact or not (most friction lane-steps of a
         # sweep): hht.friction's own values, in vector form; the other lanes lane by lane

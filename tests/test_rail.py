@@ -156,6 +156,19 @@ def test_rail_bitwise_single_run_equals_batched(lyapunov):
     assert_same(batched, run(reduce.run_chunk, points, fixed=fixed, lyapunov=lyapunov))
 
 
+@pytest.mark.parametrize("lyapunov", [0, 2])
+@pytest.mark.parametrize("term", params.RAIL)
+def test_each_rail_term_alone_bitwise_single_run_equals_batched(term, lyapunov):
+    # blocks where no lane has the other terms: the batched step leaves their work out
+    # (lane_contacts.lane_contact), and must still give the single-run kernel's results
+    points = mixed_points(9, seed=13)
+    rng = np.random.default_rng(14)
+    value = {"F_r": 2.0, "c_r": 0.5, "k_r": 50.0, "c_s": 1.0}[term]
+    fixed = dict(FIXED, **{term: rng.choice([0.0, value], 9)})
+    batched = run(run_chunk_batched, points, fixed=fixed, lyapunov=lyapunov)
+    assert_same(batched, run(reduce.run_chunk, points, fixed=fixed, lyapunov=lyapunov))
+
+
 def test_rail_needs_the_monolithic_scheme(warm_simulate):
     with pytest.raises(ValueError, match=r"F_r = 0\.5 needs scheme = 'monolithic'"):
         warm_simulate(F_r=0.5, scheme="staggered", T=0.01)
