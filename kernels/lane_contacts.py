@@ -14,6 +14,7 @@ rail_acceleration, tip_rate = lanewise(hht.rail_acceleration), lanewise(hht.tip_
 gap_rate = lanewise(hht.gap_rate)
 held_at_rest, elastic_contact = lanewise(rail.held_at_rest), lanewise(rail.elastic_contact, 2)
 friction_lanes = lanewise(rail.friction_lanes)
+slipping, resting = lanewise(rail.slipping), lanewise(rail.resting)
 against_motion, keeps_sliding = lanewise(rail.against_motion), lanewise(rail.keeps_sliding)
 slip, slip_velocity = lanewise(rail.slip, outputs=5), lanewise(rail.slip_velocity)
 minus, plus, kept = lanewise(lanes.minus), lanewise(lanes.plus), lanewise(events.kept)
@@ -137,32 +138,36 @@ def lane_contact(B, u0_pred, z0, rail_terms):
         _set_row(B, ROW.rail, rail)
         _set_row(B, ROW.stick, ZEROS)  # a refilled lane's stick row, for tangent_contacts
     else:
-        # a slider at rest that stays stuck, in contact or not (most friction lane-steps of a
-        # sweep): hht.friction's own values, in vector form; the other lanes lane by lane
-        p_held = minus(u0_pred, x)
+        # a slip that keeps its direction (hht.friction's first case), and a slider at rest
+        # that stays stuck, in contact or not (most friction lane-steps of a sweep with a
+        # larger F_r): hht.friction's own values, in vector form, each only in a block where
+        # some lane is in that state; the other lanes lane by lane
         tangent = _row(B, ROW.tangent)
-        s_st, fc_st, _ = contact(
-            p_held, v0_pred, _row(B, ROW.q_b), _row(B, ROW.inv_qb_kappa), cs_k, g1, g2
-        )
-        held = held_at_rest(F_r, _row(B, ROW.k_r), x, xd, fc_st, tangent)
-        # a slip that keeps its direction (hht.friction's first case), in vector form too
-        f_a = against_motion(F_r, xd)
-        dx1, dv1, r1, p1, pv1 = slip(
-            f_a, f_a, ZEROS, _row(B, ROW.inv_mass), dt, rail, _row(B, ROW.c_r), _row(B, ROW.k_r),
-            opa, inv_m, p, pv, bdt2, gdt,
-        )  # fmt: skip
-        s1, fc1, _ = contact(p1, pv1, q, iqk, cs_k, g1, g2)
-        v1 = slip_velocity(xd, c2, xa, dv1, gdt, opa, fc1, inv_m, alpha_m, fc, r1)
-        sliding = keeps_sliding(F_r, xd, v1, tangent)
-        s = kept(held, s_st, kept(sliding, s1, s))
-        fc_new = kept(held, fc_st, kept(sliding, fc1, fc_new))
-        p, pv = (
-            kept(held, p_held, kept(sliding, p1, p)),
-            kept(held, v0_pred, kept(sliding, pv1, pv)),
-        )
-        _set_row(B, ROW.rail, kept(sliding, r1, rail))
-        _set_row(B, ROW.d_x, kept(sliding, dx1, ZEROS))
-        _set_row(B, ROW.d_v, kept(sliding, dv1, ZEROS))
+        sliding = held = d_x = d_v = ZEROS
+        if _any(slipping(F_r, xd, tangent)):
+            f_a = against_motion(F_r, xd)
+            dx1, dv1, r1, p1, pv1 = slip(
+                f_a, f_a, ZEROS, _row(B, ROW.inv_mass), dt, rail, c_r, k_r, opa, inv_m, p, pv,
+                bdt2, gdt,
+            )  # fmt: skip
+            s1, fc1, _ = contact(p1, pv1, q, iqk, cs_k, g1, g2)
+            v1 = slip_velocity(xd, c2, xa, dv1, gdt, opa, fc1, inv_m, alpha_m, fc, r1)
+            sliding = keeps_sliding(F_r, xd, v1, tangent)
+            s, fc_new = kept(sliding, s1, s), kept(sliding, fc1, fc_new)
+            p, pv = kept(sliding, p1, p), kept(sliding, pv1, pv)
+            rail = kept(sliding, r1, rail)
+            d_x, d_v = kept(sliding, dx1, ZEROS), kept(sliding, dv1, ZEROS)
+        if _any(resting(F_r, xd, tangent)):
+            p_held = minus(u0_pred, x)
+            s_st, fc_st, _ = contact(
+                p_held, v0_pred, _row(B, ROW.q_b), _row(B, ROW.inv_qb_kappa), cs_k, g1, g2
+            )
+            held = held_at_rest(F_r, k_r, x, xd, fc_st, tangent)
+            s, fc_new = kept(held, s_st, s), kept(held, fc_st, fc_new)
+            p, pv = kept(held, p_held, p), kept(held, v0_pred, pv)
+        _set_row(B, ROW.rail, rail)
+        _set_row(B, ROW.d_x, d_x)
+        _set_row(B, ROW.d_v, d_v)
         _set_row(B, ROW.stick, held)
         _set_row(B, ROW.x_stick, x)
         _set_row(B, ROW.hold, ZEROS)

@@ -160,6 +160,19 @@ def held_at_rest(F_r, k_r, x, xd, fc_held, tangent):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def slipping(F_r, xd, tangent):
+    """1.0 on a lane with friction, not a tangent lane, whose slider moves: the batched
+    kernel's test for whether a block needs :func:`friction`'s slip in vector form."""
+    return choose((F_r > 0.0) & (xd != 0.0) & (tangent == 0.0), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def resting(F_r, xd, tangent):
+    """:func:`slipping` for a slider at rest (:func:`held_at_rest`'s case)."""
+    return choose((F_r > 0.0) & (xd == 0.0) & (tangent == 0.0), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
 def friction_lanes(F_r, held, tangent):
     """1.0 on a lane the batched kernel's friction pass takes: F_r > 0, not held at rest
     (:func:`held_at_rest`), not a tangent lane."""
