@@ -24,6 +24,7 @@ from kernels.lane_contacts import (  # noqa: F401 (_any, _row for block_events)
     _set_row,
     elastic_contact,
     lane_contact,
+    put_contact,
     tangent_contacts,
 )
 from kernels.lanes import lanewise, load, store
@@ -256,11 +257,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms):
     # tangent lanes take their base lane's branch (hht.tangent_step); ``tangents`` is None
     # without them, and Numba then compiles the step without this branch at all
     if tangents is not None:
-        _set_row(B, ROW.p, p)
-        _set_row(B, ROW.pv, pv)
-        _set_row(B, ROW.u0_pred, u0_pred)
-        _set_row(B, ROW.gap, s)
-        _set_row(B, ROW.fc_new, fc_new)
+        put_contact(B, p, pv, u0_pred, s, fc_new)
         tangent_contacts(B)
         s, fc_new = _row(B, ROW.gap), _row(B, ROW.fc_new)
     _set_row(B, ROW.bad, still_bad(_row(B, ROW.bad), s))

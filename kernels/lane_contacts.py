@@ -91,6 +91,17 @@ def _set_row(B, row, x):
 
 
 @njit(inline="always")
+def put_contact(B, p, pv, u0_pred, s, fc_new):
+    """The contact solve's (p, pv, u0_pred, s, fc_new) of every lane into their rows, where a
+    lane-by-lane pass (:func:`friction_pass`, :func:`tangent_contacts`) reads them."""
+    _set_row(B, ROW.p, p)
+    _set_row(B, ROW.pv, pv)
+    _set_row(B, ROW.u0_pred, u0_pred)
+    _set_row(B, ROW.gap, s)
+    _set_row(B, ROW.fc_new, fc_new)
+
+
+@njit(inline="always")
 def _any(flags):
     """True if any lane's flag is non-zero."""
     f = flags
@@ -133,8 +144,8 @@ def lane_contact(B, u0_pred, z0, rail_terms):
         s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
     else:
         s, fc_new = elastic_contact(p, q, iqk, g1, g2)
-    _set_row(B, ROW.v0_pred, v0_pred)
     if not _any(F_r):  # block._second_pass adds no friction either
+        _set_row(B, ROW.v0_pred, v0_pred)
         _set_row(B, ROW.rail, rail)
         _set_row(B, ROW.stick, ZEROS)  # a refilled lane's stick row, for tangent_contacts
     else:
@@ -181,6 +192,7 @@ def _friction_stage(B, u0_pred, v0_pred, rail, solved):
         held = held_at_rest(F_r, k_r, x, xd, fc_st, tangent)
         s, fc_new = kept(held, s_st, s), kept(held, fc_st, fc_new)
         p, pv = kept(held, p_held, p), kept(held, v0_pred, pv)
+    _set_row(B, ROW.v0_pred, v0_pred)
     _set_row(B, ROW.rail, rail)
     _set_row(B, ROW.d_x, d_x)
     _set_row(B, ROW.d_v, d_v)
@@ -189,11 +201,7 @@ def _friction_stage(B, u0_pred, v0_pred, rail, solved):
     _set_row(B, ROW.hold, ZEROS)
     taken = plus(held, sliding)
     if _any(friction_lanes(F_r, taken, tangent)):
-        _set_row(B, ROW.p, p)
-        _set_row(B, ROW.pv, pv)
-        _set_row(B, ROW.u0_pred, u0_pred)
-        _set_row(B, ROW.gap, s)
-        _set_row(B, ROW.fc_new, fc_new)
+        put_contact(B, p, pv, u0_pred, s, fc_new)
         _set_row(B, ROW.taken, taken)
         friction_pass(B)
         p, pv = _row(B, ROW.p), _row(B, ROW.pv)

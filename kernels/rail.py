@@ -150,16 +150,6 @@ def friction(F_r, k, p, pv, u0_pred, v0_pred, x, xd, xa, fc, rail):
 
 
 @njit(nogil=True, cache=True, inline="always")
-def held_at_rest(F_r, k_r, x, xd, fc_held, tangent):
-    """1.0 on a lane whose slider is at rest and stays stuck this step: :func:`friction`'s
-    test, the friction that holds it, k_r x − fc (``fc_held``: the contact solved with the
-    slider held), within ±F_r; so that the batched kernel takes such lanes, most of a
-    sweep's with friction, in vector form."""
-    rest = (F_r > 0.0) & (xd == 0.0) & (tangent == 0.0)
-    return choose(rest & (abs(k_r * x - fc_held) <= F_r), 1.0, 0.0)
-
-
-@njit(nogil=True, cache=True, inline="always")
 def slipping(F_r, xd, tangent):
     """1.0 on a lane with friction, not a tangent lane, whose slider moves: the batched
     kernel's test for whether a block needs :func:`friction`'s slip in vector form."""
@@ -168,8 +158,18 @@ def slipping(F_r, xd, tangent):
 
 @njit(nogil=True, cache=True, inline="always")
 def resting(F_r, xd, tangent):
-    """:func:`slipping` for a slider at rest (:func:`held_at_rest`'s case)."""
+    """:func:`slipping` for a slider at rest (:func:`held_at_rest`'s test starts here)."""
     return choose((F_r > 0.0) & (xd == 0.0) & (tangent == 0.0), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
+def held_at_rest(F_r, k_r, x, xd, fc_held, tangent):
+    """1.0 on a lane whose slider is at rest and stays stuck this step: :func:`friction`'s
+    test, the friction that holds it, k_r x − fc (``fc_held``: the contact solved with the
+    slider held), within ±F_r; so that the batched kernel takes such lanes, most of a
+    sweep's with friction, in vector form."""
+    rest = resting(F_r, xd, tangent) != 0.0
+    return choose(rest & (abs(k_r * x - fc_held) <= F_r), 1.0, 0.0)
 
 
 @njit(nogil=True, cache=True, inline="always")
@@ -195,4 +195,4 @@ def slip_velocity(xd, c2, xa, d_v, gdt, opa, fc_new, inv_m, alpha_m, fc, rail):
 def keeps_sliding(F_r, xd, v1, tangent):
     """1.0 on a lane whose slider slips on in its direction (:func:`friction`'s first case),
     its velocity at the step's end ``v1`` of the same sign as ẋ."""
-    return choose((F_r > 0.0) & (xd != 0.0) & (v1 * xd > 0.0) & (tangent == 0.0), 1.0, 0.0)
+    return choose((slipping(F_r, xd, tangent) != 0.0) & (v1 * xd > 0.0), 1.0, 0.0)
