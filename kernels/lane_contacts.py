@@ -139,68 +139,75 @@ def lane_contact(B, u0_pred, z0, rail_terms):
     if _any(plus(cs_k, F_r)):
         v0_pred = tip_rate(load(B, N_HEADER * LANES + NODE.v * LANES), _tip_a(B), z0, c2, gdt)
         pv = gap_rate(v0_pred, xd, xa, fc, c2, gdt, alpha_m, rail)
-    g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
+    if _any(F_r):  # block._second_pass adds the friction's impulse or holds the slider
+        return _friction_stage(B, u0_pred, v0_pred, rail, p, pv)
     if _any(cs_k):
-        s, fc_new, _ = contact(p, pv, q, iqk, cs_k, g1, g2)
+        s, fc_new, _ = contact(p, pv, q, iqk, cs_k, _row(B, ROW.g1), _row(B, ROW.g2))
     else:
-        s, fc_new = elastic_contact(p, q, iqk, g1, g2)
-    if not _any(F_r):  # block._second_pass adds no friction either
-        _set_row(B, ROW.v0_pred, v0_pred)
-        _set_row(B, ROW.rail, rail)
-        _set_row(B, ROW.stick, ZEROS)  # a refilled lane's stick row, for tangent_contacts
-    else:
-        p, pv, s, fc_new = _friction_stage(B, u0_pred, v0_pred, rail, (p, pv, s, fc_new))
+        s, fc_new = elastic_contact(p, q, iqk, _row(B, ROW.g1), _row(B, ROW.g2))
+    _set_row(B, ROW.v0_pred, v0_pred)
+    _set_row(B, ROW.rail, rail)
+    _set_row(B, ROW.stick, ZEROS)  # a refilled lane's stick row, for tangent_contacts
     return p, pv, s, fc_new
 
 
 @njit(inline="always")
-def _friction_stage(B, u0_pred, v0_pred, rail, solved):
-    """:func:`lane_contact`'s friction stage (some lane has F_r > 0): ``solved`` = (p, pv, s,
-    fc_new) of the plain contact solve; returns them with the friction's cases taken."""
-    p, pv, s, fc_new = solved
+def _friction_stage(B, u0_pred, v0_pred, rail, p, pv):
+    """:func:`lane_contact` where some lane has F_r > 0, from the plain contact equation's
+    ``p``, ``pv``: returns (p, pv, s, fc_new) with the friction's cases taken.
+
+    A slip that keeps its direction (hht.friction's first case) and a slider at rest that
+    stays stuck, in contact or not (most friction lane-steps of a sweep with a larger F_r),
+    take hht.friction's own values in vector form; the other lanes go lane by lane
+    (:func:`friction_pass`). Each lane needs one contact solve: the slip's, the held
+    slider's (the beam's compliance q_b) or the plain one, so the three share one solve of
+    inputs chosen per lane (the solve is lane by lane in its arithmetic: bitwise each
+    lane's own solve)."""
     x, xd, xa, fc = _row(B, ROW.x), _row(B, ROW.xd), _row(B, ROW.xa), _row(B, ROW.fc)
     dt, c2 = _row(B, ROW.dt), _row(B, ROW.c2)
     bdt2, gdt, opa = _row(B, ROW.bdt2), _row(B, ROW.gdt), _row(B, ROW.opa)
     inv_m, alpha_m = _row(B, ROW.inv_m), _row(B, ROW.alpha_m)
     c_r, k_r, F_r = _row(B, ROW.c_r), _row(B, ROW.k_r), _row(B, ROW.F_r)
     q, iqk, cs_k = _row(B, ROW.q), _row(B, ROW.inv_q_kappa), _row(B, ROW.cs_k)
-    g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
-    # a slip that keeps its direction (hht.friction's first case), and a slider at rest
-    # that stays stuck, in contact or not (most friction lane-steps of a sweep with a
-    # larger F_r): hht.friction's own values, in vector form, each only in a block where
-    # some lane is in that state; the other lanes lane by lane
     tangent = _row(B, ROW.tangent)
-    sliding = held = d_x = d_v = ZEROS
-    if _any(slipping(F_r, xd, tangent)):
+    moving, rest = slipping(F_r, xd, tangent), resting(F_r, xd, tangent)  # exclusive
+    any_moving, any_rest = _any(moving), _any(rest)
+    p_in, pv_in, q_in, iqk_in = p, pv, q, iqk
+    dx1 = dv1 = ZEROS
+    r1 = rail
+    if any_moving:
         f_a = against_motion(F_r, xd)
         dx1, dv1, r1, p1, pv1 = slip(
             f_a, f_a, ZEROS, _row(B, ROW.inv_mass), dt, rail, c_r, k_r, opa, inv_m, p, pv,
             bdt2, gdt,
         )  # fmt: skip
-        s1, fc1, _ = contact(p1, pv1, q, iqk, cs_k, g1, g2)
-        v1 = slip_velocity(xd, c2, xa, dv1, gdt, opa, fc1, inv_m, alpha_m, fc, r1)
+        p_in, pv_in = kept(moving, p1, p_in), kept(moving, pv1, pv_in)
+    p_held = minus(u0_pred, x)
+    if any_rest:
+        p_in, pv_in = kept(rest, p_held, p_in), kept(rest, v0_pred, pv_in)
+        q_in = kept(rest, _row(B, ROW.q_b), q_in)
+        iqk_in = kept(rest, _row(B, ROW.inv_qb_kappa), iqk_in)
+    g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
+    if _any(cs_k):
+        s, fc_new, _ = contact(p_in, pv_in, q_in, iqk_in, cs_k, g1, g2)
+    else:
+        s, fc_new = elastic_contact(p_in, q_in, iqk_in, g1, g2)
+    sliding = held = ZEROS
+    if any_moving:
+        v1 = slip_velocity(xd, c2, xa, dv1, gdt, opa, fc_new, inv_m, alpha_m, fc, r1)
         sliding = keeps_sliding(F_r, xd, v1, tangent)
-        s, fc_new = kept(sliding, s1, s), kept(sliding, fc1, fc_new)
-        p, pv = kept(sliding, p1, p), kept(sliding, pv1, pv)
-        rail = kept(sliding, r1, rail)
-        d_x, d_v = kept(sliding, dx1, ZEROS), kept(sliding, dv1, ZEROS)
-    if _any(resting(F_r, xd, tangent)):
-        p_held = minus(u0_pred, x)
-        s_st, fc_st, _ = contact(
-            p_held, v0_pred, _row(B, ROW.q_b), _row(B, ROW.inv_qb_kappa), cs_k, g1, g2
-        )
-        held = held_at_rest(F_r, k_r, x, xd, fc_st, tangent)
-        s, fc_new = kept(held, s_st, s), kept(held, fc_st, fc_new)
-        p, pv = kept(held, p_held, p), kept(held, v0_pred, pv)
+    if any_rest:
+        held = held_at_rest(F_r, k_r, x, xd, fc_new, tangent)
+    taken = plus(held, sliding)
+    p, pv = kept(taken, p_in, p), kept(taken, pv_in, pv)
     _set_row(B, ROW.v0_pred, v0_pred)
-    _set_row(B, ROW.rail, rail)
-    _set_row(B, ROW.d_x, d_x)
-    _set_row(B, ROW.d_v, d_v)
+    _set_row(B, ROW.rail, kept(sliding, r1, rail))
+    _set_row(B, ROW.d_x, kept(sliding, dx1, ZEROS))
+    _set_row(B, ROW.d_v, kept(sliding, dv1, ZEROS))
     _set_row(B, ROW.stick, held)
     _set_row(B, ROW.x_stick, x)
     _set_row(B, ROW.hold, ZEROS)
-    taken = plus(held, sliding)
-    if _any(friction_lanes(F_r, taken, tangent)):
+    if _any(friction_lanes(F_r, taken, tangent)):  # the others, from the plain p and pv
         put_contact(B, p, pv, u0_pred, s, fc_new)
         _set_row(B, ROW.taken, taken)
         friction_pass(B)
