@@ -75,11 +75,12 @@ def tangent_contact(p, pv, dp, dpv, q, inv_q_kappa, cs_k, g1, g2):
     (numerics §9): on the branch the step took, fc = (p − g + (c_s/κ)pv)/(q' + 1/κ), so
     δfc = (δp + (c_s/κ)δpv)/(q' + 1/κ); at the stop's face δfc = δp/q; free or clipped,
     δfc = 0. The undamped contact force is continuous in p: no saltation term."""
-    if cs_k == 0.0:  # elastic stops: the branch is p's side of the stops alone
-        dfc = dp * inv_q_kappa if (p > g2 or p < -g1) else 0.0
+    side = p > g2 or p < -g1
+    if cs_k == 0.0 or not side:  # elastic stops, or free: the branch is p's side alone
+        dfc = dp * inv_q_kappa if side else 0.0
         return dp - q * dfc, dfc
     _, fc, kink = contact_branch(p, pv, q, inv_q_kappa, cs_k, g1, g2)
-    touching = (p > g2 or p < -g1) and fc != 0.0  # damped: not clipped
+    touching = fc != 0.0  # on a stop (``side``), damped: not clipped
     dfc = (dp + cs_k * dpv) * inv_q_kappa if touching else 0.0
     dfc = dp / q if kink != 0.0 else dfc
     return dp - q * dfc, dfc
