@@ -68,6 +68,7 @@ still_bad, contact_factor = lanewise(hht.still_bad), lanewise(hht.contact_factor
 slider_monolithic = lanewise(hht.slider_monolithic, outputs=3)
 slider_paper = lanewise(hht.slider_paper, outputs=3)
 stuck = lanewise(hht.stuck, outputs=3)
+stuck_step = lanewise(hht.stuck_step)
 slider_staggered = lanewise(hht.slider_staggered, outputs=4)
 accumulate = lanewise(hht.accumulate, outputs=12)
 event_candidate = lanewise(events.event_candidate)
@@ -356,6 +357,10 @@ def _second_pass(B, M, staggered, x0, keep, rail_terms):
         tip_v_old,
         x_v_old,
     )
-    for j in range(N_STATS):
+    for j in range(N_STATS - 1):
         _set_row(B, T + j, kept(keep, _row(B, T + j), stats[j]))
+    if rail_terms is not None:  # steps ending stuck (hht.stuck_step; 0 without friction)
+        J = T + N_STATS - 1
+        held_steps = plus(_row(B, J), stuck_step(_row(B, ROW.F_r), xd, xa))
+        _set_row(B, J, kept(keep, _row(B, J), held_steps))
     _set_row(B, ROW.fc, kept(keep, fc, fc_new))

@@ -161,7 +161,8 @@ def redo_events(B, M, E, counters):
         set_lane(B, ROW.fc_new, l, fc_new)
         set_lane(B, ROW.fc, l, fc_new)
         # its statistics, which the step left as they were at its start, with this step
-        set_lane_stats(B, l, hht.add_step(start, work.u[0], x, fc_new, fc, tip_v, x_v))
+        stuck = hht.stuck_step(k.F_r, xd, xa)
+        set_lane_stats(B, l, hht.add_step(start, work.u[0], x, fc_new, fc, tip_v, x_v, stuck))
         n_t = 0
         for t in range(L):
             if lane(B, ROW.tangent, t) != 0.0 and int(lane(B, ROW.follow, t)) == l:

@@ -149,6 +149,7 @@ class Stats(NamedTuple):
     # impact velocity: |u_t(0) − ẋ| at the last step before a contact onset (the approach)
     impact_speed_sum: float
     impact_speed_max: float
+    stick_steps: float  # steps that end with the slider stuck to the rail (numerics §14)
 
 
 @njit(nogil=True, cache=True)
@@ -165,7 +166,7 @@ def point_model(point):
 def new_stats() -> Stats:
     """An empty accumulator: counts 0, extremes at ∓inf (speeds ≥ 0: their max at 0)."""
     inf = np.inf
-    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf, 0.0, 0.0)
+    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf, 0.0, 0.0, 0.0)
 
 
 @njit(nogil=True, cache=True)
@@ -329,6 +330,7 @@ class ChunkOutputs(NamedTuple):
     max_contact_force: np.ndarray
     mean_impact_velocity: np.ndarray  # over the window's onsets; 0 without impacts
     max_impact_velocity: np.ndarray
+    stick_fraction: np.ndarray  # share of the window's steps ending with the slider stuck
     time_step: np.ndarray
     contact_resolution: np.ndarray
     tips: np.ndarray  # (n, record_periods·samples_per_period) tip samples of the window

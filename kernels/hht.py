@@ -41,6 +41,7 @@ from kernels.rail import (  # noqa: F401 (the step's functions, re-exported for 
     rail_acceleration,
     slip,
     stuck,
+    stuck_step,
     tangent_contact,
 )
 
@@ -253,14 +254,18 @@ def accumulate(
 
 
 @njit(nogil=True, cache=True, inline="always")
-def add_step(s, tip, x, fc_new, fc, tip_v_old, x_v_old):
-    """``Stats`` ``s`` after one more step (:func:`accumulate`)."""
+def add_step(s, tip, x, fc_new, fc, tip_v_old, x_v_old, stuck):
+    """``Stats`` ``s`` after one more step (:func:`accumulate`; ``stuck``: :func:`stuck_step`
+    of the step's end)."""
     r = accumulate(
         s.steps, s.impacts, s.contact_steps, s.fc_pos_max, s.fc_neg_max,
         s.tip_min, s.tip_max, s.tip_sq, s.x_min, s.x_max, s.impact_speed_sum,
         s.impact_speed_max, tip, x, fc_new, fc, tip_v_old, x_v_old,
     )  # fmt: skip
-    return Stats(r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11])
+    return Stats(
+        r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11],
+        s.stick_steps + stuck,
+    )  # fmt: skip
 
 
 @njit(nogil=True, cache=True, inline="always")

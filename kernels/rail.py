@@ -95,6 +95,13 @@ def stuck(stick, x_stick, x, xd, xa):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def stuck_step(F_r, xd, xa):
+    """1.0 if a step ends with the slider stuck to the rail: friction on and ẋ = ẍ = 0
+    exactly, which rail.stuck sets and no slip ends on (numerics §14); else 0.0."""
+    return choose((F_r > 0.0) & (xd == 0.0) & (xa == 0.0), 1.0, 0.0)
+
+
+@njit(nogil=True, cache=True, inline="always")
 def slip(f_a, f_b, theta, inv_mass, dt, rail, c_r, k_r, opa, inv_m, p, pv, bdt2, gdt):
     """What a slip with friction f_a to θΔt and f_b after it adds to the slider's step
     (numerics §14): its exact impulse and displacement (d_x, d_v), and the rail's forces

@@ -21,6 +21,7 @@ from kernels.hht import (
     slider_step,
     solve_contact,
     staggered_refused,
+    stuck_step,
     tangent_step,
     update_beam,
 )
@@ -147,7 +148,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
                 record.sticks, record.stick_count, (n - 1) * k.dt, k.dt,
                 (x_start, xd_start, x, xd, xa), k.k_r * x - fc_new, n == 1,
             )  # fmt: skip
-        stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old)
+        stats = add_step(stats, u[0], x, fc_new, fc, tip_v_old, x_v_old, stuck_step(k.F_r, xd, xa))
         fc = fc_new
         g_old, p2_old = g_new, phi_dd
         w_sup += dw

@@ -193,6 +193,7 @@ def finish_point(p, point, config, window, stats, samples, out):
             out.max_contact_force,
             out.mean_impact_velocity,
             out.max_impact_velocity,
+            out.stick_fraction,
         ):
             values[p] = np.nan
         out.tips[p, :] = np.nan
@@ -215,6 +216,7 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.max_contact_force[p] = max_contact_force(stats)
     out.mean_impact_velocity[p] = stats.impact_speed_sum / max(stats.impacts, 1.0)
     out.max_impact_velocity[p] = stats.impact_speed_max
+    out.stick_fraction[p] = stats.stick_steps / n_steps
     n_samples = R * S
     # tip samples t_start + iP/S, i = 0 … n_samples − 1: exactly record_periods periods
     for i in range(n_samples):

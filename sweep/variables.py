@@ -100,6 +100,11 @@ MAP_VARIABLES: dict[str, MapVariable] = {
         "without impacts",
         kernel=("max_impact_velocity", None),
     ),
+    "stick_fraction": scalar(
+        "fraction of the window's time steps that end with the slider stuck to the rail "
+        "(F_r > 0; 0 without rail friction)",
+        kernel=("stick_fraction", None),
+    ),
     "period": MapVariable(
         (),
         "i4",

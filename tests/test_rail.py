@@ -232,6 +232,34 @@ def test_sweep_continuation_refine_and_branch_with_the_rail(tmp_path):
     assert float(branch.tip_amplitude[-1]) != float(branch.tip_amplitude[0])
 
 
+def test_sweep_stick_fraction_is_the_share_of_the_located_stick_phases(warm_simulate, tmp_path):
+    """The sweep's ``stick_fraction`` (the kernel's count of steps that end stuck) against
+    the share of its window the stick phases of ``simulate`` hold (their onsets located
+    inside the step, numerics §14): the two differ by at most a step per phase. A slider
+    held between its impacts (F_r 50 against four impacts a period), and 0 without friction."""
+    import sweep
+
+    omega, F_r, R = 30.0, 50.0, 6
+    numerics = {"dt": 1e-4, "transient_periods": 4, "record_periods": R, "M": 25}
+    grid = {"omega": [omega], "m": [1.0], "kappa": [1e5], "d": [0.01], "F_r": [0.0, F_r]}
+    ds = sweep.run(grid, {}, numerics, store=tmp_path / "stick.nc", progress=False).load()
+    assert float(ds.stick_fraction.sel(F_r=0.0).squeeze()) == 0.0
+    point = ds.sel(F_r=F_r).squeeze()
+    dt = float(point.time_step)
+    t0 = int(point.transient_periods_used) * 2 * math.pi / omega
+    t1 = t0 + R * 2 * math.pi / omega
+    run = warm_simulate(omega=omega, m=1.0, kappa=1e5, d=0.01, F_r=F_r, T=t1, dt=dt, M=25)
+    start, duration = run.stick_time.values, run.stick_duration.values
+    end = np.where(np.isnan(duration), t1, start + duration)
+    inside = np.clip(np.minimum(end, t1) - np.maximum(start, t0), 0.0, None)
+    share = inside.sum() / (t1 - t0)
+    phases = int((inside > 0).sum())
+    assert phases >= 10 and share > 0.03
+    held = float(point.stick_fraction)
+    assert abs(held - share) <= (phases + 1) * dt / (t1 - t0)
+    assert point.stick_fraction.attrs["units"] == "1"
+
+
 def test_a_file_from_before_the_rail_reads_as_the_paper_model():
     """A branch file written before the rail's terms existed has none of them in its
     attributes: they were 0. A file missing another model parameter is refused by name."""
