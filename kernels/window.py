@@ -183,18 +183,11 @@ def finish_point(p, point, config, window, stats, samples, out):
     out.steady[p] = window.steady
     if code in status.STOPPED:
         for values in (
-            out.tip_amplitude,
-            out.tip_rms,
-            out.slider_range,
-            out.slider_drift,
-            out.impacts_per_period,
-            out.contact_fraction,
-            out.max_penetration,
-            out.max_contact_force,
-            out.mean_impact_velocity,
-            out.max_impact_velocity,
+            out.tip_amplitude, out.tip_rms, out.slider_range, out.slider_drift,
+            out.impacts_per_period, out.contact_fraction, out.max_penetration,
+            out.max_contact_force, out.mean_impact_velocity, out.max_impact_velocity,
             out.stick_fraction,
-        ):
+        ):  # fmt: skip
             values[p] = np.nan
         out.tips[p, :] = np.nan
         out.strobe[p, :, :] = np.nan

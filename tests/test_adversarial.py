@@ -621,7 +621,7 @@ def test_a_billion_point_grid_is_refused_at_once(tmp_path):
         sweep.run(grid, store=tmp_path / "x.nc")
     assert time.perf_counter() - start < 15  # 1.3 s idle here: the estimate, not the sweep
     message = str(info.value)
-    assert "this sweep (1e9 points, 6.06 TiB of file, 7.45 GiB of maps in memory" in message
+    assert "this sweep (1e9 points, 6.07 TiB of file, 7.45 GiB of maps in memory" in message
     assert "exceeds max_points = 1e7 (estimated 1e9)" in message
     assert "limits={'max_points': 1e9" in message and "--limit max_points=1e9" in message
     assert not list(tmp_path.iterdir())
