@@ -40,9 +40,10 @@ AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # bump when the meaning of a stored spec changes (3: the period test on the orbit's size, the
 # contact cap by default, impact velocities; 4: contact events located inside the step,
 # Floquet on the Newton-corrected orbit, lyapunov_error, regime; 5: the file's resonance
-# peaks counted from 1, peak 1 the strongest, as exponent 1 is the largest): a store of an
-# older format is another sweep
-SPEC_FORMAT = 5
+# peaks counted from 1, peak 1 the strongest, as exponent 1 is the largest; 6: the map
+# stick_fraction, which an older store's chunks lack): a store of an older format is
+# another sweep
+SPEC_FORMAT = 6
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 
