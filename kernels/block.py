@@ -32,7 +32,6 @@ from kernels.layout import (
     FIRST_STATS,
     LANES,
     N_HEADER,
-    N_STATS,
     NODE,
     NV,
     ROW,
@@ -357,10 +356,10 @@ def _second_pass(B, M, staggered, x0, keep, rail_terms):
         tip_v_old,
         x_v_old,
     )
-    for j in range(N_STATS - 1):
+    for j in range(ROW.stick_steps - T):  # the fields accumulate keeps, Stats' first ones
         _set_row(B, T + j, kept(keep, _row(B, T + j), stats[j]))
     if rail_terms is not None:  # steps ending stuck (hht.stuck_step; 0 without friction)
-        J = T + N_STATS - 1
+        J = ROW.stick_steps
         held_steps = plus(_row(B, J), stuck_step(_row(B, ROW.F_r), xd, xa))
         _set_row(B, J, kept(keep, _row(B, J), held_steps))
     _set_row(B, ROW.fc, kept(keep, fc, fc_new))

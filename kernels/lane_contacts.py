@@ -182,9 +182,8 @@ def _friction_stage(B, u0_pred, v0_pred, rail, p, pv):
             bdt2, gdt,
         )  # fmt: skip
         p_in, pv_in = kept(moving, p1, p_in), kept(moving, pv1, pv_in)
-    p_held = minus(u0_pred, x)
     if any_rest:
-        p_in, pv_in = kept(rest, p_held, p_in), kept(rest, v0_pred, pv_in)
+        p_in, pv_in = kept(rest, minus(u0_pred, x), p_in), kept(rest, v0_pred, pv_in)
         q_in = kept(rest, _row(B, ROW.q_b), q_in)
         iqk_in = kept(rest, _row(B, ROW.inv_qb_kappa), iqk_in)
     g1, g2 = _row(B, ROW.g1), _row(B, ROW.g2)
