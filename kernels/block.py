@@ -27,7 +27,7 @@ from kernels.lane_contacts import (  # noqa: F401 (_any, _row for block_events)
     put_contact,
     tangent_contacts,
 )
-from kernels.lanes import lanewise, load, store
+from kernels.lanes import align_frame, lanewise, load, store
 from kernels.layout import (
     FIRST_STATS,
     LANES,
@@ -73,6 +73,11 @@ accumulate = lanewise(hht.accumulate, outputs=12)
 event_candidate = lanewise(events.event_candidate)
 kept = lanewise(events.kept)
 KEEP_NONE = ZEROS  # no lane keeps its start state (block._second_pass)
+# The step allocates nothing, so it is compiled without Numba's reference counting: with it,
+# every step took B's count up and down around the call of _rest_of_step and around the
+# rail's contact stage (whose branches the pruning of those pairs does not see through),
+# each an atomic operation and a call, across which every live vector register is spilled.
+REFCOUNTS = False
 
 
 @njit(inline="always")
@@ -110,7 +115,7 @@ def _update(B, o, z, cfc, dt, c1, c2, bdt2, gdt, keep):
     store(B, o + NODE.a * L, kept(keep, a, an))
 
 
-@njit(nogil=True, cache=True, error_model="numpy")
+@njit(nogil=True, cache=True, error_model="numpy", _nrt=REFCOUNTS)
 def step(B, M, staggered, f_lo, tangents, rail_terms):
     """One HHT step of every lane (single_run.advance, operation for operation): the drive phase
     advanced by its rotation, then :func:`_rest_of_step`. ``tangents``: True where some lanes
@@ -136,7 +141,7 @@ def _follow_candidates(B):
             set_lane(B, ROW.candidate, l, lane(B, ROW.candidate, int(lane(B, ROW.follow, l))))
 
 
-@njit(nogil=True, cache=True, error_model="numpy")
+@njit(nogil=True, cache=True, error_model="numpy", _nrt=REFCOUNTS)
 def last_step(B, M, staggered, f_lo, n_lane, steps, tangents, rail_terms):
     """:func:`step` as the last of a block of ``steps`` (batch.run_chunk_batched): the lanes
     whose count ``n_lane`` + ``steps`` reaches a multiple of PHASE_RESYNC take the exact
@@ -158,7 +163,7 @@ def last_step(B, M, staggered, f_lo, n_lane, steps, tangents, rail_terms):
     _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms)
 
 
-@njit(nogil=True, cache=True, error_model="numpy")
+@njit(nogil=True, cache=True, error_model="numpy", _nrt=REFCOUNTS)
 def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms):
     """The step after its drive phase (``cs``, ``sn`` of every lane, in their rows too;
     at its start in rows cos0, sin0 for the fix-up pass)."""
@@ -168,6 +173,7 @@ def _rest_of_step(B, M, staggered, f_lo, cs, sn, tangents, rail_terms):
     # memory, or Numba's inliner (which these pieces already strain: 27 s of the cold
     # compile) would have to undo the cut. It reads in order beside numerics §4–5 and
     # single_run.advance's loop body.
+    align_frame()  # aligned spills (lanes.align_frame)
     L = LANES
     S_ = NV * L
     NB = N_HEADER * L

@@ -18,6 +18,7 @@ import copy
 import inspect
 import textwrap
 
+from llvmlite import ir
 from numba import njit, types
 from numba.extending import intrinsic
 
@@ -55,6 +56,27 @@ def put(typingctx, B, o, x):
         return context.get_dummy_value()
 
     return types.void(B, o, x), codegen
+
+
+@intrinsic
+def align_frame(typingctx):
+    """A 64-byte aligned slot in the calling function's frame, kept by an empty asm
+    statement, so that LLVM aligns the whole frame to 64 bytes (a frame pointer, then
+    ``and rsp, -64``) and with it the spill slots of the 8-lane tuples. Without it the
+    frame is aligned to 16 only: LLVM spills the 32-byte AVX2 halves with unaligned moves,
+    a quarter of them split across two cache lines, and a reload that must be forwarded from
+    a split store stalls. Whether a slot splits depends on the callers' frames; in the
+    profile of the rail's version of the step (numerics §14) one such reload in the first
+    sweep held 28 % of the samples, and aligning the frame made that version 9 % faster."""
+
+    def codegen(context, builder, sig, args):
+        with builder.goto_entry_block():
+            slot = builder.alloca(ir.ArrayType(ir.IntType(8), 64))
+            slot.align = 64
+        builder.asm(ir.FunctionType(ir.VoidType(), [slot.type]), "", "r", [slot], True)
+        return context.get_dummy_value()
+
+    return types.void(), codegen
 
 
 @njit(inline="always")
