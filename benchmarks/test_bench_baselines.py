@@ -120,6 +120,27 @@ def test_lyapunov_cost(benchmark, sweep_points):
     assert all(np.isfinite(args[4].lyapunov).all() for args in chunks)
 
 
+RAIL_ON = {"F_r": 0.05, "c_r": 0.05, "c_s": 1.0}  # friction, damper, damped stops (numerics §14)
+
+
+@pytest.mark.parametrize("k", [0, 1])
+def test_rail_cost(benchmark, sweep_points, benchmark_disabled, k):
+    """The batched kernel over the default grid with the rail's friction, damper and damped
+    stops on at every point (``RAIL_ON``), k Lyapunov exponents: against the same grid
+    without them (issue 23's bound: 0.85 × the speed before the rail; its terms at 0 run the
+    step's version without them, the grid's figures above)."""
+    points, spec = sweep_points
+    numerics = {**spec.numerics, "lyapunov_count": k}
+    rail = make_spec(DEFAULT_GRID, {**DEFAULT_FIXED, **RAIL_ON}, numerics)
+    pts = rail.points(0, rail.n_points)
+    if benchmark_disabled:
+        pts = pts[:: len(pts) // 16]  # as sweep_points
+    assert len(pts) == len(points)
+    name = f"rail on, batched kernel, k = {k}"
+    chunks = time_chunks(benchmark, run_chunk_batched, np.ascontiguousarray(pts), rail, name)
+    assert all(np.isfinite(args[4].tip_amplitude).all() for args in chunks)
+
+
 def test_numpy_solve_banded_loop(benchmark, benchmark_disabled):
     n = 300 if benchmark_disabled else 3000
     tips = benchmark.pedantic(numpy_hht, args=(n, 1e-4), rounds=3, iterations=1)
