@@ -1,6 +1,6 @@
 """What a scientist would otherwise run, on the same semi-discrete system (numerics §2–5).
 
-``numpy_hht``: the HHT-α step of kernels/hht.py written plainly with NumPy and
+``numpy_hht``: the HHT-α step of kernels/step/hht.py written plainly with NumPy and
 ``scipy.linalg.solve_banded``. ``radau``: ``scipy.integrate.solve_ivp(method="Radau")`` on
 the first-order form, with its analytic (piecewise constant) Jacobian.
 """

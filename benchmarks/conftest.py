@@ -30,7 +30,7 @@ def pytest_terminal_summary(terminalreporter):
         # the cost of one Lyapunov exponent: (time with) / (time without) per point-step
         ("batched kernel, default grid", "batched kernel + 1 Lyapunov exponent"),
         ("continuation sweep, 2 workers", "continuation sweep, 1 worker"),
-        # the rail's terms on (issue 23): over the same grid's points without them
+        # the rail's terms on: over the same grid's points without them
         ("rail on, batched kernel, k = 0", "batched kernel, default grid"),
         ("rail on, batched kernel, k = 1", "batched kernel + 1 Lyapunov exponent"),
     ]

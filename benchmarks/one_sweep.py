@@ -12,8 +12,8 @@ import time
 from pathlib import Path
 
 import sweep
-from sweep.compute import warm_kernels
-from sweep.scheduler import local_client
+from sweep.engine.compute import warm_kernels
+from sweep.engine.scheduler import local_client
 
 
 def sweep_times(spec: dict, workers: int, folder: Path) -> list[float]:

@@ -10,15 +10,17 @@ import math
 import numpy as np
 import pytest
 
+import kernels
 import sweep
 from benchmarks.baselines import CASE, numpy_hht, radau
 from benchmarks.conftest import record
-from kernels import cancel, reduce, window
-from kernels.batch import run_chunk_batched
+from kernels import cancel
 from kernels.containers import Lines
-from sweep.compute import chunk_config, no_starts, warm_kernels
-from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
-from sweep.grid import make_spec
+from kernels.lanes.pool import run_chunk_batched
+from kernels.point import chunk as reduce
+from sweep.engine.compute import chunk_config, no_starts, warm_kernels
+from sweep.spec.defaults import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.spec.grid import make_spec
 
 # The baselines take the same Δt = 1e-4 steps at κ = 1e5 (Δt·√(κ(2/h + 1/m)) = 0.26) to
 # time the same work, and the equal-accuracy test measures its error directly: the
@@ -29,20 +31,20 @@ pytestmark = pytest.mark.filterwarnings("ignore:contact is under-resolved:Runtim
 def chunk_args(points, spec):
     nm = spec.numerics
     n = len(points)
-    out = window.chunk_outputs(
-        n, nm["record_periods"], nm["samples_per_period"], nm["M"], nm["lyapunov_count"]
+    out = kernels.chunk_outputs(
+        n, nm.record_periods, nm.samples_per_period, nm.M, nm.lyapunov_count
     )
     lines = Lines(np.arange(n + 1, dtype=np.int64), np.arange(n, dtype=np.int64))
-    return points, chunk_config(spec), lines, no_starts(n, nm["M"]), out, cancel.new_flag()
+    return points, chunk_config(spec), lines, no_starts(n, nm.M), out, cancel.new_flag()
 
 
 def steps_run(points, spec, out) -> int:
     """Time steps the points took: each its transient as grown (steady state) and window."""
     nm = spec.numerics
-    per_period = window.total_steps(
-        points, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"], 1
+    per_period = kernels.total_steps(
+        points, nm.dt, nm.samples_per_period, nm.M, nm.max_contact_resolution, 1
     )
-    return int((per_period * (out.transient_used + nm["record_periods"])).sum())
+    return int((per_period * (out.transient_used + nm.record_periods)).sum())
 
 
 @pytest.fixture(scope="module")
@@ -91,9 +93,9 @@ def time_chunks(benchmark, fn, points, spec, name):
     all_chunks()
     steps = sum(steps_run(args[0], spec, args[4]) for args in chunks)
     nm = spec.numerics
-    assert steps == window.total_steps(
-        points, nm["dt"], nm["samples_per_period"], nm["M"], nm["max_contact_resolution"],
-        nm["transient_periods"] + nm["record_periods"],
+    assert steps == kernels.total_steps(
+        points, nm.dt, nm.samples_per_period, nm.M, nm.max_contact_resolution,
+        nm.transient_periods + nm.record_periods,
     ).sum()  # fmt: skip
     benchmark.pedantic(all_chunks, rounds=2, iterations=1)
     record(benchmark, f"{name}, default grid (point-steps/s)", steps, "point-steps/s")
@@ -111,10 +113,12 @@ def test_chunk_kernels(benchmark, sweep_points, kernel):
 
 def test_lyapunov_cost(benchmark, sweep_points):
     """The batched kernel over the default grid with one Lyapunov exponent (a tangent lane
-    beside each point's own): its cost against the same points without (the issue's bound:
+    beside each point's own): its cost against the same points without (the bound:
     2.2 ×)."""
     points, spec = sweep_points
-    with_tangent = make_spec(DEFAULT_GRID, DEFAULT_FIXED, {**spec.numerics, "lyapunov_count": 1})
+    with_tangent = make_spec(
+        DEFAULT_GRID, DEFAULT_FIXED, {**spec.numerics.as_dict(), "lyapunov_count": 1}
+    )
     name = "batched kernel + 1 Lyapunov exponent"
     chunks = time_chunks(benchmark, run_chunk_batched, points, with_tangent, name)
     assert all(np.isfinite(args[4].lyapunov).all() for args in chunks)
@@ -127,10 +131,10 @@ RAIL_ON = {"F_r": 0.05, "c_r": 0.05, "c_s": 1.0}  # friction, damper, damped sto
 def test_rail_cost(benchmark, sweep_points, benchmark_disabled, k):
     """The batched kernel over the default grid with the rail's friction, damper and damped
     stops on at every point (``RAIL_ON``), k Lyapunov exponents: against the same grid
-    without them (issue 23's bound: 0.85 × the speed before the rail; its terms at 0 run the
+    without them (the bound: 0.85 × the speed before the rail; its terms at 0 run the
     step's version without them, the grid's figures above)."""
     points, spec = sweep_points
-    numerics = {**spec.numerics, "lyapunov_count": k}
+    numerics = {**spec.numerics.as_dict(), "lyapunov_count": k}
     rail = make_spec(DEFAULT_GRID, {**DEFAULT_FIXED, **RAIL_ON}, numerics)
     pts = rail.points(0, rail.n_points)
     if benchmark_disabled:

@@ -1,4 +1,4 @@
-"""What an orbit costs (issue 22, numerics §13): a drive period with the 3M + 4 tangent
+"""What an orbit costs (numerics §13): a drive period with the 3M + 4 tangent
 vectors of DΦ (the single-run kernel: the batched one carries at most 7 a point), a Newton
 step of a branch point (Broyden: runs without tangents), a whole branch point, and a
 200-point branch of the hysteresis case on the default numerics, M = 25.
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from benchmarks.conftest import RESULTS, record
-from sweep import branch
-from sweep.orbit import setting, settled, solve
-from sweep.orbit_branch import branch_problem, continue_orbit
-from sweep.orbit_newton import Problem, correct
+from sweep.orbits import continuation as branch
+from sweep.orbits.branches import branch_problem, continue_orbit
+from sweep.orbits.orbit import setting, settled, solve
+from sweep.periodic.newton import Problem, correct
 
 HYSTERESIS = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4, "v0": 12.0}
 

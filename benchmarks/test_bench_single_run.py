@@ -10,10 +10,11 @@ import pytest
 
 import sweep
 from benchmarks.conftest import record
-from kernels import single_run
-from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
-from kernels.tangent import no_tangents
+from kernels.containers import COLUMN, Model, Numerics, Record
+from kernels.point import single_run
+from kernels.step.constants import prepare
+from kernels.step.record import new_stats, no_events
+from kernels.step.tangent import no_tangents
 
 N_STEPS = 200_000
 # the paper's elastic beam, a slider of the beam's mass, contact every drive period

@@ -6,10 +6,10 @@ import xarray as xr
 
 import sweep
 from benchmarks.conftest import record
-from sweep.compute import warm_kernels
-from sweep.default_sweep import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
-from sweep.grid import make_spec
-from sweep.scheduler import local_client
+from sweep.engine.compute import warm_kernels
+from sweep.engine.scheduler import local_client
+from sweep.spec.defaults import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.spec.grid import make_spec
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -40,7 +40,7 @@ def test_default_sweep(benchmark, tmp_path, workers):
     # the steps the points took: each its transient as grown until steady, and its window
     with xr.open_dataset(tmp_path / "maps0.nc") as ds:
         per_period = np.round(2 * np.pi / ds.omega / ds.time_step)
-        steps = float((per_period * (ds.transient_periods_used + nm["record_periods"])).sum())
+        steps = float((per_period * (ds.transient_periods_used + nm.record_periods)).sum())
     record(
         benchmark,
         f"default sweep, {workers} worker{'s' * (workers > 1)} (points/s)",

@@ -1,4 +1,4 @@
-"""Two workers against what this machine gives two independent processes (issue 13 item 6).
+"""Two workers against what this machine gives two independent processes.
 
 One run measures the default sweep on one worker and on two (this process's local
 cluster), and two processes each running it on one worker at the same time. The machine's
@@ -15,8 +15,8 @@ import numpy as np
 
 from benchmarks.conftest import RESULTS
 from benchmarks.one_sweep import sweep_times
-from sweep.compute import warm_kernels
-from sweep.default_sweep import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.engine.compute import warm_kernels
+from sweep.spec.defaults import DEFAULT_CHUNK_SIZE, DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -9,8 +9,8 @@ neither hoist it out of the loop nor assume the kernel's own stores leave it unc
 
 import numpy as np
 from llvmlite import ir
-from numba import types
-from numba.extending import intrinsic
+
+from kernels.jit import intrinsic, types
 
 
 def new_flag() -> np.ndarray:

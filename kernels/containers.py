@@ -3,17 +3,16 @@
 NamedTuples of floats and of arrays compile in Numba, cross the boundary to Python both
 ways and hit Numba's on-disk cache (a ``jitclass`` does not cache). A kernel takes a handful
 of these instead of fifteen positional arrays, in the manner of diffrax's solver ``State``.
-They are values: :func:`kernels.single_run.advance` returns a new :class:`State` (its arrays
+They are values: :func:`kernels.point.single_run.advance` returns a new :class:`State` (its arrays
 updated in place, its scalars new), so no slot of a flat array needs an index constant.
 
-The batched kernel keeps the same fields in one flat buffer (``kernels.block``); its rows
+The batched kernel keeps the same fields in one flat buffer (``kernels.lanes.block``); its rows
 are numbered from these classes' ``_fields``.
 """
 
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 
 SCHEME_MONOLITHIC = 0  # contact and slider solved together, in closed form (numerics §5)
 SCHEME_STAGGERED = 1  # the seed's (3.7)–(3.8): beam with the slider frozen, then the slider
@@ -93,7 +92,7 @@ class Constants(NamedTuple):
     f_lo: float  # the first row the support forcing touches
     h: float
     m: float
-    split: float  # 1.0: contact onsets and releases located inside the step (kernels.events)
+    split: float  # 1.0: contact onsets and releases located inside the step (kernels.step.events)
     F_r: float  # the rail's friction limit, damper and spring, the stops' damping (§14)
     c_r: float
     k_r: float
@@ -152,47 +151,10 @@ class Stats(NamedTuple):
     stick_steps: float  # steps that end with the slider stuck to the rail (numerics §14)
 
 
-@njit(nogil=True, cache=True)
-def point_model(point):
-    """The ``Model`` of a sweep point: its parameter row (:data:`PARAM`)."""
-    return Model(
-        point[0], point[1], point[2], point[3], point[4], point[5],
-        point[6], point[7], point[8], point[9], point[10], point[11],
-        point[12], point[13], point[14], point[15],
-    )  # fmt: skip
-
-
-@njit(nogil=True, cache=True)
-def new_stats() -> Stats:
-    """An empty accumulator: counts 0, extremes at ∓inf (speeds ≥ 0: their max at 0)."""
-    inf = np.inf
-    return Stats(0.0, 0.0, 0.0, 0.0, 0.0, inf, -inf, 0.0, inf, -inf, 0.0, 0.0, 0.0)
-
-
-@njit(nogil=True, cache=True)
-def max_contact_force(stats) -> float:
-    return max(stats.fc_pos_max, stats.fc_neg_max)
-
-
-@njit(nogil=True, cache=True)
-def max_penetration(stats, kappa: float) -> float:
-    """Largest penetration |fc|/κ; dividing the largest force is exact: x ↦ x/κ is monotone."""
-    return max_contact_force(stats) / kappa
-
-
-@njit(nogil=True, cache=True)
-def too_deep(stats, kappa: float, g1: float, g2: float) -> bool:
-    """True if a stop was penetrated by more than its own gap (status DEEP_PENETRATION).
-    A stop at gap 0 touches the tip at rest: a linear spring, never "too deep"."""
-    return (g2 > 0.0 and stats.fc_pos_max / kappa > g2) or (
-        g1 > 0.0 and stats.fc_neg_max / kappa > g1
-    )
-
-
 class Tangents(NamedTuple):
     """Tangent vectors δz = (δu, δv, δa, δx, δẋ, δẍ, δfc) that single_run.advance carries with the
     state through the exact derivative of its step (numerics §9), renormalised by modified
-    Gram–Schmidt every ``every`` steps (``kernels.tangent``). Zero vectors: none."""
+    Gram–Schmidt every ``every`` steps (``kernels.step.tangent``). Zero vectors: none."""
 
     beam: np.ndarray  # (k, 3, M): δu, δv, δa
     slider: np.ndarray  # (k, 4): δx, δẋ, δẍ, δfc
@@ -251,14 +213,6 @@ STICK = StickColumns(*range(len(STICK_COLUMNS)))
 N_STICK_COLUMNS = len(STICK_COLUMNS)
 
 
-@njit(cache=True)
-def no_events():
-    """(events, event_count, sticks, stick_count) of a Record that records no impact events
-    and no stick phases."""
-    count, stick_count = np.zeros(3, dtype=np.int64), np.zeros(3, dtype=np.int64)
-    return np.empty((0, N_EVENT_COLUMNS)), count, np.empty((0, N_STICK_COLUMNS)), stick_count
-
-
 # the columns of a recorded sample row, named as the run's output variables
 SAMPLE_COLUMNS = (
     "tip",
@@ -280,7 +234,7 @@ FIRST_ENERGY_COLUMN = COLUMN.kinetic_energy
 
 
 class ChunkConfig(NamedTuple):
-    """A chunk of sweep points: what every point shares (sweep.compute builds it)."""
+    """A chunk of sweep points: what every point shares (sweep.engine.compute builds it)."""
 
     M: int
     scheme: int
@@ -293,9 +247,9 @@ class ChunkConfig(NamedTuple):
     period_max: int
     period_tol: float
     max_resolution: float  # > 0: cap Δt_p·√(κ(2/h + 1/m)) at it
-    steady_tol: float  # the stroboscopic state repeats within this, relative (window.settled)
+    steady_tol: float  # the stroboscopic state repeats within this, relative (summaries.settled)
     max_transient_periods: int  # the transient grows in blocks of transient_periods up to this
-    lyapunov_count: int  # tangent vectors per point (kernels.tangent); 0: none
+    lyapunov_count: int  # tangent vectors per point (kernels.step.tangent); 0: none
     step_divisor: int  # 1; 2 for the refined run at Δt_p/2 (numerics refine)
 
 
@@ -318,7 +272,7 @@ class Starts(NamedTuple):
 
 
 class ChunkOutputs(NamedTuple):
-    """What the chunk kernels fill, one row per point (window.chunk_outputs allocates)."""
+    """What the chunk kernels fill, one row per point (summaries.chunk_outputs allocates)."""
 
     tip_amplitude: np.ndarray
     tip_rms: np.ndarray
@@ -346,11 +300,21 @@ class ChunkOutputs(NamedTuple):
 
 
 class Window(NamedTuple):
-    """How one point's run ended, for window.finish_point."""
+    """How one point's run ended, for summaries.finish_point."""
 
     dt: float  # its Δt_p
     code: int  # its status
     x_start: float  # slider at the window's start and end
     x_end: float
     transient_used: int  # drive periods of transient before the window
-    steady: int  # 1 if the last transient block repeated (window.settled)
+    steady: int  # 1 if the last transient block repeated (summaries.settled)
+
+
+# Δt·√(κ(2/h + 1/m)) up to which impacts are resolved (numerics §8: "keep ≲ 0.1 for accuracy").
+# The one threshold: the sweep's default cap on Δt_p, its contact_under_resolved flag,
+# simulate's warning and the contact_resolution long name all use it.
+RESOLVED_CONTACT = 0.1
+
+
+# λ₁² of the clamped–free beam: ω₁ = λ₁²·a (numerics §6), the norm's velocity scale
+LAMBDA1_SQUARED = 3.5160152

@@ -12,7 +12,7 @@ TASK_FAILED = 4  # the sweep could not run this point at all (its task raised); 
 UNDER_RESOLVED = 5  # impacts with Δt·√(κ(2/h + 1/m)) > 0.1 (numerics §8, window.RESOLVED_CONTACT)
 # the state stayed finite but a sum of squares or the spectrum left float64's range (a tip
 # beyond ~1e154 overflows, one below ~1e-154 underflows): those numbers are NaN, the rest
-# kept; set by sweep/ after the kernel (sweep.compute.out_of_range)
+# kept; set by sweep/ after the kernel (sweep.engine.compute.out_of_range)
 OUT_OF_RANGE = 6
 
 MEANINGS = {

@@ -3,17 +3,18 @@
 Numba's on-disk cache checks only a compiled function's own file (its modification time and
 size): a kernel that calls or inlines one from another file (``hht`` calling ``banded``,
 ``block`` reading ``layout``'s offsets, every kernel ``status``'s codes) is loaded stale after
-that other file is edited. So the cache folder is named by a SHA-256 of every kernel file
-(all of them: the kernels call one another freely, and a file that compiles nothing costs
-nothing to hash) and of the Numba, llvmlite and NumPy versions that compile them; each
-version of the kernels then compiles into a folder of its own and can never load another's
-functions. ``kernels/__init__.py`` points ``numba.config.CACHE_DIR`` there before any kernel
-module is imported, since Numba reads it when a ``cache=True`` function is decorated.
+that other file is edited. So the cache folder is named by a SHA-256 of every file of the
+package, in every wing (``source_files``: found by walking the folder, so a file added or
+moved is hashed without anyone listing it; its path inside the package is hashed with its
+bytes, so a move is a change too), and of the Numba, llvmlite and NumPy versions that
+compile them; each version of the kernels then compiles into a folder of its own and can
+never load another's functions. ``kernels/jit.py`` points ``numba.config.CACHE_DIR`` there
+before any kernel is decorated, since Numba reads it then.
 
 The hash is read once per process, when the package is imported, from the files next to
 this module: a process (a dask worker) running another copy of the package gets another
-hash. ``sweep.code`` extends it with the sweep's own computing modules into the hash that
-each stored chunk records.
+hash. ``sweep.store.code`` extends it with every file of the sweep package into the hash
+that each stored chunk records.
 """
 
 from __future__ import annotations
@@ -26,17 +27,26 @@ from collections.abc import Iterable
 from pathlib import Path
 
 FOLDER = Path(__file__).resolve().parent
-HASH_LENGTH = 16  # hex digits, as the spec hash's (``sweep.grid.SweepSpec.hash``)
+HASH_LENGTH = 16  # hex digits, as the spec hash's (``sweep.spec.grid.SweepSpec.hash``)
 APP = "beam-slider"
 
 
-def source_hash(files: Iterable[Path], versions: Iterable[str] = ()) -> str:
-    """SHA-256 (first HASH_LENGTH hex digits) of files' names and bytes, and of version
-    strings; each field carries its length, so no two different inputs run together."""
+def source_files(folder: Path) -> list[Path]:
+    """Every Python file of the package in ``folder``, in every subfolder (wing), by path."""
+    return sorted(folder.rglob("*.py"), key=lambda p: p.relative_to(folder).as_posix())
+
+
+def source_hash(
+    files: Iterable[Path], versions: Iterable[str] = (), root: Path | None = None
+) -> str:
+    """SHA-256 (first HASH_LENGTH hex digits) of files' names (their paths below ``root``,
+    or their own names) and bytes, and of version strings; each field carries its length,
+    so no two different inputs run together."""
     digest = hashlib.sha256()
     for path in files:
         data = path.read_bytes()
-        digest.update(f"{path.name}\0{len(data)}\0".encode())
+        name = path.relative_to(root).as_posix() if root is not None else path.name
+        digest.update(f"{name}\0{len(data)}\0".encode())
         digest.update(data)
     for text in versions:
         digest.update(f"{len(text)}\0{text}".encode())
@@ -56,8 +66,8 @@ def compiler_versions() -> tuple[str, ...]:
 
 
 def kernels_hash(folder: Path = FOLDER) -> str:
-    """The hash of the kernel files in ``folder`` (every ``*.py``) and of the compilers."""
-    return source_hash(sorted(folder.glob("*.py")), compiler_versions())
+    """The hash of the kernel files in ``folder`` (``source_files``) and of the compilers."""
+    return source_hash(source_files(folder), compiler_versions(), root=folder.parent)
 
 
 # the files as this process imports them (an edit made later belongs to the next process)
@@ -121,7 +131,7 @@ def cache_dir(code: str = KERNELS_HASH, base: str | None = None) -> Path | None:
 
 
 def use_keyed_cache() -> Path | None:
-    """Point Numba's cache at :func:`cache_dir` (called by ``kernels/__init__.py`` before
+    """Point Numba's cache at :func:`cache_dir` (called by ``kernels/jit.py`` before
     any kernel is decorated); returns the folder. A base that already ends in this hash (the
     package imported again in one process) is kept as it is."""
     import numba

@@ -17,7 +17,7 @@ import argparse
 import numpy as np
 
 import sweep
-from sweep.maps_plot import default_figures
+from sweep.figures.maps import default_figures
 
 GRID = {
     "omega": np.linspace(5.0, 120.0, 116),

@@ -9,7 +9,7 @@ Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alph
 Run: python scripts/figure3_lighter_slider.py [--T 2] [--out DIR]
 """
 
-from sweep.scenarios import run_scenario
+from sweep.cli.scenarios import run_scenario
 
 PARAMETERS = dict(omega=10.0, E=0.2, m=1.0, kappa=1e6, d=0.0, T=8.0, dt=1e-5, output_dt=1e-4)
 DESCRIPTION = (

@@ -8,7 +8,7 @@ Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alph
 Run: python scripts/figure4_near_resonance.py [--T 2] [--out DIR]
 """
 
-from sweep.scenarios import run_scenario
+from sweep.cli.scenarios import run_scenario
 
 PARAMETERS = dict(omega=58.0, E=0.02, m=0.1, kappa=1e6, d=0.0, T=4.0, dt=1e-5, output_dt=1e-4)
 DESCRIPTION = "Figure 4: a light slider driven near the beam's first natural frequency"

@@ -8,7 +8,7 @@ Common to all the paper's runs: a2 = 300, M = 25 (h = 0.04), g1 = g2 = 0.1, alph
 Run: python scripts/figure5_stationary_support.py [--T 2] [--out DIR]
 """
 
-from sweep.scenarios import run_scenario
+from sweep.cli.scenarios import run_scenario
 
 PARAMETERS = dict(
     omega=10.0, E=0.0, m=0.01, kappa=1e6, d=0.0, xdot0=-1.0, T=4.0, dt=5e-6, output_dt=5e-5

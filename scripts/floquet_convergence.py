@@ -24,7 +24,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import sweep  # noqa: E402
-from sweep.verdict import REGIMES  # noqa: E402
+from sweep.variables.flags import REGIMES  # noqa: E402
 from tests.reference import make_params, rk4_floquet, rk4_max_dt  # noqa: E402
 
 BASE = {"E": 0.05, "m": 0.1, "d": 0.001}

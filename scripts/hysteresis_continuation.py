@@ -20,7 +20,7 @@ import argparse
 import numpy as np
 
 import sweep
-from sweep.maps_plot import response_curves
+from sweep.figures.curves import response_curves
 
 GRID = {"omega": np.linspace(40.0, 120.0, 21)}
 FIXED = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4}

@@ -1,4 +1,4 @@
-"""The README's two branches of periodic orbits (issue 22, numerics §13), with their
+"""The README's two branches of periodic orbits (numerics §13), with their
 bifurcations: the hysteresis window (m 1e4, κ 3e3, d 2.5e-3, E 0.02, ω 60 → 95: two folds
 and a grazing point) and the period-doubling cascade (m 1, κ 1e5, d 0.01, E 0.2, ω 122 →
 100: period 1 → 2 → 4), the period-2 branch switched to at the first doubling.
@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 import sweep
-from sweep.branch import BIFURCATIONS, FLAG
-from sweep.maps_branch import branch_figure
+from sweep.figures.branch import branch_figure
+from sweep.variables.flags import BIFURCATIONS, FLAG
 
 HYSTERESIS = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4, "v0": 12.0}
 CASCADE = {"E": 0.2, "kappa": 1e5, "d": 0.01, "m": 1.0}

@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import sweep  # noqa: E402
-from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS  # noqa: E402
+from sweep.spec.defaults import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS  # noqa: E402
 
 FIGURE = Path(__file__).resolve().parents[1] / "docs" / "figures" / "rail_friction.png"
 

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 import sweep
-from sweep import maps_plot
-from sweep.cli import main as cli
-from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.cli.commands import main as cli
+from sweep.figures import maps as maps_plot
+from sweep.spec.defaults import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
 
 HERE = Path(__file__).resolve().parent
 PAPER_FIGURES = (

@@ -1,35 +1,40 @@
 """Beam with a slider: single runs and sweeps (with continuation) of the model of Dumont,
-Kuttler & Shillor (J. Eng. Math. 47, 2003), with the numerics of docs/numerics.md."""
+Kuttler & Shillor (J. Eng. Math. 47, 2003), with the numerics of docs/numerics.md.
 
-from importlib.metadata import PackageNotFoundError, version
+The public API. Each name is loaded from its wing when first used, so that ``import
+sweep`` (and the command line's ``--help``) does not import NumPy's neighbours, xarray,
+dask or Numba.
+"""
 
-try:
-    __version__ = version("beam-slider-sweep")
-except PackageNotFoundError:  # running from a source tree
-    __version__ = "0+unknown"
+from importlib import import_module
 
-import sys  # noqa: E402
+from sweep.version import __version__
 
-try:  # NumPy, xarray, dask and the kernels take seconds to import
-    from sweep.engine import run
-    from sweep.errors import SweepError
-    from sweep.limits import LIMITS_DEFAULTS, LimitError
-    from sweep.orbit import find_orbit
-    from sweep.orbit_branch import continue_orbit, continue_orbits
-    from sweep.orbits_of_sweep import find_orbits
-    from sweep.point import point
-    from sweep.run_loop import SimulationError
-    from sweep.simulate import simulate
-except KeyboardInterrupt:
-    # `python -m sweep` (argv[0] is "-m" while the package is found) stopped before its CLI
-    # could catch Ctrl-C: a message, not a traceback of the imports (issue 19)
-    if sys.argv[:1] == ["-m"]:
-        sys.stderr.write("interrupted while starting: nothing was done\n")
-        raise SystemExit(130) from None
-    raise
+# name → the wing that provides it
+_FACE = {
+    "run": "sweep.engine",
+    "simulate": "sweep.single_run",
+    "point": "sweep.single_run",
+    "find_orbit": "sweep.orbits",
+    "continue_orbit": "sweep.orbits",
+    "continue_orbits": "sweep.orbits",
+    "find_orbits": "sweep.orbits",
+    "SweepError": "sweep.errors",
+    "LimitError": "sweep.errors",
+    "SimulationError": "sweep.errors",
+    "LIMITS_DEFAULTS": "sweep.spec",
+}
 
-__all__ = [
-    "SimulationError", "simulate", "__version__", "run", "point", "SweepError", "LimitError",
-    "LIMITS_DEFAULTS", "find_orbit", "continue_orbit",
-    "find_orbits", "continue_orbits",
-]  # fmt: skip
+__all__ = ["__version__", *_FACE]
+
+
+def __getattr__(name: str):
+    if name not in _FACE:
+        raise AttributeError(f"module 'sweep' has no attribute {name!r}")
+    value = getattr(import_module(_FACE[name]), name)
+    globals()[name] = value  # looked up once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(__all__) | set(globals()))

@@ -13,16 +13,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernels import (
-    FORCING_CONSISTENT,
-    FORCING_PAPER,
-    SCHEME_MONOLITHIC,
-    SCHEME_STAGGERED,
-)
+from kernels import FORCING_CONSISTENT, FORCING_PAPER, SCHEME_MONOLITHIC, SCHEME_STAGGERED
 
 
 class Parameter(NamedTuple):
-    """One model parameter: everything the package says of it, in one place (issue 21)."""
+    """One model parameter: everything the package says of it, in one place."""
 
     default: float  # the paper's value (§4 of the seed)
     test: Callable[[float], bool]  # the rule a finite value obeys

@@ -5,8 +5,8 @@ value and attribute but the time it ran). Their fixtures ``client`` and ``refere
 import xarray as xr
 
 import sweep
-from sweep.cli import main
-from sweep.io import RUN_ATTRIBUTES
+from sweep.cli.commands import main
+from sweep.store.lineage import RUN_ATTRIBUTES
 
 GRID = {"omega": [40.0, 60.0, 80.0], "m": [1.0]}
 NUMERICS = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}

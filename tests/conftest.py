@@ -69,7 +69,8 @@ def warm_simulate():
 
 
 def failing_first_chunk(real):
-    """``sweep.dispatch.compute_chunk`` whose task for the chunk starting at point 0 raises."""
+    """``sweep.engine.dispatch.compute_chunk`` whose task for the chunk starting at point 0
+    raises."""
 
     def flaky(spec_json, start, stop, token):
         if start == 0:
@@ -82,7 +83,7 @@ def failing_first_chunk(real):
 @pytest.fixture(scope="module")
 def client():
     """An in-process cluster of two workers, one per test module that asks for it."""
-    from sweep.scheduler import local_client
+    from sweep.engine.scheduler import local_client
 
     with local_client(2) as c:
         yield c

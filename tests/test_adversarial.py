@@ -26,16 +26,16 @@ import pytest
 import xarray as xr
 
 import sweep
-import sweep.grid_file
 from kernels import status
-from sweep import dispatch, limits
-from sweep.cli import main
-from sweep.compute import compute_points
-from sweep.grid import make_spec
-from sweep.manifest import MANIFEST
-from sweep.parts import JOURNAL, ChunkStore
-from sweep.scheduler import local_client
-from sweep.store import MapsWriter
+from sweep.cli.commands import main
+from sweep.engine import dispatch
+from sweep.engine.compute import compute_points
+from sweep.engine.scheduler import local_client
+from sweep.spec import grid_file, limits
+from sweep.spec.grid import make_spec
+from sweep.store.manifest import MANIFEST
+from sweep.store.parts import JOURNAL, ChunkStore
+from sweep.store.writer import MapsWriter
 from tests.adversary import GRID, NUMERICS, clean, exits, run
 from tests.conftest import failing_first_chunk, sigint_default
 
@@ -96,7 +96,7 @@ def test_leftover_parts_of_a_finished_store_are_cleaned(tmp_path, client, refere
 
 
 def test_another_sweeps_parts_beside_a_finished_store_are_kept(tmp_path, client, caplog):
-    """Issue 19: a finished store of spec A rerun beside the parts of an interrupted
+    """a finished store of spec A rerun beside the parts of an interrupted
     --overwrite run of spec B deleted B's chunks without a word; they are B's to resume."""
     store = tmp_path / "maps.nc"
     run(store, client).close()
@@ -112,7 +112,7 @@ def test_another_sweeps_parts_beside_a_finished_store_are_kept(tmp_path, client,
 
 def test_an_undeletable_chunk_after_a_complete_sweep(tmp_path, client, reference, caplog,
                                                     monkeypatch):  # fmt: skip
-    """Issue 19: one chunk file that cannot be removed after an otherwise complete sweep
+    """one chunk file that cannot be removed after an otherwise complete sweep
     was a PermissionError and exit 1; the store is complete, so it is a warning."""
     real_unlink = Path.unlink
 
@@ -146,7 +146,7 @@ def edit_manifest(parts: Path, change, fix_checksum=False):
     manifest = json.loads(path.read_text())
     change(manifest)
     if fix_checksum:  # a forger who also recomputes the checksum
-        from sweep.manifest import manifest_checksum
+        from sweep.store.manifest import manifest_checksum
 
         body = {k: v for k, v in manifest.items() if k != "checksum"}
         manifest["checksum"] = manifest_checksum(body)
@@ -331,9 +331,7 @@ def slow(tmp_path_factory, client):
     toml = folder / "slow.toml"
     toml.write_text(SLOW_TOML)
     start = time.perf_counter()
-    ref = clean(
-        sweep.run(*sweep.grid_file.load_toml(toml), store=folder / "ref.nc", scheduler=client)
-    )
+    ref = clean(sweep.run(*grid_file.load_toml(toml), store=folder / "ref.nc", scheduler=client))
     assert time.perf_counter() - start > LONG_POINT_SECONDS
     return toml, ref
 
@@ -355,7 +353,7 @@ def test_two_identical_sweeps_on_one_store(tmp_path, slow):
     first = cli("run", toml, "--out", out, "--chunk-size", 1, "--no-progress", "--no-figures")
     assert wait_for(lambda: (parts_of(out) / MANIFEST).exists())
     with pytest.raises(sweep.SweepError, match=r"s.nc' is in use by another sweep"):
-        sweep.run(*sweep.grid_file.load_toml(toml), store=out, chunk_size=1)
+        sweep.run(*grid_file.load_toml(toml), store=out, chunk_size=1)
     _, err = first.communicate(timeout=120)
     assert first.returncode == 0, err
     with xr.open_dataset(out) as ds:
@@ -546,7 +544,7 @@ def test_killed_workers_are_recovered(tmp_path, slow):
 
         killer = threading.Thread(target=kill_when_a_chunk_is_done)
         killer.start()
-        ds = sweep.run(*sweep.grid_file.load_toml(toml), store=out, scheduler=client, chunk_size=1)
+        ds = sweep.run(*grid_file.load_toml(toml), store=out, scheduler=client, chunk_size=1)
         killer.join()
         assert set(client.run(os.getpid).values()).isdisjoint(pids)  # both were replaced
     xr.testing.assert_identical(clean(ds), ref)
@@ -597,8 +595,8 @@ def test_failed_chunks_make_the_cli_exit_3(tmp_path, monkeypatch, capsys):
 def test_a_list_or_a_huge_count_where_a_name_or_number_belongs(
     tmp_path, grid, numerics, continuation, match
 ):
-    """Issue 19: a list where a string belongs was a TypeError (unhashable), num = 10**400
-    an OverflowError, and {start 10, stop 5, num 1} ran with its stop ignored."""
+    """a list where a string belongs was a TypeError (unhashable), num = 10**400
+    an OverflowError, and {start = 10, stop = 5, num = 1} ran with its stop ignored."""
     with pytest.raises(ValueError, match=match):
         sweep.run(grid, {}, numerics, store=tmp_path / "x.nc", continuation=continuation)
     with pytest.raises(ValueError, match=r"scheme must be one of .* got \['monolithic'\]"):
@@ -607,7 +605,7 @@ def test_a_list_or_a_huge_count_where_a_name_or_number_belongs(
 
 
 def test_a_drive_period_longer_than_the_run(warm_simulate):
-    """Issue 19: ω 1e-14 (a period of 6e14) or T 1e-300 made the renormalisation interval
+    """ω 1e-14 (a period of 6e14) or T 1e-300 made the renormalisation interval
     overflow int64 in Numba (a TypingError); the run has no renormalisation in it."""
     slow = warm_simulate(omega=1e-14, T=0.01, lyapunov_count=1)
     assert slow.attrs["status"] == 0 and slow.attrs["steps"] == 1000
@@ -634,15 +632,15 @@ def test_an_axis_of_2_63_values_is_refused_without_allocating(tmp_path):
 
 
 def test_the_estimate_is_the_kernels_step_count():
-    from kernels import window
+    import kernels
 
     numerics = dict(NUMERICS, dt=1e-4, max_contact_resolution=0.05)
     grid = {"omega": [7.0, 40.0, 95.0], "m": [0.01, 1.0], "kappa": [1e3, 1e6, 1e9]}
     spec = make_spec(grid, {}, numerics)
     points = spec.points(0, spec.n_points)
     nm = spec.numerics
-    periods = nm["max_transient_periods"] + nm["record_periods"]  # the worst case
-    exact = window.total_steps(points, nm["dt"], nm["samples_per_period"], nm["M"], 0.05, periods)
+    periods = nm.max_transient_periods + nm.record_periods  # the worst case
+    exact = kernels.total_steps(points, nm.dt, nm.samples_per_period, nm.M, 0.05, periods)
     assert spec.estimate.point_steps == exact.sum()
     assert spec.estimate.longest_steps == exact.max()
 
@@ -698,7 +696,7 @@ def test_time_step_never_exceeds_dt_at_extreme_inputs():
         points = spec.points(0, spec.n_points)
         out = compute_points(spec, points)
         dt = out["time_step"]
-        assert (dt > 0).all() and (dt <= spec.numerics["dt"]).all(), (grid, dt)
+        assert (dt > 0).all() and (dt <= spec.numerics.dt).all(), (grid, dt)
         steps = 2 * math.pi / points[:, 0] / dt
         np.testing.assert_allclose(steps, np.round(steps), rtol=1e-12)
         if numerics.get("max_contact_resolution"):
@@ -736,8 +734,8 @@ def test_one_contact_resolution_threshold_for_flag_warning_cap_and_long_name(war
     """numerics §8's 0.1, once: the default cap keeps Δt_p·√(κ(2/h + 1/m)) at or below it, a
     point with impacts beyond it is flagged (cap off), one just inside it is not; simulate
     warns beyond it only; the long name states it."""
-    from kernels.window import RESOLVED_CONTACT
-    from sweep.variables import MAP_VARIABLES
+    from kernels.containers import RESOLVED_CONTACT
+    from sweep.variables.maps import MAP_VARIABLES
 
     assert RESOLVED_CONTACT == 0.1
     grid = {"omega": [60.0], "m": [1.0], "kappa": [1e5], "d": [0.01]}
@@ -787,7 +785,7 @@ def test_simulate_limits(warm_simulate):
 
 
 def test_simulate_in_slices_is_bitwise_one_call(warm_simulate, monkeypatch):
-    module = sys.modules["sweep.run_loop"]  # the slices of simulate's kernel loop
+    module = sys.modules["sweep.single_run.kernel_loop"]  # the slices of simulate's kernel loop
 
     kw = dict(omega=30.0, m=0.1, kappa=1e5, d=0.001, T=0.05, dt=1e-5, output_dt=1e-4)
     whole = warm_simulate(**kw, snapshots=True)
@@ -913,7 +911,7 @@ def test_a_full_disk_at_resume_counts_the_chunks_kept(tmp_path, client, referenc
 
 
 def test_simulate_out_keeps_the_rules_of_a_store(tmp_path, capsys, warm_simulate):
-    """Issue 19: simulate --out onto a finished sweep store exited 0 and replaced the sweep
+    """simulate --out onto a finished sweep store exited 0 and replaced the sweep
     with one run's file, and onto a FIFO or a device replaced the node with a file."""
     store = tmp_path / "maps.nc"
     numerics = {"transient_periods": 2, "max_transient_periods": 2, "record_periods": 2}

@@ -1,4 +1,4 @@
-"""Issue 19, second round: numbers that were wrong with status ok, and work that never ended.
+"""Numbers that were wrong with status ok, and work that never ended.
 
 A step far too large for the beam or the drive, a slider offset beyond float64's resolution,
 squares beyond float64's range, a run whose cost the limits did not count (nodes × steps)
@@ -19,10 +19,12 @@ import xarray as xr
 
 import sweep
 from kernels import status
-from sweep import dispatch, limits, stability, verdict
-from sweep.compute import compute_chunk, compute_points
-from sweep.grid import make_spec
-from sweep.parts import parts_of
+from sweep.analysis import verdict
+from sweep.engine import dispatch
+from sweep.engine.compute import compute_chunk, compute_points
+from sweep.spec import limits, stability
+from sweep.spec.grid import make_spec
+from sweep.store.parts import parts_of
 from tests.adversary import NUMERICS, clean, exits, run
 
 FAR_STOPS = {"g1": 1e300, "g2": 1e300}  # no contact, whatever the tip does
@@ -37,7 +39,7 @@ def one_point(omega, fixed=None, numerics=None):
 
 
 def test_simulate_refuses_a_step_the_beam_cannot_follow(tmp_path, capsys, warm_simulate):
-    """Issue 19: ω 55, κ 1e-3, wide gaps, dt 0.05 ran with status ok (2 steps a drive
+    """ω 55, κ 1e-3, wide gaps, dt 0.05 ran with status ok (2 steps a drive
     period, ω₁·Δt = 3): only the contact resolution was checked, never ω₁·Δt or ω·Δt."""
     out = tmp_path / "r.nc"
     case = ["--omega", "55", "--kappa", "1e-3", "--g1", "10", "--g2", "10"]
@@ -89,7 +91,7 @@ def test_a_sweep_refuses_steps_the_drive_or_the_beam_cannot_follow():
 
 
 def test_a_slider_offset_float64_cannot_follow_is_refused(capsys, tmp_path, warm_simulate):
-    """Issue 19: x0 = 1e15 (the lower stop at the tip, g1 = 1e15) lost the slider's motion
+    """x0 = 1e15 (the lower stop at the tip, g1 = 1e15) lost the slider's motion
     below float64's spacing there (0.125) and gave 329 impacts with status ok. The same
     stops from a slider at 0 run; the bound is N·spacing/2 against the clearances."""
     out = tmp_path / "r.nc"
@@ -124,7 +126,7 @@ def test_a_slider_offset_float64_cannot_follow_is_refused(capsys, tmp_path, warm
     ids=["overflow", "underflow-omega", "underflow-E"],
 )
 def test_squares_beyond_float64_are_a_status_not_ok(omega, fixed):
-    """Issue 19: E 1e155 without contact gave tip_rms inf, ω 1e12 (a tip of 3e-197) tip_rms
+    """E 1e155 without contact gave tip_rms inf, ω 1e12 (a tip of 3e-197) tip_rms
     0 and dominant frequency 0, each with status ok. Now status OUT_OF_RANGE, those numbers
     NaN, the others (the amplitude) kept."""
     out = one_point(omega, fixed)
@@ -179,9 +181,9 @@ def test_simulate_energy_overflow_is_a_status_not_inf(warm_simulate):
 
 
 def test_simulate_limits_count_nodes_times_steps(capsys, tmp_path, monkeypatch):
-    """Issue 19: simulate --M 1000000 ran about 50 minutes with no refusal (2e5 steps, within
+    """simulate --M 1000000 ran about 50 minutes with no refusal (2e5 steps, within
     max_steps_per_point): the limits counted steps, not nodes × steps."""
-    module = sys.modules["sweep.simulate"]
+    module = sys.modules["sweep.single_run.simulation"]
 
     def never(*args, **kw):  # before the fix this would have run for 50 minutes
         raise AssertionError("the run started")
@@ -233,7 +235,7 @@ def first_chunk_then_wait(spec_json, start, stop, token):
 
 def test_a_sweep_whose_workers_are_all_gone_says_so_and_exits(tmp_path, client, reference,
                                                               monkeypatch):  # fmt: skip
-    """Issue 19: every dask worker killed mid-sweep left the sweep without a message and
+    """every dask worker killed mid-sweep left the sweep without a message and
     without progress (it waited for ever for a worker). Now, within the scheduler timeout,
     a SweepError says so, the finished chunk is kept, and a rerun resumes to the clean
     result."""

@@ -1,4 +1,4 @@
-"""Issue 19, the user's mistakes and the environment's failures as messages, not tracebacks.
+"""the user's mistakes and the environment's failures as messages, not tracebacks.
 
 Each case asserts the exact outcome: the exit code (2 for bad input, 1 for the
 environment, 130 for Ctrl-C) and the key words of the message, or, where the input is
@@ -22,10 +22,10 @@ import pytest
 import xarray as xr
 
 import sweep
-from sweep import maps_plot
-from sweep.cli import main
-from sweep.manifest import MANIFEST, manifest_checksum
-from sweep.store import MapsWriter
+from sweep.cli.commands import main
+from sweep.figures import maps as maps_plot
+from sweep.store.manifest import MANIFEST, manifest_checksum
+from sweep.store.writer import MapsWriter
 from tests.adversary import GRID, NUMERICS, TOML, clean, exits, run
 from tests.conftest import sigint_default
 from tests.test_adversarial import write_parts

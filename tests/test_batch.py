@@ -3,12 +3,24 @@
 import numpy as np
 import pytest
 
-from kernels import cancel, reduce, status, window
-from kernels.batch import run_chunk_batched
+from kernels import cancel, status
 from kernels.containers import PARAM, ChunkConfig, Lines, Starts
+from kernels.lanes.pool import run_chunk_batched
+from kernels.point import chunk as reduce
+from kernels.point import summaries as window
 
 FIXED = dict(
-    E=0.2, g1=0.1, g2=0.1, x0=0.0, xdot0=0.0, a2=300.0, u0=0.0, v0=0.0, F_r=0.0, c_r=0.0, k_r=0.0,
+    E=0.2,
+    g1=0.1,
+    g2=0.1,
+    x0=0.0,
+    xdot0=0.0,
+    a2=300.0,
+    u0=0.0,
+    v0=0.0,
+    F_r=0.0,
+    c_r=0.0,
+    k_r=0.0,
     c_s=0.0,
 )
 S = 32
@@ -154,12 +166,13 @@ def test_a_sweep_compiles_only_the_step_it_runs():
     """The batched kernel's two versions of the step (with tangent lanes, without) are a
     type, not a value inside one compiled function: a fresh process that warms the kernels
     for a sweep with exponents holds only the version with tangent lanes, and one without
-    exponents only the other (the first run's compile time, issue 20)."""
+    exponents only the other (the first run's compile time)."""
     import subprocess
     import sys
 
     probe = (
-        "import sys; from sweep.compute import warm_kernels; from kernels.batch import run_pool;"
+        "import sys; from sweep.engine.compute import warm_kernels; "
+        " from kernels.lanes.pool import run_pool;"
         " warm_kernels(int(sys.argv[1]));"
         " print([(str(s[-2]), str(s[-1])) for s in run_pool.signatures])"
     )

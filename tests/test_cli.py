@@ -13,8 +13,8 @@ import pytest
 import xarray as xr
 
 import sweep
-from sweep.cli import build_parser, main
-from sweep.io import write_netcdf
+from sweep.cli.commands import build_parser, main
+from sweep.store.files import write_netcdf
 from tests.adversary import exits
 
 
@@ -63,7 +63,7 @@ def test_files_read_everywhere_with_their_provenance(tmp_path):
     import xarray as xr
 
     import sweep
-    from sweep.io import write_netcdf
+    from sweep.store.files import write_netcdf
 
     run = tmp_path / "run.nc"
     write_netcdf(sweep.simulate(T=0.01, dt=1e-4, output_dt=1e-3), run)
@@ -95,9 +95,9 @@ def test_files_read_everywhere_with_their_provenance(tmp_path):
 
 
 def test_run_figure_of_a_long_run_shows_the_tip_over_the_stops_and_a_window(warm_simulate):
-    """The issue's 14.4 s run (ω = 40: 92 drive periods): the tip is drawn over the stops,
+    """A 14.4 s run (ω = 40: 92 drive periods): the tip is drawn over the stops,
     and the detail panel is the last 3 drive periods; a short run keeps the impact detail."""
-    from sweep.plot import run_figure
+    from sweep.figures.run import run_figure
 
     ds = warm_simulate(omega=40.0, m=0.1, kappa=1e4, d=0.01, T=14.4, dt=9.47e-05, energy=False)
     fig = run_figure(ds)
@@ -114,7 +114,7 @@ def test_run_figure_of_a_long_run_shows_the_tip_over_the_stops_and_a_window(warm
     assert short.axes[2].get_title() == "detail at the largest contact force"
 
 
-# --- options: hyphens, hidden underscore aliases, the README's list (issue 20, item 9) -------
+# --- options: hyphens, hidden underscore aliases, the README's list -------
 
 ROOT = Path(__file__).resolve().parents[1]
 QUICK = ["--T", "0.01", "--dt", "1e-4", "--output-dt", "1e-3"]  # a simulate of 100 steps
@@ -131,10 +131,9 @@ def subcommands() -> dict[str, argparse.ArgumentParser]:
 
 
 def readme_options() -> dict[str, dict[str, str]]:
-    """README's option tables: command → {option: text}."""
-    text = (ROOT / "README.md").read_text()
-    section = text.split("\n## Command-line options\n", 1)[1].split("\n## ", 1)[0]
-    parts = re.split(r"^### `python -m sweep (\w+)`$", section, flags=re.M)
+    """The option tables of docs/cli.md (the README points there): command → {option: text}."""
+    text = (ROOT / "docs" / "cli.md").read_text()
+    parts = re.split(r"^### `python -m sweep (\w+)`$", text, flags=re.M)
     return {
         command: dict(re.findall(r"^\| `([^`]+)` \| (.*) \|$", body, flags=re.M))
         for command, body in zip(parts[1::2], parts[2::2], strict=True)

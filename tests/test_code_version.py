@@ -1,4 +1,4 @@
-"""Every chunk is tied to the code that computed it (``sweep.code``), and the Numba cache to
+"""Every chunk is tied to the code that computed it (``sweep.store.code``), and the Numba cache to
 the kernels' code (``kernels.version``): a resume of chunks of other code and a worker
 running other code are refused, never mixed into one file, and a kernel edit in any file
 compiles afresh instead of loading a stale function.
@@ -23,12 +23,13 @@ import xarray as xr
 
 import sweep
 from kernels import version
-from sweep import code, dispatch, parts
-from sweep.cli import main
-from sweep.compute import CODE_KEY, compute_points
-from sweep.grid import make_spec
-from sweep.manifest import MANIFEST, manifest_checksum
-from sweep.parts import JOURNAL, ChunkStore
+from sweep.cli.commands import main
+from sweep.engine import dispatch
+from sweep.engine.compute import CODE_KEY, compute_points
+from sweep.spec.grid import make_spec
+from sweep.store import code, parts
+from sweep.store.manifest import MANIFEST, manifest_checksum
+from sweep.store.parts import JOURNAL, ChunkStore
 from tests.adversary import GRID, NUMERICS, TOML, clean, run
 
 FOREIGN = "f0f0f0f0f0f0f0f0"  # the code hash of "another version of the package"
@@ -230,51 +231,59 @@ def append(path: Path, text: str = "\n# an edit that changes no number\n") -> No
     path.write_text(path.read_text() + text)
 
 
-def test_the_hash_follows_the_computing_sources_only(tmp_path):
+def test_an_edit_deep_in_any_wing_changes_the_hashes(tmp_path):
+    """Both hashes are of the package trees, walked (no list of modules to go stale): an
+    edit to a file deep in a wing, or a file added to one, changes them. A kernel loaded
+    from the cache of other kernel files would be a wrong number with status ok."""
     copy = copy_package(tmp_path)
     kernels_before = version.kernels_hash(copy / "kernels")
     before = code.code_hash_of(kernels_before, copy / "sweep")
+    assert kernels_before == version.kernels_hash(REPO / "kernels")  # the copy is the tree
 
-    append(copy / "sweep" / "cli.py")  # presentation: no number changes
-    append(copy / "sweep" / "limits.py")  # refusals only
-    assert code.code_hash_of(kernels_before, copy / "sweep") == before
-
-    append(copy / "sweep" / "reductions.py")  # the spectra: a chunk's numbers
-    after_reductions = code.code_hash_of(kernels_before, copy / "sweep")
-    assert after_reductions != before
+    append(copy / "sweep" / "analysis" / "verdict.py")  # a sweep wing's file
+    after_verdict = code.code_hash_of(kernels_before, copy / "sweep")
+    assert after_verdict != before
     assert version.kernels_hash(copy / "kernels") == kernels_before  # nothing to recompile
 
-    append(copy / "kernels" / "status.py")  # a file whose functions others inline
+    (copy / "sweep" / "figures" / "extra.py").write_text("X = 1\n")  # a file added
+    after_added = code.code_hash_of(kernels_before, copy / "sweep")
+    assert after_added not in (before, after_verdict)
+
+    append(copy / "kernels" / "lanes" / "block.py")  # deep in a kernels wing
     kernels_after = version.kernels_hash(copy / "kernels")
     assert kernels_after != kernels_before
-    assert code.code_hash_of(kernels_after, copy / "sweep") != after_reductions
+    assert code.code_hash_of(kernels_after, copy / "sweep") != after_added
+
+    # a file moved between wings, bytes unchanged, is another tree
+    moved = copy_package(tmp_path / "moved")
+    (moved / "kernels" / "step" / "select.py").rename(moved / "kernels" / "point" / "select.py")
+    assert version.kernels_hash(moved / "kernels") != version.kernels_hash(REPO / "kernels")
 
 
-def test_the_hashed_modules_are_those_the_task_imports():
-    """Found from the import statements (a module the task comes to import is hashed without
-    being listed); the refusals of limits and what never runs in a task are left out."""
-    hashed = set(code.computing_modules(REPO / "sweep"))
-    computing = {"compute", "floquet", "grid", "params", "reductions", "variables", "verdict"}
-    assert computing <= hashed
-    presentation = {"cli", "cli_maps", "cli_options", "cli_simulate", "default_sweep", "plot"}
-    presentation |= {"maps_plot", "scenarios", "errors", "io", "scheduler", "warmup"}
-    storage = {"store", "store_cycle", "parts", "engine", "dispatch", "limits", "code"}
-    storage |= {"simulate", "point", "state"}
-    assert hashed.isdisjoint(presentation | storage)
+def test_the_hashed_files_are_every_file_of_every_wing():
+    hashed = {p.relative_to(REPO).as_posix() for p in version.source_files(REPO / "sweep")}
+    hashed |= {p.relative_to(REPO).as_posix() for p in version.source_files(REPO / "kernels")}
+    on_disk = {
+        p.relative_to(REPO).as_posix()
+        for top in ("sweep", "kernels")
+        for p in (REPO / top).rglob("*.py")
+    }
+    assert hashed == on_disk
+    assert {"kernels/lanes/block.py", "sweep/analysis/verdict.py", "sweep/cli/maps.py"} <= hashed
 
 
 # --- the Numba cache: one folder per version of the kernels ------------------------------
 
 
 def test_this_process_compiles_into_the_folder_of_its_kernels_hash():
-    from kernels.batch import run_pool
+    from kernels.lanes.pool import run_pool
 
     folder = Path(numba.config.CACHE_DIR)
     assert folder.name == version.KERNELS_HASH
     assert run_pool._cache._cache_path.startswith(str(folder) + os.sep)
 
 
-PROBE = """from numba import njit
+PROBE = """from kernels.jit import njit  # the one door to Numba, as every kernel file
 
 
 @njit(cache=True)

@@ -7,7 +7,8 @@ resonance (ω₁ = 60.8 without contact). Off resonance the tip never reaches th
 and both directions follow the one linear response; the impacting branch, reached going
 up, hardens towards higher ω and survives to ω ≈ 86.8, while going down the response
 jumps onto it only at ω ≈ 69.5. Its numbers were first found with a hand-written
-continuation over ``kernels.single_run.advance`` (fixed 40-period transients): up 0.163281, down
+continuation over ``kernels.point.single_run.advance`` (fixed 40-period transients): up 0.163281,
+down
 0.053094 at ω = 80.
 """
 
@@ -22,11 +23,11 @@ import xarray as xr
 
 import sweep
 from kernels import status
-from kernels.constants import first_mode
-from sweep import dispatch
-from sweep.io import RUN_ATTRIBUTES
-from sweep.point import SUMMARIES
-from sweep.scheduler import local_client
+from kernels.step.constants import first_mode
+from sweep.engine import dispatch
+from sweep.engine.scheduler import local_client
+from sweep.single_run.point_run import SUMMARIES
+from sweep.store.lineage import RUN_ATTRIBUTES
 from tests.conftest import dense_H, failing_first_chunk
 from tests.test_scenarios import load
 
@@ -204,7 +205,7 @@ def test_cli_reruns_a_point_from_the_file(hysteresis, tmp_path):
 
 
 def test_response_plot_shows_both_directions(hysteresis, tmp_path):
-    from sweep import maps_plot
+    from sweep.figures import maps as maps_plot
 
     store, ds = hysteresis
     fig = maps_plot.response_curves(ds)
@@ -300,7 +301,7 @@ def test_first_mode_start(warm_simulate):
 def test_initial_state_axes_give_a_basin_map(tmp_path):
     """At ω = 80, inside the hysteresis window, starts in the first mode shape land on
     either branch: the two amplitudes of the continuation, and nothing else."""
-    from sweep import maps_plot
+    from sweep.figures import maps as maps_plot
 
     grid = {"omega": [80.0], "u0": [-0.08, 0.0, 0.08], "v0": [-10.0, 0.0, 10.0]}
     ds = sweep.run(grid, FIXED, NUMERICS, store=tmp_path / "b.nc", progress=False)

@@ -10,8 +10,8 @@ import pytest
 from numba import njit
 
 import sweep
-from kernels.events import crossed_stop, crossing_fraction, event_candidate, kept
-from sweep.verdict import PERIODIC
+from kernels.step.events import crossed_stop, crossing_fraction, event_candidate, kept
+from sweep.variables.flags import PERIODIC
 from tests.reference import make_params, rk4_floquet, rk4_max_dt
 
 
@@ -64,7 +64,7 @@ def _candidates(cases):
 
 
 def test_the_eight_lane_crossing_test_is_crossed_stop():
-    """events.event_candidate, the branch-free test kernels.block runs on its lanes, flags
+    """events.event_candidate, the branch-free test kernels.lanes.block runs on its lanes, flags
     exactly the steps crossed_stop splits (on a point's own lane, events located): the
     fix-up pass redoes every lane it flags, and the lanes it does not flag keep the vector
     step's result, so a disagreement would break the bitwise equality of the kernels."""
@@ -103,7 +103,7 @@ def notes_points(tmp_path_factory):
     [(75.0, 1e5, 0.487, -8.59), (30.0, 1e4, 0.6997, -1.705)],  # numerics §11, from the ODE
 )
 def test_notes_points_meet_the_goal_at_the_default_step(notes_points, omega, kappa, mu, lam):
-    """|μ| within 3 % and λ within 10 % of the ODE at the default numerics (issue 18's
+    """|μ| within 3 % and λ within 10 % of the ODE at the default numerics (the
     goal; measured 0.02 % and 4.0 %, 0.00 % and 1.7 %); the period-1 fixed point converged;
     Δt/2 and Δt/4 agree; the verdict is periodic. At ω 75 the step that decided the
     contact once per step gave |μ| 1.2157 at argument π and period 1 (a split orbit)."""

@@ -1,4 +1,4 @@
-"""The four-panel run figure (``sweep.plot.run_figure``: ``simulate --plot`` and the paper's
+"""The four-panel run figure (``sweep.figures.run.run_figure``: ``simulate --plot`` and the paper's
 ``scripts/figure*.py``) read back from its plotted data: every impact in the force panel, the
 spectrum's window named for what the data show, Figure 5 on frequency, head room above the
 largest line, two distinct stops, the force's sign, a legend that covers no data."""
@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from sweep.plot import SPECTRUM_HEADROOM, run_figure
+from sweep.figures.run import SPECTRUM_HEADROOM, run_figure
 
 SCRIPTS = Path(__file__).parents[1] / "scripts"
 # ω 250 with samples 2.5e-3 apart: impacts last ~7e-4, so most fall between samples
@@ -60,7 +60,7 @@ def test_force_panel_shows_every_impact_between_samples(short_impacts):
     ds, fig = short_impacts
     peak = float(ds.impact_peak_force.max())
     sampled = float(np.abs(ds.contact_force).max())
-    # the premise: the samples miss most of each impact (the issue: none of 931 seen)
+    # the premise: the samples miss most of each impact (as reported: none of 931 seen)
     assert int(ds.n_impacts) == ds.sizes["impact"] >= 50
     assert sampled < 0.5 * peak
     ax = fig.axes[3]

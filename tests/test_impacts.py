@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 import sweep
-from sweep.limits import run_memory
+from sweep.spec.limits import run_memory
 
-run_loop = importlib.import_module("sweep.run_loop")  # simulate's kernel loop
+run_loop = importlib.import_module("sweep.single_run.kernel_loop")  # simulate's kernel loop
 
-CHAOTIC = dict(omega=40.0, m=0.1, kappa=1e4, d=0.01)  # the issue's long run: an impact a period
+CHAOTIC = dict(omega=40.0, m=0.1, kappa=1e4, d=0.01)  # a long run: an impact a period
 
 
 def first_omega(M: int = 25) -> float:
@@ -159,9 +159,9 @@ def test_no_impacts_gives_an_empty_impact_dimension(warm_simulate, tmp_path):
 def test_impact_map_of_a_sweep_point_and_of_a_run_file(tmp_path, warm_simulate):
     """``sweep plot --kind impact``: from a sweep file the point --sel names (rerun), its
     window's impacts drawn; from a simulate run's file its second half; bad uses refused."""
-    from sweep.cli import main
-    from sweep.maps_plot import impact_map
-    from sweep.point import point
+    from sweep.cli.commands import main
+    from sweep.figures.basins import impact_map
+    from sweep.single_run.point_run import point
 
     grid = {"omega": [40.0, 60.0], "m": [0.1], "kappa": [1e4], "d": [0.01]}
     numerics = {"transient_periods": 4, "record_periods": 6, "max_transient_periods": 4}

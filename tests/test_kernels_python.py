@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from kernels import single_run
-from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
-from kernels.tangent import no_tangents
+from kernels.containers import COLUMN, Model, Numerics, Record
+from kernels.point import single_run
+from kernels.step.constants import prepare
+from kernels.step.record import new_stats, no_events
+from kernels.step.tangent import no_tangents
 
 MODEL = Model(
     omega=30.0, E=0.2, m=0.5, kappa=1e5, d=0.01, g1=0.02, g2=0.03, x0=0.0, xdot0=0.0, a2=300.0

@@ -3,7 +3,8 @@
 import numpy as np
 from numba import njit
 
-from kernels import banded, hht, lanes
+from kernels.lanes import vector as lanes
+from kernels.step import banded, hht
 
 
 @njit

@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 import sweep
-from kernels import single_run
-from kernels.constants import prepare
-from kernels.containers import COLUMN, Model, Numerics, Record, new_stats, no_events
-from kernels.tangent import new_tangents, no_tangents, reference_frequency
+from kernels.containers import COLUMN, Model, Numerics, Record
+from kernels.point import single_run
+from kernels.step.constants import prepare
+from kernels.step.record import new_stats, no_events
+from kernels.step.tangent import new_tangents, no_tangents, reference_frequency
 from tests.conftest import semi_discrete_matrix
 
 M = 25
@@ -176,7 +177,7 @@ def test_sweep_exponents_are_the_window_of_a_plain_run(tmp_path, warm_simulate):
 def test_floquet_multiplier_of_the_linear_case(tmp_path):
     """Gaps of 0 (linear): the forced response is a period-1 orbit whose leading multiplier
     is exp(λ₁·2π/ω), λ₁ the leading real part of the semi-discrete matrix."""
-    from sweep import maps_plot
+    from sweep.figures import maps as maps_plot
 
     fixed = {"E": 0.02, "g1": 0.0, "g2": 0.0, "d": 0.002, "kappa": 1e4, "m": 1.0}
     ds = sweep.run({"omega": [30.0, 45.0]}, fixed, {"floquet": True}, store=tmp_path / "f.nc")

@@ -1,4 +1,5 @@
-"""Basins: the attractor each initial state lands on (``sweep.basins``), stored in the sweep's
+"""Basins: the attractor each initial state lands on (``sweep.analysis.basins``), stored in the
+sweep's
 file with the basin fractions, logged, and drawn a colour per attractor."""
 
 import logging
@@ -10,9 +11,10 @@ import xarray as xr
 from matplotlib.colors import to_rgb
 
 import sweep
-from sweep import basins, maps_plot
-from sweep.basins import BASIN_VARIABLES
-from sweep.verdict import CHAOTIC, PERIODIC
+from sweep.analysis import basins
+from sweep.analysis.basins import BASIN_VARIABLES
+from sweep.figures import maps as maps_plot
+from sweep.variables.flags import CHAOTIC, PERIODIC
 from tests.test_maps_rendering import canvas, pixel_at
 
 
@@ -110,8 +112,8 @@ def test_the_sweep_stores_each_starts_attractor_and_the_fractions(basin):
     assert fraction.tolist() == sorted([low.sum() / 9, high.sum() / 9], reverse=True)
     amplitude = ds.attractor_tip_amplitude.squeeze(("omega", "m", "kappa", "d")).values
     np.testing.assert_allclose(sorted(amplitude), [0.053094, 0.16328], rtol=1e-3)
-    for name, (_, _, units, long_name) in BASIN_VARIABLES.items():
-        assert ds[name].attrs["units"] == units and ds[name].attrs["long_name"] == long_name
+    for name, v in BASIN_VARIABLES.items():
+        assert ds[name].attrs["units"] == v.units and ds[name].attrs["long_name"] == v.long_name
     assert ds.attractor_label.attrs["basin_tolerance"] == basins.BASIN_TOLERANCE
     assert ds.basin_fraction.dims == ("omega", "m", "kappa", "d", "attractor")
     with xr.open_dataset(store) as again:  # in the file, not only the returned Dataset

@@ -11,11 +11,11 @@ from matplotlib.image import imread
 
 import sweep
 from kernels import status
-from sweep import maps_plot
-from sweep.cli import main
-from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
-from sweep.reductions import on_branch, resonance_maps, same_branch
-from sweep.verdict import INVALID
+from sweep.analysis.resonance import on_branch, resonance_maps, same_branch
+from sweep.cli.commands import main
+from sweep.figures import maps as maps_plot
+from sweep.spec.defaults import DEFAULT_FIXED, DEFAULT_GRID, DEFAULT_NUMERICS
+from sweep.variables.flags import INVALID
 from tests.test_maps_rendering import canvas, data_axes, floquet_dataset, pixel_at
 
 MAPS_OVER_M = ("resonance", "period", "noise", "lyapunov", "regime", "impacts")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import sweep
-from sweep import maps_plot
+from sweep.figures import maps as maps_plot
 
 GRID = {"omega": [30.0, 45.0, 60.0, 75.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5, 1e6], "d": [0.01]}
 NUMERICS = {"transient_periods": 2, "record_periods": 4, "samples_per_period": 16, "max_order": 8}
@@ -129,7 +129,7 @@ def test_one_colour_scale_across_panels(short_lists):
 
 
 def test_no_peak_on_a_flat_noisy_curve():
-    from sweep.reductions import resonance_maps
+    from sweep.analysis.resonance import resonance_maps
 
     rng = np.random.default_rng(1)
     omega = np.linspace(10, 100, 40)
@@ -145,7 +145,7 @@ def test_no_peak_on_a_flat_noisy_curve():
 # --- resonance peaks: smooth maxima of one branch only ----------------------------------------
 def _peaks(amplitude, period=None, regime=None, **kw):
     """resonance_maps on one curve (ω 100, 102, …): the ω of its peaks."""
-    from sweep.reductions import resonance_maps
+    from sweep.analysis.resonance import resonance_maps
 
     amplitude = np.asarray(amplitude, dtype=float)
     omega = 100.0 + 2.0 * np.arange(amplitude.shape[0])
@@ -163,7 +163,7 @@ def _peaks(amplitude, period=None, regime=None, **kw):
 def test_a_smooth_peak_of_one_branch_is_found():
     """The default sweep's sharpest resonance (m = 0.1, κ = 1e5, d = 0.001, period 1 from ω =
     37.5 to 57.5): its flanks change by a factor 2.1 and 2.2 a step, within JUMP_RATIO."""
-    from sweep.verdict import PERIODIC
+    from sweep.variables.flags import PERIODIC
 
     amp = [0.654, 0.847, 1.18, 1.9, 4.03, 3.58, 1.6, 1.01, 0.735]
     assert _peaks(amp, [1] * 9, [PERIODIC] * 9) == [[108.0]]
@@ -174,7 +174,7 @@ def test_no_peak_at_a_jump_between_branches():
     curve's maximum (scipy finds it there), not a resonance."""
     from scipy.signal import find_peaks
 
-    from sweep.verdict import PERIODIC
+    from sweep.variables.flags import PERIODIC
 
     amp = [0.010, 0.011, 0.012, 0.064, 0.060, 0.055, 0.050]
     assert find_peaks(amp, prominence=0.005)[0].tolist() == [3]
@@ -185,7 +185,7 @@ def test_no_peak_at_a_jump_between_branches():
 def test_no_peak_on_chaotic_or_unsettled_scatter():
     """A hump whose top is chaotic or not settled (period none) has no peak; the same
     amplitudes, periodic, do."""
-    from sweep.verdict import CHAOTIC, NOT_SETTLED, PERIODIC
+    from sweep.variables.flags import CHAOTIC, NOT_SETTLED, PERIODIC
 
     amp = [0.30, 0.36, 0.45, 0.51, 0.556, 0.54, 0.50, 0.43, 0.36]
     regime = [PERIODIC] * 3 + [CHAOTIC, NOT_SETTLED, CHAOTIC] + [PERIODIC] * 3
@@ -195,7 +195,7 @@ def test_no_peak_on_chaotic_or_unsettled_scatter():
 
 
 def test_a_peak_needs_neighbours_of_its_own_period():
-    from sweep.verdict import PERIODIC
+    from sweep.variables.flags import PERIODIC
 
     amp = [0.30, 0.36, 0.45, 0.51, 0.556, 0.54, 0.50, 0.43, 0.36]
     period = [1, 1, 1, 1, 1, 2, 2, 2, 2]  # a period doubling right after the maximum
@@ -206,7 +206,7 @@ def test_no_peak_where_a_continuation_jumps_to_the_other_branch():
     """The README's hysteresis case, ω = 52 … 88 (here 100 … 118): going down the curve
     jumps from the upper branch (0.1332) to the lower (0.0823), a factor 1.6 only, within
     JUMP_RATIO; the up curve agrees with it on one side and not on the other."""
-    from sweep.verdict import NEUTRAL
+    from sweep.variables.flags import NEUTRAL
 
     shared = [0.0947, 0.1088, 0.1168, 0.1248, 0.13322]
     up = [*shared, 0.14236, 0.15236, 0.16328, 0.17453, 0.04009]
@@ -232,7 +232,7 @@ def near_doubling(tmp_path_factory):
 
 
 def test_period_and_orbit_panels_agree(near_doubling):
-    from sweep.verdict import NOT_SETTLED, PERIODIC, REGIMES
+    from sweep.variables.flags import NOT_SETTLED, PERIODIC, REGIMES
 
     ds = near_doubling.isel(m=0, kappa=0, d=0)
     settled = ds.sel(omega=43.75)

@@ -8,8 +8,8 @@ import pytest
 import xarray as xr
 from matplotlib.colors import to_rgb
 
-from sweep import maps_plot
-from sweep.verdict import CHAOTIC, NEUTRAL, NOT_SETTLED, PERIODIC, REGIMES
+from sweep.figures import maps as maps_plot
+from sweep.variables.flags import CHAOTIC, NEUTRAL, NOT_SETTLED, PERIODIC, REGIMES
 
 ATTRS = {"E": 0.2, "dt": 1e-4, "scheme": "monolithic", "period_max": 8}
 

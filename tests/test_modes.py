@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from kernels import banded
+from kernels.step import banded
 from tests.conftest import A2, OMEGA1_CONTINUUM, log_slope
 
 

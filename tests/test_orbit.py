@@ -1,4 +1,4 @@
-"""Periodic orbits as objects (issue 22, numerics §13): ``find_orbit``, ``continue_orbit``
+"""Periodic orbits as objects (numerics §13): ``find_orbit``, ``continue_orbit``
 and the bifurcations on a branch, each checked against something the orbit code does not
 compute: long runs of ``simulate``, the exponential of the linear ODE's matrix, and where
 the up/down continuation sweeps jump."""
@@ -10,9 +10,10 @@ import pytest
 import xarray as xr
 
 import sweep
-from sweep import branch
-from sweep.orbit import find_orbit
-from sweep.orbit_branch import continue_orbit
+from sweep.orbits import continuation as branch
+from sweep.orbits.branches import continue_orbit
+from sweep.orbits.orbit import find_orbit
+from sweep.variables.flags import BIFURCATIONS
 from tests.conftest import semi_discrete_matrix
 
 # two stops at g = 0 act as one linear spring κ(u₀ − x) (numerics §13)
@@ -21,7 +22,7 @@ LINEAR = {"g1": 0.0, "g2": 0.0, "m": 1.0, "kappa": 1e4, "d": 0.01, "E": 0.05}
 FREE = {"g1": 10.0, "g2": 10.0, "m": 1.0, "kappa": 1e4, "d": 0.01, "E": 0.05}
 # the README's hysteresis window: a heavy slider, soft stops (tests/test_continuation.py)
 HYSTERESIS = {"E": 0.02, "kappa": 3e3, "d": 2.5e-3, "m": 1e4}
-# the first period doubling of the cascade of issue 22 (period 1 → 2 → 4 as ω falls)
+# the first period doubling of the cascade (period 1 → 2 → 4 as ω falls)
 CASCADE = {"E": 0.2, "kappa": 1e5, "d": 0.01, "m": 1.0}
 
 
@@ -216,12 +217,12 @@ def test_the_branch_file_is_cf_and_reads_back(cascade, tmp_path):
     for name, var in back.data_vars.items():
         assert "long_name" in var.attrs, name
         assert "units" in var.attrs or "flag_meanings" in var.attrs, name
-    assert back.bifurcation.attrs["flag_meanings"].split() == list(branch.BIFURCATIONS)
+    assert back.bifurcation.attrs["flag_meanings"].split() == list(BIFURCATIONS)
     np.testing.assert_array_equal(back.tip_amplitude.values, ds.tip_amplitude.values)
 
 
 def test_an_unconverged_newton_says_so(monkeypatch):
-    from sweep import orbit_newton
+    from sweep.periodic import newton as orbit_newton
 
     monkeypatch.setattr(orbit_newton, "MAX_ITERATIONS", 0)
     start = find_orbit({**LINEAR, "omega": 55.0})
@@ -296,7 +297,7 @@ def test_the_orbit_command_writes_the_branch_and_plot_draws_it(tmp_path, capsys)
 
 
 def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
-    from sweep.orbits_of_sweep import find_orbits
+    from sweep.orbits.of_sweep import find_orbits
     from tests.adversary import exits
 
     store = tmp_path / "cascade.nc"
@@ -306,7 +307,7 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     ds = find_orbits(store)
     assert ds.orbit_status.dims == maps.period.dims
     got = ds.floquet_modulus.isel(multiplier=0).values.ravel()
-    # the sweep's own Newton (sweep.floquet, least squares in the physical norm) on the
+    # the sweep's own Newton (sweep.periodic.floquet, least squares in the physical norm) on the
     # same states: the same orbits, period 2 below the doubling at 116.78, 1 above
     np.testing.assert_array_equal(ds.period.values.ravel(), [2, 2, 1])
     np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-5)

@@ -1,4 +1,4 @@
-"""What a file says of how it was made (issue 20): the package's version with its git
+"""What a file says of how it was made: the package's version with its git
 revision, the initial state a run took and where it came from, how the Lyapunov exponents'
 tangent vectors were normed, started and renormalised, the call as it was made, and the
 ``peak`` dimension counted from 1 as ``exponent`` is."""
@@ -16,9 +16,10 @@ import pytest
 import xarray as xr
 
 import sweep
-from kernels.tangent import new_tangents
-from sweep.attributes import LYAPUNOV_METHOD, LYAPUNOV_SCHEDULE
-from sweep.io import git_revision, package_version, write_netcdf
+from kernels.step.tangent import new_tangents
+from sweep.store.files import write_netcdf
+from sweep.store.lineage import git_revision, package_version
+from sweep.variables.attributes import LYAPUNOV_METHOD, LYAPUNOV_SCHEDULE
 
 ROOT = Path(sweep.__file__).resolve().parent.parent  # the package's checkout, if it is one
 QUICK = dict(T=0.01, dt=1e-4, output_dt=1e-3)

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from kernels import reduce
-from kernels.batch import run_chunk_batched
+from kernels.lanes.pool import run_chunk_batched
+from kernels.point import chunk as reduce
 from sweep import params
 from tests.test_batch import FIXED, assert_same, mixed_points, run
 

@@ -33,12 +33,12 @@ def test_scenario_runs(path, tmp_path):
 
 
 def test_example_sweep_is_a_valid_spec():
-    from sweep.grid import make_spec
+    from sweep.spec.grid import make_spec
 
     module = load(Path(__file__).parents[1] / "scripts" / "example_sweep.py")
     spec = make_spec(module.GRID, module.FIXED, module.NUMERICS)
     assert spec.shape == (116, 4, 5, 3) and spec.n_points == 6960
-    assert spec.numerics["max_contact_resolution"] == 0.5
+    assert spec.numerics.max_contact_resolution == 0.5
 
 
 def test_hysteresis_script_draws_both_directions(tmp_path, capsys):

@@ -1,12 +1,12 @@
-"""One point's schedule (kernels.schedule), the decisions both chunk kernels take."""
+"""One point's schedule (kernels.point.schedule), the decisions both chunk kernels take."""
 
 import pytest
 
 from kernels import status
-from kernels.schedule import carries, first_block, next_block, stopped
-from sweep.compute import chunk_config
-from sweep.default_sweep import DEFAULT_FIXED, DEFAULT_NUMERICS
-from sweep.grid import make_spec
+from kernels.point.schedule import carries, first_block, next_block, stopped
+from sweep.engine.compute import chunk_config
+from sweep.spec.defaults import DEFAULT_FIXED, DEFAULT_NUMERICS
+from sweep.spec.grid import make_spec
 
 
 def _blocks(config, steady_after=None):

@@ -1,4 +1,4 @@
-"""The tip spectrum against aliasing (issue 20 item 3): the default sampling against a finely
+"""The tip spectrum against aliasing: the default sampling against a finely
 sampled one at the same time step, and the window's Fourier coefficients against analytic ones.
 
 The kernel samples the tip every period/samples_per_period with no filter before it, so the
@@ -11,11 +11,11 @@ import math
 import numpy as np
 import pytest
 
-from sweep.compute import compute_points
-from sweep.grid import make_spec
-from sweep.reductions import _amplitudes, spectral_reductions
-from sweep.sweep_numerics import SWEEP_NUMERICS_DEFAULTS
-from sweep.attributes import numeric_attributes
+from sweep.analysis.spectra import _amplitudes, spectral_reductions
+from sweep.engine.compute import compute_points
+from sweep.spec.grid import make_spec
+from sweep.spec.numerics import SWEEP_NUMERICS_DEFAULTS
+from sweep.variables.attributes import numeric_attributes
 
 DEFAULT_S = SWEEP_NUMERICS_DEFAULTS["samples_per_period"]
 FINE_S = 16 * DEFAULT_S  # the reference: 4096 samples a period
@@ -60,7 +60,7 @@ def test_broadband_spectrum_at_the_default_sampling_matches_a_fine_one(name):
     point = POINTS[name]
     fine = run_point(point, FINE_S)
     default = run_point(point)
-    old = run_point(point, 64)  # the default before issue 20
+    old = run_point(point, 64)  # the default before the aliasing check
     for run in (fine, default, old):
         assert run["status"][0] == 0 and run["period"][0] == 0
         assert run["time_step"][0] == fine["time_step"][0]  # one Δt_p: only the sampling differs
@@ -98,7 +98,7 @@ def test_a_sine_reads_its_amplitude_on_its_bin_at_the_default_sampling():
     known to close (period 4, dividing the 8 periods), within the end estimate's error
     otherwise, nothing elsewhere; its dominant order 3.25 and no broadband energy."""
     nm = make_spec({"omega": [10.0]}, {}, {"record_periods": R}).numerics
-    assert nm["samples_per_period"] == DEFAULT_S == 256
+    assert nm.samples_per_period == DEFAULT_S == 256
     t = np.arange(R * DEFAULT_S) / DEFAULT_S  # in drive periods
     sine = 0.3 * np.sin(2 * np.pi * 3.25 * t + 0.4)
     out = spectral_reductions(np.stack([sine, sine]), nm, np.array([4, 0]))
@@ -134,6 +134,6 @@ def test_the_spectrum_says_how_it_was_sampled_and_max_order_stays_below_nyquist(
     assert "Euler-Maclaurin" in attrs["spectrum_estimate"]
     for name in ("dominant_frequency", "noise_fraction"):
         assert numeric_attributes(name, nm)["samples_per_period"] == 256
-    assert make_spec({"omega": [10.0]}, {}, {"max_order": 128}).numerics["max_order"] == 128
+    assert make_spec({"omega": [10.0]}, {}, {"max_order": 128}).numerics.max_order == 128
     with pytest.raises(ValueError, match=r"max_order must be <= samples_per_period / 2 = 128"):
         make_spec({"omega": [10.0]}, {}, {"max_order": 129})

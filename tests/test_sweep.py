@@ -14,12 +14,14 @@ import xarray as xr
 
 import sweep
 from kernels import status
-from kernels.window import detect_period
-from sweep import dispatch
-from sweep.compute import compute_points
-from sweep.grid import make_spec
-from sweep.io import RUN_ATTRIBUTES
-from sweep.reductions import resonance_maps, resonance_peak_count, spectral_reductions
+from kernels.point.summaries import detect_period
+from sweep.analysis.resonance import resonance_maps
+from sweep.analysis.spectra import spectral_reductions
+from sweep.engine import dispatch
+from sweep.engine.compute import compute_points
+from sweep.spec.grid import make_spec
+from sweep.store.lineage import RUN_ATTRIBUTES
+from sweep.variables.maps import resonance_peak_count
 from tests.conftest import failing_first_chunk
 
 SMALL_GRID = {"omega": [40.0, 60.0, 80.0], "m": [0.1, 1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
@@ -84,14 +86,14 @@ def test_dataset_is_complete_and_cf(reference):
 
 
 def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
-    nm = dict(make_spec(SMALL_GRID, SMALL_FIXED, SMALL_NUMERICS).numerics)
+    nm = make_spec(SMALL_GRID, SMALL_FIXED, SMALL_NUMERICS).numerics
     point = reference.sel(omega=60.0, m=0.1, kappa=1e5, d=0.01)
     assert float(point.impacts_per_period) > 0
     dt = float(point.time_step)
     per_period = round(2 * math.pi / 60.0 / dt)
     used = int(point.transient_periods_used)  # grown in blocks of 4 until steady
-    assert used % nm["transient_periods"] == 0 and used <= nm["max_transient_periods"]
-    n_trans, n_rec = used * per_period, nm["record_periods"] * per_period
+    assert used % nm.transient_periods == 0 and used <= nm.max_transient_periods
+    n_trans, n_rec = used * per_period, nm.record_periods * per_period
     ds = sweep.simulate(
         omega=60.0,
         m=0.1,
@@ -109,19 +111,19 @@ def test_grid_point_equals_simulate_plus_the_same_reductions(reference):
     assert float(point.tip_rms) == pytest.approx(math.sqrt(np.mean(tip[window] ** 2)), rel=1e-12)
     x = ds.slider.values
     assert float(point.slider_range) == x[window].max() - x[window].min()
-    every = per_period // nm["samples_per_period"]
+    every = per_period // nm.samples_per_period
     samples = tip[n_trans : n_trans + n_rec : every]
     spectral = spectral_reductions(samples[None, :], nm, np.array([int(point.period)]))
     np.testing.assert_array_equal(point.spectrum.values, spectral["spectrum"][0])
     assert float(point.noise_fraction) == spectral["noise_fraction"][0]
     bounds = slice(n_trans, None, per_period)
     strobe = np.stack([tip[bounds], ds.tip_velocity.values[bounds], (tip - x)[bounds]], axis=1)
-    np.testing.assert_array_equal(point.strobe_tip.values, strobe[-nm["strobe_count"] :, 0])
+    np.testing.assert_array_equal(point.strobe_tip.values, strobe[-nm.strobe_count :, 0])
     fine = slice(n_trans, n_trans + n_rec, every)
     scale = np.array(
         [np.ptp(tip[fine]), np.ptp(ds.tip_velocity.values[fine]), np.ptp((tip - x)[fine])]
     )
-    period = detect_period(strobe, scale, nm["period_max"], nm["period_tol"])
+    period = detect_period(strobe, scale, nm.period_max, nm.period_tol)
     assert int(point.period) == (period if int(point.steady) else 0)
     np.testing.assert_array_equal(point.strobe_tip_velocity.values, strobe[-5:, 1])
     np.testing.assert_array_equal(point.strobe_slider.values, x[bounds][-5:])
@@ -217,7 +219,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     assert resumed.returncode == 0, resumed.stderr
     assert f"{done_at_kill} of 16 chunks already done" in resumed.stderr
     assert not parts.exists()
-    from sweep.grid_file import load_toml
+    from sweep.spec.grid_file import load_toml
 
     fresh = sweep.run(*load_toml(toml), store=tmp_path / "fresh.nc", chunk_size=5)
     with xr.open_dataset(out) as ds:
@@ -297,7 +299,7 @@ def test_resonance_of_a_clean_curve():
 def test_noise_fraction_counts_the_lines_of_the_detected_period():
     """A period-4 signal has lines at multiples of ω/4: broadband for the ω/2 grid, not for
     its own period; a period-3 one (R = 40: lines between bins) is judged over 39 periods."""
-    nm = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics)
+    nm = make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics
     t = np.arange(40 * 64) / 64  # in drive periods
     four = np.sin(2 * np.pi * t / 4) + 0.3 * np.sin(2 * np.pi * 3 * t / 4) + np.sin(2 * np.pi * t)
     three = np.sin(2 * np.pi * t / 3) + np.sin(2 * np.pi * t)
@@ -312,8 +314,8 @@ def test_noise_fraction_counts_the_lines_of_the_detected_period():
 def test_hann_window_keeps_amplitudes_and_cuts_the_leak():
     """A sine of amplitude 0.3 on a bin (a period-1 window, which closes) reads 0.3 either
     way; a line between bins leaks into a floor without a taper and far less with Hann's."""
-    plain = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics)
-    hann = dict(make_spec({"omega": [10.0]}, {}, {"record_periods": 40, "window": "hann"}).numerics)
+    plain = make_spec({"omega": [10.0]}, {}, {"record_periods": 40}).numerics
+    hann = make_spec({"omega": [10.0]}, {}, {"record_periods": 40, "window": "hann"}).numerics
     t = np.arange(40 * 64) / 64
     on_bin = 0.3 * np.sin(2 * np.pi * t)
     off_bin = 0.3 * np.sin(2 * np.pi * t / 9)  # period 9 in a window of 40
@@ -333,7 +335,7 @@ def test_chunks_are_submitted_longest_first(tmp_path, monkeypatch):
     low ω line more than a high one: the costliest chunks go first, so the last tasks of a
     sweep are short; beyond MAX_ORDERED_CHUNKS the order is left alone."""
     from kernels.containers import PARAM
-    from sweep.parts import ChunkStore
+    from sweep.store.parts import ChunkStore
 
     grid = {"omega": [10.0, 20.0], "m": [1.0], "kappa": [1e4, 1e5], "d": [0.0, 0.01]}
     spec = make_spec(grid, {}, {"transient_periods": 2, "record_periods": 2})
@@ -353,7 +355,7 @@ def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
     positive number of point-steps per second, from compute.measure_rate)."""
     import re
 
-    from sweep.compute import measure_rate
+    from sweep.engine.compute import measure_rate
 
     numerics = {"transient_periods": 2, "record_periods": 2, "lyapunov_count": 1}
     with caplog.at_level("INFO", logger="sweep"):
@@ -371,8 +373,8 @@ def test_the_expected_time_is_measured_on_this_machine(tmp_path, caplog):
 def test_a_cold_cache_is_announced_before_the_compile(tmp_path, monkeypatch):
     """The first run says it compiles (and for how long) before it does: the notice reads
     the batched kernel's index in Numba's cache folder, warm here, absent elsewhere."""
-    from kernels.batch import run_pool
-    from sweep import warmup
+    from kernels.lanes.pool import run_pool
+    from sweep.engine import warmup
 
     run_pool.py_func  # noqa: B018 (the dispatcher is built)
     assert warmup.on_disk()

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import sweep
-from sweep.grid import make_spec
-from sweep.parts import ChunkStore
+from sweep.spec.grid import make_spec
+from sweep.store.parts import ChunkStore
 
 GRID = {"omega": [20.0, 30.0], "m": [1.0]}
 QUICK = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, "max_order": 4}
@@ -24,7 +24,7 @@ QUICK = {"transient_periods": 2, "record_periods": 2, "samples_per_period": 16, 
         (GRID, {}, {"max_transient_periods": 3}, r"max_transient_periods must be an integer >= "),
         (GRID, {}, {"steady_tol": 0.0}, r"steady_tol must be a number in \(0, 1\), got 0.0"),
         (GRID, {"Q": 1.0}, {}, r"unknown fixed parameter name\(s\) \['Q'\]"),
-        # issue 19: fixed m = [0.5, 1] was silently an axis, fixed E = [...] refused
+        # fixed m = [0.5, 1] was silently an axis, fixed E = [...] refused
         ({"omega": [10.0]}, {"m": [0.5, 1]}, {}, r"fixed m must be one number, got \[0.5, 1\]"),
         ({"omega": [10.0]}, {"E": [0.1, 0.2]}, {}, r"fixed E must be one number, got \[0.1, 0"),
         (GRID, {}, {"dtt": 1e-4}, r"unknown numerics name\(s\) \['dtt'\]"),
@@ -100,7 +100,7 @@ def test_finished_store_is_reused_or_protected(tmp_path):
 
 
 def test_toml_errors(tmp_path):
-    from sweep.grid_file import load_toml
+    from sweep.spec.grid_file import load_toml
 
     bad = tmp_path / "bad.toml"
     bad.write_text("[grid\nomega = 1")

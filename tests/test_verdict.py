@@ -1,4 +1,5 @@
-"""The per-point verdict (``sweep.verdict``): the regime flag and dt_sensitive, rule by rule
+"""The per-point verdict (``sweep.analysis.verdict``): the regime flag and dt_sensitive, rule by
+rule
 on hand-made rows, then on sweeps whose answer is known (a free slider, Figure 3's chaos,
 Figure 7's periodic orbit)."""
 
@@ -6,8 +7,16 @@ import numpy as np
 import pytest
 
 import sweep
-from sweep import verdict
-from sweep.verdict import CHAOTIC, INVALID, NEUTRAL, NOT_SETTLED, PERIODIC, UNRESOLVED
+from sweep.analysis import verdict
+from sweep.variables.flags import (
+    CHAOTIC,
+    INVALID,
+    NEUTRAL,
+    NOT_SETTLED,
+    PERIODIC,
+    REGIMES,
+    UNRESOLVED,
+)
 
 
 def rows(**columns):
@@ -104,7 +113,7 @@ def test_regimes_of_known_points(figures_3_7_and_free):
     assert (ds.impacts_per_period.sel(E=0.002).values == 0).all()
     # chaos at Δt/2 changes its amplitude, not its verdict
     assert int(ds.dt_sensitive.sel(E=0.2, d=0.0)) == 0
-    assert ds.regime.attrs["flag_meanings"].split() == list(verdict.REGIMES.values())
+    assert ds.regime.attrs["flag_meanings"].split() == list(REGIMES.values())
     lam, err = ds.lyapunov.values, ds.lyapunov_error.values
     assert (np.diff(lam, axis=-1) <= 0).all()  # sorted by decreasing value
     assert np.isfinite(err).all() and (err >= 0).all()  # 0: a periodic growth, every block alike

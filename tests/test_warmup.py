@@ -1,4 +1,4 @@
-"""The two-process cold compile (sweep.warmup): the helper compiles the signatures
+"""The two-process cold compile (sweep.engine.warmup): the helper compiles the signatures
 ``run_pool`` asks for, and a helper that fails or stalls costs time, never a result."""
 
 import subprocess
@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from numba import njit
 
-from sweep import warmup
+from sweep.engine import warmup
 
 
 @pytest.fixture(scope="module")
 def warm():
     """The batched kernel in both versions, compiled or loaded once for the module."""
-    from sweep.compute import warm_kernels
+    from sweep.engine.compute import warm_kernels
 
     warm_kernels(0)
     warm_kernels(1)
@@ -82,7 +82,7 @@ def test_a_stalled_helper_is_stopped_at_the_timeout():
 
 def test_the_helper_refuses_an_unknown_mode():
     run = subprocess.run(
-        [sys.executable, "-m", "sweep.warmup", "fast"], capture_output=True, text=True
+        [sys.executable, "-m", "sweep.engine.warmup", "fast"], capture_output=True, text=True
     )
     assert run.returncode == 2
-    assert "usage: python -m sweep.warmup tangents|plain" in run.stderr
+    assert "usage: python -m sweep.engine.warmup tangents|plain" in run.stderr

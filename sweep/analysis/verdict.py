@@ -1,0 +1,100 @@
+"""A verdict per point that a reader can trust (numerics §11): behaviour or numerical noise?
+
+``dt_sensitive`` compares a point with its refined runs (Δt/2, and Δt/4 with
+``refine_levels = 2``): it is set where the period changes, the leading Floquet multiplier
+crosses the unit circle, or an exponent moves by more than its statistical error (3
+standard errors of the difference) plus ``refine_tol`` of its size. Chaos changes its
+amplitude with Δt, as chaos does; that is not a flag. ``regime`` then says what a point
+is, from its status, the refinement, its impacts, its period and its leading exponent with
+that exponent's error (``lyapunov_error``): never from the sign of a raw exponent alone.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from kernels import status
+from sweep.periodic import NEUTRAL_MARGIN
+from sweep.variables import CHAOTIC, INVALID, NEUTRAL, NOT_SETTLED, PERIODIC, UNRESOLVED
+
+# errors of the exponent that separate a sign from 0
+SIGMAS = 3.0
+
+
+def crosses_unit_circle(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """True where one modulus is beyond 1 + NEUTRAL_MARGIN and the other is not, and they
+    differ by more than the margin (a heavy slider's 1.0000 is neither)."""
+    limit = 1.0 + NEUTRAL_MARGIN
+    with np.errstate(invalid="ignore"):
+        return ((a > limit) != (b > limit)) & (np.abs(a - b) > NEUTRAL_MARGIN)
+
+
+def exponents_moved(lam, err, lam2, err2, tol: float) -> np.ndarray:
+    """True where some exponent moves by more than its error (SIGMAS standard errors of the
+    difference: both runs' combined, so that a chaotic window's scatter is not a flag) plus
+    ``tol`` of its size; (n, k) arrays in, (n,) out."""
+    with np.errstate(invalid="ignore"):
+        bound = SIGMAS * np.hypot(np.nan_to_num(err), np.nan_to_num(err2))
+        bound = bound + tol * np.maximum(np.abs(lam), np.abs(lam2))
+        moved = np.abs(lam2 - lam) > bound
+    return (moved & np.isfinite(lam) & np.isfinite(lam2)).any(axis=1)
+
+
+def dt_sensitive(base: dict, refined: list[dict], tol: float) -> np.ndarray:
+    """1 where a refined run (dicts of ``period``, ``lyapunov``, ``lyapunov_error``,
+    ``tip_amplitude`` and optionally ``floquet_modulus``) disagrees with the base run:
+    the period changes, |μ| crosses 1, an exponent moves (``exponents_moved``), or only one
+    of the two failed."""
+    flag = np.zeros(base["period"].shape, dtype=bool)
+    for fine in refined:
+        flag |= base["period"] != fine["period"]
+        flag |= np.isnan(base["tip_amplitude"]) != np.isnan(fine["tip_amplitude"])
+        flag |= exponents_moved(
+            base["lyapunov"], base["lyapunov_error"], fine["lyapunov"],
+            fine["lyapunov_error"], tol,
+        )  # fmt: skip
+        if "floquet_modulus" in base:
+            flag |= crosses_unit_circle(base["floquet_modulus"], fine["floquet_modulus"])
+    return flag.astype(np.int8)
+
+
+def regime(result: dict) -> np.ndarray:
+    """The ``regime`` flag of each point (REGIMES, decided in the order of REGIME_RULES'
+    precedence: invalid, unresolved, then what the motion is) from the map variables of
+    ``result``: status, steady, period, impacts_per_period, and when present lyapunov and
+    lyapunov_error (the leading exponent), dt_sensitive and floquet_modulus."""
+    codes = result["status"]
+    n = codes.shape[0]
+    lam = result["lyapunov"][:, 0] if "lyapunov" in result and result["lyapunov"].shape[1] else None
+    err = np.nan_to_num(result["lyapunov_error"][:, 0]) if lam is not None else None
+    impacts = np.nan_to_num(result["impacts_per_period"]) > 0
+    settled = (result["steady"] == 1) & (result["period"] >= 1)
+    out = np.full(n, NOT_SETTLED, dtype=np.int8)
+    if lam is None:
+        out[settled & impacts] = PERIODIC
+        out[~impacts] = NEUTRAL
+    else:
+        with np.errstate(invalid="ignore"):
+            above = lam > SIGMAS * err
+            below = lam < -SIGMAS * err
+        near_zero = ~above & ~below
+        out[settled & below] = PERIODIC
+        out[near_zero] = NEUTRAL
+        out[settled & above] = NEUTRAL  # a settled orbit cannot grow: a near-neutral mode
+        out[~settled & above & impacts] = CHAOTIC
+        out[~impacts] = NEUTRAL
+    contradiction = np.zeros(n, dtype=bool)
+    if "floquet_modulus" in result:  # a settled orbit's own multipliers (sweep.periodic.floquet)
+        mu = result["floquet_modulus"]
+        known = settled & impacts & np.isfinite(mu)
+        with np.errstate(invalid="ignore"):
+            stable, neutral = mu < 1.0 - NEUTRAL_MARGIN, np.abs(mu - 1.0) <= NEUTRAL_MARGIN
+            growing = lam > SIGMAS * err if lam is not None else np.zeros(n, dtype=bool)
+            contradiction = known & ((mu > 1.0 + NEUTRAL_MARGIN) | (stable & growing))
+        out[known & stable] = PERIODIC
+        out[known & neutral] = NEUTRAL
+    if "dt_sensitive" in result:
+        contradiction |= result["dt_sensitive"] == 1
+    out[contradiction] = UNRESOLVED
+    out[codes != status.OK] = INVALID
+    return out

@@ -1,0 +1,312 @@
+"""Periodic orbits as objects: ``sweep.find_orbit`` (numerics §13).
+
+Newton (``newton``) on F(z) = Φⁿ(z) − z at drive phase 0, Φⁿ the HHT map over n
+periods (``period_map``), from a settled run of the point (the sweep's own kernel, its
+transient and steady test) or from a given state. The Dataset holds the orbit's state, its
+residual, period, multipliers (by decreasing modulus, the free slider's neutral pair set
+apart), whether it is stable, its tip amplitude and impacts, and its time series over the n
+periods. An unconverged Newton says so in ``orbit_status`` and its orbit variables are NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import xarray as xr
+
+from kernels import COLUMN, PARAM, Numerics, steps_per_period
+from sweep import params
+from sweep.engine import compute_points
+from sweep.periodic import Problem, Solution, correct, excursion, leading, multipliers
+from sweep.single_run import node_coordinate, read_start
+from sweep.spec import SweepNumerics, check_numerics, make_spec
+from sweep.store import provenance
+from sweep.variables import CORE, FORCE, ORBIT_COORDINATES, ORBIT_STATE, ORBIT_VARIABLES, declared
+
+# |μ| up to 1 + this is stable: a heavy slider's slow pair sits within 4e-6 of the circle
+STABILITY_MARGIN = 1e-6
+# the longest orbit Newton is asked for, and the most steps a drive period may take: a run
+# of Φⁿ keeps every step's samples (12 numbers) and 3M + 4 tangent vectors
+MAX_PERIOD = 64
+MAX_STEPS_PER_PERIOD = 100_000
+# an orbit of n periods that repeats within this (relative) after d | n periods has period d
+REPEAT_TOL = 1e-7
+# Newton stalled below this residual: the discrete map jumps there; a finer step is tried
+STALL, RETRIES = 1e-5, 2
+
+
+class Setting(NamedTuple):
+    """A checked orbit problem: the model row, the numerics, the steps per period."""
+
+    row: np.ndarray
+    model: dict
+    numerics: SweepNumerics
+    discretisation: Numerics
+    steps: int
+
+
+def setting(values: dict, numerics: dict | None, omegas=None, axis_values=None) -> Setting:
+    """Check the model parameters (``values`` over the defaults) and the numerics (the
+    sweep's, ``spec.numerics``), with a step count per period that holds Δt ≤ dt and the
+    contact's resolution wherever λ goes (``axis_values``: (axis, values) of a branch)."""
+    if not isinstance(values, dict):
+        raise ValueError(f"params must be a mapping of model parameter names, got {values!r}")
+    model = params.validate_model({**params.MODEL_DEFAULTS, **values})
+    nm = check_numerics({**(numerics or {}), "lyapunov_count": 0})
+    if nm.scheme != "monolithic":
+        raise ValueError(
+            "orbits need scheme = 'monolithic' (Newton uses the tangent map of numerics §9; "
+            f"the staggered scheme has none), got scheme = {nm.scheme!r}"
+        )
+    row = np.array([model[name] for name in PARAM._fields], dtype=float)
+    rows = [row]
+    if axis_values is not None:
+        axis, lams = axis_values
+        for lam in lams:
+            other = row.copy()
+            other[getattr(PARAM, axis)] = lam
+            rows.append(other)
+    steps = max(
+        int(
+            steps_per_period(
+                r[PARAM.omega],
+                nm.dt,
+                nm.samples_per_period,
+                r[PARAM.kappa],
+                r[PARAM.m],
+                nm.M,
+                nm.max_contact_resolution,
+            )
+        )
+        for r in rows
+    )
+    if steps > MAX_STEPS_PER_PERIOD:
+        slowest = min(r[PARAM.omega] for r in rows)
+        raise ValueError(
+            f"an orbit at omega = {slowest!r} with dt = {nm.dt!r} takes {steps} steps a drive "
+            f"period; at most {MAX_STEPS_PER_PERIOD} are allowed (each run of the orbit's map "
+            "keeps every step): raise dt or omega, or lower max_contact_resolution's demand"
+        )
+    disc = Numerics(
+        nm.M,
+        2 * math.pi / row[PARAM.omega] / steps,
+        nm.alpha,
+        params.SCHEMES[nm.scheme],
+        params.FORCINGS[nm.forcing],
+    )
+    return Setting(row, model, nm, disc, steps)
+
+
+def settled(s: Setting) -> tuple[np.ndarray, int]:
+    """The state and period of the point's settled run: the sweep's kernel with its
+    transient and steady test (``sweep.engine.compute``), ending at drive phase 0."""
+    grid = {name: [s.model[name]] for name in params.AXES}
+    fixed = {k: v for k, v in s.model.items() if k not in grid}
+    keep = (
+        "dt",
+        "M",
+        "alpha",
+        "forcing",
+        "samples_per_period",
+        "max_contact_resolution",
+        "transient_periods",
+        "max_transient_periods",
+        "record_periods",
+        "period_max",
+        "period_tol",
+        "steady_tol",
+    )
+    spec = make_spec(grid, fixed, {k: getattr(s.numerics, k) for k in keep} | {"lyapunov_count": 0})
+    out = compute_points(spec, spec.points(0, 1))
+    z = np.concatenate([np.ravel(out[name][0]) for name in (*CORE, FORCE)])
+    return z, int(out["period"][0])
+
+
+def start_state(s: Setting, initial_state) -> np.ndarray:
+    """z from a run's or a sweep point's final state (``sweep.single_run.state``), at drive phase
+    0."""
+    run = {"omega": s.model["omega"], "E": s.model["E"], "dt": math.nan, "forcing": "consistent"}
+    st = read_start(initial_state, s.numerics.M, run)
+    return np.concatenate((st.u, st.v, st.a, [st.x, st.xd, st.xa, st.fc]))
+
+
+def solve(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tuple:
+    """(n, orbit, setting): Newton at the point from ``z0`` on the n-period map (``period``
+    None: n = 1, 2, … up to ``period_max`` until one converges). Where Newton stalls on a
+    small residual (below ``STALL``, not a divergence), the discrete map jumps near the
+    orbit: an event's crossing moving from one step into the next (numerics §13); the orbit
+    is sought again at the next finer step count, up to ``RETRIES`` times, and the setting
+    it was found with returned."""
+    for _ in range(RETRIES + 1):
+        n, sol = _solve_at(s, z0, period, period_max)
+        if sol.converged or not sol.residual < STALL:
+            return n, sol, s
+        steps = s.steps + s.numerics.samples_per_period
+        omega = s.row[PARAM.omega]
+        s = s._replace(
+            steps=steps, discretisation=s.discretisation._replace(dt=2 * math.pi / omega / steps)
+        )
+    return n, sol, s
+
+
+def _solve_at(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tuple:
+    tried = [period] if period is not None else range(1, period_max + 1)
+    best = None
+    for n in tried:
+        sol = correct(Problem(s.row, None, s.discretisation, s.steps, n), z0)
+        if best is None or sol.converged or sol.residual < best[1].residual:
+            best = (n, sol)
+        if sol.converged:
+            break
+    n, sol = best
+    if sol.converged and period is None:  # a period-1 orbit is a fixed point of Φ³ too
+        for d in (d for d in range(1, n) if n % d == 0):
+            problem = Problem(s.row, None, s.discretisation, s.steps, d)
+            end = problem.phi()(sol.z, jacobian_too=False).end
+            if problem.size(end - sol.z) <= REPEAT_TOL * problem.size(sol.z):
+                shorter = correct(problem, sol.z)
+                # a d-orbit that is unstable where the n-orbit is not is another orbit:
+                # the n-orbit split by less than REPEAT_TOL (numerics §12's true period)
+                if shorter.converged and _lead(shorter, s) <= _lead(sol, s) + 1e-3:
+                    return d, shorter
+    return n, sol
+
+
+def _lead(sol: Solution, s: Setting) -> float:
+    """|μ| of the leading multiplier but the neutral ones, per drive period."""
+    mu, neutral = multipliers(sol.evaluation.jacobian, s.numerics.M, sol.evaluation.coupled)
+    periods = sol.evaluation.samples.shape[0] / s.steps
+    return leading(mu, neutral) ** (1.0 / periods)
+
+
+def check_period(period) -> int | None:
+    if period is None:
+        return None
+    if (
+        isinstance(period, bool)
+        or not isinstance(period, (int, np.integer))
+        or not 1 <= period <= MAX_PERIOD
+    ):
+        raise ValueError(
+            f"period must be None (found) or an integer from 1 to {MAX_PERIOD}, got {period!r}"
+        )
+    return int(period)
+
+
+def find_orbit(
+    params: dict,
+    period: int | None = None,
+    initial_state: xr.Dataset | None = None,
+    numerics: dict | None = None,
+) -> xr.Dataset:
+    """The periodic orbit of the point ``params`` (model parameters over the defaults):
+    Newton on Φⁿ(z) − z at drive phase 0 from ``initial_state`` (a run's or a sweep point's
+    final state, ``sweep.single_run.state``) or, by default, from the point's settled run, whose
+    period
+    is n unless ``period`` is given (a settled run without a period: n = 1 … period_max, the
+    first that converges). ``numerics``: the sweep's (``dt``, ``M``, ``transient_periods``,
+    …; ``scheme`` monolithic). Returns a Dataset: ``orbit_status`` (converged or not),
+    ``newton_residual`` (relative, ≤ 1e-10 when converged), ``newton_iterations``,
+    ``period``, the multipliers ``floquet_modulus(multiplier)`` and ``floquet_argument`` by
+    decreasing modulus, ``neutral_multipliers`` (2 for an orbit without impacts: the free
+    slider's family, listed first, not counted in ``stable``), ``stable``,
+    ``tip_amplitude``, ``impacts_per_period``, ``stop_excursion`` (the gap's excursion
+    beyond the nearer stop: > 0 impacting, < 0 clear of both), the state ``orbit_u(node)``,
+    …, and the time series ``tip``, ``slider``, … over the n periods (``orbit_time``)."""
+    n, sol, s = first_orbit(setting(params, numerics), period, initial_state)
+    return orbit_dataset(s, n, sol)
+
+
+def first_orbit(s: Setting, period, initial_state) -> tuple:
+    """(n, orbit, setting) of ``find_orbit`` and of a branch's first point: Newton from
+    ``initial_state`` or the point's settled run, on ``period`` or the one found."""
+    n = check_period(period)
+    if initial_state is not None:
+        z0 = start_state(s, initial_state)
+    else:
+        z0, found = settled(s)
+        n = n if n is not None else (found if found >= 1 else None)
+    return solve(s, z0, n, s.numerics.period_max)
+
+
+def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = None) -> xr.Dataset:
+    """One orbit as a Dataset (``find_orbit``); ``spectrum``: its (μ, neutral) if known
+    (a branch's point has them)."""
+    M = s.numerics.M
+    ev = sol.evaluation
+    ok = sol.converged
+    code = 0 if ok else (2 if not math.isfinite(sol.residual) else 1)
+    if not ok:
+        mu, neutral = np.full(3 * M + 4, np.nan + 0j), 0
+    else:
+        mu, neutral = spectrum if spectrum is not None else multipliers(ev.jacobian, M, ev.coupled)
+    ds = xr.Dataset(attrs={**provenance(), "title": "periodic orbit (sweep.find_orbit)"})
+    v = ORBIT_VARIABLES
+    ds["orbit_status"] = declared(v["orbit_status"], code)
+    ds["newton_residual"] = declared(v["newton_residual"], sol.residual)
+    ds["newton_iterations"] = declared(v["newton_iterations"], sol.iterations)
+    ds["period"] = declared(v["period"], n)
+    ds["status"] = declared(v["status"], ev.code)
+    for name, value in orbit_values(s, sol, mu, neutral).items():
+        ds[name] = value if ok else value.where(False)
+    ds["node"] = node_coordinate(M)
+    for name, part in zip(ORBIT_STATE, _state_parts(sol.z, M), strict=True):
+        ds[name] = declared(v[name], part if ok else np.full(np.shape(part), np.nan))
+    if ok:
+        ds.update(time_series(s, n, sol))
+    ds.attrs.update({k: float(v) for k, v in s.model.items()})
+    ds.attrs.update(
+        time_step=s.discretisation.dt,
+        steps_per_period=s.steps,
+        M=M,
+        alpha=s.numerics.alpha,
+        newton_tol=1e-10,
+    )
+    return ds
+
+
+def orbit_values(s: Setting, sol: Solution, mu: np.ndarray, neutral: int) -> dict:
+    """The orbit's summaries as DataArrays: multipliers, stability, amplitude, impacts."""
+    ev, M = sol.evaluation, s.numerics.M
+    tip = ev.samples[:, COLUMN.tip] if ev.samples is not None else np.array([np.nan])
+    periods = ev.samples.shape[0] / s.steps if ev.samples is not None else 1.0
+    lead = leading(mu, neutral)
+    values = {
+        "floquet_modulus": np.abs(mu),
+        "floquet_argument": np.angle(mu),
+        "neutral_multipliers": neutral,
+        "stable": int(lead <= 1 + STABILITY_MARGIN),
+        "tip_amplitude": 0.5 * (tip.max() - tip.min()),
+        "impacts_per_period": ev.impacts / periods,
+        "stop_excursion": excursion(ev.samples, sol.z, M, s.model["g1"], s.model["g2"]),
+    }
+    return {name: declared(ORBIT_VARIABLES[name], value) for name, value in values.items()}
+
+
+def time_series(s: Setting, n: int, sol: Solution) -> dict:
+    """The orbit over its n periods at the numerics' samples per period, from phase 0."""
+    every = s.steps // s.numerics.samples_per_period
+    rows = sol.evaluation.samples[every - 1 :: every]
+    z, M = sol.z, s.numerics.M
+    first = np.zeros(rows.shape[1])
+    first[
+        [
+            COLUMN.tip,
+            COLUMN.tip_velocity,
+            COLUMN.slider,
+            COLUMN.slider_velocity,
+            COLUMN.contact_force,
+        ]
+    ] = z[0], z[M], z[3 * M], z[3 * M + 1], z[3 * M + 3]
+    rows = np.vstack((first, rows))
+    t = np.arange(rows.shape[0]) * every * s.discretisation.dt
+    out = {"orbit_time": declared(ORBIT_COORDINATES["orbit_time"], t)}
+    for name in ("tip", "tip_velocity", "slider", "slider_velocity", "contact_force"):
+        out[name] = declared(ORBIT_VARIABLES[name], rows[:, getattr(COLUMN, name)])
+    return out
+
+
+def _state_parts(z: np.ndarray, M: int) -> list:
+    return [z[:M], z[M : 2 * M], z[2 * M : 3 * M], *(float(v) for v in z[3 * M :])]

@@ -1,0 +1,246 @@
+"""Newton on the periodic-orbit equations (numerics §13): F(z, λ) = Φⁿ(z; λ) − z = 0 at a
+fixed parameter (``sweep.find_orbit``), or with λ free and one more equation, the
+pseudo-arclength condition of a branch (``sweep.continue_orbit``).
+
+Unknowns and equations are scaled by one weight vector per problem (``Problem.weights``):
+u, x by 1, v, ẋ by 1/ω_ref, a, ẍ by 1/ω_ref², fc by 1/(m ω_ref²) (ω_ref = the beam's first
+frequency, the Lyapunov norm's), λ by the branch's range, so that a least-squares step, a
+residual and an arclength weigh displacement, velocity and parameter alike. An orbit that
+touches no stop is one of a family (the free slider rests anywhere, numerics §13): the
+slider's position is then pinned where it is, one more equation, so that Newton and the
+branch's tangent stay determined. Each iteration is one run of Φⁿ with its 3M + 4 tangent
+vectors; ∂Φⁿ/∂λ is a forward difference (one run without them); a step is halved while it
+does not lower the residual (each trial a run without tangents).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from kernels import PARAM, Numerics, reference_frequency
+from sweep.periodic.period_map import Evaluation, OrbitMap
+
+NEWTON_TOL = 1e-10  # |W(Φⁿ(z) − z)| / |W z| of a converged orbit
+MAX_ITERATIONS = 10
+HALVINGS = 8
+# a step that lowers the residual by less than this factor takes DΦⁿ afresh
+STALLED = 0.5
+# ∂Φⁿ/∂λ by a forward difference of this much of max(|λ|, the branch's range)
+DIFFERENCE = 1e-7
+
+
+class Problem:
+    """One point's orbit problem: its parameter row, the axis λ (``None``: fixed), the
+    discretisation, the steps per drive period (fixed along a branch) and the period n."""
+
+    def __init__(
+        self,
+        row: np.ndarray,
+        axis: str | None,
+        numerics: Numerics,
+        steps: int,
+        period: int,
+        scale: float = 1.0,
+    ):
+        self.row, self.axis, self.numerics = np.array(row, dtype=float), axis, numerics
+        self.steps, self.period, self.scale = int(steps), int(period), float(scale)
+        M = numerics.M
+        w = 1.0 / reference_frequency(self.row[PARAM.a2])
+        self.weights = np.concatenate(
+            (
+                np.ones(M),
+                np.full(M, w),
+                np.full(M, w * w),
+                [1.0, w, w * w, w * w / self.row[PARAM.m]],
+            )
+        )
+        self.x_index = 3 * M
+        # the branch's metric: u, v, x, ẋ and λ; the accelerations and the force are left
+        # out, since the split step's tangent has them only to O(1) after an event
+        # (``correct``): a tangent normed with them jitters by several per cent
+        self.mask = np.concatenate((np.ones(2 * M), np.zeros(M), [1.0, 1.0, 0.0, 0.0, 1.0]))
+
+    def value(self) -> float:
+        return float(self.row[getattr(PARAM, self.axis)]) if self.axis else math.nan
+
+    def at(self, lam: float) -> Problem:
+        """The same problem with λ = ``lam``."""
+        other = Problem.__new__(Problem)
+        other.__dict__.update(self.__dict__)
+        other.row = self.row.copy()
+        other.row[getattr(PARAM, self.axis)] = lam
+        return other
+
+    def phi(self) -> OrbitMap:
+        omega = self.row[PARAM.omega]
+        numerics = self.numerics._replace(dt=2.0 * math.pi / omega / self.steps)
+        return OrbitMap(self.row, numerics, self.steps, self.period)
+
+    def size(self, dz: np.ndarray) -> float:
+        return float(np.linalg.norm(self.weights * dz))
+
+
+class Solution(NamedTuple):
+    """A corrected orbit: its state, parameter, the run of Φⁿ there (with DΦⁿ and every
+    step's samples), and how Newton got there."""
+
+    z: np.ndarray
+    lam: float
+    evaluation: Evaluation
+    dphi: np.ndarray | None  # ∂Φⁿ/∂λ (λ free), unscaled
+    residual: float
+    iterations: int
+    converged: bool
+
+
+class Arclength(NamedTuple):
+    """The branch's extra equation: t · (y − y_pred) = 0 in the scaled (z, λ) space."""
+
+    tangent: np.ndarray  # (3M + 5,), unit, scaled
+    z: np.ndarray  # the predicted point
+    lam: float
+
+
+def relative(problem: Problem, z: np.ndarray, end: np.ndarray) -> float:
+    return problem.size(end - z) / max(problem.size(z), 1e-300)
+
+
+def correct(
+    problem: Problem, z0: np.ndarray, arc: Arclength | None = None, near: Solution | None = None
+) -> Solution:
+    """Newton from ``z0`` at the problem's λ (``arc`` None) or from the predicted point with λ
+    free on the hyperplane ``arc``. The Jacobian is DΦⁿ of a tangent run at ``z0``, or that
+    of ``near`` (a corrected orbit close by: the branch's previous point), then Broyden's
+    rank-one updates after each step: the split step's tangent is the flow's (numerics §11),
+    whose acceleration components differ from the discrete map's derivative by O(1) after
+    an event (they decay within the step's HHT damping), so plain Newton would converge only
+    linearly; Broyden's updates learn that difference and cost a run without tangents each.
+    A step that does not halve the residual (the matrix has drifted, far from the orbit)
+    takes DΦⁿ afresh from a tangent run there.
+    The converged orbit gets one tangent run, for its multipliers and tangent. Not
+    converged: the best iterate, ``converged`` False (a run that failed: residual inf)."""
+    z, lam = np.array(z0, dtype=float), problem.value() if arc is None else arc.lam
+    pin = z[problem.x_index]
+    if near is None:
+        first = _at(problem, lam, arc).phi()(z, jacobian_too=True)
+        J, dphi = first.jacobian, parameter_derivative(problem, z, lam, first.end) if arc else None
+    else:
+        first, J, dphi = None, near.evaluation.jacobian, near.dphi
+    pinned = not (first if first is not None else near.evaluation).coupled
+    A = _matrix(problem, J, dphi, arc, pinned)
+    G = _residual(problem, z, lam, arc, pin, pinned, first)
+    iterations = 0
+    while iterations < MAX_ITERATIONS and _size(problem, G, z) > NEWTON_TOL:
+        d = np.linalg.lstsq(A, -G, rcond=None)[0]
+        for _ in range(HALVINGS):
+            trial_z, trial_lam = _moved(problem, z, lam, d, arc)
+            trial = _residual(problem, trial_z, trial_lam, arc, pin, pinned)
+            if _merit(problem, trial) < _merit(problem, G):
+                break
+            d = 0.5 * d
+        else:
+            break  # no step lowers the residual: as close as Newton gets
+        iterations += 1
+        if _merit(problem, trial) > STALLED * _merit(problem, G):
+            # Broyden's matrix has drifted (a start far from the orbit): DΦⁿ afresh
+            z, lam = trial_z, trial_lam
+            here = _at(problem, lam, arc).phi()(z, jacobian_too=True)
+            dphi = parameter_derivative(problem, z, lam, here.end) if arc else None
+            A = _matrix(problem, here.jacobian, dphi, arc, pinned)
+            G = _residual(problem, z, lam, arc, pin, pinned, here)
+            continue
+        n = z.size  # Broyden's update of the map's rows (the others are exact)
+        A[:n] += np.outer(trial[:n] - G[:n] - A[:n] @ d, d) / float(d @ d)
+        z, lam, G = trial_z, trial_lam, trial
+    here = _at(problem, lam, arc)
+    ev = here.phi()(z, jacobian_too=True, every=1)
+    res = relative(here, z, ev.end) if np.all(np.isfinite(ev.end)) else math.inf
+    dphi = (
+        parameter_derivative(here, z, lam, ev.end)
+        if arc is not None and math.isfinite(res)
+        else None
+    )
+    return Solution(z, lam, ev, dphi, res, iterations, res <= NEWTON_TOL)
+
+
+def _at(problem: Problem, lam: float, arc: Arclength | None) -> Problem:
+    return problem if arc is None else problem.at(lam)
+
+
+def parameter_derivative(
+    problem: Problem, z: np.ndarray, lam: float, end: np.ndarray
+) -> np.ndarray:
+    delta = DIFFERENCE * max(abs(lam), problem.scale)
+    moved = problem.at(lam + delta).phi()(z, jacobian_too=False)
+    return (moved.end - end) / delta
+
+
+def _matrix(problem, J, dphi, arc, pinned):
+    """The scaled system's matrix: rows W(Φⁿ − z), [arclength], [pin]; columns ζ, [λ]."""
+    W = problem.weights
+    n = W.size
+    A = (W[:, None] * (J - np.eye(n))) / W[None, :]
+    if arc is not None:
+        row = (arc.tangent * problem.mask)[None, :]
+        A = np.vstack((np.hstack((A, (W * dphi * problem.scale)[:, None])), row))
+    if pinned:
+        row = np.zeros(A.shape[1])
+        row[problem.x_index] = 1.0
+        A = np.vstack((A, row[None, :]))
+    return A
+
+
+def _residual(problem, z, lam, arc, pin, pinned, ev=None):
+    """The scaled residual of every equation at (z, λ) (a run without tangents unless
+    ``ev`` is the run there); inf where the run fails."""
+    if ev is None:
+        ev = _at(problem, lam, arc).phi()(z, jacobian_too=False)
+    parts = [problem.weights * (ev.end - z)]
+    if arc is not None:
+        y = np.concatenate((problem.weights * (z - arc.z), [(lam - arc.lam) / problem.scale]))
+        parts.append([float((arc.tangent * problem.mask) @ y)])
+    if pinned:
+        parts.append([z[problem.x_index] - pin])
+    out = np.concatenate(parts)
+    return out if np.all(np.isfinite(out)) else np.full(out.size, np.inf)
+
+
+def _merit(problem, G):
+    """The residual a step must lower: the map's rows in the branch's metric (u, v, x, ẋ:
+    the rows of the accelerations and the force, where the split step's tangent is off by
+    O(1) after an event, would make a Newton step look uphill), the others whole."""
+    n = problem.weights.size
+    return float(np.hypot(np.linalg.norm(G[:n] * problem.mask[:n]), np.linalg.norm(G[n:])))
+
+
+def _size(problem, G, z):
+    return float(np.linalg.norm(G)) / max(problem.size(z), 1e-300)
+
+
+def _moved(problem, z, lam, d, arc):
+    n = z.size
+    return z + d[:n] / problem.weights, (lam + d[n] * problem.scale if arc is not None else lam)
+
+
+def tangent(problem: Problem, solution: Solution, previous: np.ndarray) -> np.ndarray:
+    """The tangent of the branch at ``solution`` (scaled (ζ, λ), of unit length in the
+    branch's metric ``Problem.mask``), oriented along ``previous``: the null vector of
+    [W(DΦⁿ − I)W⁻¹, W ∂Φⁿ/∂λ] (with the pin row of a non-impacting orbit), found with the
+    previous tangent as the extra row."""
+    ev, W, mask = solution.evaluation, problem.weights, problem.mask
+    n = solution.z.size
+    A = (W[:, None] * (ev.jacobian - np.eye(n))) / W[None, :]
+    A = np.hstack((A, (W * solution.dphi * problem.scale)[:, None]))
+    rows = [A, (previous * mask)[None, :]]
+    rhs = [np.zeros(n), [1.0]]
+    if not ev.coupled:
+        pin = np.zeros(n + 1)
+        pin[problem.x_index] = 1.0
+        rows.append(pin[None, :])
+        rhs.append([0.0])
+    t = np.linalg.lstsq(np.vstack(rows), np.concatenate(rhs), rcond=None)[0]
+    t /= np.linalg.norm(t * mask)
+    return t if (t * mask) @ previous >= 0.0 else -t

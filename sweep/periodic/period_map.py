@@ -1,0 +1,184 @@
+"""The n-period stroboscopic map Φⁿ of one point and what an orbit's verdict reads from it
+(numerics §9–11, §13): the map and its tangent, the multipliers with the free slider's
+neutral pair set apart, and the test functions of the bifurcations a branch can cross.
+
+Φⁿ(z) is the HHT map over n drive periods from drive phase 0 (numerics §10), z = (u, v, a,
+x, ẋ, ẍ, fc); DΦⁿ the 3M + 4 columns of the identity carried by the exact tangent map
+(``kernels.step.tangent``), split at every contact event (numerics §11), so that away from
+grazing it is the flow's to O(Δt²). A branch keeps its steps per period fixed (its Δt
+then follows 2π/ω smoothly): a step count that jumped with ω would make the map jump too.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from kernels import (
+    COLUMN,
+    Numerics,
+    Record,
+    advance,
+    identity_tangents,
+    jacobian,
+    new_stats,
+    no_events,
+    no_tangents,
+    point_model,
+    prepare,
+    restart,
+)
+
+# a multiplier whose imaginary part is below this (relative to its modulus) is real
+REAL_TOL = 1e-7
+
+
+class Evaluation(NamedTuple):
+    """One run of Φⁿ from a state."""
+
+    end: np.ndarray  # Φⁿ(z)
+    jacobian: np.ndarray | None  # DΦⁿ(z), (3M + 4)-square, or None
+    code: int  # the kernel's status
+    impacts: float  # contact onsets over the n periods
+    coupled: bool  # some step in contact: the slider moves with the beam (``multipliers``)
+    samples: np.ndarray | None  # (rows, len(COLUMN)) every ``every`` steps, or None
+
+
+class OrbitMap:
+    """Φⁿ and DΦⁿ of one parameter row at a fixed step: ``steps`` steps a drive period of
+    length ``numerics.dt`` each, over ``period`` periods."""
+
+    def __init__(self, row: np.ndarray, numerics: Numerics, steps: int, period: int):
+        self.row, self.model, self.numerics = row, point_model(row), numerics
+        self.steps, self.period = steps, period
+        self.n_steps = period * steps
+
+    def __call__(self, z: np.ndarray, jacobian_too: bool = True, every: int = 0) -> Evaluation:
+        M = self.numerics.M
+        k, factors, state = prepare(self.model, self.numerics)
+        beam = (z[:M].copy(), z[M : 2 * M].copy(), z[2 * M : 3 * M].copy())
+        state = restart(k, state, beam, (z[3 * M], z[3 * M + 1], z[3 * M + 2], z[3 * M + 3]))
+        tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
+        rows = self.n_steps // every if every else 0
+        record = Record(
+            every if every else self.steps,
+            np.empty((rows, len(COLUMN))),
+            np.empty((0, M + 1)),
+            False,
+            *no_events(),
+        )
+        state, stats, code = advance(k, factors, state, self.n_steps, record, new_stats(), tangents)
+        end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))
+        J = jacobian(tangents) if jacobian_too else None
+        samples = record.samples if every else None
+        # a rail spring holds the slider to x = 0: no family of rest positions (numerics §14)
+        coupled = bool(stats.contact_steps > 0) or self.model.k_r > 0.0
+        return Evaluation(end, J, int(code), float(stats.impacts), coupled, samples)
+
+
+def slider_indices(M: int) -> np.ndarray:
+    """The slider's components of a state: x, ẋ, ẍ, fc."""
+    return np.arange(3 * M, 3 * M + 4)
+
+
+def multipliers(J: np.ndarray, M: int, coupled: bool) -> tuple[np.ndarray, int]:
+    """(μ by decreasing modulus, neutral): the eigenvalues of DΦⁿ. Without an impact over
+    the orbit the slider is free and uncoupled (its rows and columns of DΦⁿ are those of a
+    free mass: δx' = δx + nT δẋ, δẋ' = δẋ, the force terms 0): the orbit is one of a family
+    (any rest position of the slider) with a multiplier 1 in a Jordan block (``coupled``:
+    some step of the orbit in contact; two stops at g1 = g2 = 0 keep it in contact with no
+    onset at all). That pair is
+    exactly 1, 1, ``neutral`` = 2, and listed first; the beam's multipliers come from its
+    own block (the Jordan pair's eigenvalues in floating point are 1 ± 1e-8, not 1). With
+    the rail's damper or friction the pair is one multiplier 1, ``neutral`` = 1; with its
+    spring the slider is coupled to its rest position (no neutral one)."""
+    if coupled:
+        mu = np.linalg.eigvals(J)
+        return mu[np.argsort(-np.abs(mu), kind="stable")], 0
+    x, xd = 3 * M, 3 * M + 1
+    if J[xd, xd] != 1.0:
+        # the rail's damper or friction (numerics §14): δẋ decays or is held at 0, and δx
+        # is carried unchanged and moves nothing else (any rest position is as good): one
+        # multiplier exactly 1, the others those of the map without δx
+        rest = np.delete(np.arange(J.shape[0]), x)
+        mu = np.linalg.eigvals(J[np.ix_(rest, rest)])
+        return np.concatenate(([1.0 + 0j], mu[np.argsort(-np.abs(mu), kind="stable")])), 1
+    beam = np.arange(3 * M)
+    mu = np.linalg.eigvals(J[np.ix_(beam, beam)])
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    # the slider's ẍ and fc, 0 after one free step, are the two multipliers 0
+    return np.concatenate(([1.0 + 0j, 1.0 + 0j], mu, [0j, 0j])), 2
+
+
+def leading(mu: np.ndarray, neutral: int) -> float:
+    """|μ| of the leading multiplier but the neutral ones (NaN where the μ are)."""
+    return float(np.abs(mu[neutral:]).max())
+
+
+def is_real(mu: np.ndarray) -> np.ndarray:
+    return np.abs(mu.imag) <= REAL_TOL * np.maximum(np.abs(mu), 1e-300)
+
+
+def test_values(mu: np.ndarray, neutral: int) -> tuple[float, float, float]:
+    """(fold, period doubling, Neimark–Sacker) test functions of an orbit's multipliers
+    without its neutral pair, each changing sign where its bifurcation is crossed:
+    ∏(μ − 1) (a real μ through +1: a fold or a branch point), ∏(μ + 1) (a real μ through
+    −1; complex pairs add |μ ± 1|² > 0), each factor scaled to |μ ∓ 1|^½ to stay within
+    floating point; and |μ| − 1 of the largest complex pair of modulus above ½ (−½ if none):
+    a pair through the unit circle while no other complex pair is outside it. A sign of the
+    last is only trusted beyond ``continuation.NOISE``: a heavy slider's slow pair
+    sits within 4e-6 of the circle (numerics §13)."""
+    mu = mu[neutral:]
+    fold = np.prod((mu - 1.0) / np.maximum(np.abs(mu - 1.0), 1e-300) ** 0.5).real
+    flip = np.prod((mu + 1.0) / np.maximum(np.abs(mu + 1.0), 1e-300) ** 0.5).real
+    pairs = np.abs(mu[(~is_real(mu)) & (mu.imag > 0) & (np.abs(mu) > 0.5)])
+    torus = float(pairs.max() - 1.0) if pairs.size else -0.5
+    return float(fold), float(flip), torus
+
+
+def excursion(samples: np.ndarray, start: np.ndarray, M: int, g1: float, g2: float) -> float:
+    """How far the gap s = u₀ − x goes beyond its nearer stop over the orbit: max(s − g2,
+    −g1 − s), positive while the orbit impacts (its deepest penetration), negative while it
+    does not (its clearance at the free-flight turning point), 0 at grazing. From the
+    step's samples with a parabola through the extreme one and its neighbours (the turning
+    point to O(Δt³), not the nearest step's O(Δt²))."""
+    s = np.concatenate(
+        ([start[0] - start[3 * M]], samples[:, COLUMN.tip] - samples[:, COLUMN.slider])
+    )
+    return max(_peak(s - g2), _peak(-g1 - s))
+
+
+def turning_beyond(samples: np.ndarray, start: np.ndarray, M: int, g1: float, g2: float) -> int:
+    """How many turning points of the gap lie beyond a stop over the orbit: the local maxima
+    of s − g2 and of −g1 − s above 0 (each refined by its parabola). It changes where an
+    inner turning point grazes a stop (a new shallow impact), which the deepest
+    excursion (:func:`excursion`) does not see."""
+    s = np.concatenate(
+        ([start[0] - start[3 * M]], samples[:, COLUMN.tip] - samples[:, COLUMN.slider])
+    )
+    return sum(int((_maxima(y) > 0.0).sum()) for y in (s - g2, -g1 - s))
+
+
+def _maxima(y: np.ndarray) -> np.ndarray:
+    """The local maxima of the periodic samples ``y`` (y[-1] is y[0]), parabola-refined."""
+    n = y.size - 1
+    a, b, c = np.roll(y[:n], 1), y[:n], np.roll(y[:n], -1)
+    top = (b > a) & (b >= c)
+    curvature = a[top] - 2.0 * b[top] + c[top]
+    shift = np.where(
+        curvature < 0.0, 0.125 * (c[top] - a[top]) ** 2 / np.minimum(curvature, -1e-300), 0.0
+    )
+    return b[top] - shift
+
+
+def _peak(y: np.ndarray) -> float:
+    """The largest value of the periodic samples ``y`` (y[-1] is y[0] a period later),
+    refined by the parabola through it and its neighbours."""
+    n = y.size - 1
+    i = int(np.argmax(y[:n]))
+    a, b, c = y[(i - 1) % n], y[i], y[i + 1]
+    curvature = a - 2.0 * b + c
+    if curvature >= 0.0:
+        return float(b)
+    return float(b - 0.125 * (c - a) ** 2 / curvature)
