@@ -43,7 +43,7 @@ log = logging.getLogger("sweep")
 
 
 # the cold compile of the default sweep's kernels on a 2-core machine (docs/performance.md)
-FIRST_COMPILE = "a minute"
+FIRST_COMPILE = "one to two minutes"
 
 
 def _warm_kernels(spec: SweepSpec) -> float:
