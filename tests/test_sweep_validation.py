@@ -111,3 +111,38 @@ def test_toml_errors(tmp_path):
         load_toml(bad)
     with pytest.raises(ValueError, match=r"grid file must be an existing TOML file"):
         load_toml(tmp_path / "none.toml")
+
+
+def test_numerics_are_a_frozen_typed_object_that_callers_may_pass_back():
+    """Checked numerics are a frozen SweepNumerics (attributes, not string keys), in the
+    table's order; a sweep's own numerics may be passed where numerics are asked for, and
+    anything else that is not a mapping is refused naming the parameter."""
+    import dataclasses
+
+    from sweep.orbits.orbit import setting
+    from sweep.spec import NUMERICS, SweepNumerics
+
+    nm = make_spec({"omega": [10.0]}, {}, {"record_periods": 10}).numerics
+    assert isinstance(nm, SweepNumerics) and nm.record_periods == 10 and nm.period_max == 5
+    assert list(nm.as_dict()) == list(NUMERICS)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        nm.dt = 1.0
+    assert make_spec({"omega": [10.0]}, {}, nm).numerics == nm
+    assert setting({"omega": 30.0}, nm).numerics.record_periods == 10
+    for bad in ([1], "dt=1e-5"):
+        with pytest.raises(ValueError, match=r"numerics must be a mapping .* got"):
+            make_spec({"omega": [10.0]}, {}, bad)
+        with pytest.raises(ValueError, match=r"numerics must be a mapping .* got"):
+            setting({"omega": 30.0}, bad)
+    with pytest.raises(ValueError, match="record_periods must be an even integer"):
+        nm.replace(record_periods=11)
+
+
+def test_simulate_takes_keywords_only():
+    """``simulate(30.0)`` would be ω by position and E by the next: every argument is named."""
+    import inspect
+
+    params_ = inspect.signature(sweep.simulate).parameters.values()
+    assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in params_)
+    with pytest.raises(TypeError, match="positional"):
+        sweep.simulate(30.0)

@@ -25,6 +25,7 @@ from sweep.orbits.orbit import (
 )
 from sweep.periodic import Arclength, Problem, correct
 from sweep.single_run import node_coordinate
+from sweep.spec import numerics_given
 from sweep.store import check_writable, write_netcdf
 from sweep.variables import (
     BRANCH_FROM_ORBIT,
@@ -151,7 +152,7 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     model = params.model_of_attrs(ds.attrs)
     lam = float(ds[axis].values[point])
     model[axis] = lam
-    s = setting(model, {**_numerics_of(ds), **(numerics or {})}, axis_values=(axis, [stop]))
+    s = setting(model, {**_numerics_of(ds), **numerics_given(numerics)}, axis_values=(axis, [stop]))
     n = int(ds.attrs["period"])
     z = np.concatenate([np.ravel(ds[name].values[point]) for name in ORBIT_STATE])
     at = correct(Problem(s.row, None, s.discretisation, s.steps, n), z)

@@ -21,7 +21,7 @@ from sweep import params
 from sweep.engine import compute_points
 from sweep.periodic import Problem, Solution, correct, excursion, leading, multipliers
 from sweep.single_run import node_coordinate, read_start
-from sweep.spec import SweepNumerics, check_numerics, make_spec
+from sweep.spec import SweepNumerics, check_numerics, make_spec, numerics_given
 from sweep.store import provenance
 from sweep.variables import CORE, FORCE, ORBIT_COORDINATES, ORBIT_STATE, ORBIT_VARIABLES, declared
 
@@ -54,7 +54,7 @@ def setting(values: dict, numerics: dict | None, omegas=None, axis_values=None) 
     if not isinstance(values, dict):
         raise ValueError(f"params must be a mapping of model parameter names, got {values!r}")
     model = params.validate_model({**params.MODEL_DEFAULTS, **values})
-    nm = check_numerics({**(numerics or {}), "lyapunov_count": 0})
+    nm = check_numerics({**numerics_given(numerics), "lyapunov_count": 0})
     if nm.scheme != "monolithic":
         raise ValueError(
             "orbits need scheme = 'monolithic' (Newton uses the tangent map of numerics §9; "

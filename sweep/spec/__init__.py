@@ -27,7 +27,7 @@ _FACE = {
         "limits",
     ),
     **dict.fromkeys(
-        ("check_numerics", "NUMERICS", "SweepNumerics"),
+        ("check_numerics", "NUMERICS", "numerics_given", "SweepNumerics"),
         "numerics",
     ),
     **dict.fromkeys(

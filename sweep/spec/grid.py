@@ -27,7 +27,7 @@ from kernels import PARAM, Lines
 from sweep import params
 from sweep.spec.axes import check_increasing, plan_axis
 from sweep.spec.limits import NO_LIMITS, SweepEstimate, check_limits, check_sweep, sweep_estimate
-from sweep.spec.numerics import SweepNumerics, check_numerics
+from sweep.spec.numerics import SweepNumerics, check_numerics, numerics_given
 from sweep.spec.stability import check_offset, check_sweep_step
 
 AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
@@ -187,7 +187,7 @@ def make_spec(
     if not isinstance(grid, dict):
         raise ValueError(f"grid must be a mapping of axis names to values, got {grid!r}")
     fixed = _mapping("fixed", fixed)
-    numerics = _mapping("numerics", numerics)
+    numerics = numerics_given(numerics)
     bounds = check_limits(limits)
     unknown = [name for name in grid if name not in params.MODEL_NAMES]
     if unknown:

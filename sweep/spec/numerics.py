@@ -149,6 +149,21 @@ _RULES = {
 }
 
 
+def numerics_given(numerics: object, name: str = "numerics") -> dict:
+    """The numerics a caller gave, as a mapping: None (the defaults), a mapping of names to
+    values, or checked numerics (a sweep's ``spec.numerics``); ValueError otherwise."""
+    if numerics is None:
+        return {}
+    if isinstance(numerics, SweepNumerics):
+        return numerics.as_dict()
+    if not isinstance(numerics, dict):
+        raise ValueError(
+            f"{name} must be a mapping of names to values (a TOML table) or a sweep's "
+            f"numerics, got {numerics!r}"
+        )
+    return dict(numerics)
+
+
 def check_numerics(numerics) -> SweepNumerics:
     """``numerics`` (a mapping, or checked numerics) over the defaults, each value checked
     by its rule, the Nones resolved; ValueError naming the first value that breaks its
