@@ -1,10 +1,11 @@
-"""Every variable of a sweep's maps declared once (:class:`MapVariable`, style §5): dims,
-dtype, units, long_name, what fills it (a kernel output and component, or the sweep function
-that computes it), its encoding and its CF flags; those of one run's file are in
-``sweep.variables.run``, those of a basin sweep's attractors in ``sweep.analysis.basins``.
+"""Every variable of a sweep's maps declared once (a ``declaration.Variable``, style §5):
+dims, dtype, units, long_name, what fills it (a kernel output and component, or the sweep
+function that computes it), its encoding and its CF flags; with the maps' coordinates and
+resonance maps. Those of a run's file are in ``run``, of a basin sweep's attractors in
+``basins``, of the orbit files in ``orbits``.
 
 The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
-attributes, and the README's variable list. All quantities are nondimensional (numerics
+attributes, and the docs' variable list. All quantities are nondimensional (numerics
 intro): CF spells that unit "1", rates per unit of nondimensional time too (the Lyapunov
 exponents were "1/time", which UDUNITS cannot parse: the CF checker's one error).
 """
