@@ -6,35 +6,23 @@ sweep`` (and the command line's ``--help``) does not import NumPy's neighbours, 
 dask or Numba.
 """
 
-from importlib import import_module
-
+from sweep.faces import lazy
 from sweep.version import __version__
 
 # name → the wing that provides it
 _FACE = {
-    "run": "sweep.engine",
-    "simulate": "sweep.single_run",
-    "point": "sweep.single_run",
-    "find_orbit": "sweep.orbits",
-    "continue_orbit": "sweep.orbits",
-    "continue_orbits": "sweep.orbits",
-    "find_orbits": "sweep.orbits",
-    "SweepError": "sweep.errors",
-    "LimitError": "sweep.errors",
-    "SimulationError": "sweep.errors",
-    "LIMITS_DEFAULTS": "sweep.spec",
+    "run": "engine",
+    "simulate": "single_run",
+    "point": "single_run",
+    "find_orbit": "orbits",
+    "continue_orbit": "orbits",
+    "continue_orbits": "orbits",
+    "find_orbits": "orbits",
+    "SweepError": "errors",
+    "LimitError": "errors",
+    "SimulationError": "errors",
+    "LIMITS_DEFAULTS": "spec",
 }
 
 __all__ = ["__version__", *_FACE]
-
-
-def __getattr__(name: str):
-    if name not in _FACE:
-        raise AttributeError(f"module 'sweep' has no attribute {name!r}")
-    value = getattr(import_module(_FACE[name]), name)
-    globals()[name] = value  # looked up once
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(__all__) | set(globals()))
+__getattr__, __dir__ = lazy(__name__, _FACE)

@@ -27,5 +27,7 @@ def lazy(
         setattr(sys.modules[package], name, value)  # looked up once
         return value
 
-    names = sorted([*table, *modules])
-    return __getattr__, lambda: names
+    def __dir__() -> list[str]:
+        return sorted({*table, *modules, *vars(sys.modules[package])})
+
+    return __getattr__, __dir__

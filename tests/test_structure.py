@@ -193,6 +193,7 @@ def test_the_package_faces_load_each_name_from_a_wing_that_exports_it():
         for name in face.__all__:
             assert getattr(face, name) is not None, name
     for name, wing in sweep._FACE.items():
+        wing = f"sweep.{wing}"
         assert wing in RULES and name in importlib.import_module(wing).__all__, name
     for name, wing in kernels._FACE.items():
         target = importlib.import_module(wing)

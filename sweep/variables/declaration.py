@@ -11,6 +11,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sweep import params
 from sweep.variables.flags import flag_attributes
 
 
@@ -57,21 +58,18 @@ def declared(v: Variable, values, dims: tuple[str, ...] | None = None, **paramet
 
     if set(parameters) != set(v.parameters):
         raise TypeError(f"{v.long_name!r} records {v.parameters}, given {tuple(parameters)}")
-    data = np.asarray(values, dtype=np.dtype(v.dtype))
-    return xr.DataArray(
-        data, dims=v.dims if dims is None else dims, attrs=declared_attributes(v, parameters)
-    )
+    declared_dims, data, attrs = entry(v, values, parameters)
+    return xr.DataArray(data, dims=declared_dims if dims is None else dims, attrs=attrs)
 
 
 def parameter(name: str, dims: tuple[str, ...] = ()) -> Variable:
     """A model parameter as a file's variable or coordinate (a branch's axis, a grid's):
     declared once, in ``sweep.params.MODEL``."""
-    from sweep import params
-
     return Variable(dims, "f8", "1", params.MODEL[name].long_name)
 
 
-def entry(v: Variable, values) -> tuple:
-    """``v``'s (dims, values, attributes) for a Dataset's constructor: as :func:`declared`,
-    where the Dataset places its coordinates (a run's ``node``) after the variables."""
-    return v.dims, np.asarray(values, dtype=np.dtype(v.dtype)), declared_attributes(v)
+def entry(v: Variable, values, recorded: dict | None = None) -> tuple:
+    """``v``'s (dims, values in its dtype, attributes) for a Dataset's constructor: what
+    :func:`declared` wraps, and what a Dataset takes where it places its coordinates (a
+    run's ``node``) after the variables."""
+    return v.dims, np.asarray(values, dtype=np.dtype(v.dtype)), declared_attributes(v, recorded)

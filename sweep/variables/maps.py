@@ -16,7 +16,7 @@ import numpy as np
 
 from kernels import RESOLVED_CONTACT
 from sweep import params
-from sweep.variables.declaration import Variable
+from sweep.variables.declaration import Variable, parameter
 
 # a sweep map's variable: the one declaration of every file's (declaration.Variable)
 MapVariable = Variable
@@ -341,7 +341,7 @@ def _coordinate(name: str, dtype: str, long_name: str) -> Variable:
 
 
 MAP_COORDINATES: dict[str, Variable] = {
-    **{name: _coordinate(name, "f8", p.long_name) for name, p in params.MODEL.items()},
+    **{name: parameter(name, (name,)) for name in params.MODEL},
     "direction": _coordinate(
         "direction", "S1", "continuation direction along its axis: up (ascending) or down"
     ),
