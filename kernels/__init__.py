@@ -32,8 +32,8 @@ _FACE = {
         (
             "COLUMN", "EVENT_COLUMNS", "FORCING_CONSISTENT", "FORCING_PAPER", "LAMBDA1_SQUARED",
             "PARAM", "RESOLVED_CONTACT", "SAMPLE_COLUMNS", "SCHEME_MONOLITHIC",
-            "SCHEME_STAGGERED", "STICK_COLUMNS", "ChunkConfig", "ChunkOutputs", "Lines",
-            "Model", "Numerics", "Record", "Starts",
+            "SCHEME_STAGGERED", "SPLIT_MAP", "STICK_COLUMNS", "ChunkConfig", "ChunkOutputs",
+            "Lines", "Model", "Numerics", "Record", "Starts",
         ),
         "kernels.containers",
     ),

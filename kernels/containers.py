@@ -18,6 +18,11 @@ SCHEME_MONOLITHIC = 0  # contact and slider solved together, in closed form (num
 SCHEME_STAGGERED = 1  # the seed's (3.7)–(3.8): beam with the slider frozen, then the slider
 FORCING_CONSISTENT = 0  # the clamp moves with φ in the stencil (numerics §3)
 FORCING_PAPER = 1  # the seed's transformed variable ū = u − ηφ
+# Constants.split: a step that crosses a stop is taken in two parts (numerics §11), its tangent
+# the flow's (SPLIT_FLOW: Lyapunov exponents) or the discrete map's own (SPLIT_MAP: Newton on
+# periodic orbits, numerics §13)
+SPLIT_FLOW = 1.0
+SPLIT_MAP = 2.0
 
 
 class Model(NamedTuple):
@@ -92,7 +97,7 @@ class Constants(NamedTuple):
     f_lo: float  # the first row the support forcing touches
     h: float
     m: float
-    split: float  # 1.0: contact onsets and releases located inside the step (kernels.step.events)
+    split: float  # 0, SPLIT_FLOW or SPLIT_MAP: events located inside the step (step.events)
     F_r: float  # the rail's friction limit, damper and spring, the stops' damping (§14)
     c_r: float
     k_r: float

@@ -54,7 +54,7 @@ class LaneEvents(NamedTuple):
 @njit(nogil=True, cache=True)
 def lane_events(M):
     """The fix-up pass's scratch for an M-node beam: one flat array (:class:`LaneEvents`)."""
-    n = 5 * M + (LANES - 1) * (3 * M + 4) + 25 * M + LANES
+    n = 5 * M + (LANES - 1) * (3 * M + 4) + 31 * M + (3 * M + 4) + LANES
     E = np.zeros(n)
     banded.fill_h_band(event_views(E, M).split.H)  # set once: the split step only reads it
     return E
@@ -78,7 +78,7 @@ def event_views(E, M):
     slider = E[o : o + (L - 1) * 4].reshape((L - 1, 4))
     o += (L - 1) * 4
     band = 5 * M
-    s = o  # the split step's three band matrices, then its ten vectors
+    s = o  # the split step's three band matrices, its sixteen vectors and its δθ
     q = s + 3 * band
 
     def vector(j):
@@ -89,9 +89,10 @@ def event_views(E, M):
 
     split = events.SplitWork(
         matrix(0), vector(0), matrix(1), matrix(2), vector(1), vector(2), vector(3), vector(4),
-        vector(5), vector(6), vector(7), vector(8), vector(9),
+        vector(5), vector(6), vector(7), vector(8), vector(9), vector(10), vector(11),
+        vector(12), vector(13), vector(14), vector(15), E[q + 16 * M : q + 19 * M + 4],
     )  # fmt: skip
-    end = q + 10 * M
+    end = q + 19 * M + 4
     return LaneEvents(
         u, v, a, fa, fb, beam, slider, split, E[end : end + L], E[:0].reshape((0, L)),
     )  # fmt: skip

@@ -11,6 +11,7 @@ from kernels.containers import (
     FORCING_CONSISTENT,
     FORCING_PAPER,
     SCHEME_MONOLITHIC,
+    SPLIT_FLOW,
     Constants,
     Factors,
     Model,
@@ -142,7 +143,7 @@ def prepare(model, numerics):
 
     two_h = 2.0 / h
     monolithic = scheme == SCHEME_MONOLITHIC
-    split = 1.0 if monolithic and splits_events(kappa, m, M, dt) else 0.0
+    split = SPLIT_FLOW if monolithic and splits_events(kappa, m, M, dt) else 0.0
     # the fields that do not depend on Δt here; those that do by coefficients.with_step
     base = Constants(
         dt=dt, c1=0.0, c2=0.0, bdt2=0.0, gdt=0.0, zu=a2 / h4, zv=0.0, za=0.0,

@@ -104,7 +104,15 @@ def kept(keep, old, new):
 @njit(nogil=True, cache=True, inline="always")
 def crossing_fraction(s0, slope, s1, level):
     """θ ∈ [0, 1] where s(θ) = ``level``, s the quadratic with s(0) = s0, s'(0) = ``slope``
-    (the gap's rate times Δt) and s(1) = s1, for s0 and s1 on either side of ``level``.
+    (the gap's rate times Δt) and s(1) = s1, for s0 and s1 on either side of ``level``
+    (:func:`crossing_root`)."""
+    return crossing_root(s0, slope, s1, level)[0]
+
+
+@njit(nogil=True, cache=True, inline="always")
+def crossing_root(s0, slope, s1, level):
+    """(θ, quadratic): :func:`crossing_fraction`'s θ, and whether it is the quadratic's root
+    (else the linear interpolation's), for :func:`crossing_gradient`.
 
     There is exactly one root in (0, 1) then; the stable form of the quadratic formula
     finds it, and the linear interpolation stands in where the curvature vanishes or
@@ -114,20 +122,38 @@ def crossing_fraction(s0, slope, s1, level):
     linear = c / (c - e)
     A = e - c - slope
     if abs(A) <= 1e-12 * (abs(slope) + abs(c) + abs(e)):
-        return linear
+        return linear, False
     disc = slope * slope - 4.0 * A * c
     if disc < 0.0:
-        return linear
+        return linear, False
     root = -0.5 * (slope + np.copysign(np.sqrt(disc), slope))
     r1 = root / A
     r2 = c / root if root != 0.0 else -1.0
     ok1 = 0.0 <= r1 <= 1.0
     ok2 = 0.0 <= r2 <= 1.0
     if ok1 and not ok2:
-        return r1
+        return r1, True
     if ok2 and not ok1:
-        return r2
-    return linear
+        return r2, True
+    return linear, False
+
+
+@njit(nogil=True, cache=True, inline="always")
+def crossing_gradient(s0, slope, s1, level, theta, quadratic):
+    """(∂θ/∂s0, ∂θ/∂slope, ∂θ/∂s1) of :func:`crossing_root`'s θ (numerics §13): for the
+    quadratic's root, by implicit differentiation of Q(θ) = c(1 − θ²) + slope·θ(1 − θ) +
+    e·θ² = 0 (c = s0 − level, e = s1 − level); for the linear one, of c/(c − e)."""
+    c = s0 - level
+    e = s1 - level
+    if not quadratic:
+        d = (c - e) * (c - e)
+        return -e / d, 0.0, c / d
+    dq = slope + 2.0 * (e - c - slope) * theta
+    return (
+        -(1.0 - theta * theta) / dq,
+        -(theta * (1.0 - theta)) / dq,
+        -(theta * theta) / dq,
+    )
 
 
 class SplitWork(NamedTuple):
@@ -146,6 +172,13 @@ class SplitWork(NamedTuple):
     v_old: np.ndarray
     mid: np.ndarray  # (M,) record.work_increments' scratch
     hmid: np.ndarray
+    u_start: np.ndarray  # (M,) the step's start state, and the derivative of its end state
+    v_start: np.ndarray  # in θ (the map's own tangent, ``split.split_step``)
+    a_start: np.ndarray
+    u_theta: np.ndarray
+    v_theta: np.ndarray
+    a_theta: np.ndarray
+    dtheta: np.ndarray  # (3M + 4,) each tangent vector's δθ
 
 
 @njit(nogil=True, cache=True)
@@ -160,7 +193,8 @@ def new_split_work(M):
     fill_h_band(H)
     return SplitWork(
         band(), vector(), H, band(), vector(), vector(), vector(), vector(), vector(),
-        vector(), vector(), vector(), vector(),
+        vector(), vector(), vector(), vector(), vector(), vector(), vector(), vector(),
+        vector(), vector(), np.empty(3 * M + 4),
     )  # fmt: skip
 
 
