@@ -28,7 +28,7 @@ from kernels import (
 )
 from sweep import params
 from sweep.analysis import spectral_reductions, verdict
-from sweep.periodic import true_period_orbit
+from sweep.periodic import stiff_steps, true_period_orbit
 from sweep.spec import SweepSpec, make_spec, spec_from_json, squares_out_of_range
 from sweep.store import code
 from sweep.variables import KERNEL_SOURCES, extra_size
@@ -227,6 +227,9 @@ def floquet(nm: dict, rows: np.ndarray, out: ChunkOutputs) -> dict:
             continue
         dt = float(out.time_step[p])
         steps = round(2 * np.pi / rows[p, PARAM.omega] / dt)
+        # the orbit's map keeps its stiff viscous modes below STIFF_MULTIPLIER (numerics §13)
+        steps = max(steps, stiff_steps(rows[p], M, 1))
+        dt = 2 * np.pi / rows[p, PARAM.omega] / steps
         numerics = Numerics(M, dt, nm.alpha, params.SCHEMES[nm.scheme],
                             params.FORCINGS[nm.forcing])  # fmt: skip
         z0 = np.concatenate((out.final_beam[p].ravel(), out.final_slider[p]))

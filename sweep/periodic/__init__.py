@@ -18,7 +18,15 @@ _FACE = {
         "newton",
     ),
     **dict.fromkeys(
-        ("excursion", "leading", "multipliers", "test_values", "turning_beyond"),
+        (
+            "ORBIT_ALPHA",
+            "excursion",
+            "leading",
+            "multipliers",
+            "stiff_steps",
+            "test_values",
+            "turning_beyond",
+        ),
         "period_map",
     ),
 }

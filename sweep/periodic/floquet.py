@@ -2,12 +2,12 @@
 
 A point found periodic (period n) ended its window at drive phase 0 on, or very near, its
 orbit. Its multipliers are those of the orbit itself: Newton on F(z) = Φⁿ(z) − z from that
-state, Φ the HHT map over n drive periods restarted at phase 0 (numerics §10) and DΦⁿ the
-3M + 4 columns of the identity carried by the tangent map (``kernels.step.tangent``), split at
-every contact event (numerics §11). The residual of the fixed point is kept
-(``floquet_residual``). A settled point whose n-period fixed point is unstable is not on it:
-its orbit has a longer period (a period-2n orbit split by less than ``period_tol``); then
-the 2n-period map is tried and, when its fixed point is stable, the period corrected.
+state, Φ the orbit's map over n drive periods restarted at phase 0 (numerics §10, §13:
+``period_map.OrbitMap``) and DΦⁿ that map's own derivative. The residual of the fixed
+point is kept (``floquet_residual``). A settled point whose n-period fixed point is
+unstable is not on it: its orbit has a longer period (a period-2n orbit split by less than
+``period_tol``); then the 2n-period map is tried and, when its fixed point is stable, the
+period corrected.
 """
 
 from __future__ import annotations

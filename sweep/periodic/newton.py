@@ -8,9 +8,10 @@ frequency, the Lyapunov norm's), λ by the branch's range, so that a least-squar
 residual and an arclength weigh displacement, velocity and parameter alike. An orbit that
 touches no stop is one of a family (the free slider rests anywhere, numerics §13): the
 slider's position is then pinned where it is, one more equation, so that Newton and the
-branch's tangent stay determined. Each iteration is one run of Φⁿ with its 3M + 4 tangent
-vectors; ∂Φⁿ/∂λ is a forward difference (one run without them); a step is halved while it
-does not lower the residual (each trial a run without tangents).
+branch's tangent stay determined. Each iteration is one run of Φⁿ without tangents (the
+trial step, halved while it does not lower the residual) and one with its 3M + 4 tangent
+vectors, DΦⁿ the discrete map's own derivative (numerics §13); ∂Φⁿ/∂λ is a forward
+difference (one run without them).
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from kernels import PARAM, Numerics, reference_frequency
+from kernels import PARAM, Numerics, reference_frequency, status
 from sweep.periodic.period_map import Evaluation, OrbitMap
 
 NEWTON_TOL = 1e-10  # |W(Φⁿ(z) − z)| / |W z| of a converged orbit
@@ -28,6 +29,9 @@ MAX_ITERATIONS = 10
 HALVINGS = 8
 # a step that lowers the residual by less than this factor takes DΦⁿ afresh
 STALLED = 0.5
+# Newton with the map's own derivative that has not lowered the residual by PROGRESS after
+# PATIENCE steps is not near an orbit (from a settled start it converges in 1 to 3): it stops
+PATIENCE, PROGRESS = 5, 0.1
 # ∂Φⁿ/∂λ by a forward difference of this much of max(|λ|, the branch's range)
 DIFFERENCE = 1e-7
 
@@ -58,9 +62,13 @@ class Problem:
             )
         )
         self.x_index = 3 * M
-        # the branch's metric: u, v, x, ẋ and λ; the accelerations and the force are left
-        # out, since the split step's tangent has them only to O(1) after an event
-        # (``correct``): a tangent normed with them jitters by several per cent
+        # the map's own derivative (numerics §13): elastic stops and no rail friction; a
+        # damped stop's force jumps at onset and a sticking slider is a mode of its own
+        # (numerics §14), where the split step's tangent is the flow's
+        self.exact = bool(self.row[PARAM.c_s] == 0.0 and self.row[PARAM.F_r] == 0.0)
+        # the branch's metric: u, v, x, ẋ and λ; the accelerations and the force follow
+        # from them after one step (where the flow's tangent is taken they have only O(1)
+        # after an event, and a tangent normed with them jitters by several per cent)
         self.mask = np.concatenate((np.ones(2 * M), np.zeros(M), [1.0, 1.0, 0.0, 0.0, 1.0]))
 
     def value(self) -> float:
@@ -113,15 +121,17 @@ def correct(
 ) -> Solution:
     """Newton from ``z0`` at the problem's λ (``arc`` None) or from the predicted point with λ
     free on the hyperplane ``arc``. The Jacobian is DΦⁿ of a tangent run at ``z0``, or that
-    of ``near`` (a corrected orbit close by: the branch's previous point), then Broyden's
-    rank-one updates after each step: the split step's tangent is the flow's (numerics §11),
-    whose acceleration components differ from the discrete map's derivative by O(1) after
-    an event (they decay within the step's HHT damping), so plain Newton would converge only
-    linearly; Broyden's updates learn that difference and cost a run without tangents each.
-    A step that does not halve the residual (the matrix has drifted, far from the orbit)
-    takes DΦⁿ afresh from a tangent run there.
-    The converged orbit gets one tangent run, for its multipliers and tangent. Not
-    converged: the best iterate, ``converged`` False (a run that failed: residual inf)."""
+    of ``near`` (a corrected orbit close by: the branch's previous point) for the first step.
+
+    With elastic stops and no friction (``Problem.exact``) DΦⁿ is the discrete map's own
+    derivative (numerics §13): each accepted step takes it afresh at the new point, and
+    Newton converges quadratically. Elsewhere the split step's tangent is the flow's
+    (numerics §11), whose acceleration components differ from the map's derivative by O(1)
+    after an event: there Broyden's rank-one updates learn that difference after each step
+    (a run without tangents each), and a step that does not halve the residual takes DΦⁿ
+    afresh. A step is halved while it does not lower the residual (each trial a run without
+    tangents). The converged orbit gets one tangent run, for its multipliers and tangent.
+    Not converged: the best iterate, ``converged`` False (a run that failed: residual inf)."""
     z, lam = np.array(z0, dtype=float), problem.value() if arc is None else arc.lam
     pin = z[problem.x_index]
     if near is None:
@@ -133,7 +143,10 @@ def correct(
     A = _matrix(problem, J, dphi, arc, pinned)
     G = _residual(problem, z, lam, arc, pin, pinned, first)
     iterations = 0
+    start = _merit(problem, G)
     while iterations < MAX_ITERATIONS and _size(problem, G, z) > NEWTON_TOL:
+        if problem.exact and iterations >= PATIENCE and _merit(problem, G) > PROGRESS * start:
+            break  # far from any orbit (a chaotic point's state): not converging
         d = np.linalg.lstsq(A, -G, rcond=None)[0]
         for _ in range(HALVINGS):
             trial_z, trial_lam = _moved(problem, z, lam, d, arc)
@@ -144,9 +157,11 @@ def correct(
         else:
             break  # no step lowers the residual: as close as Newton gets
         iterations += 1
-        if _merit(problem, trial) > STALLED * _merit(problem, G):
-            # Broyden's matrix has drifted (a start far from the orbit): DΦⁿ afresh
-            z, lam = trial_z, trial_lam
+        if problem.exact or _merit(problem, trial) > STALLED * _merit(problem, G):
+            # the map's own derivative afresh (or Broyden's matrix has drifted)
+            z, lam, G = trial_z, trial_lam, trial
+            if _size(problem, G, z) <= NEWTON_TOL:
+                break
             here = _at(problem, lam, arc).phi()(z, jacobian_too=True)
             dphi = parameter_derivative(problem, z, lam, here.end) if arc else None
             A = _matrix(problem, here.jacobian, dphi, arc, pinned)
@@ -157,7 +172,9 @@ def correct(
         z, lam, G = trial_z, trial_lam, trial
     here = _at(problem, lam, arc)
     ev = here.phi()(z, jacobian_too=True, every=1)
-    res = relative(here, z, ev.end) if np.all(np.isfinite(ev.end)) else math.inf
+    # a run stopped by a non-finite state is no orbit, whatever its last good state's residual
+    finite = ev.code not in status.FATAL and bool(np.all(np.isfinite(ev.end)))
+    res = relative(here, z, ev.end) if finite else math.inf
     dphi = (
         parameter_derivative(here, z, lam, ev.end)
         if arc is not None and math.isfinite(res)
@@ -198,6 +215,8 @@ def _residual(problem, z, lam, arc, pin, pinned, ev=None):
     ``ev`` is the run there); inf where the run fails."""
     if ev is None:
         ev = _at(problem, lam, arc).phi()(z, jacobian_too=False)
+    if ev.code in status.FATAL:
+        return np.full(z.size + (arc is not None) + pinned, np.inf)
     parts = [problem.weights * (ev.end - z)]
     if arc is not None:
         y = np.concatenate((problem.weights * (z - arc.z), [(lam - arc.lam) / problem.scale]))
@@ -209,9 +228,12 @@ def _residual(problem, z, lam, arc, pin, pinned, ev=None):
 
 
 def _merit(problem, G):
-    """The residual a step must lower: the map's rows in the branch's metric (u, v, x, ẋ:
-    the rows of the accelerations and the force, where the split step's tangent is off by
-    O(1) after an event, would make a Newton step look uphill), the others whole."""
+    """The residual a step must lower: every row with the map's own derivative; with the
+    flow's, the map's rows in the branch's metric (u, v, x, ẋ: the rows of the accelerations
+    and the force, where that tangent is off by O(1) after an event, would make a Newton step
+    look uphill), the others whole."""
+    if problem.exact:
+        return float(np.linalg.norm(G))
     n = problem.weights.size
     return float(np.hypot(np.linalg.norm(G[:n] * problem.mask[:n]), np.linalg.norm(G[n:])))
 

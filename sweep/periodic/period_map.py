@@ -2,21 +2,29 @@
 (numerics §9–11, §13): the map and its tangent, the multipliers with the free slider's
 neutral pair set apart, and the test functions of the bifurcations a branch can cross.
 
-Φⁿ(z) is the HHT map over n drive periods from drive phase 0 (numerics §10), z = (u, v, a,
-x, ẋ, ẍ, fc); DΦⁿ the 3M + 4 columns of the identity carried by the exact tangent map
-(``kernels.step.tangent``), split at every contact event (numerics §11), so that away from
-grazing it is the flow's to O(Δt²). A branch keeps its steps per period fixed (its Δt
-then follows 2π/ω smoothly): a step count that jumped with ω would make the map jump too.
+Φⁿ(z) is the map over n drive periods from drive phase 0 (numerics §10), z = (u, v, a,
+x, ẋ, ẍ, fc), of the trapezoidal member of HHT (``ORBIT_ALPHA``) with every contact event
+located inside its step, each part on its own branch (numerics §11, §13): continuous where
+a crossing moves across a step's end and smooth between such moves. DΦⁿ is the 3M + 4
+columns of the identity carried by that map's own derivative (``kernels.step.split``,
+SPLIT_MAP), the crossing fraction's dependence on the state included. A branch keeps its
+steps per period fixed (its Δt then follows 2π/ω smoothly): a step count that jumped with ω
+would make the map jump too.
 """
 
 from __future__ import annotations
 
+import logging
+import math
+import threading
 from typing import NamedTuple
 
 import numpy as np
 
 from kernels import (
     COLUMN,
+    PARAM,
+    SPLIT_MAP,
     Numerics,
     Record,
     advance,
@@ -32,6 +40,23 @@ from kernels import (
 
 # a multiplier whose imaginary part is below this (relative to its modulus) is real
 REAL_TOL = 1e-7
+# the orbit's map takes the trapezoidal member of the HHT family (numerics §13): with it a
+# split step's part of length 0 is the identity and one of length Δt the whole step, so the
+# map is continuous where a crossing moves across a step's end; with α < 0 the lag of the
+# α-weighted forces makes it jump there and its derivative is off by O(α) at every event
+ORBIT_ALPHA = 0.0
+# the trapezoidal member (ORBIT_ALPHA) does not
+# damp a stiff viscous mode as the ODE does: the fastest, rate ≈ d·ω_max², gets the multiplier
+# exp(−4T/(d·ω_max²·Δt²)) over a period T instead of ≈ 0 (numerics §13); Δt is kept small
+# enough that it stays below this, under any physical multiplier a verdict reads
+STIFF_MULTIPLIER = 1e-3
+# the cold compile of the orbit's kernel (the single-run loop with its tangents, into an empty
+# cache) on an idle 2-core machine (docs/performance.md)
+ORBIT_COMPILE = "about a minute"
+
+log = logging.getLogger("sweep")
+_ANNOUNCE = threading.Lock()  # find_orbits' threads ask at once: one of them says it
+_ANNOUNCED = False
 
 
 class Evaluation(NamedTuple):
@@ -50,13 +75,17 @@ class OrbitMap:
     length ``numerics.dt`` each, over ``period`` periods."""
 
     def __init__(self, row: np.ndarray, numerics: Numerics, steps: int, period: int):
+        numerics = numerics._replace(alpha=ORBIT_ALPHA)
         self.row, self.model, self.numerics = row, point_model(row), numerics
         self.steps, self.period = steps, period
         self.n_steps = period * steps
 
     def __call__(self, z: np.ndarray, jacobian_too: bool = True, every: int = 0) -> Evaluation:
+        announce_compile()
         M = self.numerics.M
         k, factors, state = prepare(self.model, self.numerics)
+        if k.split:  # events inside the step, with the map's own tangent (numerics §13)
+            k = k._replace(split=SPLIT_MAP)
         beam = (z[:M].copy(), z[M : 2 * M].copy(), z[2 * M : 3 * M].copy())
         state = restart(k, state, beam, (z[3 * M], z[3 * M + 1], z[3 * M + 2], z[3 * M + 3]))
         tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
@@ -75,6 +104,45 @@ class OrbitMap:
         # a rail spring holds the slider to x = 0: no family of rest positions (numerics §14)
         coupled = bool(stats.contact_steps > 0) or self.model.k_r > 0.0
         return Evaluation(end, J, int(code), float(stats.impacts), coupled, samples)
+
+
+def announce_compile() -> None:
+    """Say so, once, before the orbit's kernel compiles: where ``advance`` is neither loaded
+    in this process nor in Numba's on-disk cache (its index, read as Numba reads it: Numba
+    has no public way to ask; unsure, nothing is said)."""
+    from kernels import advance
+
+    global _ANNOUNCED
+    with _ANNOUNCE:
+        if advance.signatures or _ANNOUNCED:
+            return
+        try:
+            cached = bool(advance._cache._cache_file._load_index())
+        except FileNotFoundError:
+            cached = False
+        except Exception:  # noqa: BLE001 (Numba's internals: unsure)
+            cached = True
+        if not cached:
+            _ANNOUNCED = True
+            log.warning(
+                "compiling the orbit kernel (the single-run loop with its tangents) for this "
+                "machine: once, %s on a 2-core machine; later runs load it from the disk "
+                "cache",
+                ORBIT_COMPILE,
+            )
+
+
+def stiff_steps(row: np.ndarray, M: int, multiple: int) -> int:
+    """The steps a drive period (a multiple of ``multiple``) that hold the trapezoidal map's
+    multiplier of the fastest viscous mode, exp(−4T/(d·ω_max²·Δt²)), at STIFF_MULTIPLIER
+    or below: ω_max² = 16a²M⁴, the stencil's largest (numerics §2); none without viscosity."""
+    d, a2, omega = row[PARAM.d], row[PARAM.a2], row[PARAM.omega]
+    if d <= 0.0:
+        return 0
+    period = 2.0 * math.pi / omega
+    fastest = 16.0 * a2 * float(M) ** 4
+    need = math.sqrt(-math.log(STIFF_MULTIPLIER) * d * fastest * period / 4.0)
+    return int(math.ceil(need / multiple)) * multiple
 
 
 def slider_indices(M: int) -> np.ndarray:

@@ -35,9 +35,10 @@ AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # contact cap by default, impact velocities; 4: contact events located inside the step,
 # Floquet on the Newton-corrected orbit, lyapunov_error, regime; 5: the file's resonance
 # peaks counted from 1, peak 1 the strongest, as exponent 1 is the largest; 6: the map
-# stick_fraction, which an older store's chunks lack): a store of an older format is
-# another sweep
-SPEC_FORMAT = 6
+# stick_fraction, which an older store's chunks lack; 7: Floquet multipliers on the orbit's
+# smooth map, the trapezoidal member with its own derivative, numerics §13): a store of an
+# older format is another sweep
+SPEC_FORMAT = 7
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 
