@@ -7,6 +7,7 @@ drawn (``--plot``, with ``--over maps.nc`` the sweep's points on top)."""
 from __future__ import annotations
 
 import argparse
+import math
 import time
 
 from sweep.cli.options import parse_pairs
@@ -45,7 +46,12 @@ def add_orbit(sub: argparse._SubParsersAction) -> None:
         "kappa, d, g1, g2, a2, F_r, c_r, k_r, c_s); without it, one orbit",
     )
     p.add_argument("--to", type=float, default=None, help="with --axis: where the branch ends")
-    p.add_argument("--period", type=int, default=None, help="the orbit's period [found]")
+    p.add_argument(
+        "--period",
+        type=int,
+        default=None,
+        help="the orbit's period [with --from: the sweep point's; else found]",
+    )
     p.add_argument("--max-points", type=int, default=400, help="a branch's points at most [400]")
     p.add_argument(
         "--numerics",
@@ -84,9 +90,9 @@ def run_orbit(args: argparse.Namespace, argv: list[str]) -> int:
     began = time.perf_counter()
     if args.every:
         return _every(args, argv, out, began)
-    start, numerics, state = _start(args)
+    start, numerics, state, period = _start(args)
     if args.axis is None:
-        ds = find_orbit(start, period=args.period, initial_state=state, numerics=numerics)
+        ds = find_orbit(start, period=period, initial_state=state, numerics=numerics)
         what = f"orbit: {ds.orbit_status.attrs['flag_meanings'].split()[int(ds.orbit_status)]}"
     else:
         source = xr.load_dataset(args.from_bifurcation) if args.from_bifurcation else None
@@ -94,7 +100,7 @@ def run_orbit(args: argparse.Namespace, argv: list[str]) -> int:
             start,
             args.axis,
             args.to,
-            period=args.period,
+            period=period,
             numerics=numerics,
             initial_state=state,
             max_points=args.max_points,
@@ -117,7 +123,8 @@ def run_orbit(args: argparse.Namespace, argv: list[str]) -> int:
 
 
 def _start(args: argparse.Namespace):
-    """(model parameters, numerics, initial state) of the command's start."""
+    """(model parameters, numerics, initial state, period) of the command's start: from a
+    sweep file, its point's stored period unless ``--period`` is given (said on stdout)."""
     at = parse_pairs("--at", args.at, "omega=70")
     numerics = {
         k: (int(v) if k in ("M", "samples_per_period") else v)
@@ -129,11 +136,11 @@ def _start(args: argparse.Namespace):
                 "--from-bifurcation starts from the branch file's point: "
                 "--from and --at cannot be combined with it"
             )
-        return None, numerics, None
+        return None, numerics, None, args.period
     if args.source is None:
         if args.direction is not None:
             raise ValueError("--direction chooses a point of a sweep file: give --from")
-        return at, numerics, None
+        return at, numerics, None, args.period
     from sweep.store import locate, open_sweep
     from sweep.variables import CORE, FORCE
 
@@ -141,9 +148,19 @@ def _start(args: argparse.Namespace):
     with ds:
         where = locate(spec, at, args.direction)
         state = ds[[*CORE, FORCE]].isel(where).load()
+        value = float(ds["period"].isel(where)) if "period" in ds else 0.0
+        stored = int(value) if math.isfinite(value) else 0
     model = {**spec.fixed, **{name: float(v[where[name]]) for name, v in spec.axes.items()}}
     keep = ("dt", "M", "alpha", "samples_per_period", "max_contact_resolution")
-    return model, {**{k: getattr(spec.numerics, k) for k in keep}, **numerics}, state
+    period = args.period
+    if period is None and stored >= 1:
+        period = stored
+        print(f"period {stored}: the sweep point's (--period overrides it)")
+    elif period is None:
+        print("the sweep point has no period (not settled): periods 1 … period_max are tried")
+    elif stored >= 1 and stored != period:
+        print(f"period {period} (--period), where the sweep point's is {stored}")
+    return model, {**{k: getattr(spec.numerics, k) for k in keep}, **numerics}, state, period
 
 
 def _every(args: argparse.Namespace, argv: list[str], out, began: float) -> int:

@@ -40,6 +40,11 @@ from sweep.variables import (
 AXES = ("omega", "E", "m", "kappa", "d", "g1", "g2", "a2", *params.RAIL)
 FIRST_STEP, SMALLEST_STEP, LARGEST_STEP = 0.02, 1e-4, 0.1  # of the scaled arclength
 MAX_POINTS = 400
+# how far off the doubled orbit (relative to its size, along the eigenvector of μ = −1) a
+# switched branch's first point is sought, the nearer tried where Newton fails from the
+# farther: an impacting orbit's map leaves its linear regime within a few 1e-3 (at the
+# cascade's second doubling 1e-2 off gives a residual of 0.09, 1e-3 off 2e-4, 1e-4 off 1e-5)
+SWITCH_OFFSETS = (1e-3, 1e-4)
 
 
 def continue_orbit(
@@ -116,7 +121,10 @@ def _first(start, axis, stop, period, numerics, initial_state):
             f"{sol.residual:.3g} after {sol.iterations} steps (period {n}); give period= or "
             "initial_state= (a state on the orbit), or start where the motion settles"
         )
-    problem = branch_problem(s, axis, n, abs(stop - lam0))
+    # λ's scale in the arclength: the way to stop, but no more than ten times the start's
+    # own size (a stop of 1e300 would make the first step leave every orbit behind)
+    scale = abs(stop - lam0) if lam0 == 0.0 else min(abs(stop - lam0), 10.0 * abs(lam0))
+    problem = branch_problem(s, axis, n, scale)
     bounds = (min(lam0, stop), max(lam0, stop))
     return (
         problem,
@@ -155,6 +163,7 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     s = setting(model, {**_numerics_of(ds), **numerics_given(numerics)}, axis_values=(axis, [stop]))
     n = int(ds.attrs["period"])
     z = np.concatenate([np.ravel(ds[name].values[point]) for name in ORBIT_STATE])
+    # the doubled orbit again, at the switch's own numerics (``numerics`` over the file's)
     at = correct(Problem(s.row, None, s.discretisation, s.steps, n), z)
     mu, vectors = np.linalg.eig(at.evaluation.jacobian)
     v = np.real(vectors[:, int(np.argmin(np.abs(mu + 1.0)))])
@@ -162,15 +171,23 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     # arclength's steps in λ as short, and the new branch's first points crawl
     lo, hi = float(ds.attrs["range_low"]), float(ds.attrs["range_high"])
     problem = branch_problem(s, axis, 2 * n, max(abs(stop - lam), hi - lo))
+    if not at.converged:
+        raise ValueError(
+            f"the period-{n} orbit at the doubling ({axis} = {lam!r}) could not be corrected "
+            f"at {s.steps} steps a period: Newton's residual {at.residual:.3g}"
+        )
     t = np.concatenate((problem.weights * v, [0.0]))
     t /= np.linalg.norm(t * problem.mask)
-    h = 1e-2 * max(problem.size(z * problem.mask[:-1]), 1e-6)
-    arc = Arclength(t, z + h * t[:-1] / problem.weights, lam)
-    off = correct(problem, arc.z, arc)
-    if not off.converged:
+    size = max(problem.size(at.z * problem.mask[:-1]), 1e-6)
+    for offset in SWITCH_OFFSETS:
+        arc = Arclength(t, at.z + offset * size * t[:-1] / problem.weights, lam)
+        off = correct(problem, arc.z, arc)
+        if off.converged:
+            break
+    else:
         raise ValueError(
-            f"the period-{2 * n} branch could not be entered at {axis} = {lam!r}: "
-            f"Newton's residual {off.residual:.3g}"
+            f"the period-{2 * n} branch could not be entered at {axis} = {lam!r}: Newton's "
+            f"residual {off.residual:.3g} at {SWITCH_OFFSETS[-1]:g} of the orbit's size off it"
         )
     # towards stop the branch ends there; the other way (a subcritical doubling) at the end
     # of the parent branch's range

@@ -4,10 +4,10 @@ bifurcations located on it (numerics §13): the loop behind ``sweep.continue_orb
 From a corrected orbit y₀ = (z₀, λ₀) and its unit tangent t₀ (scaled, ``newton``),
 each step predicts y₀ + h t₀ and corrects on the hyperplane through it normal to t₀, so
 that folds are passed like any other point. The step h grows by 1.5 after a corrector of at
-most 3 iterations (Broyden's, ``newton``), shrinks by 0.7 after one of 6 or more,
+most 3 iterations (``newton``), shrinks by 0.7 after one of 6 or more,
 and is halved and retried when Newton fails or the tangent turns by more than ``MAX_TURN``
-(the curvature), then, if no smaller step works, a longer one hops a jump of the discrete
-map (``_next``). Between two points, a sign change of a test function (the tangent's λ
+(the curvature), then, if no smaller step works, a longer one hops a place where the map
+is not smooth (``_next``). Between two points, a sign change of a test function (the tangent's λ
 component: fold; ∏(μ − 1): a branch point; ∏(μ + 1): period doubling; |μ| − 1 of the
 largest complex pair: Neimark–Sacker;
 the gap's excursion beyond the nearer stop: grazing, ``period_map``) is located by the
@@ -23,6 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from kernels import PARAM
+from sweep import params
 from sweep.periodic import (
     Arclength,
     Problem,
@@ -41,6 +42,8 @@ MAX_TURN = 0.3  # radians between consecutive tangents
 GROW, SHRINK = 1.5, 0.7
 HOPS = (1.7, 2.9, 4.3, 7.1, 11.3, 17.9, 31.7)  # multiples of the failed step tried for a hop
 LOCATE_TOL = 1e-7  # of max(|λ|, the branch's range)
+# an orbit of n periods that repeats within this (relative) after n/p periods has that period
+REPEAT_TOL = 1e-7
 LOCATE_ITERATIONS = 40
 # test values (t_λ, fold, flip, torus, excursion, turning points beyond a stop) within these
 # of 0 are not trusted for a sign
@@ -97,12 +100,44 @@ def predicted(problem: Problem, point: Point, h: float) -> Arclength:
 
 
 def step_from(problem: Problem, point: Point, h: float) -> Point | None:
-    """The point at arclength ``h`` from ``point``, or None if Newton fails there."""
+    """The point at arclength ``h`` from ``point``, or None if Newton fails there or lands
+    on an orbit of a shorter period (:func:`shorter_period`)."""
     arc = predicted(problem, point, h)
+    if outside_model(problem, arc.lam):
+        return None
     solution = correct(problem, arc.z, arc, near=point.solution)
-    if not solution.converged:
+    if (
+        not solution.converged
+        or outside_model(problem, solution.lam)
+        or shorter_period(problem, solution)
+    ):
         return None
     return read(problem, solution, point.tangent)
+
+
+def outside_model(problem: Problem, lam: float) -> str:
+    """What is wrong with λ as a value of the branch's parameter (its rule in
+    ``sweep.params``: m, κ, ω, a² > 0, …), or "" if nothing is: the model ends there."""
+    rule = params.MODEL[problem.axis]
+    if math.isfinite(lam) and rule.test(lam):
+        return ""
+    return f"{problem.axis} must be {rule.allowed}"
+
+
+def shorter_period(problem: Problem, solution: Solution) -> bool:
+    """True if the period-n orbit ``solution`` repeats after a proper divisor of n (within
+    REPEAT_TOL): the parent branch of a period doubling, to which a step from the young
+    period-2n branch, close beside it, can fall back (its fixed point of Φ²ⁿ is as good)."""
+    n = problem.period
+    here = problem.at(solution.lam) if problem.axis else problem
+    for p in (p for p in range(2, n + 1) if n % p == 0 and all(p % q for q in range(2, p))):
+        shorter = Problem.__new__(Problem)
+        shorter.__dict__.update(here.__dict__)
+        shorter.period = n // p
+        end = shorter.phi()(solution.z, jacobian_too=False).end
+        if shorter.size(end - solution.z) <= REPEAT_TOL * shorter.size(solution.z):
+            return True
+    return False
 
 
 def trace(
@@ -122,6 +157,13 @@ def trace(
         new, h, hopped = _next(problem, here, h, h_min, h_max)
         if new is None:
             lam = here.solution.lam
+            bound = outside_model(problem, _lam_of(problem, here, h))
+            if bound:
+                return Branch(
+                    points,
+                    f"reached the model's bound beyond {problem.axis} = {lam:.9g}: {bound}",
+                    hops,
+                )
             return Branch(
                 points,
                 f"Newton failed beyond {problem.axis} = {lam:.9g} at every "
@@ -151,10 +193,10 @@ def trace(
 def _next(problem: Problem, here: Point, h: float, h_min: float, h_max: float):
     """(the next point, the step taken, whether it hopped): the step ``h``, halved while
     Newton fails or the tangent turns by more than MAX_TURN, down to ``h_min``; then, if
-    none worked, steps of HOPS × h. The discrete map is not continuous where an event's
-    crossing moves from one step into the next (the split step's parts are trapezoidal,
-    the whole steps HHT-α: numerics §11, §13): there Newton stalls at a residual of about
-    α·Δt² relative, and a longer step lands beyond the jump."""
+    none worked, steps of HOPS × h. The orbit's map is continuous and smooth while an
+    event's crossing stays in a step (numerics §13); it is not smooth near a graze, nor with
+    damped stops or friction (the flow's tangent), where a longer step can land beyond the
+    rough place."""
     trial = h
     while trial >= h_min:
         new = step_from(problem, here, trial)

@@ -24,7 +24,14 @@ import xarray as xr
 from kernels import PARAM, Numerics, status
 from sweep import params
 from sweep.orbits.orbit import STABILITY_MARGIN, Setting, solve
-from sweep.periodic import NEUTRAL_MARGIN, Problem, correct, leading, multipliers
+from sweep.periodic import (
+    NEUTRAL_MARGIN,
+    Problem,
+    correct,
+    leading,
+    multipliers,
+    stiff_steps,
+)
 from sweep.store import check_writable, open_sweep, provenance, write_netcdf
 from sweep.variables import (
     CORE,
@@ -79,7 +86,10 @@ def find_orbits(
         if sol.converged:
             mu, neutral[index] = _spectrum(sol, M)
             modulus[index], argument[index] = np.abs(mu), np.angle(mu)
-            stable[index] = leading(mu, neutral[index]) <= 1 + STABILITY_MARGIN
+            stable[index] = (
+                leading(mu, neutral[index]) <= 1 + STABILITY_MARGIN
+                and sol.evaluation.code == status.OK
+            )
     result = _dataset(spec, dims, codes, residual, periods, modulus, argument, stable, neutral)
     result["time_step"] = declared(SWEEP_ORBIT_VARIABLES["time_step"], steps, dims)
     result.attrs.update(source_sweep=str(store), sweep_spec=spec.to_json())
@@ -106,11 +116,12 @@ def _periodic_points(spec, grid: xr.Dataset) -> list:
 
 def _orbit(row, nm: dict, dt: float, period: int, z: np.ndarray):
     """(n, solution, Δt): the point's n-period orbit (``orbit.solve``: at the point's step,
-    or finer where Newton stalls on a jump of the discrete map), or its 2n-period one where
+    or finer where Newton stalls), or its 2n-period one where
     that one is the stable orbit the point settled on (``floquet.true_period_orbit``'s
     rule)."""
     omega = row[PARAM.omega]
-    steps = round(2 * math.pi / omega / dt)
+    # the point's step, or finer where the orbit's map needs it (numerics §13, stiff_steps)
+    steps = max(round(2 * math.pi / omega / dt), stiff_steps(row, nm.M, 1))
     disc = Numerics(
         nm.M,
         2 * math.pi / omega / steps,

@@ -16,10 +16,19 @@ from typing import NamedTuple
 import numpy as np
 import xarray as xr
 
-from kernels import COLUMN, PARAM, Numerics, steps_per_period
+from kernels import COLUMN, PARAM, Numerics, status, steps_per_period
 from sweep import params
 from sweep.engine import compute_points
-from sweep.periodic import Problem, Solution, correct, excursion, leading, multipliers
+from sweep.periodic import (
+    ORBIT_ALPHA,
+    Problem,
+    Solution,
+    correct,
+    excursion,
+    leading,
+    multipliers,
+    stiff_steps,
+)
 from sweep.single_run import node_coordinate, read_start
 from sweep.spec import SweepNumerics, check_numerics, make_spec, numerics_given
 from sweep.store import provenance
@@ -33,7 +42,7 @@ MAX_PERIOD = 64
 MAX_STEPS_PER_PERIOD = 100_000
 # an orbit of n periods that repeats within this (relative) after d | n periods has period d
 REPEAT_TOL = 1e-7
-# Newton stalled below this residual: the discrete map jumps there; a finer step is tried
+# Newton stalled below this residual: the map is not smooth there; a finer step is tried
 STALL, RETRIES = 1e-5, 2
 
 
@@ -82,6 +91,7 @@ def setting(values: dict, numerics: dict | None, omegas=None, axis_values=None) 
         )
         for r in rows
     )
+    steps = max(steps, max(stiff_steps(r, nm.M, nm.samples_per_period) for r in rows))
     if steps > MAX_STEPS_PER_PERIOD:
         slowest = min(r[PARAM.omega] for r in rows)
         raise ValueError(
@@ -135,10 +145,10 @@ def start_state(s: Setting, initial_state) -> np.ndarray:
 def solve(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tuple:
     """(n, orbit, setting): Newton at the point from ``z0`` on the n-period map (``period``
     None: n = 1, 2, … up to ``period_max`` until one converges). Where Newton stalls on a
-    small residual (below ``STALL``, not a divergence), the discrete map jumps near the
-    orbit: an event's crossing moving from one step into the next (numerics §13); the orbit
-    is sought again at the next finer step count, up to ``RETRIES`` times, and the setting
-    it was found with returned."""
+    small residual (below ``STALL``, not a divergence), the map is not smooth near the orbit
+    (a graze; damped stops or friction, where the tangent is the flow's: numerics §13); the
+    orbit is sought again at the next finer step count, up to ``RETRIES`` times, and the
+    setting it was found with returned."""
     for _ in range(RETRIES + 1):
         n, sol = _solve_at(s, z0, period, period_max)
         if sol.converged or not sol.residual < STALL:
@@ -261,7 +271,7 @@ def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = No
         time_step=s.discretisation.dt,
         steps_per_period=s.steps,
         M=M,
-        alpha=s.numerics.alpha,
+        alpha=ORBIT_ALPHA,  # the orbit map's member of the HHT family (numerics §13)
         newton_tol=1e-10,
     )
     return ds
@@ -277,7 +287,8 @@ def orbit_values(s: Setting, sol: Solution, mu: np.ndarray, neutral: int) -> dic
         "floquet_modulus": np.abs(mu),
         "floquet_argument": np.angle(mu),
         "neutral_multipliers": neutral,
-        "stable": int(lead <= 1 + STABILITY_MARGIN),
+        # a run that ended in any status but ok (a deep penetration, …) is not called stable
+        "stable": int(lead <= 1 + STABILITY_MARGIN and ev.code == status.OK),
         "tip_amplitude": 0.5 * (tip.max() - tip.min()),
         "impacts_per_period": ev.impacts / periods,
         "stop_excursion": excursion(ev.samples, sol.z, M, s.model["g1"], s.model["g2"]),
