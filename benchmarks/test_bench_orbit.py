@@ -1,7 +1,7 @@
 """What an orbit costs (numerics §13): a drive period with the 3M + 4 tangent
 vectors of DΦ (the single-run kernel: the batched one carries at most 7 a point), a Newton
-step of a branch point (Broyden: runs without tangents), a whole branch point, and a
-200-point branch of the hysteresis case on the default numerics, M = 25.
+step of a branch point (a trial run without tangents and DΦⁿ afresh), a whole branch point,
+and the branch of the hysteresis case on the default numerics, M = 25.
 
 ``python -m pytest benchmarks/test_bench_orbit.py --benchmark-enable`` prints them; in the
 normal test run each executes once, untimed, and checks what it computed.
@@ -37,12 +37,14 @@ def test_a_period_with_the_tangents(benchmark, orbit):
     problem, first = orbit
     phi = problem.phi()
     ev = benchmark.pedantic(phi, args=(first.solution.z,), rounds=10, iterations=1)
-    assert np.allclose(ev.jacobian, first.solution.evaluation.jacobian, rtol=0, atol=1e-9)
+    # the corrector's DΦⁿ may be that of a state within newton.REUSE of the orbit
+    J = first.solution.evaluation.jacobian
+    assert np.abs(ev.jacobian - J).max() <= 1e-4 * np.abs(J).max()
     record(benchmark, "one period with 3M + 4 tangents (periods/s)", 1, "periods/s")
 
 
 def test_a_newton_step_and_a_branch_point(benchmark, orbit):
-    """A branch point (predictor, Broyden steps, the final tangent run, ∂Φ/∂λ) from the one
+    """A branch point (predictor, Newton steps, the final tangent run, ∂Φ/∂λ) from the one
     before, and its Newton steps alone: (point − a tangent period) / steps."""
     problem, first = orbit
 
@@ -62,19 +64,26 @@ def test_a_newton_step_and_a_branch_point(benchmark, orbit):
         RESULTS["one Newton step / one tangent period (ratio)"] = (step * tangent, "x")
 
 
-def test_a_branch_of_200_points(benchmark):
+def test_the_hysteresis_branch(benchmark):
     def whole():
         return continue_orbit({**HYSTERESIS, "omega": 60.0}, "omega", 95.0)
 
     ds = benchmark.pedantic(whole, rounds=1, iterations=1)
     assert ds.attrs["termination"].startswith("reached omega = 95")
-    assert ds.sizes["point"] >= 150
+    # on the smooth map its steps grow where Newton converges at once: no hop, no crawl
+    assert ds.sizes["point"] >= 40 and len(ds.attrs["hops"]) == 0
     record(benchmark, f"hysteresis branch, {ds.sizes['point']} points (branches/s)", 1, "1/s")
 
 
 def test_correct_alone_from_a_settled_state(orbit):
-    """Not timed: the corrector from the settled state at fixed ω converges at once."""
+    """Not timed: the corrector from the orbit's own state converges at once, and from the
+    settled state of the sweep's kernel (HHT-α, the orbit's map being the trapezoidal member)
+    in a few quadratic steps."""
     problem, first = orbit
     fixed = Problem(problem.row, None, problem.numerics, problem.steps, 1)
     sol = correct(fixed, first.solution.z)
     assert sol.converged and sol.iterations == 0
+    s = setting({**HYSTERESIS, "omega": 80.0}, None, axis_values=("omega", [95.0]))
+    z0, _ = settled(s)
+    sol = correct(fixed, z0)
+    assert sol.converged and 1 <= sol.iterations <= 4

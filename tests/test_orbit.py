@@ -10,9 +10,12 @@ import pytest
 import xarray as xr
 
 import sweep
+from kernels import PARAM
+from sweep import params
 from sweep.orbits import continuation as branch
 from sweep.orbits.branches import continue_orbit
 from sweep.orbits.orbit import find_orbit
+from sweep.periodic import stiff_steps
 from sweep.variables.flags import BIFURCATIONS
 from tests.conftest import semi_discrete_matrix
 
@@ -69,8 +72,15 @@ def run_from(ds, i, periods):
         }
     )
     model = {k: float(ds.attrs[k]) for k in ("E", "m", "kappa", "d", "g1", "g2", "a2")}
+    # at the orbit's own member of the HHT family (α = 0, numerics §13): the same map
     run = sweep.simulate(
-        omega=omega, **model, T=periods * steps * dt, dt=dt, output_dt=dt, initial_state=state
+        omega=omega,
+        **model,
+        T=periods * steps * dt,
+        dt=dt,
+        output_dt=dt,
+        initial_state=state,
+        alpha=float(ds.attrs["alpha"]),
     )
     return run.tip.values, steps
 
@@ -168,7 +178,8 @@ def test_the_hysteresis_branch_folds_where_the_sweeps_jump(hysteresis, tmp_path)
 def test_stable_orbits_hold_and_unstable_ones_are_left(hysteresis):
     stable = hysteresis.stable.values
     i_stable = int(np.nonzero(stable == 1)[0][5])
-    i_unstable = int(np.nonzero(stable == 0)[0][20])
+    unstable = np.nonzero(stable == 0)[0]
+    i_unstable = int(unstable[np.argmax(hysteresis.floquet_modulus.values[unstable, 0])])
     assert float(hysteresis.floquet_modulus[i_unstable, 0]) > 1.1
     for i, holds in ((i_stable, True), (i_unstable, False)):
         tip, steps = run_from(hysteresis, i, 200)
@@ -179,7 +190,8 @@ def test_stable_orbits_hold_and_unstable_ones_are_left(hysteresis):
 
 def test_a_period_doubling_is_located_and_switched_to(cascade):
     doublings = flags(cascade, "period_doubling")
-    assert len(doublings) == 1 and 116.0 < doublings[0] < 117.5
+    # an exact piecewise-linear integrator of the semi-discrete ODE: 116.783 (numerics §13)
+    assert len(doublings) == 1 and abs(doublings[0] - 116.783) < 0.01
     k = int(np.nonzero(cascade.bifurcation.values == branch.FLAG["period_doubling"])[0][0])
     mu = cascade.floquet_modulus.values[k] * np.exp(1j * cascade.floquet_argument.values[k])
     assert np.min(np.abs(mu + 1)) < 1e-4  # a real multiplier at −1
@@ -189,8 +201,10 @@ def test_a_period_doubling_is_located_and_switched_to(cascade):
     omega = doubled.omega.values
     # its own doubling (period 2 → 4) where it loses stability
     (second,) = flags(doubled, "period_doubling")
-    assert 107.0 < second < 108.5
-    assert (doubled.stable.values[omega > second + 0.05] == 1).all()
+    assert abs(second - 107.684) < 0.01  # the exact integrator's
+    # stable from just past its birth (at the pitchfork itself its multiplier is 1)
+    born = float(omega[0])
+    assert (doubled.stable.values[(omega > second + 0.05) & (omega < born - 0.05)] == 1).all()
     assert (doubled.stable.values[omega < second - 0.05] == 0).all()
     # on the way down an inner turning point leaves a stop: one impact of the six in two
     # periods is gone (the kernel's own onset count), located as a grazing
@@ -207,6 +221,20 @@ def test_a_period_doubling_is_located_and_switched_to(cascade):
     amp = float(doubled.tip_amplitude[i])
     assert np.abs(last[: steps + 1] - last[steps:]).max() / amp > 1e-3
     assert np.abs(tip[-2 * steps - 1 :] - tip[: 2 * steps + 1]).max() / amp < 1e-6
+    # and on at the second doubling, onto the period-4 branch, with the numerics given there
+    k2 = int(np.nonzero(doubled.bifurcation.values == branch.FLAG["period_doubling"])[0][0])
+    finer = {"max_contact_resolution": 0.05}
+    quad = continue_orbit(
+        None, "omega", 100.0, from_bifurcation=doubled, point=k2, max_points=2, numerics=finer
+    )
+    assert quad.attrs["period"] == 4 and float(quad.newton_residual.max()) <= 1e-10
+    assert quad.attrs["steps_per_period"] > doubled.attrs["steps_per_period"]
+    assert float(quad.omega[0]) < second  # supercritical: born below the doubling
+    tip, steps = run_from(quad, 0, 5)
+    amp = float(quad.tip_amplitude[0])
+    # a period-4 orbit: it repeats after four periods, not after two
+    assert np.abs(tip[: 2 * steps + 1] - tip[2 * steps : 4 * steps + 1]).max() / amp > 1e-4
+    assert np.abs(tip[: steps + 1] - tip[4 * steps : 5 * steps + 1]).max() / amp < 1e-6
 
 
 def test_the_branch_file_is_cf_and_reads_back(cascade, tmp_path):
@@ -224,8 +252,8 @@ def test_the_branch_file_is_cf_and_reads_back(cascade, tmp_path):
 def test_an_unconverged_newton_says_so(monkeypatch):
     from sweep.periodic import newton as orbit_newton
 
-    monkeypatch.setattr(orbit_newton, "MAX_ITERATIONS", 0)
     start = find_orbit({**LINEAR, "omega": 55.0})
+    monkeypatch.setattr(orbit_newton, "MAX_ITERATIONS", 0)
     far = xr.Dataset({f"final_{k}": start[f"orbit_{k}"] * 3.0 for k in ("u", "v", "a")})
     far.update(
         {
@@ -308,10 +336,22 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     assert ds.orbit_status.dims == maps.period.dims
     got = ds.floquet_modulus.isel(multiplier=0).values.ravel()
     # the sweep's own Newton (sweep.periodic.floquet, least squares in the physical norm) on the
-    # same states: the same orbits, period 2 below the doubling at 116.78, 1 above
+    # same states: the same orbits, period 2 below the doubling at 116.78, 1 above; the same
+    # multipliers but for where each took DΦⁿ (find_orbits' at its start when Newton moved
+    # the state by less than newton.REUSE, the sweep's at the fixed point: 2e-5 apart)
     np.testing.assert_array_equal(ds.period.values.ravel(), [2, 2, 1])
-    np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-5)
-    np.testing.assert_array_equal(ds.time_step.values, maps.time_step.values)  # no retry
+    np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-4)
+    # no retry: the point's own step, or the finer one that holds the trapezoidal map's stiff
+    # viscous modes below 1e-3 (period_map.stiff_steps, numerics §13)
+    omega = maps.omega.values[:, None, None, None]
+    steps = np.round(2 * math.pi / omega / maps.time_step.values)
+    row = {**params.MODEL_DEFAULTS, **CASCADE}
+    stiff = [
+        stiff_steps(np.array([{**row, "omega": w}[n] for n in PARAM._fields]), 25, 1)
+        for w in maps.omega.values
+    ]
+    expected = 2 * math.pi / omega / np.maximum(steps, np.array(stiff)[:, None, None, None])
+    np.testing.assert_allclose(ds.time_step.values, expected, rtol=1e-12)
     assert (ds.orbit_status == 0).all() and (ds.stable == 1).all()
     assert float(ds.newton_residual.max()) <= 1e-10
     out = tmp_path / "orbits.nc"
@@ -344,6 +384,27 @@ def test_the_orbit_command_starts_from_a_sweep_point(tmp_path, capsys):
     assert float(ds.impacts_per_period) == 2.0 and ds.attrs["kappa"] == 3e3
     code, err = exits([*argv[:-2], "--out", tmp_path / "x.nc", "--at", "omega=63"], capsys)
     assert code == 2 and "not on the grid" in err
+    # the heavy slider has not settled in 60 periods: no period stored, and that is said
+    from sweep.cli.commands import main
+
+    assert main([str(a) for a in [*argv[:-1], tmp_path / "p.nc"]]) == 0
+    assert "the sweep point has no period (not settled)" in capsys.readouterr().out
+
+
+def test_the_orbit_command_takes_a_sweep_points_period(tmp_path, capsys):
+    from sweep.cli.commands import main
+
+    store = tmp_path / "linear.nc"
+    sweep.run({"omega": [55.0]}, LINEAR, store=store, scheduler=None)
+    assert int(xr.load_dataset(store).period.squeeze()) == 1
+    argv = ["orbit", "--from", store, "--at", "omega=55", "--out"]
+    # the point's stored period is taken, and said; --period overrides it
+    assert main([str(a) for a in [*argv, tmp_path / "p.nc"]]) == 0
+    assert "period 1: the sweep point's (--period overrides it)" in capsys.readouterr().out
+    assert int(xr.load_dataset(tmp_path / "p.nc").period) == 1
+    assert main([str(a) for a in [*argv, tmp_path / "q.nc", "--period", "2"]]) == 0
+    assert "period 2 (--period), where the sweep point's is 1" in capsys.readouterr().out
+    assert int(xr.load_dataset(tmp_path / "q.nc").period) == 2
 
 
 def test_several_branches_at_once_are_the_branches_one_by_one(cascade):

@@ -310,7 +310,7 @@ def test_each_map_variable_names_its_source_encoding_and_flags():
 # split step and its part, the step's scalar pieces, which take the step's state one value
 # at a time as single_run.advance holds it (a tuple of them would be built on every event).
 LONG_FUNCTIONS = {"block._rest_of_step", "pool.run_pool", "single_run.advance"}
-WIDE_FUNCTIONS = {"split.split_step", "split.monolithic_part"}
+WIDE_FUNCTIONS = {"split.split_step", "split.monolithic_part", "split.two_parts"}
 SANITY_LINES = 400  # a file past it is asking to be split, by concern
 
 

@@ -1,0 +1,168 @@
+"""The orbit's map (numerics §13): continuous where an event's crossing moves across a step
+end, its tangent the map's own derivative, Newton quadratic on it, the validated multipliers
+kept, and branches that stay where the model is defined."""
+
+import logging
+import math
+
+import numpy as np
+import pytest
+
+import sweep
+from kernels import PARAM, Numerics
+from sweep import params
+from sweep.orbits import continuation
+from sweep.orbits.orbit import setting
+from sweep.periodic import Problem, correct, period_map
+from sweep.variables import ORBIT_STATE
+
+# numerics §11's trust case B: the RK4 of the ODE (Δt 1e-6, Newton on its map) gives |μ| 0.48726
+CASE_B = {"omega": 75.0, "E": 0.05, "m": 0.1, "kappa": 1e5, "d": 0.001}
+STEPS = 2304  # the orbit's step count at the sweep's default numerics
+
+
+def problem_at(values, steps, period=1):
+    row = np.array([{**params.MODEL_DEFAULTS, **values}[n] for n in PARAM._fields], dtype=float)
+    dt = 2 * math.pi / row[PARAM.omega] / steps
+    return Problem(row, None, Numerics(25, dt, -0.01, 0, 0), steps, period)
+
+
+@pytest.fixture(scope="module")
+def orbit_b():
+    """Case B's orbit from its settled run, and Newton's record of getting there."""
+    return sweep.find_orbit(CASE_B)
+
+
+@pytest.fixture(scope="module")
+def fixed_b(orbit_b):
+    p = problem_at(CASE_B, STEPS)
+    z = np.concatenate([np.ravel(orbit_b[name].values) for name in ORBIT_STATE])
+    return p, correct(p, z)
+
+
+def test_newton_converges_quadratically_from_a_settled_start(orbit_b):
+    assert int(orbit_b.orbit_status) == 0
+    assert int(orbit_b.newton_iterations) <= 4
+    assert float(orbit_b.newton_residual) <= 1e-10
+    assert int(orbit_b.attrs["steps_per_period"]) == STEPS
+    assert orbit_b.attrs["alpha"] == 0.0  # the trapezoidal member (numerics §13)
+
+
+def test_the_trust_cases_multipliers_hold(orbit_b):
+    lead = float(orbit_b.floquet_modulus[int(orbit_b.neutral_multipliers)])
+    assert abs(lead / 0.48726 - 1) < 5e-3  # the RK4 of numerics §11
+    a = sweep.find_orbit({**CASE_B, "omega": 30.0, "kappa": 1e4})
+    lead = float(a.floquet_modulus[int(a.neutral_multipliers)])
+    assert int(a.orbit_status) == 0 and abs(lead / 0.6997 - 1) < 5e-3
+
+
+def test_the_tangent_is_the_maps_own_derivative(fixed_b):
+    """DΦ against central differences of Φ itself, column by column (numerics §13): the
+    flow's tangent of §11 misses the map's by O(1) in the acceleration rows."""
+    p, sol = fixed_b
+    phi = p.phi()
+    J = sol.evaluation.jacobian
+    W = p.weights
+    M = 25
+    columns = [0, 7, M, M + 9, 2 * M, 2 * M + 3, 3 * M, 3 * M + 1, 3 * M + 2, 3 * M + 3]
+    scale = np.abs(W[:, None] * J / W[None, :]).max()
+    for delta in (1e-5, 1e-6):
+        worst = 0.0
+        for j in columns:
+            e = np.zeros(J.shape[0])
+            e[j] = delta / W[j]
+            diff = (phi(sol.z + e, False).end - phi(sol.z - e, False).end) / (2 * e[j])
+            worst = max(worst, float(np.abs(W * (diff - J[:, j]) / W[j]).max()))
+        assert worst < 1e-5 * scale, (delta, worst / scale)
+
+
+def _residual(p, z):
+    end = p.phi()(z, jacobian_too=False).end
+    return p.weights * (end - z)
+
+
+def test_the_map_is_continuous_where_a_crossing_moves_across_a_step(fixed_b):
+    """Along a line in the state (the slider moved), the residual's largest kink, bisected to
+    a width of 1e-15: the two sides agree to rounding (with HHT-α whole steps and
+    trapezoidal parts they differed by 1.5e-5 there)."""
+    p, sol = fixed_b
+    d = np.zeros(sol.z.size)
+    d[3 * 25] = 1.0
+    s = np.linspace(0.0, 1e-3, 201)
+    R = np.array([_residual(p, sol.z + si * d) for si in s])
+    D = np.diff(R, axis=0)
+    spikes = np.abs(D[1:-1] - 0.5 * (D[:-2] + D[2:])).max(axis=1)
+    j = int(np.argmax(spikes))
+    a, b = s[j], s[j + 3]
+    fa, fb = _residual(p, sol.z + a * d), _residual(p, sol.z + b * d)
+    for _ in range(60):
+        c = 0.5 * (a + b)
+        fc = _residual(p, sol.z + c * d)
+        if np.abs(fc - fa).max() / (c - a) > np.abs(fb - fc).max() / (b - c):
+            b, fb = c, fc
+        else:
+            a, fa = c, fc
+        if b - a < 1e-15:
+            break
+    assert b - a < 1e-14
+    assert np.abs(fb - fa).max() < 1e-10 * np.linalg.norm(p.weights * sol.z)
+
+
+def test_stiff_viscous_modes_are_kept_below_the_physical_multipliers():
+    # the trapezoidal rule keeps exp(−4T/(d ω_max² Δt²)) of the fastest viscous mode: the
+    # step count grows with d so that it stays ≤ 1e-3
+    few = setting({**CASE_B, "d": 0.001}, None).steps
+    many = setting({**CASE_B, "d": 0.1}, None).steps
+    assert few == STEPS and many > 2 * few
+    T, fastest = 2 * math.pi / 75.0, 16 * 300.0 * 25.0**4
+    assert math.exp(-4 * T / (0.1 * fastest * (T / many) ** 2)) <= 1e-3
+
+
+def test_a_branch_never_leaves_the_model():
+    # a free slider's orbit along m toward 1e300: the arclength's scale is at most 10·m₀, so
+    # the branch climbs at that pace; before, its first step left every orbit and it came
+    # back with m = −9.6e292 as converged and stable
+    free = {"g1": 10.0, "g2": 10.0, "m": 1.0, "kappa": 1e4, "d": 0.01, "E": 0.05, "omega": 40.0}
+    ds = sweep.continue_orbit(free, "m", 1e300, max_points=6)
+    assert (ds.m.values > 0).all() and np.isfinite(ds.m.values).all()
+    assert ds.attrs["termination"] == "stopped at max_points = 6"
+    p = problem_at(free, 256)
+    p.axis = "m"
+    assert continuation.outside_model(p, -1.0) == "m must be > 0"
+    assert continuation.outside_model(p, math.nan) == "m must be > 0"
+    assert continuation.outside_model(p, 2.0) == ""
+
+
+def test_an_orbit_whose_run_is_not_ok_is_never_stable():
+    # soft stops: the tip goes deeper into a stop than its gap (status deep penetration)
+    ds = sweep.find_orbit({"omega": 10.0, "E": 0.3, "m": 1.0, "kappa": 30.0, "d": 0.01})
+    assert int(ds.status) == 3 and int(ds.orbit_status) == 0
+    assert int(ds.stable) == 0
+
+
+def test_the_first_orbit_call_says_it_compiles(monkeypatch, caplog):
+    class Cold:
+        signatures = []
+
+        class _cache:  # noqa: N801 (Numba's own attribute names)
+            class _cache_file:  # noqa: N801
+                @staticmethod
+                def _load_index():
+                    raise FileNotFoundError
+
+    import kernels
+
+    monkeypatch.setattr(kernels, "advance", Cold, raising=False)
+    monkeypatch.setattr(period_map, "_ANNOUNCED", False)
+    with caplog.at_level(logging.WARNING, logger="sweep"):
+        period_map.announce_compile()
+    assert "compiling the orbit kernel" in caplog.text and "2-core machine" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="sweep"):
+        period_map.announce_compile()  # said once a process
+    assert caplog.text == ""
+    monkeypatch.setattr(period_map, "_ANNOUNCED", False)
+    Cold.signatures = ["loaded"]
+    with caplog.at_level(logging.WARNING, logger="sweep"):
+        period_map.announce_compile()
+    assert caplog.text == ""
