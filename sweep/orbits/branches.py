@@ -42,9 +42,11 @@ FIRST_STEP, SMALLEST_STEP, LARGEST_STEP = 0.02, 1e-4, 0.1  # of the scaled arcle
 MAX_POINTS = 400
 # how far off the doubled orbit (relative to its size, along the eigenvector of μ = −1) a
 # switched branch's first point is sought, the nearer tried where Newton fails from the
-# farther: an impacting orbit's map leaves its linear regime within a few 1e-3 (at the
-# cascade's second doubling 1e-2 off gives a residual of 0.09, 1e-3 off 2e-4, 1e-4 off 1e-5)
-SWITCH_OFFSETS = (1e-3, 1e-4)
+# farther: an impacting orbit's map can leave its linear regime within a few 1e-3 (at the
+# cascade's second doubling 1e-2 off gives a residual of 0.09, 1e-3 off 2e-4, 1e-4 off
+# 1e-5), while too near the pitchfork the new branch's tangent has no clear side in λ (at the
+# cascade's first doubling, 1e-3 off, its first two points read as a fold)
+SWITCH_OFFSETS = (1e-2, 1e-3, 1e-4)
 
 
 def continue_orbit(

@@ -32,6 +32,10 @@ STALLED = 0.5
 # Newton with the map's own derivative that has not lowered the residual by PROGRESS after
 # PATIENCE steps is not near an orbit (from a settled start it converges in 1 to 3): it stops
 PATIENCE, PROGRESS = 5, 0.1
+# DΦⁿ taken within this (relative, in u, v, x, ẋ) of a state serves there: a chord step, and
+# the converged orbit's multipliers without a tangent run of its own (a settled point's
+# first Newton step moves it by about its steady_tol)
+REUSE = 1e-6
 # ∂Φⁿ/∂λ by a forward difference of this much of max(|λ|, the branch's range)
 DIFFERENCE = 1e-7
 
@@ -124,21 +128,25 @@ def correct(
     of ``near`` (a corrected orbit close by: the branch's previous point) for the first step.
 
     With elastic stops and no friction (``Problem.exact``) DΦⁿ is the discrete map's own
-    derivative (numerics §13): each accepted step takes it afresh at the new point, and
-    Newton converges quadratically. Elsewhere the split step's tangent is the flow's
-    (numerics §11), whose acceleration components differ from the map's derivative by O(1)
-    after an event: there Broyden's rank-one updates learn that difference after each step
-    (a run without tangents each), and a step that does not halve the residual takes DΦⁿ
-    afresh. A step is halved while it does not lower the residual (each trial a run without
-    tangents). The converged orbit gets one tangent run, for its multipliers and tangent.
+    derivative (numerics §13): each accepted step takes it afresh at the new point, unless
+    that is within REUSE of where it was taken, and Newton converges quadratically.
+    Elsewhere the split step's tangent is the flow's (numerics §11), whose acceleration
+    components differ from the map's derivative by O(1) after an event: there Broyden's
+    rank-one updates learn that difference after each step (a run without tangents each),
+    and a step that does not halve the residual takes DΦⁿ afresh. A step is halved while it
+    does not lower the residual (each trial a run without tangents). The converged orbit
+    gets one tangent run, for its multipliers and tangent (none with the map's own
+    derivative taken within REUSE of it: a run without tangents).
     Not converged: the best iterate, ``converged`` False (a run that failed: residual inf)."""
     z, lam = np.array(z0, dtype=float), problem.value() if arc is None else arc.lam
     pin = z[problem.x_index]
     if near is None:
         first = _at(problem, lam, arc).phi()(z, jacobian_too=True)
         J, dphi = first.jacobian, parameter_derivative(problem, z, lam, first.end) if arc else None
+        taken = (z.copy(), lam)  # where J was taken
     else:
         first, J, dphi = None, near.evaluation.jacobian, near.dphi
+        taken = None  # another λ's
     pinned = not (first if first is not None else near.evaluation).coupled
     A = _matrix(problem, J, dphi, arc, pinned)
     G = _residual(problem, z, lam, arc, pin, pinned, first)
@@ -162,16 +170,23 @@ def correct(
             z, lam, G = trial_z, trial_lam, trial
             if _size(problem, G, z) <= NEWTON_TOL:
                 break
+            if problem.exact and _close(problem, z, lam, taken):
+                continue  # DΦⁿ of a state this close is as good: a chord step
             here = _at(problem, lam, arc).phi()(z, jacobian_too=True)
+            J, taken = here.jacobian, (z.copy(), lam)
             dphi = parameter_derivative(problem, z, lam, here.end) if arc else None
-            A = _matrix(problem, here.jacobian, dphi, arc, pinned)
+            A = _matrix(problem, J, dphi, arc, pinned)
             G = _residual(problem, z, lam, arc, pin, pinned, here)
             continue
         n = z.size  # Broyden's update of the map's rows (the others are exact)
         A[:n] += np.outer(trial[:n] - G[:n] - A[:n] @ d, d) / float(d @ d)
         z, lam, G = trial_z, trial_lam, trial
     here = _at(problem, lam, arc)
-    ev = here.phi()(z, jacobian_too=True, every=1)
+    # the converged orbit's DΦⁿ: that of the last tangent run if it was taken this close
+    reuse = problem.exact and _close(problem, z, lam, taken)
+    ev = here.phi()(z, jacobian_too=not reuse, every=1)
+    if reuse:
+        ev = ev._replace(jacobian=J)
     # a run stopped by a non-finite state is no orbit, whatever its last good state's residual
     finite = ev.code not in status.FATAL and bool(np.all(np.isfinite(ev.end)))
     res = relative(here, z, ev.end) if finite else math.inf
@@ -181,6 +196,17 @@ def correct(
         else None
     )
     return Solution(z, lam, ev, dphi, res, iterations, res <= NEWTON_TOL)
+
+
+def _close(problem: Problem, z: np.ndarray, lam: float, taken) -> bool:
+    """True if (z, λ) is within REUSE of where DΦⁿ was ``taken`` (same λ; u, v, x, ẋ in the
+    scaled norm: the map is affine between events, and a, ẍ, fc move its events by Δt² of
+    their change), so that DΦⁿ there serves here."""
+    if taken is None or taken[1] != lam and not (math.isnan(lam) and math.isnan(taken[1])):
+        return False
+    n = z.size
+    moved = np.linalg.norm(problem.weights * (z - taken[0]) * problem.mask[:n])
+    return bool(moved <= REUSE * max(problem.size(z), 1e-300))
 
 
 def _at(problem: Problem, lam: float, arc: Arclength | None) -> Problem:
