@@ -14,6 +14,7 @@ from sweep import params
 from sweep.orbits import continuation
 from sweep.orbits.orbit import setting
 from sweep.periodic import Problem, correct, period_map
+from sweep.periodic.floquet import fixed_point
 from sweep.variables import ORBIT_STATE
 
 # numerics §11's trust case B: the RK4 of the ODE (Δt 1e-6, Newton on its map) gives |μ| 0.48726
@@ -166,3 +167,24 @@ def test_the_first_orbit_call_says_it_compiles(monkeypatch, caplog):
     with caplog.at_level(logging.WARNING, logger="sweep"):
         period_map.announce_compile()
     assert caplog.text == ""
+
+
+def test_a_jacobian_that_left_float64_is_no_step_and_no_traceback(monkeypatch):
+    real = period_map.OrbitMap.__call__
+
+    def broken(self, z, jacobian_too=True, every=0):
+        ev = real(self, z, jacobian_too, every)
+        if jacobian_too:
+            J = ev.jacobian.copy()
+            J[0, 0] = np.inf
+            ev = ev._replace(jacobian=J)
+        return ev
+
+    far = {"g1": 10.0, "g2": 10.0, "m": 1.0, "kappa": 1e4, "d": 0.01, "E": 0.05, "omega": 40.0}
+    monkeypatch.setattr(period_map.OrbitMap, "__call__", broken)
+    z = np.zeros(3 * 25 + 4)
+    p = problem_at(far, 256)
+    sol = correct(p, z + 1e-3)
+    assert not sol.converged and sol.iterations == 0 and sol.residual == math.inf
+    # the sweep's Floquet on the same map: no orbit, rather than a hang in LAPACK
+    assert fixed_point(p.row, p.phi().numerics, 256, 1, z + 1e-3) is None

@@ -60,8 +60,8 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
     z = z0.copy()
     first = phi(z)
     end, J = first.end, first.jacobian
-    if first.code in status.FATAL:
-        return None
+    if first.code in status.FATAL or not np.all(np.isfinite(J)):
+        return None  # (LAPACK's least squares does not return on a non-finite matrix)
 
     def size(dz):
         return float(np.linalg.norm(scaled(dz, M, v_scale)))
@@ -90,6 +90,8 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
         if again.code in status.FATAL:
             return None
         J = again.jacobian
+        if not np.all(np.isfinite(J)):
+            return None
     mu = np.linalg.eigvals(J)
     mu = mu[np.argsort(-np.abs(mu), kind="stable")]
     return Orbit(z, res, mu, period, bool(res <= FLOQUET_TOL))

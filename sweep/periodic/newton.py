@@ -155,6 +155,8 @@ def correct(
     while iterations < MAX_ITERATIONS and _size(problem, G, z) > NEWTON_TOL:
         if problem.exact and iterations >= PATIENCE and _merit(problem, G) > PROGRESS * start:
             break  # far from any orbit (a chaotic point's state): not converging
+        if not np.all(np.isfinite(A)):
+            break  # a tangent run that left float64: no step (LAPACK would not return)
         d = np.linalg.lstsq(A, -G, rcond=None)[0]
         for _ in range(HALVINGS):
             trial_z, trial_lam = _moved(problem, z, lam, d, arc)
@@ -181,6 +183,12 @@ def correct(
         n = z.size  # Broyden's update of the map's rows (the others are exact)
         A[:n] += np.outer(trial[:n] - G[:n] - A[:n] @ d, d) / float(d @ d)
         z, lam, G = trial_z, trial_lam, trial
+    return _finish(problem, z, lam, arc, iterations, J, taken)
+
+
+def _finish(problem, z, lam, arc, iterations, J, taken) -> Solution:
+    """The solution at Newton's last iterate: one run with every step's samples and DΦⁿ
+    (``J`` itself if it was ``taken`` within REUSE of z, the map's own derivative)."""
     here = _at(problem, lam, arc)
     # the converged orbit's DΦⁿ: that of the last tangent run if it was taken this close
     reuse = problem.exact and _close(problem, z, lam, taken)
@@ -188,7 +196,13 @@ def correct(
     if reuse:
         ev = ev._replace(jacobian=J)
     # a run stopped by a non-finite state is no orbit, whatever its last good state's residual
-    finite = ev.code not in status.FATAL and bool(np.all(np.isfinite(ev.end)))
+    # (nor one whose DΦⁿ left float64: its multipliers and tangent would be garbage, and
+    # LAPACK's least squares does not return on a non-finite matrix)
+    finite = (
+        ev.code not in status.FATAL
+        and bool(np.all(np.isfinite(ev.end)))
+        and bool(np.all(np.isfinite(ev.jacobian)))
+    )
     res = relative(here, z, ev.end) if finite else math.inf
     dphi = (
         parameter_derivative(here, z, lam, ev.end)
