@@ -39,6 +39,7 @@ _FACE = {
     ),
     **dict.fromkeys(("KERNELS_HASH", "source_files", "source_hash"), "kernels.version"),
     "new_flag": "kernels.cancel",
+    "cached_signatures": "kernels.jit",
     **dict.fromkeys(
         (
             "max_contact_force", "max_penetration", "new_stats", "no_events", "sample",

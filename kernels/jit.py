@@ -18,4 +18,16 @@ from kernels import version
 numba.config.SLP_VECTORIZE = 1
 CACHE_FOLDER = version.use_keyed_cache()
 
-__all__ = ["CACHE_FOLDER", "intrinsic", "njit", "types"]
+
+def cached_signatures(dispatcher) -> list | None:
+    """The signatures Numba's on-disk cache holds for a ``cache=True`` kernel (its index,
+    read as Numba reads it: Numba has no public way to ask): [] if none, None if unsure."""
+    try:
+        return [key[0] for key in dispatcher._cache._cache_file._load_index()]
+    except FileNotFoundError:
+        return []
+    except Exception:  # noqa: BLE001 (Numba's internals: unsure)
+        return None
+
+
+__all__ = ["CACHE_FOLDER", "cached_signatures", "intrinsic", "njit", "types"]

@@ -161,15 +161,17 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
     slope = (v[0] - xd) * k.dt
     theta, quadratic = crossing_root(s0, slope, p, level)
     n_tangents = tangents.beam.shape[0]
-    if k.split != SPLIT_MAP or k.c_s > 0.0 or k.F_r > 0.0:
+    mapped = k.split == SPLIT_MAP and k.c_s == 0.0 and k.F_r == 0.0
+    sides = (UNFORCED, UNFORCED)
+    if mapped:  # the map's own (module docstring): the parts forced on their branches
+        stop = 1.0 if level == k.g2 else -1.0
+        sides = (0.0, stop) if fc == 0.0 else (1.0 if fc > 0.0 else -1.0, 0.0)
+    if not mapped or n_tangents == 0:  # no δθ to carry: the parts alone
         out = two_parts(
-            k, factors, u, v, a, x, xd, xa, fc, theta, phase, (UNFORCED, UNFORCED), tangents,
-            n_tangents, work, energy,
+            k, factors, u, v, a, x, xd, xa, fc, theta, phase, sides, tangents, n_tangents,
+            work, energy,
         )  # fmt: skip
         return out[0], out[1], out[2], out[3], out[4], out[5], theta, out[6], out[7], out[8], out[9]
-    # the map's own tangent (module docstring): the parts forced on their branches
-    stop = 1.0 if level == k.g2 else -1.0
-    sides = (0.0, stop) if fc == 0.0 else (1.0 if fc > 0.0 else -1.0, 0.0)
     g0, g_slope, g_end = crossing_gradient(s0, slope, p, level, theta, quadratic)
     for j in range(n_tangents):  # δθ of each tangent vector, before the step moves them
         du, dv = tangents.beam[j, 0], tangents.beam[j, 1]

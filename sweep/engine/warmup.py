@@ -39,22 +39,18 @@ def helped(tangents: bool, rail: bool = False) -> list[tuple[object, tuple]]:
 
 
 def on_disk(tangents: bool | None = None, rail: bool = False) -> bool:
-    """True if Numba's cache folder holds ``run_pool`` already (its index, read as Numba
-    reads it: Numba has no public way to ask), in the version ``tangents`` names (None:
-    either) and ``rail`` (with the rail's terms or without); True when unsure, so that
-    nothing is announced or started for nothing."""
-    from kernels import run_pool
+    """True if Numba's cache folder holds ``run_pool`` already (``kernels.cached_signatures``)
+    in the version ``tangents`` names (None: either) and ``rail`` (with the rail's terms or
+    without); True when unsure, so that nothing is announced or started for nothing."""
+    from kernels import cached_signatures, run_pool
 
-    try:
-        index = run_pool._cache._cache_file._load_index()
-    except FileNotFoundError:
-        return False
-    except Exception:  # noqa: BLE001 (Numba's internals: unsure)
+    signatures = cached_signatures(run_pool)
+    if signatures is None:
         return True
     wanted = {None: ("bool", "none"), True: ("bool",), False: ("none",)}[tangents]
     rail_type = "bool" if rail else "none"
     try:
-        return any(str(key[0][-2]) in wanted and str(key[0][-1]) == rail_type for key in index)
+        return any(str(sig[-2]) in wanted and str(sig[-1]) == rail_type for sig in signatures)
     except (TypeError, IndexError):
         return True
 

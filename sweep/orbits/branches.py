@@ -167,17 +167,17 @@ def _switched(ds: xr.Dataset, point, axis: str, stop: float, numerics):
     z = np.concatenate([np.ravel(ds[name].values[point]) for name in ORBIT_STATE])
     # the doubled orbit again, at the switch's own numerics (``numerics`` over the file's)
     at = correct(Problem(s.row, None, s.discretisation, s.steps, n), z)
+    if not at.converged:
+        raise ValueError(
+            f"the period-{n} orbit at the doubling ({axis} = {lam!r}) could not be corrected "
+            f"at {s.steps} steps a period: Newton's residual {at.residual:.3g}"
+        )
     mu, vectors = np.linalg.eig(at.evaluation.jacobian)
     v = np.real(vectors[:, int(np.argmin(np.abs(mu + 1.0)))])
     # λ scaled as on the parent branch at least: a short way to stop would make the
     # arclength's steps in λ as short, and the new branch's first points crawl
     lo, hi = float(ds.attrs["range_low"]), float(ds.attrs["range_high"])
     problem = branch_problem(s, axis, 2 * n, max(abs(stop - lam), hi - lo))
-    if not at.converged:
-        raise ValueError(
-            f"the period-{n} orbit at the doubling ({axis} = {lam!r}) could not be corrected "
-            f"at {s.steps} steps a period: Newton's residual {at.residual:.3g}"
-        )
     t = np.concatenate((problem.weights * v, [0.0]))
     t /= np.linalg.norm(t * problem.mask)
     size = max(problem.size(at.z * problem.mask[:-1]), 1e-6)

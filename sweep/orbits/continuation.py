@@ -32,6 +32,7 @@ from sweep.periodic import (
     excursion,
     multipliers,
     parameter_derivative,
+    repeats,
     tangent,
     test_values,
     turning_beyond,
@@ -42,8 +43,6 @@ MAX_TURN = 0.3  # radians between consecutive tangents
 GROW, SHRINK = 1.5, 0.7
 HOPS = (1.7, 2.9, 4.3, 7.1, 11.3, 17.9, 31.7)  # multiples of the failed step tried for a hop
 LOCATE_TOL = 1e-7  # of max(|λ|, the branch's range)
-# an orbit of n periods that repeats within this (relative) after n/p periods has that period
-REPEAT_TOL = 1e-7
 LOCATE_ITERATIONS = 40
 # test values (t_λ, fold, flip, torus, excursion, turning points beyond a stop) within these
 # of 0 are not trusted for a sign
@@ -125,19 +124,14 @@ def outside_model(problem: Problem, lam: float) -> str:
 
 
 def shorter_period(problem: Problem, solution: Solution) -> bool:
-    """True if the period-n orbit ``solution`` repeats after a proper divisor of n (within
-    REPEAT_TOL): the parent branch of a period doubling, to which a step from the young
-    period-2n branch, close beside it, can fall back (its fixed point of Φ²ⁿ is as good)."""
+    """True if the period-n orbit ``solution`` repeats after n/p periods for a prime p | n
+    (``newton.repeats``; every proper divisor divides one of those): the parent branch of a
+    period doubling, to which a step from the young period-2n branch, close beside it, can
+    fall back (its fixed point of Φ²ⁿ is as good)."""
     n = problem.period
     here = problem.at(solution.lam) if problem.axis else problem
-    for p in (p for p in range(2, n + 1) if n % p == 0 and all(p % q for q in range(2, p))):
-        shorter = Problem.__new__(Problem)
-        shorter.__dict__.update(here.__dict__)
-        shorter.period = n // p
-        end = shorter.phi()(solution.z, jacobian_too=False).end
-        if shorter.size(end - solution.z) <= REPEAT_TOL * shorter.size(solution.z):
-            return True
-    return False
+    primes = (p for p in range(2, n + 1) if n % p == 0 and all(p % q for q in range(2, p)))
+    return any(repeats(here.with_period(n // p), solution.z) for p in primes)
 
 
 def trace(

@@ -27,6 +27,7 @@ from sweep.periodic import (
     excursion,
     leading,
     multipliers,
+    repeats,
     stiff_steps,
 )
 from sweep.single_run import node_coordinate, read_start
@@ -40,8 +41,6 @@ STABILITY_MARGIN = 1e-6
 # of Φⁿ keeps every step's samples (12 numbers) and 3M + 4 tangent vectors
 MAX_PERIOD = 64
 MAX_STEPS_PER_PERIOD = 100_000
-# an orbit of n periods that repeats within this (relative) after d | n periods has period d
-REPEAT_TOL = 1e-7
 # Newton stalled below this residual: the map is not smooth there; a finer step is tried
 STALL, RETRIES = 1e-5, 2
 
@@ -174,8 +173,7 @@ def _solve_at(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -
     if sol.converged and period is None:  # a period-1 orbit is a fixed point of Φ³ too
         for d in (d for d in range(1, n) if n % d == 0):
             problem = Problem(s.row, None, s.discretisation, s.steps, d)
-            end = problem.phi()(sol.z, jacobian_too=False).end
-            if problem.size(end - sol.z) <= REPEAT_TOL * problem.size(sol.z):
+            if repeats(problem, sol.z):
                 shorter = correct(problem, sol.z)
                 # a d-orbit that is unstable where the n-orbit is not is another orbit:
                 # the n-orbit split by less than REPEAT_TOL (numerics §12's true period)

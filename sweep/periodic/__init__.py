@@ -14,7 +14,16 @@ _FACE = {
         "floquet",
     ),
     **dict.fromkeys(
-        ("Arclength", "correct", "parameter_derivative", "Problem", "Solution", "tangent"),
+        (
+            "REPEAT_TOL",
+            "Arclength",
+            "correct",
+            "parameter_derivative",
+            "Problem",
+            "repeats",
+            "Solution",
+            "tangent",
+        ),
         "newton",
     ),
     **dict.fromkeys(

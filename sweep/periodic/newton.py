@@ -36,6 +36,8 @@ PATIENCE, PROGRESS = 5, 0.1
 # the converged orbit's multipliers without a tangent run of its own (a settled point's
 # first Newton step moves it by about its steady_tol)
 REUSE = 1e-6
+# an orbit of n periods that repeats within this (relative) after d | n periods has period d
+REPEAT_TOL = 1e-7
 # ∂Φⁿ/∂λ by a forward difference of this much of max(|λ|, the branch's range)
 DIFFERENCE = 1e-7
 
@@ -80,10 +82,20 @@ class Problem:
 
     def at(self, lam: float) -> Problem:
         """The same problem with λ = ``lam``."""
-        other = Problem.__new__(Problem)
-        other.__dict__.update(self.__dict__)
+        other = self._copy()
         other.row = self.row.copy()
         other.row[getattr(PARAM, self.axis)] = lam
+        return other
+
+    def with_period(self, period: int) -> Problem:
+        """The same problem on the ``period``-period map."""
+        other = self._copy()
+        other.period = int(period)
+        return other
+
+    def _copy(self) -> Problem:
+        other = Problem.__new__(Problem)
+        other.__dict__.update(self.__dict__)
         return other
 
     def phi(self) -> OrbitMap:
@@ -114,6 +126,13 @@ class Arclength(NamedTuple):
     tangent: np.ndarray  # (3M + 5,), unit, scaled
     z: np.ndarray  # the predicted point
     lam: float
+
+
+def repeats(problem: Problem, z: np.ndarray) -> bool:
+    """True if Φⁿ(z) = z within REPEAT_TOL (a run without tangents): z, an orbit of a
+    multiple of n periods, has period n (or a divisor of it)."""
+    end = problem.phi()(z, jacobian_too=False).end
+    return problem.size(end - z) <= REPEAT_TOL * problem.size(z)
 
 
 def relative(problem: Problem, z: np.ndarray, end: np.ndarray) -> float:

@@ -108,21 +108,15 @@ class OrbitMap:
 
 def announce_compile() -> None:
     """Say so, once, before the orbit's kernel compiles: where ``advance`` is neither loaded
-    in this process nor in Numba's on-disk cache (its index, read as Numba reads it: Numba
-    has no public way to ask; unsure, nothing is said)."""
-    from kernels import advance
+    in this process nor in Numba's on-disk cache (``kernels.cached_signatures``; unsure,
+    nothing is said)."""
+    from kernels import advance, cached_signatures
 
     global _ANNOUNCED
     with _ANNOUNCE:
         if advance.signatures or _ANNOUNCED:
             return
-        try:
-            cached = bool(advance._cache._cache_file._load_index())
-        except FileNotFoundError:
-            cached = False
-        except Exception:  # noqa: BLE001 (Numba's internals: unsure)
-            cached = True
-        if not cached:
+        if cached_signatures(advance) == []:
             _ANNOUNCED = True
             log.warning(
                 "compiling the orbit kernel (the single-run loop with its tangents) for this "
