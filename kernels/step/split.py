@@ -185,12 +185,15 @@ def split_step(k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, wo
     work.v_start[:] = v
     work.a_start[:] = a
     lo, hi = max(theta - THETA_STEP, 0.0), min(theta + THETA_STEP, 1.0)
-    up = two_parts(k, factors, u, v, a, x, xd, xa, fc, hi, phase, sides, tangents, 0, work, False)
+    # no vectors and no energy, typed as the other calls' int64 and bool (literals 0 and
+    # False would make Numba compile two_parts a second time, some 6 s of a cold compile)
+    no, off = n_tangents * 0, energy and not energy
+    up = two_parts(k, factors, u, v, a, x, xd, xa, fc, hi, phase, sides, tangents, no, work, off)
     work.u_theta[:] = u
     work.v_theta[:] = v
     work.a_theta[:] = a
     _restore(work, u, v, a)
-    down = two_parts(k, factors, u, v, a, x, xd, xa, fc, lo, phase, sides, tangents, 0, work, False)
+    down = two_parts(k, factors, u, v, a, x, xd, xa, fc, lo, phase, sides, tangents, no, work, off)
     width = hi - lo
     for i in range(u.shape[0]):
         work.u_theta[i] = (work.u_theta[i] - u[i]) / width
