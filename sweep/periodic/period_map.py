@@ -14,6 +14,7 @@ would make the map jump too.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import threading
@@ -36,6 +37,7 @@ from kernels import (
     point_model,
     prepare,
     restart,
+    status,
 )
 
 # a multiplier whose imaginary part is below this (relative to its modulus) is real
@@ -79,6 +81,10 @@ class OrbitMap:
         self.row, self.model, self.numerics = row, point_model(row), numerics
         self.steps, self.period = steps, period
         self.n_steps = period * steps
+        # a, ẍ, fc follow from u, v, x, ẋ after a step (``_reduced``): elastic stops and no
+        # rail friction (a damped stop's force jumps at onset, a sticking slider has a mode
+        # of its own, numerics §14)
+        self.consistent = self.model.c_s == 0.0 and self.model.F_r == 0.0
 
     def __call__(self, z: np.ndarray, jacobian_too: bool = True, every: int = 0) -> Evaluation:
         announce_compile()
@@ -88,22 +94,65 @@ class OrbitMap:
             k = k._replace(split=SPLIT_MAP)
         beam = (z[:M].copy(), z[M : 2 * M].copy(), z[2 * M : 3 * M].copy())
         state = restart(k, state, beam, (z[3 * M], z[3 * M + 1], z[3 * M + 2], z[3 * M + 3]))
-        tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
         rows = self.n_steps // every if every else 0
+        out = np.empty((rows, len(COLUMN)))
         record = Record(
-            every if every else self.steps,
-            np.empty((rows, len(COLUMN))),
-            np.empty((0, M + 1)),
-            False,
-            *no_events(),
+            every if every else self.steps, out, np.empty((0, M + 1)), False, *no_events()
         )
-        state, stats, code = advance(k, factors, state, self.n_steps, record, new_stats(), tangents)
+        reduced = jacobian_too and self.consistent and self.n_steps > 1 and every in (0, 1)
+        if not reduced:
+            tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
+            state, stats, code = advance(
+                k, factors, state, self.n_steps, record, new_stats(), tangents
+            )
+            J = jacobian(tangents) if jacobian_too else None
+        else:
+            state, stats, code, J = self._reduced(k, factors, state, record)
         end = np.concatenate((state.u, state.v, state.a, [state.x, state.xd, state.xa, state.fc]))
-        J = jacobian(tangents) if jacobian_too else None
-        samples = record.samples if every else None
         # a rail spring holds the slider to x = 0: no family of rest positions (numerics §14)
         coupled = bool(stats.contact_steps > 0) or self.model.k_r > 0.0
-        return Evaluation(end, J, int(code), float(stats.impacts), coupled, samples)
+        return Evaluation(
+            end, J, int(code), float(stats.impacts), coupled, record.samples if every else None
+        )
+
+    def _reduced(self, k, factors, state, record) -> tuple:
+        """The run with DΦⁿ from 2M + 2 tangent vectors instead of 3M + 4 (numerics §13):
+        after one step every tangent vector is consistent, its δa, δẍ, δfc fixed by its δu,
+        δv, δx, δẋ (the trapezoidal step solves the equation of motion at its end), so the
+        images Y of the 3M + 4 unit vectors after the first step are combinations of the
+        2M + 2 images Y_s of the u, v, x, ẋ ones: Y = Y_s (P Y_s)⁻¹ P Y, P those
+        components. Only Y_s is carried over the other n·steps − 1 steps, T = DΦ' Y_s, and
+        DΦⁿ = T (P Y_s)⁻¹ P Y."""
+        M = self.numerics.M
+        first = identity_tangents(M, 1)
+        once = record._replace(samples=record.samples[: min(record.samples.shape[0], 1)])
+        state, stats, code = advance(k, factors, state, 1, once, new_stats(), first)
+        keep = consistent_indices(M)
+        Y = jacobian(first)
+        if code in status.FATAL:
+            return state, stats, code, Y
+        rest = self.n_steps - 1
+        carried = first._replace(
+            beam=first.beam[keep].copy(),
+            slider=first.slider[keep].copy(),
+            every=rest + 1,
+            countdown=np.full(1, rest + 1, dtype=np.int64),
+            sums=np.zeros(keep.size),
+            history=np.zeros((0, keep.size)),
+        )
+        later = record._replace(samples=record.samples[once.samples.shape[0] :])
+        state, stats, code = advance(k, factors, state, rest, later, stats, carried)
+        T = jacobian(carried)
+        J = np.full(Y.shape, np.nan)  # a run that left float64: no DΦⁿ (``newton._finish``)
+        if np.all(np.isfinite(Y)) and np.all(np.isfinite(T)):
+            with contextlib.suppress(np.linalg.LinAlgError):
+                J = T @ np.linalg.solve(Y[np.ix_(keep, keep)], Y[keep])
+        return state, stats, code, J
+
+
+def consistent_indices(M: int) -> np.ndarray:
+    """The components of a state that fix the others after a step: u, v, x, ẋ."""
+    return np.concatenate((np.arange(2 * M), [3 * M, 3 * M + 1]))
 
 
 def announce_compile() -> None:
