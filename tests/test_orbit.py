@@ -165,7 +165,11 @@ def test_the_hysteresis_branch_folds_where_the_sweeps_jump(hysteresis, tmp_path)
     # the grazing orbit's tip just reaches the stop: the linear response there (stops never
     # reached, a long run) plus the slider's offset is the gap
     i_graze = int(np.argmin(abs(omega - grazes[0])))
-    assert abs(float(hysteresis.stop_excursion[i_graze])) < 1e-6
+    assert omega[i_graze] == grazes[0]  # the located point is on the branch
+    # the map is continuous but not smooth at a graze (numerics §13): the located orbit's
+    # excursion depends on the corrector's path (2.3e-6 with chord steps, below 1e-6 with
+    # DΦⁿ afresh at every step), within the reach's own 1e-5 below
+    assert abs(float(hysteresis.stop_excursion[i_graze])) < 1e-5
     steps = int(hysteresis.attrs["steps_per_period"])
     dt = 2 * math.pi / grazes[0] / steps
     far = {**HYSTERESIS, "g1": 10.0, "g2": 10.0}
@@ -337,10 +341,11 @@ def test_every_periodic_point_of_a_sweep_gets_its_orbit(tmp_path, capsys):
     got = ds.floquet_modulus.isel(multiplier=0).values.ravel()
     # the sweep's own Newton (sweep.periodic.floquet, least squares in the physical norm) on the
     # same states: the same orbits, period 2 below the doubling at 116.78, 1 above; the same
-    # multipliers but for where each took DΦⁿ (find_orbits' at its start when Newton moved
-    # the state by less than newton.REUSE, the sweep's at the fixed point: 2e-5 apart)
+    # multipliers, each from DΦⁿ taken at its converged orbit (with the sweep's taken at
+    # Newton's start, 2e-5 away, they differed by 1.4e-5); the map is continuous where a
+    # crossing passes a step end, its derivative not quite: 4e-7 between orbits 1e-11 apart
     np.testing.assert_array_equal(ds.period.values.ravel(), [2, 2, 1])
-    np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=1e-4)
+    np.testing.assert_allclose(got, maps.floquet_modulus.values.ravel(), rtol=2e-6)
     # no retry: the point's own step, or the finer one that holds the trapezoidal map's stiff
     # viscous modes below 1e-3 (period_map.stiff_steps, numerics §13)
     omega = maps.omega.values[:, None, None, None]

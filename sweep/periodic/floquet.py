@@ -22,8 +22,9 @@ from sweep.periodic.period_map import OrbitMap
 NEWTON_ITERATIONS = 8
 # the relative residual (in the norm of ``scaled``) of a fixed point called converged
 FLOQUET_TOL = 1e-10
-# Newton moved the state by more than this (relative): the Jacobian is taken again there
-REEVALUATE = 1e-6
+# Newton moved the state by more than this (relative): the Jacobian is taken again there.
+# None: DΦⁿ taken 4e-7 from an orbit near a graze moved its leading |μ| by 2 % (numerics §13)
+REEVALUATE = 0.0
 # |μ| up to 1 + this is not unstable: a heavy slider's near-neutral mode reads 1.0000 (numerics §12)
 NEUTRAL_MARGIN = 1e-3
 
@@ -51,8 +52,8 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
     """Newton on Φⁿ(z) − z from ``z0``: least-squares steps (the free slider's neutral
     direction makes DΦⁿ − I singular), halved while they do not lower the residual, with the
     Jacobian of ``z0`` (a chord method: a settled point starts within steady_tol of the
-    orbit, and each Jacobian costs 3M + 4 runs of the map), evaluated again at the fixed
-    point if Newton moved it by more than REEVALUATE of its size. None if a run fails."""
+    orbit, and each Jacobian costs a run with the tangents), evaluated again at the fixed
+    point if Newton moved it at all (REEVALUATE). None if a run fails."""
     M = numerics.M
     v_scale = 1.0 / reference_frequency(row[PARAM.a2])
     phi = OrbitMap(row, numerics, steps, period)

@@ -9,9 +9,10 @@ residual and an arclength weigh displacement, velocity and parameter alike. An o
 touches no stop is one of a family (the free slider rests anywhere, numerics §13): the
 slider's position is then pinned where it is, one more equation, so that Newton and the
 branch's tangent stay determined. Each iteration is one run of Φⁿ without tangents (the
-trial step, halved while it does not lower the residual) and one with its 3M + 4 tangent
-vectors, DΦⁿ the discrete map's own derivative (numerics §13); ∂Φⁿ/∂λ is a forward
-difference (one run without them).
+trial step, halved while it does not lower the residual) and, unless the step lowered the
+residual tenfold (a chord step), one with its tangent vectors, DΦⁿ the discrete map's own
+derivative (numerics §13, ``period_map.OrbitMap``); ∂Φⁿ/∂λ is a forward difference (one
+run without them).
 """
 
 from __future__ import annotations
@@ -32,10 +33,11 @@ STALLED = 0.5
 # Newton with the map's own derivative that has not lowered the residual by PROGRESS after
 # PATIENCE steps is not near an orbit (from a settled start it converges in 1 to 3): it stops
 PATIENCE, PROGRESS = 5, 0.1
-# DΦⁿ taken within this (relative, in u, v, x, ẋ) of a state serves there: a chord step, and
-# the converged orbit's multipliers without a tangent run of its own (a settled point's
-# first Newton step moves it by about its steady_tol)
-REUSE = 1e-6
+# a step that lowered the residual by this factor or more keeps DΦⁿ for the next (a chord
+# step): near the orbit it converges as fast, one tangent run fewer. The converged orbit's
+# multipliers come from DΦⁿ taken at the orbit itself: 1e-7 away, near a graze, they can be
+# off by per cent (numerics §13)
+CHORD = 0.1
 # an orbit of n periods that repeats within this (relative) after d | n periods has period d
 REPEAT_TOL = 1e-7
 # ∂Φⁿ/∂λ by a forward difference of this much of max(|λ|, the branch's range)
@@ -147,15 +149,16 @@ def correct(
     of ``near`` (a corrected orbit close by: the branch's previous point) for the first step.
 
     With elastic stops and no friction (``Problem.exact``) DΦⁿ is the discrete map's own
-    derivative (numerics §13): each accepted step takes it afresh at the new point, unless
-    that is within REUSE of where it was taken, and Newton converges quadratically.
+    derivative (numerics §13): an accepted step that lowered the residual less than CHORD
+    takes it afresh at the new point (Newton, quadratic), one that lowered it more keeps it
+    (a chord step, as fast this close to the orbit), but for ``near``'s, another λ's.
     Elsewhere the split step's tangent is the flow's (numerics §11), whose acceleration
     components differ from the map's derivative by O(1) after an event: there Broyden's
     rank-one updates learn that difference after each step (a run without tangents each),
     and a step that does not halve the residual takes DΦⁿ afresh. A step is halved while it
     does not lower the residual (each trial a run without tangents). The converged orbit
     gets one tangent run, for its multipliers and tangent (none with the map's own
-    derivative taken within REUSE of it: a run without tangents).
+    derivative taken at that very state: a run without tangents).
     Not converged: the best iterate, ``converged`` False (a run that failed: residual inf)."""
     z, lam = np.array(z0, dtype=float), problem.value() if arc is None else arc.lam
     pin = z[problem.x_index]
@@ -188,11 +191,12 @@ def correct(
         iterations += 1
         if problem.exact or _merit(problem, trial) > STALLED * _merit(problem, G):
             # the map's own derivative afresh (or Broyden's matrix has drifted)
+            lowered = _merit(problem, trial) <= CHORD * _merit(problem, G)
             z, lam, G = trial_z, trial_lam, trial
             if _size(problem, G, z) <= NEWTON_TOL:
                 break
-            if problem.exact and _close(problem, z, lam, taken):
-                continue  # DΦⁿ of a state this close is as good: a chord step
+            if problem.exact and lowered and taken is not None:
+                continue  # the last DΦⁿ (taken at this λ) serves again: a chord step
             here = _at(problem, lam, arc).phi()(z, jacobian_too=True)
             J, taken = here.jacobian, (z.copy(), lam)
             dphi = parameter_derivative(problem, z, lam, here.end) if arc else None
@@ -207,9 +211,9 @@ def correct(
 
 def _finish(problem, z, lam, arc, iterations, J, taken) -> Solution:
     """The solution at Newton's last iterate: one run with every step's samples and DΦⁿ
-    (``J`` itself if it was ``taken`` within REUSE of z, the map's own derivative)."""
+    (``J`` itself if it was ``taken`` at z, the map's own derivative)."""
     here = _at(problem, lam, arc)
-    # the converged orbit's DΦⁿ: that of the last tangent run if it was taken this close
+    # the converged orbit's DΦⁿ: that of the last tangent run if it was taken at this state
     reuse = problem.exact and _close(problem, z, lam, taken)
     ev = here.phi()(z, jacobian_too=not reuse, every=1)
     if reuse:
@@ -232,14 +236,10 @@ def _finish(problem, z, lam, arc, iterations, J, taken) -> Solution:
 
 
 def _close(problem: Problem, z: np.ndarray, lam: float, taken) -> bool:
-    """True if (z, λ) is within REUSE of where DΦⁿ was ``taken`` (same λ; u, v, x, ẋ in the
-    scaled norm: the map is affine between events, and a, ẍ, fc move its events by Δt² of
-    their change), so that DΦⁿ there serves here."""
+    """True if DΦⁿ was ``taken`` at (z, λ) itself (no step since)."""
     if taken is None or taken[1] != lam and not (math.isnan(lam) and math.isnan(taken[1])):
         return False
-    n = z.size
-    moved = np.linalg.norm(problem.weights * (z - taken[0]) * problem.mask[:n])
-    return bool(moved <= REUSE * max(problem.size(z), 1e-300))
+    return bool(np.array_equal(taken[0], z))
 
 
 def _at(problem: Problem, lam: float, arc: Arclength | None) -> Problem:

@@ -36,9 +36,10 @@ AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # Floquet on the Newton-corrected orbit, lyapunov_error, regime; 5: the file's resonance
 # peaks counted from 1, peak 1 the strongest, as exponent 1 is the largest; 6: the map
 # stick_fraction, which an older store's chunks lack; 7: Floquet multipliers on the orbit's
-# smooth map, the trapezoidal member with its own derivative, numerics §13): a store of an
-# older format is another sweep
-SPEC_FORMAT = 7
+# smooth map, the trapezoidal member with its own derivative, numerics §13; 8: those
+# multipliers from DΦⁿ taken at the fixed point itself): a store of an older format is
+# another sweep
+SPEC_FORMAT = 8
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 
