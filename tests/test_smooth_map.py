@@ -11,7 +11,7 @@ import pytest
 import sweep
 from kernels import PARAM, Numerics
 from sweep import params
-from sweep.orbits import continuation
+from sweep.orbits import continuation, orbit
 from sweep.orbits.orbit import setting
 from sweep.periodic import Problem, correct, period_map
 from sweep.periodic.floquet import fixed_point
@@ -188,3 +188,53 @@ def test_a_jacobian_that_left_float64_is_no_step_and_no_traceback(monkeypatch):
     assert not sol.converged and sol.iterations == 0 and sol.residual == math.inf
     # the sweep's Floquet on the same map: no orbit, rather than a hang in LAPACK
     assert fixed_point(p.row, p.phi().numerics, 256, 1, z + 1e-3) is None
+
+
+def test_the_reduced_tangents_give_the_whole_jacobian(fixed_b):
+    """DΦⁿ from 2M + 2 tangent vectors after the first step (``OrbitMap._reduced``: every
+    tangent is consistent after a step) is the one the 3M + 4 unit vectors carry through
+    every step, to rounding; the state and the samples are the same run's, bit for bit."""
+    p, sol = fixed_b
+    for period in (1, 2):
+        phi = p.with_period(period).phi()
+        assert phi.consistent
+        reduced = phi(sol.z, jacobian_too=True, every=1)
+        phi.consistent = False
+        whole = phi(sol.z, jacobian_too=True, every=1)
+        scale = np.abs(whole.jacobian).max()
+        assert np.abs(reduced.jacobian - whole.jacobian).max() <= 1e-11 * scale
+        np.testing.assert_array_equal(reduced.end, whole.end)
+        np.testing.assert_array_equal(reduced.samples, whole.samples)
+        assert reduced.impacts == whole.impacts == 2 * period
+    damped = problem_at({**CASE_B, "c_s": 1.0}, STEPS).phi()
+    assert not damped.consistent  # a damped stop's force jumps at onset: every vector carried
+
+
+def test_a_point_that_never_settles_starts_newton_on_its_closest_return():
+    """ω 31 (m 0.1, κ 1e4, d 0.001, E 0.05): the settled run is chaotic (no period after
+    200 periods; its strobes jump by half the state from period to period), so Newton starts
+    on the closest return of the continued run and finds the unstable period-1 orbit
+    embedded in the motion. Checked against Newton on the RK4 map of the same ODE from
+    that state (numerics §11, Δt 1.4e-6): it converges there, |μ| within 0.2 % (measured
+    1.87144 against 1.87161, −0.009 %)."""
+    from tests.reference import make_params, rk4_floquet, rk4_max_dt
+
+    case = {"omega": 31.0, "E": 0.05, "m": 0.1, "kappa": 1e4, "d": 0.001}
+    s = setting(case, None)
+    z0, found = orbit.settled(s)
+    assert found == 0
+    starts = orbit.close_returns(s, z0, range(1, 4))
+    assert 1 in starts
+    ds = sweep.find_orbit(case)
+    assert int(ds.orbit_status) == 0 and int(ds.period) == 1
+    assert float(ds.newton_residual) <= 1e-10
+    lead = float(ds.floquet_modulus[int(ds.neutral_multipliers)])
+    assert lead > 1.0 and int(ds.stable) == 0
+    state = np.concatenate(
+        [ds.orbit_u.values, ds.orbit_v.values, [float(ds.orbit_x), float(ds.orbit_xdot)]]
+    )
+    params = make_params(**case)
+    steps = math.ceil(2 * math.pi / 31.0 / (0.95 * rk4_max_dt(params)))
+    ref = rk4_floquet(params, state, 1, steps, diagnostics=False)
+    assert ref["converged"]
+    assert ref["mu1_modulus"] == pytest.approx(lead, rel=2e-3)

@@ -43,6 +43,9 @@ MAX_PERIOD = 64
 MAX_STEPS_PER_PERIOD = 100_000
 # Newton stalled below this residual: the map is not smooth there; a finer step is tried
 STALL, RETRIES = 1e-5, 2
+# a run that did not settle is continued this many drive periods (at most this many steps)
+# and Newton starts on each period's closest return, if within RETURN_MAX (``close_returns``)
+RETURN_PERIODS, RETURN_STEPS, RETURN_MAX = 400, 1_000_000, 0.1
 
 
 class Setting(NamedTuple):
@@ -141,9 +144,10 @@ def start_state(s: Setting, initial_state) -> np.ndarray:
     return np.concatenate((st.u, st.v, st.a, [st.x, st.xd, st.xa, st.fc]))
 
 
-def solve(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tuple:
-    """(n, orbit, setting): Newton at the point from ``z0`` on the n-period map (``period``
-    None: n = 1, 2, … up to ``period_max`` until one converges). Where Newton stalls on a
+def solve(s: Setting, z0, period: int | None, period_max: int) -> tuple:
+    """(n, orbit, setting): Newton at the point from ``z0`` (or {n: start},
+    ``close_returns``) on the n-period map (``period`` None: n = 1, 2, … up to
+    ``period_max`` until one converges). Where Newton stalls on a
     small residual (below ``STALL``, not a divergence), the map is not smooth near the orbit
     (a graze; damped stops or friction, where the tangent is the flow's: numerics §13); the
     orbit is sought again at the next finer step count, up to ``RETRIES`` times, and the
@@ -160,11 +164,14 @@ def solve(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tu
     return n, sol, s
 
 
-def _solve_at(s: Setting, z0: np.ndarray, period: int | None, period_max: int) -> tuple:
+def _solve_at(s: Setting, z0, period: int | None, period_max: int) -> tuple:
     tried = [period] if period is not None else range(1, period_max + 1)
+    if isinstance(z0, dict):  # a start per period (``close_returns``): only those
+        tried = [n for n in tried if n in z0]
     best = None
     for n in tried:
-        sol = correct(Problem(s.row, None, s.discretisation, s.steps, n), z0)
+        start = z0[n] if isinstance(z0, dict) else z0
+        sol = correct(Problem(s.row, None, s.discretisation, s.steps, n), start)
         if best is None or sol.converged or sol.residual < best[1].residual:
             best = (n, sol)
         if sol.converged:
@@ -229,14 +236,53 @@ def find_orbit(
 
 def first_orbit(s: Setting, period, initial_state) -> tuple:
     """(n, orbit, setting) of ``find_orbit`` and of a branch's first point: Newton from
-    ``initial_state`` or the point's settled run, on ``period`` or the one found."""
+    ``initial_state`` or the point's settled run, on ``period`` or the one found. A run
+    that did not settle (no period: chaotic, quasi-periodic or a slow transient) is carried
+    on, and Newton starts on each period's closest return (``close_returns``)."""
     n = check_period(period)
     if initial_state is not None:
         z0 = start_state(s, initial_state)
     else:
         z0, found = settled(s)
+        if found < 1:
+            wanted = [n] if n is not None else range(1, s.numerics.period_max + 1)
+            z0 = close_returns(s, z0, wanted)
         n = n if n is not None else (found if found >= 1 else None)
     return solve(s, z0, n, s.numerics.period_max)
+
+
+def close_returns(s: Setting, z0: np.ndarray, periods) -> dict:
+    """{n: z} for each period n whose closest return over a continued run from ``z0``
+    (RETURN_PERIODS drive periods, fewer where a period takes many steps: at most
+    RETURN_STEPS) is within RETURN_MAX (relative, in u, v, x, ẋ): the strobe z_k with the
+    least |z_{k+n} − z_k|, where an orbit of period n embedded in the motion passes
+    close (a chaotic run's unstable orbits; numerics §13). Runs without tangents only."""
+    one = Problem(s.row, None, s.discretisation, s.steps, 1)
+    phi = one.phi()
+    count = max(2 * max(periods), min(RETURN_PERIODS, RETURN_STEPS // s.steps))
+    strobes = [np.asarray(z0, dtype=float)]
+    for _ in range(count):
+        ev = phi(strobes[-1], jacobian_too=False)
+        if ev.code in status.FATAL or not np.all(np.isfinite(ev.end)):
+            break
+        strobes.append(ev.end)
+    zs = np.array(strobes)
+    w = one.weights * one.mask[: one.weights.size]
+    scaled = zs * w
+    sizes = np.maximum(np.linalg.norm(scaled, axis=1), 1e-300)
+    best = {}
+    for n in periods:
+        if zs.shape[0] > n:
+            returns = np.linalg.norm(scaled[n:] - scaled[:-n], axis=1) / sizes[:-n]
+            k = int(np.argmin(returns))
+            best[n] = (float(returns[k]), zs[k])
+    if not best:  # the run failed at once: Newton from where it started, for its verdict
+        return {n: zs[0] for n in periods}
+    starts = {n: z for n, (r, z) in best.items() if r <= RETURN_MAX}
+    if not starts:  # none came back close: the closest one only (Newton will say)
+        n = min(best, key=lambda n: best[n][0])
+        starts = {n: best[n][1]}
+    return starts
 
 
 def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = None) -> xr.Dataset:
