@@ -47,6 +47,7 @@ def test_newton_converges_quadratically_from_a_settled_start(orbit_b):
     assert float(orbit_b.newton_residual) <= 1e-10
     assert int(orbit_b.attrs["steps_per_period"]) == STEPS
     assert orbit_b.attrs["alpha"] == 0.0  # the trapezoidal member (numerics §13)
+    assert orbit_b.attrs["newton_start"] == "the settled run's final state (period 1)"
 
 
 def test_the_trust_cases_multipliers_hold(orbit_b):
@@ -223,10 +224,11 @@ def test_a_point_that_never_settles_starts_newton_on_its_closest_return():
     s = setting(case, None)
     z0, found = orbit.settled(s)
     assert found == 0
-    starts = orbit.close_returns(s, z0, range(1, 4))
-    assert 1 in starts
+    starts, returns = orbit.close_returns(s, z0, range(1, 4))
+    assert 1 in starts and returns[1][1] <= orbit.RETURN_MAX
     ds = sweep.find_orbit(case)
     assert int(ds.orbit_status) == 0 and int(ds.period) == 1
+    assert ds.attrs["newton_start"].startswith("the closest return of the settled run")
     assert float(ds.newton_residual) <= 1e-10
     lead = float(ds.floquet_modulus[int(ds.neutral_multipliers)])
     assert lead > 1.0 and int(ds.stable) == 0

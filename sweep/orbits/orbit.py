@@ -49,13 +49,15 @@ RETURN_PERIODS, RETURN_STEPS, RETURN_MAX = 400, 1_000_000, 0.1
 
 
 class Setting(NamedTuple):
-    """A checked orbit problem: the model row, the numerics, the steps per period."""
+    """A checked orbit problem: the model row, the numerics, the steps per period, and
+    where Newton started (``first_orbit``; the orbit file's ``newton_start``)."""
 
     row: np.ndarray
     model: dict
     numerics: SweepNumerics
     discretisation: Numerics
     steps: int
+    start: str = "the given state"
 
 
 def setting(values: dict, numerics: dict | None, omegas=None, axis_values=None) -> Setting:
@@ -242,21 +244,33 @@ def first_orbit(s: Setting, period, initial_state) -> tuple:
     n = check_period(period)
     if initial_state is not None:
         z0 = start_state(s, initial_state)
+        s = s._replace(start="initial_state")
     else:
         z0, found = settled(s)
+        s = s._replace(start=f"the settled run's final state (period {found})")
         if found < 1:
             wanted = [n] if n is not None else range(1, s.numerics.period_max + 1)
-            z0 = close_returns(s, z0, wanted)
+            z0, returns = close_returns(s, z0, wanted)
+            said = "; ".join(
+                f"period {m} within {r:.2g} (relative) after {k} periods"
+                for m, (k, r) in returns.items()
+            )
+            s = s._replace(
+                start=f"the closest return of the settled run (not settled), continued: {said}"
+                if returns
+                else "the settled run's final state (not settled; its continued run failed)"
+            )
         n = n if n is not None else (found if found >= 1 else None)
     return solve(s, z0, n, s.numerics.period_max)
 
 
-def close_returns(s: Setting, z0: np.ndarray, periods) -> dict:
-    """{n: z} for each period n whose closest return over a continued run from ``z0``
-    (RETURN_PERIODS drive periods, fewer where a period takes many steps: at most
-    RETURN_STEPS) is within RETURN_MAX (relative, in u, v, x, ẋ): the strobe z_k with the
+def close_returns(s: Setting, z0: np.ndarray, periods) -> tuple[dict, dict]:
+    """({n: z}, {n: (k, return)}) for each period n whose closest return over a continued
+    run from ``z0`` (RETURN_PERIODS drive periods, fewer where a period takes many steps: at
+    most RETURN_STEPS) is within RETURN_MAX (relative, in u, v, x, ẋ): the strobe z_k with the
     least |z_{k+n} − z_k|, where an orbit of period n embedded in the motion passes
-    close (a chaotic run's unstable orbits; numerics §13). Runs without tangents only."""
+    close (a chaotic run's unstable orbits; numerics §13); none within: the closest one
+    alone. Runs without tangents only."""
     one = Problem(s.row, None, s.discretisation, s.steps, 1)
     phi = one.phi()
     count = max(2 * max(periods), min(RETURN_PERIODS, RETURN_STEPS // s.steps))
@@ -275,14 +289,14 @@ def close_returns(s: Setting, z0: np.ndarray, periods) -> dict:
         if zs.shape[0] > n:
             returns = np.linalg.norm(scaled[n:] - scaled[:-n], axis=1) / sizes[:-n]
             k = int(np.argmin(returns))
-            best[n] = (float(returns[k]), zs[k])
+            best[n] = (float(returns[k]), zs[k], k)
     if not best:  # the run failed at once: Newton from where it started, for its verdict
-        return {n: zs[0] for n in periods}
-    starts = {n: z for n, (r, z) in best.items() if r <= RETURN_MAX}
+        return {n: zs[0] for n in periods}, {}
+    starts = {n: z for n, (r, z, _) in best.items() if r <= RETURN_MAX}
     if not starts:  # none came back close: the closest one only (Newton will say)
         n = min(best, key=lambda n: best[n][0])
         starts = {n: best[n][1]}
-    return starts
+    return starts, {n: (best[n][2], best[n][0]) for n in starts}
 
 
 def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = None) -> xr.Dataset:
@@ -317,6 +331,7 @@ def orbit_dataset(s: Setting, n: int, sol: Solution, spectrum: tuple | None = No
         M=M,
         alpha=ORBIT_ALPHA,  # the orbit map's member of the HHT family (numerics §13)
         newton_tol=1e-10,
+        newton_start=s.start,
     )
     return ds
 
