@@ -168,12 +168,11 @@ def solve(s: Setting, z0, period: int | None, period_max: int) -> tuple:
 
 def _solve_at(s: Setting, z0, period: int | None, period_max: int) -> tuple:
     tried = [period] if period is not None else range(1, period_max + 1)
-    if isinstance(z0, dict):  # a start per period (``close_returns``): only those
-        tried = [n for n in tried if n in z0]
+    # one start for every period, or one per period (``close_returns``): only those
+    starts = z0 if isinstance(z0, dict) else dict.fromkeys(tried, z0)
     best = None
-    for n in tried:
-        start = z0[n] if isinstance(z0, dict) else z0
-        sol = correct(Problem(s.row, None, s.discretisation, s.steps, n), start)
+    for n in (n for n in tried if n in starts):
+        sol = correct(Problem(s.row, None, s.discretisation, s.steps, n), starts[n])
         if best is None or sol.converged or sol.residual < best[1].residual:
             best = (n, sol)
         if sol.converged:

@@ -22,9 +22,6 @@ from sweep.periodic.period_map import OrbitMap
 NEWTON_ITERATIONS = 8
 # the relative residual (in the norm of ``scaled``) of a fixed point called converged
 FLOQUET_TOL = 1e-10
-# Newton moved the state by more than this (relative): the Jacobian is taken again there.
-# None: DΦⁿ taken 4e-7 from an orbit near a graze moved its leading |μ| by 2 % (numerics §13)
-REEVALUATE = 0.0
 # |μ| up to 1 + this is not unstable: a heavy slider's near-neutral mode reads 1.0000 (numerics §12)
 NEUTRAL_MARGIN = 1e-3
 
@@ -53,7 +50,7 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
     direction makes DΦⁿ − I singular), halved while they do not lower the residual, with the
     Jacobian of ``z0`` (a chord method: a settled point starts within steady_tol of the
     orbit, and each Jacobian costs a run with the tangents), evaluated again at the fixed
-    point if Newton moved it at all (REEVALUATE). None if a run fails."""
+    point if Newton moved it at all. None if a run fails."""
     M = numerics.M
     v_scale = 1.0 / reference_frequency(row[PARAM.a2])
     phi = OrbitMap(row, numerics, steps, period)
@@ -86,7 +83,8 @@ def fixed_point(row: np.ndarray, numerics: Numerics, steps: int, period: int,
             break  # no step lowers the residual: as close as Newton gets
         z, end, res = trial, t_end, t_res
         moved += size(step) / norm
-    if moved > REEVALUATE:
+    # DΦⁿ taken even 4e-7 from an orbit near a graze moved its leading |μ| by 2 % (numerics §13)
+    if moved > 0.0:
         again = phi(z)
         if again.code in status.FATAL:
             return None

@@ -129,8 +129,8 @@ class OrbitMap:
         state, stats, code = advance(k, factors, state, 1, once, new_stats(), first)
         keep = consistent_indices(M)
         Y = jacobian(first)
-        if code in status.FATAL:
-            return state, stats, code, Y
+        if code in status.FATAL:  # no DΦⁿ, as below
+            return state, stats, code, np.full(Y.shape, np.nan)
         rest = self.n_steps - 1
         carried = first._replace(
             beam=first.beam[keep].copy(),
