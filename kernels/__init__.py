@@ -51,7 +51,7 @@ _FACE = {
     **dict.fromkeys(
         (
             "identity_tangents", "jacobian", "new_tangents", "no_tangents",
-            "reference_frequency",
+            "reference_frequency", "step_powers",
         ),
         "kernels.step",
     ),

@@ -170,6 +170,11 @@ class Tangents(NamedTuple):
     history: np.ndarray  # (rows, k): ``sums`` after each renormalisation (zero rows: none)
     written: np.ndarray  # (1,) int64: rows of ``history`` written
     v_scale: float  # the norm's weight of velocities, 1/ω_ref (numerics §9: any fixed norm)
+    # (2, bits, D, D): A, A², A⁴, … of one whole step's derivative free (0) and in contact
+    # (1), D = 3M + 4, to apply a run of such steps at once (``tangent.defer_step``); with
+    # no rows, each step goes through ``hht.tangent_step``
+    powers: np.ndarray
+    run: np.ndarray  # (2,) int64: whole steps deferred, not yet on the vectors, and their side
 
 
 class Record(NamedTuple):

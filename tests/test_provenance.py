@@ -249,5 +249,6 @@ def test_peak_counts_from_one_as_exponent_does(maps):
     assert maps.peak.values.tolist() == list(range(1, maps.sizes["peak"] + 1))
     assert "1 = the strongest" in maps.peak.attrs["long_name"]
     # peaks count from 1 since format 5; format 6 added the map stick_fraction; 7 takes the
-    # Floquet multipliers on the orbit's smooth map, 8 from DΦⁿ at the fixed point itself
-    assert json.loads(maps.attrs["spec"])["format"] == 8
+    # Floquet multipliers on the orbit's smooth map, 8 from DΦⁿ at the fixed point itself,
+    # 9 DΦⁿ from runs of whole steps (the same to rounding)
+    assert json.loads(maps.attrs["spec"])["format"] == 9

@@ -193,22 +193,49 @@ def test_a_jacobian_that_left_float64_is_no_step_and_no_traceback(monkeypatch):
 
 def test_the_reduced_tangents_give_the_whole_jacobian(fixed_b):
     """DΦⁿ from 2M + 2 tangent vectors after the first step (``OrbitMap._reduced``: every
-    tangent is consistent after a step) is the one the 3M + 4 unit vectors carry through
-    every step, to rounding; the state and the samples are the same run's, bit for bit."""
+    tangent is consistent after a step) is the one the 3M + 4 unit vectors carry, to
+    rounding; the state and the samples are the same run's, bit for bit. (Samples every
+    second step carry all 3M + 4: the comparison, both with runs of whole steps.)"""
     p, sol = fixed_b
     for period in (1, 2):
         phi = p.with_period(period).phi()
         assert phi.consistent
         reduced = phi(sol.z, jacobian_too=True, every=1)
-        phi.consistent = False
-        whole = phi(sol.z, jacobian_too=True, every=1)
+        whole = phi(sol.z, jacobian_too=True, every=2)
         scale = np.abs(whole.jacobian).max()
         assert np.abs(reduced.jacobian - whole.jacobian).max() <= 1e-11 * scale
         np.testing.assert_array_equal(reduced.end, whole.end)
-        np.testing.assert_array_equal(reduced.samples, whole.samples)
+        np.testing.assert_array_equal(reduced.samples[1::2], whole.samples)
         assert reduced.impacts == whole.impacts == 2 * period
     damped = problem_at({**CASE_B, "c_s": 1.0}, STEPS).phi()
     assert not damped.consistent  # a damped stop's force jumps at onset: every vector carried
+
+
+def test_runs_of_whole_steps_give_the_step_by_step_jacobian(fixed_b):
+    """A run of L whole steps on one side applied as A^L from A's binary powers
+    (``kernels.step.tangent``), against every vector through every step (the map told its
+    derivative is not constant, as for a damped stop): the same DΦⁿ to the powers' rounding,
+    the same end state bit for bit, and the same with powers too short for the longest run
+    (the top one repeated)."""
+    p, sol = fixed_b
+    for period in (1, 2):
+        phi = p.with_period(period).phi()
+        runs = phi(sol.z, jacobian_too=True, every=2)
+        assert phi._powers.shape[:2] == (2, phi.n_steps.bit_length())
+        phi.consistent = False
+        steps = phi(sol.z, jacobian_too=True, every=2)
+        scale = np.abs(steps.jacobian).max()
+        assert np.abs(runs.jacobian - steps.jacobian).max() <= 1e-9 * scale
+        np.testing.assert_array_equal(runs.end, steps.end)
+        np.testing.assert_array_equal(runs.samples, steps.samples)
+    one = p.phi()
+    one.consistent = False
+    reference = one(sol.z, jacobian_too=True, every=2).jacobian
+    short = p.phi()
+    short(sol.z, jacobian_too=True, every=2)  # builds its powers
+    short._powers = np.ascontiguousarray(short._powers[:, :3])  # A, A², A⁴ (of 12)
+    J = short(sol.z, jacobian_too=True, every=2).jacobian
+    assert np.abs(J - reference).max() <= 1e-9 * np.abs(reference).max()
 
 
 def test_a_point_that_never_settles_starts_newton_on_its_closest_return():

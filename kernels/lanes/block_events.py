@@ -24,7 +24,7 @@ from kernels.lanes.layout import (
     set_lane,
     set_lane_stats,
 )
-from kernels.step import banded, events, hht, split_step
+from kernels.step import banded, events, hht, no_powers, split_step
 
 
 class LaneEvents(NamedTuple):
@@ -139,8 +139,9 @@ def redo_events(B, M, E, counters):
                 n_t += 1
         c = counters  # Tangents' counters, which the split step does not read
         tangents = Tangents(
-            work.beam[:n_t], work.slider[:n_t], 1, c, work.sums, c, work.history, c, 1.0
-        )
+            work.beam[:n_t], work.slider[:n_t], 1, c, work.sums, c, work.history, c, 1.0,
+            no_powers(), c,
+        )  # fmt: skip
         factors = Factors(work.split.ul, work.split.w, work.fa, work.fb)
         phase = (
             lane(B, ROW.cos0, l), lane(B, ROW.sin0, l), lane(B, ROW.cos, l),

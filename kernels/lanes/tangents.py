@@ -19,7 +19,7 @@ from kernels.lanes.layout import (
     set_lane,
     set_lane_stats,
 )
-from kernels.step import new_stats, new_tangents, renormalise
+from kernels.step import new_stats, new_tangents, no_powers, renormalise
 
 N_CONSTANTS = len(Constants._fields)
 
@@ -95,6 +95,7 @@ def renormalise_lane(B, l, M, pool, scratch):
     t_all = Tangents(
         beam, slider, 1, np.ones(1, dtype=np.int64), pool.lyapunov_sums[l], flag,
         pool.lyapunov_history[l], pool.lyapunov_written[l : l + 1], pool.v_scale[l],
+        no_powers(), np.zeros(2, dtype=np.int64),
     )  # fmt: skip
     renormalise(t_all, norms)
     put_tangents(B, l, M, beam, slider)

@@ -10,7 +10,9 @@ from kernels.containers import SCHEME_STAGGERED, State
 from kernels.jit import njit
 from kernels.step import (
     add_step,
+    apply_run,
     crossed_stop,
+    defer_step,
     drive,
     exact_phase,
     finite_gap,
@@ -46,7 +48,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     ``state``'s, updated in place), the ``Stats`` accumulated onto ``stats``, and a status
     code. ``record.energy`` turns on the per-step work integrals (numerics §2). The vectors of
     ``tangents`` (``containers.Tangents``, monolithic scheme) go through the derivative of
-    each step (:func:`tangent_step`) and are renormalised every ``tangents.every`` steps
+    each step (:func:`tangent_step`; given ``tangents.powers``, each run of whole steps on
+    one side at once, ``kernels.step.tangent``) and are renormalised every ``tangents.every`` steps
     (``kernels.step.tangent``). A step whose gap crosses a stop (``k.split``: monolithic, contact
     resolved) is :func:`split_step`, split at the crossing (numerics §11).
     """
@@ -83,6 +86,9 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
     zt = np.empty(M)
     rt = np.empty(M)
     norms = np.empty(n_tangents)
+    # whole steps' tangents by runs (kernels.step.tangent, numerics §13): where the map
+    # gave A's powers, and where a step's derivative is A on its side (elastic, no friction)
+    runs = n_tangents > 0 and tangents.powers.shape[0] > 0 and k.cs_k == 0.0 and k.F_r == 0.0
     for _ in range(n_steps):
         if energy:
             phi_prev, phid_prev, phidd_prev = k.E * sn, k.E * k.omega * cs, p2_old
@@ -112,13 +118,18 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
         x_start, xd_start = x, xd  # split_step returns x_v_old at the crossing
         level = crossed_stop(s_old, p, fc, fc_new, k.g1, k.g2) if splits else np.nan
         if level == level:  # the gap crosses a stop: the step in two parts (numerics §11)
+            if runs:
+                apply_run(tangents)
             phase = (cs0, sn0, cs, sn, g_old, p2_old)
             x, xd, xa, fc_new, p, s, frac, tip_v_old, x_v_old, dw, dv = split_step(
                 k, factors, u, v, a, x, xd, xa, fc, level, p, phase, tangents, work, energy
             )
         else:
-            for j in range(n_tangents):
-                tangent_step(k, factors, tangents, j, branch, zt, rt)
+            if runs:
+                defer_step(tangents, p > k.g2 or p < -k.g1)
+            else:
+                for j in range(n_tangents):
+                    tangent_step(k, factors, tangents, j, branch, zt, rt)
             frac = linear_fraction(s_old, p, s, fc, fc_new, k.g1, k.g2)
             # beam: a_{n+1} = ẑ − cf·fc·w, then the Newmark updates
             update_beam(k, w, u, v, a, z, fc_new)
@@ -137,6 +148,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             tangents.countdown[0] -= 1
             if tangents.countdown[0] == 0:
                 tangents.countdown[0] = tangents.every
+                if runs:
+                    apply_run(tangents)
                 renormalise(tangents, norms)
         if events and (fc_new != 0.0 or fc != 0.0):
             impact_event(
@@ -162,6 +175,8 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             sample(k, factors, now, energy, record.samples[rec], snap, scratch)
             rec += 1
 
+    if runs:
+        apply_run(tangents)
     state = State(u, v, a, n, x, xd, xa, fc, xprev, cs, sn, g_old, p2_old, w_sup, w_vis)
     if code == status.OK and too_deep(stats, k.kappa, k.g1, k.g2):
         code = status.DEEP_PENETRATION

@@ -8,7 +8,8 @@
 - ``rail``: the stops' contact law and the rail's damper, spring and Coulomb friction;
 - ``events``: contact onsets and releases located inside a step;
 - ``split``: the step split at a stop's crossing, each part with its own factors;
-- ``tangent``: the tangent vectors' start and renormalisation (Lyapunov exponents);
+- ``tangent``: the tangent vectors' start, renormalisation (Lyapunov exponents) and
+  runs of whole steps applied as powers of one matrix (the orbit's Jacobian);
 - ``record``: a sample row, the energy account and a run's statistics;
 - ``select``: a branch-free ``a if flag else b`` for the eight-lane step.
 
@@ -49,20 +50,26 @@ from kernels.step.record import (
 )
 from kernels.step.split import split_step
 from kernels.step.tangent import (
+    apply_run,
+    defer_step,
     identity_tangents,
     jacobian,
     new_tangents,
+    no_powers,
     no_tangents,
     reference_frequency,
     renormalise,
+    step_powers,
 )
 
 __all__ = [
     "add_step",
+    "apply_run",
     "banded",
     "carried_xprev",
     "contact_resolution",
     "crossed_stop",
+    "defer_step",
     "drive",
     "events",
     "exact_phase",
@@ -78,6 +85,7 @@ __all__ = [
     "new_stats",
     "new_tangents",
     "no_events",
+    "no_powers",
     "no_tangents",
     "point_model",
     "predict",
@@ -96,6 +104,7 @@ __all__ = [
     "solve_contact",
     "split_step",
     "staggered_refused",
+    "step_powers",
     "stick_event",
     "stuck_step",
     "tangent_step",

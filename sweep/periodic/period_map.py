@@ -7,9 +7,10 @@ x, ẋ, ẍ, fc), of the trapezoidal member of HHT (``ORBIT_ALPHA``) with every 
 located inside its step, each part on its own branch (numerics §11, §13): continuous where
 a crossing moves across a step's end and smooth between such moves. DΦⁿ is the 3M + 4
 columns of the identity carried by that map's own derivative (``kernels.step.split``,
-SPLIT_MAP), the crossing fraction's dependence on the state included. A branch keeps its
-steps per period fixed (its Δt then follows 2π/ω smoothly): a step count that jumped with ω
-would make the map jump too.
+SPLIT_MAP), the crossing fraction's dependence on the state included; runs of whole steps on
+one side go onto the vectors at once, as powers of that step's constant derivative
+(``kernels.step.tangent``). A branch keeps its steps per period fixed (its Δt then follows
+2π/ω smoothly): a step count that jumped with ω would make the map jump too.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from kernels import (
     prepare,
     restart,
     status,
+    step_powers,
 )
 
 # a multiplier whose imaginary part is below this (relative to its modulus) is real
@@ -85,6 +87,18 @@ class OrbitMap:
         # rail friction (a damped stop's force jumps at onset, a sticking slider has a mode
         # of its own, numerics §14)
         self.consistent = self.model.c_s == 0.0 and self.model.F_r == 0.0
+        self._powers = None  # A's binary powers (``_runs``), built on the first DΦⁿ
+
+    def _runs(self, k, factors, tangents):
+        """``tangents`` that take the whole steps of a run at once (numerics §13,
+        ``kernels.step.tangent``): the binary powers of the free and the contact step's
+        derivative, the same for every call of this map, built once; unchanged where a
+        step's derivative depends on more than its side (a damped stop, the rail's friction)."""
+        if not self.consistent:
+            return tangents
+        if self._powers is None:
+            self._powers = step_powers(k, factors, self.numerics.M, self.n_steps.bit_length())
+        return tangents._replace(powers=self._powers, run=np.zeros(2, dtype=np.int64))
 
     def __call__(self, z: np.ndarray, jacobian_too: bool = True, every: int = 0) -> Evaluation:
         announce_compile()
@@ -102,6 +116,8 @@ class OrbitMap:
         reduced = jacobian_too and self.consistent and self.n_steps > 1 and every in (0, 1)
         if not reduced:
             tangents = identity_tangents(M, self.n_steps) if jacobian_too else no_tangents(M)
+            if jacobian_too:
+                tangents = self._runs(k, factors, tangents)
             state, stats, code = advance(
                 k, factors, state, self.n_steps, record, new_stats(), tangents
             )
@@ -140,6 +156,7 @@ class OrbitMap:
             sums=np.zeros(keep.size),
             history=np.zeros((0, keep.size)),
         )
+        carried = self._runs(k, factors, carried)
         later = record._replace(samples=record.samples[once.samples.shape[0] :])
         state, stats, code = advance(k, factors, state, rest, later, stats, carried)
         T = jacobian(carried)

@@ -37,9 +37,10 @@ AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # peaks counted from 1, peak 1 the strongest, as exponent 1 is the largest; 6: the map
 # stick_fraction, which an older store's chunks lack; 7: Floquet multipliers on the orbit's
 # smooth map, the trapezoidal member with its own derivative, numerics §13; 8: those
-# multipliers from DΦⁿ taken at the fixed point itself): a store of an older format is
-# another sweep
-SPEC_FORMAT = 8
+# multipliers from DΦⁿ taken at the fixed point itself; 9: DΦⁿ from runs of whole steps as
+# matrix powers, the same to its rounding, which can move Newton's fixed point within its
+# tolerance): a store of an older format is another sweep
+SPEC_FORMAT = 9
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 
