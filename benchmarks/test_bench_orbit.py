@@ -37,7 +37,7 @@ def test_a_period_with_the_tangents(benchmark, orbit):
     problem, first = orbit
     phi = problem.phi()
     ev = benchmark.pedantic(phi, args=(first.solution.z,), rounds=10, iterations=1)
-    # the corrector's DΦⁿ may be that of a state within newton.REUSE of the orbit
+    # the corrector's DΦⁿ was taken at the converged orbit, this one at the same state
     J = first.solution.evaluation.jacobian
     assert np.abs(ev.jacobian - J).max() <= 1e-4 * np.abs(J).max()
     record(benchmark, "one period with 3M + 4 tangents (periods/s)", 1, "periods/s")

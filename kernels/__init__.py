@@ -46,7 +46,7 @@ _FACE = {
         ),
         "kernels.step",
     ),
-    **dict.fromkeys(("point_model", "prepare", "restart", "resume"), "kernels.step"),
+    **dict.fromkeys(("point_model", "prepare", "restart", "resume", "split_step"), "kernels.step"),
     "contact_resolution": "kernels.step",
     **dict.fromkeys(
         (

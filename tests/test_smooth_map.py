@@ -154,11 +154,22 @@ def test_the_first_orbit_call_says_it_compiles(monkeypatch, caplog):
 
     import kernels
 
+    class Shared:  # the sweep's kernel compiled the split step the orbit's kernel shares
+        signatures = ["compiled"]
+
     monkeypatch.setattr(kernels, "advance", Cold, raising=False)
+    monkeypatch.setattr(kernels, "split_step", Cold, raising=False)
     monkeypatch.setattr(period_map, "_ANNOUNCED", False)
     with caplog.at_level(logging.WARNING, logger="sweep"):
         period_map.announce_compile()
     assert "compiling the orbit kernel" in caplog.text and "2-core machine" in caplog.text
+    assert period_map.ORBIT_COMPILE_EMPTY in caplog.text  # nothing of it in the cache
+    caplog.clear()
+    monkeypatch.setattr(kernels, "split_step", Shared, raising=False)
+    monkeypatch.setattr(period_map, "_ANNOUNCED", False)
+    with caplog.at_level(logging.WARNING, logger="sweep"):
+        period_map.announce_compile()
+    assert period_map.ORBIT_COMPILE in caplog.text and "minute" not in caplog.text
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="sweep"):
         period_map.announce_compile()  # said once a process
@@ -168,6 +179,26 @@ def test_the_first_orbit_call_says_it_compiles(monkeypatch, caplog):
     with caplog.at_level(logging.WARNING, logger="sweep"):
         period_map.announce_compile()
     assert caplog.text == ""
+
+
+def test_the_settling_run_takes_the_sweep_kernel_already_compiled(monkeypatch):
+    """After a sweep with exponents, the first orbit's settling run takes that version of
+    the sweep's kernel (a tangent lane), not the one without, compiled for it alone: the
+    same state and period bit for bit; with neither on disk, the one without, announced."""
+    s = setting(CASE_B, None)
+    monkeypatch.setattr(orbit, "on_disk", lambda tangents, rail: not tangents)
+    assert orbit.settling_count(False) == 0
+    plain = orbit.settled(s)
+    monkeypatch.setattr(orbit, "on_disk", lambda tangents, rail: tangents)
+    assert orbit.settling_count(False) == 1
+    lane = orbit.settled(s)
+    np.testing.assert_array_equal(plain[0], lane[0])
+    assert plain[1] == lane[1] == 1
+    warmed = []
+    monkeypatch.setattr(orbit, "on_disk", lambda tangents, rail: False)
+    monkeypatch.setattr(orbit, "warm_sweep_kernels", lambda *how: warmed.append(how))
+    assert orbit.settling_count(True) == 0
+    assert warmed == [(False, True, logging.WARNING)]
 
 
 def test_a_jacobian_that_left_float64_is_no_step_and_no_traceback(monkeypatch):

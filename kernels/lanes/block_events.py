@@ -148,9 +148,13 @@ def redo_events(B, M, E, counters):
             lane(B, ROW.sin, l), lane(B, ROW.g_prev, l), lane(B, ROW.p2_prev, l),
         )  # fmt: skip
         start = lane_stats(B, l)
+        # no energy terms, typed as the single-run loop's runtime bool: a literal False
+        # compiles a split_step of its own, which the orbit's kernel cannot load from the
+        # cache; this one it loads instead of compiling it again
+        energy = n_t < 0
         x, xd, xa, fc_new, _, _, _, tip_v, x_v, _, _ = split_step(
             k, factors, work.u, work.v, work.a, x, xd, xa, fc, level, p, phase, tangents,
-            work.split, False,
+            work.split, energy,
         )  # fmt: skip
         for i in range(M):
             o = (N_HEADER + i * NV) * L + l

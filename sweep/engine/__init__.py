@@ -12,7 +12,9 @@ from sweep.faces import lazy
 # name → the module of this wing that defines it, loaded when the name is first used
 _FACE = {
     "compute_points": "compute",
+    "on_disk": "warmup",
     "run": "runner",
+    "warm_sweep_kernels": "runner",
 }
 _MODULES = ()
 

@@ -47,20 +47,30 @@ FIRST_COMPILE = "one to two minutes"
 
 
 def _warm_kernels(spec: SweepSpec) -> float:
-    """Compile the kernels once, or load them from Numba's cache, and say which; then
-    measure this machine's speed for the sweep's numerics (``compute.measure_rate``).
-    Returns the point-steps per second of one core."""
-    from sweep.engine.compute import measure_rate, warm_kernels
+    """:func:`warm_sweep_kernels` for the sweep's version; then measure this machine's speed
+    for its numerics (``compute.measure_rate``). Returns the point-steps per second of one
+    core."""
+    from sweep.engine.compute import measure_rate
+
+    warm_sweep_kernels(spec.numerics.lyapunov_count > 0, spec.rail)
+    return measure_rate(spec)
+
+
+def warm_sweep_kernels(tangents: bool, rail: bool, level: int = logging.INFO) -> None:
+    """Compile the batched kernel's version (with tangent lanes or not, with the rail's
+    terms or not) once, or load it from Numba's cache, and say which; a cold compile is
+    announced before it starts, at ``level``."""
+    from sweep.engine.compute import warm_kernels
     from sweep.engine.warmup import on_disk
 
-    tangents = spec.numerics.lyapunov_count > 0
-    if not on_disk(tangents, spec.rail):
-        log.info(
+    if not on_disk(tangents, rail):
+        log.log(
+            level,
             "compiling the Numba kernels for this machine: once, about %s on a 2-core machine; "
             "later runs load them from the disk cache",
             FIRST_COMPILE,
         )
-    seconds, cached = warm_kernels(int(tangents), spec.rail)
+    seconds, cached = warm_kernels(int(tangents), rail)
     log.info(
         "kernels %s in %.1f s",
         "loaded from Numba's on-disk cache"
@@ -68,7 +78,6 @@ def _warm_kernels(spec: SweepSpec) -> float:
         else "compiled (cached on disk for the next run)",
         seconds,
     )
-    return measure_rate(spec)
 
 
 def _log_expected(spec: SweepSpec, new_points: int, rate: float, threads: int) -> None:

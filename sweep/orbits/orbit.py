@@ -10,6 +10,7 @@ periods. An unconverged Newton says so in ``orbit_status`` and its orbit variabl
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import NamedTuple
 
@@ -18,7 +19,7 @@ import xarray as xr
 
 from kernels import COLUMN, PARAM, Numerics, status, steps_per_period
 from sweep import params
-from sweep.engine import compute_points
+from sweep.engine import compute_points, on_disk, warm_sweep_kernels
 from sweep.periodic import (
     ORBIT_ALPHA,
     Problem,
@@ -132,10 +133,27 @@ def settled(s: Setting) -> tuple[np.ndarray, int]:
         "period_tol",
         "steady_tol",
     )
-    spec = make_spec(grid, fixed, {k: getattr(s.numerics, k) for k in keep} | {"lyapunov_count": 0})
+    given = {k: getattr(s.numerics, k) for k in keep}
+    spec = make_spec(grid, fixed, given | {"lyapunov_count": 0})
+    count = settling_count(spec.rail)
+    if count:
+        spec = make_spec(grid, fixed, given | {"lyapunov_count": count})
     out = compute_points(spec, spec.points(0, 1))
     z = np.concatenate([np.ravel(out[name][0]) for name in (*CORE, FORCE)])
     return z, int(out["period"][0])
+
+
+def settling_count(rail: bool) -> int:
+    """The settling run's ``lyapunov_count``: the sweep's kernel in the version already on
+    disk, with a tangent lane or without (its state and period are the same bit for bit),
+    so that after a sweep the first orbit compiles only the orbit's own kernel; with
+    neither, the version without, compiled first on two cores and announced."""
+    if on_disk(False, rail):
+        return 0
+    if on_disk(True, rail):
+        return 1
+    warm_sweep_kernels(False, rail, logging.WARNING)
+    return 0
 
 
 def start_state(s: Setting, initial_state) -> np.ndarray:

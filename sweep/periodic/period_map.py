@@ -54,9 +54,11 @@ ORBIT_ALPHA = 0.0
 # exp(−4T/(d·ω_max²·Δt²)) over a period T instead of ≈ 0 (numerics §13); Δt is kept small
 # enough that it stays below this, under any physical multiplier a verdict reads
 STIFF_MULTIPLIER = 1e-3
-# the cold compile of the orbit's kernel (the single-run loop with its tangents, into an empty
-# cache) on an idle 2-core machine (docs/performance.md)
-ORBIT_COMPILE = "about a minute"
+# the cold compile of the orbit's kernel (the single-run loop with its tangents) on an idle
+# 2-core machine (docs/performance.md): after a sweep's kernel, whose split step it shares,
+# and into an empty cache
+ORBIT_COMPILE = "about 40 s"
+ORBIT_COMPILE_EMPTY = "about a minute and a half"
 
 log = logging.getLogger("sweep")
 _ANNOUNCE = threading.Lock()  # find_orbits' threads ask at once: one of them says it
@@ -176,7 +178,7 @@ def announce_compile() -> None:
     """Say so, once, before the orbit's kernel compiles: where ``advance`` is neither loaded
     in this process nor in Numba's on-disk cache (``kernels.cached_signatures``; unsure,
     nothing is said)."""
-    from kernels import advance, cached_signatures
+    from kernels import advance, cached_signatures, split_step
 
     global _ANNOUNCED
     with _ANNOUNCE:
@@ -184,11 +186,12 @@ def announce_compile() -> None:
             return
         if cached_signatures(advance) == []:
             _ANNOUNCED = True
+            shared = split_step.signatures or cached_signatures(split_step)
             log.warning(
                 "compiling the orbit kernel (the single-run loop with its tangents) for this "
                 "machine: once, %s on a 2-core machine; later runs load it from the disk "
                 "cache",
-                ORBIT_COMPILE,
+                ORBIT_COMPILE if shared else ORBIT_COMPILE_EMPTY,
             )
 
 
