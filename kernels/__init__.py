@@ -57,7 +57,9 @@ _FACE = {
     ),
     "advance": "kernels.point",
     **dict.fromkeys(("steps_per_period", "total_steps"), "kernels.point"),
-    "chunk_outputs": "kernels.point",
+    **dict.fromkeys(
+        ("chunk_outputs", "detect_period", "N_STROBE_COMPONENTS", "orbit_scale"), "kernels.point"
+    ),
     "run_chunk": "kernels.point",
     **dict.fromkeys(("run_chunk_batched", "run_pool"), "kernels.lanes"),
     **dict.fromkeys(("LANES", "buffer_size"), "kernels.lanes"),

@@ -250,5 +250,6 @@ def test_peak_counts_from_one_as_exponent_does(maps):
     assert "1 = the strongest" in maps.peak.attrs["long_name"]
     # peaks count from 1 since format 5; format 6 added the map stick_fraction; 7 takes the
     # Floquet multipliers on the orbit's smooth map, 8 from DΦⁿ at the fixed point itself,
-    # 9 DΦⁿ from runs of whole steps (the same to rounding)
-    assert json.loads(maps.attrs["spec"])["format"] == 9
+    # 9 DΦⁿ from runs of whole steps (the same to rounding), 10 refined runs from the final
+    # state
+    assert json.loads(maps.attrs["spec"])["format"] == 10

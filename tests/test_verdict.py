@@ -10,11 +10,17 @@ import sweep
 from sweep.analysis import verdict
 from sweep.variables.flags import (
     CHAOTIC,
+    EXPONENT_MOVED,
     INVALID,
+    MULTIPLIER_MOVED,
     NEUTRAL,
     NOT_SETTLED,
+    ONE_RUN_FAILED,
+    PERIOD_CHANGED,
     PERIODIC,
     REGIMES,
+    SIGN_CHANGED,
+    STABILITY_CHANGED,
     UNRESOLVED,
 )
 
@@ -63,6 +69,32 @@ def test_unresolved_beats_the_motion_and_invalid_beats_all():
     np.testing.assert_array_equal(verdict.regime(result), [UNRESOLVED, UNRESOLVED, INVALID])
 
 
+def test_a_number_that_moved_is_flagged_and_a_behaviour_that_changed_is_unresolved():
+    """dt_sensitive_reason decides the regime: a period that changed, a stability or an
+    exponent's sign that changed, a failed run leave the point numerically_unresolved; a
+    |μ| or an exponent that moved beyond its tolerance at the same period, stable and of the
+    same sign at every level, flag the number and leave the point what it is (κ 1e6, ω 75:
+    |μ| 0.674 at Δt_p, 0.689 at Δt_p/2, period 1 in both)."""
+    numbers = [MULTIPLIER_MOVED, EXPONENT_MOVED, MULTIPLIER_MOVED | EXPONENT_MOVED]
+    behaviour = [PERIOD_CHANGED, STABILITY_CHANGED, ONE_RUN_FAILED, EXPONENT_MOVED | SIGN_CHANGED]
+    reasons = numbers + behaviour
+    n = len(reasons)
+    result = rows(
+        status=[0] * n, steady=[1] * n, period=[1] * n, impacts_per_period=[2.0] * n,
+        lyapunov=[-4.0] * n, lyapunov_error=[0.1] * n, floquet_modulus=np.full(n, 0.674),
+        dt_sensitive=np.ones(n, dtype=np.int8), dt_sensitive_reason=np.array(reasons, np.int8),
+    )  # fmt: skip
+    expected = [PERIODIC] * 3 + [UNRESOLVED] * 4
+    np.testing.assert_array_equal(verdict.regime(result), expected)
+    # the sign test of a moved exponent: −4 ± 0.1 against −0.1 ± 0.1 (within 3 errors of 0)
+    base = rows(period=[1, 1], tip_amplitude=[0.1, 0.1], lyapunov=[-4.0, -4.0],
+                lyapunov_error=[0.1, 0.1])  # fmt: skip
+    fine = rows(period=[1, 1], tip_amplitude=[0.1, 0.1], lyapunov=[-0.1, -3.0],
+                lyapunov_error=[0.1, 0.1])  # fmt: skip
+    got = verdict.dt_sensitive_reason(base, [fine], 1e-2)
+    np.testing.assert_array_equal(got, [EXPONENT_MOVED | SIGN_CHANGED, EXPONENT_MOVED])
+
+
 def test_regime_without_exponents():
     result = rows(status=[0, 0, 0], steady=[1, 0, 1], period=[2, 0, 1],
                   impacts_per_period=[1.0, 1.0, 0.0],
@@ -88,8 +120,20 @@ def test_dt_sensitive_rules():
         "lyapunov_error": np.array([[0.05], [0.05], [0.05], [1.0], [0.1]]),
         "floquet_modulus": np.array([0.7, 1.08, 0.7, np.nan, 0.5]),
     }
-    flags = verdict.dt_sensitive(base, [fine], tol=1e-2)
-    np.testing.assert_array_equal(flags, [1, 1, 1, 0, 1])
+    reasons = verdict.dt_sensitive_reason(base, [fine], tol=1e-2)
+    changed, crossed = PERIOD_CHANGED, STABILITY_CHANGED
+    moved, failed, shifted = EXPONENT_MOVED, ONE_RUN_FAILED, MULTIPLIER_MOVED
+    np.testing.assert_array_equal(reasons, [changed, crossed | shifted, moved, 0, failed])
+    # |μ| 0.78 → 0.724 (the grazing point of docs/verdicts.md): off, though stable in both
+    near = {**fine, "period": base["period"], "lyapunov": base["lyapunov"],
+            "floquet_modulus": np.array([0.724, 0.97, 0.7, np.nan, np.nan])}  # fmt: skip
+    base_near = {**base, "floquet_modulus": np.array([0.78, 0.9705, 0.7, np.nan, np.nan])}
+    np.testing.assert_array_equal(
+        verdict.dt_sensitive_reason(base_near, [near], 1e-2)[:3], [shifted, 0, 0]
+    )
+    # over two refined runs the reasons combine: the period changes at one, λ moves at both
+    again = verdict.dt_sensitive_reason(base, [fine, {**fine, "period": base["period"]}], 1e-2)
+    assert again[0] == changed and again[2] == moved
     # a near-neutral multiplier moving from 1.0004 to 0.9996 does not cross the circle
     assert not verdict.crosses_unit_circle(np.array([1.0004]), np.array([0.9996]))[0]
 

@@ -12,7 +12,13 @@ Imports the step wing (``kernels.step``) and ``kernels.cancel``."""
 from kernels.point.chunk import run_chunk
 from kernels.point.schedule import block_steady, carries, finish, first_block, next_block
 from kernels.point.single_run import advance
-from kernels.point.summaries import N_STROBE_COMPONENTS, chunk_outputs, finish_point
+from kernels.point.summaries import (
+    N_STROBE_COMPONENTS,
+    chunk_outputs,
+    detect_period,
+    finish_point,
+    orbit_scale,
+)
 from kernels.point.time_step import point_steps, steps_per_period, total_steps
 
 __all__ = [
@@ -20,11 +26,13 @@ __all__ = [
     "block_steady",
     "carries",
     "chunk_outputs",
+    "detect_period",
     "finish",
     "finish_point",
     "first_block",
     "N_STROBE_COMPONENTS",
     "next_block",
+    "orbit_scale",
     "point_steps",
     "run_chunk",
     "steps_per_period",

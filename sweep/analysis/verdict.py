@@ -1,21 +1,37 @@
 """A verdict per point that a reader can trust (numerics §11): behaviour or numerical noise?
 
 ``dt_sensitive`` compares a point with its refined runs (Δt/2, and Δt/4 with
-``refine_levels = 2``): it is set where the period changes, the leading Floquet multiplier
-crosses the unit circle, or an exponent moves by more than its statistical error (3
-standard errors of the difference) plus ``refine_tol`` of its size. Chaos changes its
-amplitude with Δt, as chaos does; that is not a flag. ``regime`` then says what a point
-is, from its status, the refinement, its impacts, its period and its leading exponent with
-that exponent's error (``lyapunov_error``): never from the sign of a raw exponent alone.
+``refine_levels = 2``, each started from the base run's final state): it is set where the
+period changes, the leading Floquet multiplier crosses the unit circle or moves by more
+than ``refine_tol`` of its size, or an exponent moves by more than its statistical error (3
+standard errors of the difference) plus ``refine_tol`` of its size, and
+``dt_sensitive_reason`` says which. Chaos changes its amplitude with Δt, as chaos does;
+that is not a flag. ``regime`` then says what a point is, from its status, the refinement,
+its impacts, its period and its leading exponent with that exponent's error
+(``lyapunov_error``): never from the sign of a raw exponent alone.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from kernels import status
+from kernels import N_STROBE_COMPONENTS, detect_period, orbit_scale, status
 from sweep.periodic import NEUTRAL_MARGIN
-from sweep.variables import CHAOTIC, INVALID, NEUTRAL, NOT_SETTLED, PERIODIC, UNRESOLVED
+from sweep.variables import (
+    BEHAVIOUR_CHANGED,
+    CHAOTIC,
+    EXPONENT_MOVED,
+    INVALID,
+    MULTIPLIER_MOVED,
+    NEUTRAL,
+    NOT_SETTLED,
+    ONE_RUN_FAILED,
+    PERIOD_CHANGED,
+    PERIODIC,
+    SIGN_CHANGED,
+    STABILITY_CHANGED,
+    UNRESOLVED,
+)
 
 # errors of the exponent that separate a sign from 0
 SIGMAS = 3.0
@@ -40,22 +56,59 @@ def exponents_moved(lam, err, lam2, err2, tol: float) -> np.ndarray:
     return (moved & np.isfinite(lam) & np.isfinite(lam2)).any(axis=1)
 
 
-def dt_sensitive(base: dict, refined: list[dict], tol: float) -> np.ndarray:
-    """1 where a refined run (dicts of ``period``, ``lyapunov``, ``lyapunov_error``,
-    ``tip_amplitude`` and optionally ``floquet_modulus``) disagrees with the base run:
-    the period changes, |μ| crosses 1, an exponent moves (``exponents_moved``), or only one
-    of the two failed."""
-    flag = np.zeros(base["period"].shape, dtype=bool)
+def sign_class(lam: np.ndarray, err: np.ndarray) -> np.ndarray:
+    """+1, 0 or −1: the exponent above, within or below SIGMAS errors of 0 (the regime's
+    test); 0 where unknown."""
+    with np.errstate(invalid="ignore"):
+        bound = SIGMAS * np.nan_to_num(err)
+        return np.where(lam > bound, 1, np.where(lam < -bound, -1, 0))
+
+
+def window_periods(strobe, tips, omega, periods, period_max: int, tol: float) -> np.ndarray:
+    """The period each point's window repeats with, settled or not: the kernel's test
+    (``kernels.detect_period`` on the window's strobes, on the scale of the tip's range over
+    it) without its requirement that the transient passed the steady test (the kernel's
+    ``periods`` are 0 there). A refined run from the base run's final state that repeats
+    within ``period_tol`` of the orbit but not within ``steady_tol`` (a stiff stop's 2e-6
+    jitter) agrees on the period; ``periods`` where the run stopped (−1)."""
+    out = np.asarray(periods).copy()
+    for p in np.flatnonzero(out >= 0):
+        rows = np.ascontiguousarray(strobe[p, :, :N_STROBE_COMPONENTS])
+        if not np.isfinite(rows).all() or not np.isfinite(tips[p]).all():
+            continue
+        span = float(tips[p].max() - tips[p].min()) if tips.shape[1] else 0.0
+        out[p] = detect_period(rows, orbit_scale(float(omega[p]), span), period_max, tol)
+    return out
+
+
+def dt_sensitive_reason(base: dict, refined: list[dict], tol: float) -> np.ndarray:
+    """Why each point's refined runs (dicts of ``period``, ``lyapunov``, ``lyapunov_error``,
+    ``tip_amplitude`` and optionally ``floquet_modulus``) disagree with its base run, as the
+    bits of ``flags.DT_REASONS`` (0: they agree): the period changes, |μ| crosses 1, an
+    exponent moves (``exponents_moved``), only one of the two failed, or |μ| moves by more
+    than ``tol`` of its size (second order: the base run's |μ| is then off by about 4/3 of
+    that, beyond what a verdict should quote unflagged)."""
+    reason = np.zeros(base["period"].shape, dtype=np.int8)
     for fine in refined:
-        flag |= base["period"] != fine["period"]
-        flag |= np.isnan(base["tip_amplitude"]) != np.isnan(fine["tip_amplitude"])
-        flag |= exponents_moved(
+        reason[base["period"] != fine["period"]] |= PERIOD_CHANGED
+        failed = np.isnan(base["tip_amplitude"]) != np.isnan(fine["tip_amplitude"])
+        reason[failed] |= ONE_RUN_FAILED
+        moved = exponents_moved(
             base["lyapunov"], base["lyapunov_error"], fine["lyapunov"],
             fine["lyapunov_error"], tol,
         )  # fmt: skip
+        reason[moved] |= EXPONENT_MOVED
+        if base["lyapunov"].shape[1]:
+            sign = sign_class(base["lyapunov"][:, 0], base["lyapunov_error"][:, 0])
+            fine_sign = sign_class(fine["lyapunov"][:, 0], fine["lyapunov_error"][:, 0])
+            reason[moved & (sign != fine_sign)] |= SIGN_CHANGED
         if "floquet_modulus" in base:
-            flag |= crosses_unit_circle(base["floquet_modulus"], fine["floquet_modulus"])
-    return flag.astype(np.int8)
+            mu, mu_fine = base["floquet_modulus"], fine["floquet_modulus"]
+            reason[crosses_unit_circle(mu, mu_fine)] |= STABILITY_CHANGED
+            with np.errstate(invalid="ignore"):
+                shifted = np.abs(mu_fine - mu) > tol * np.fmax(np.abs(mu), np.abs(mu_fine))
+            reason[shifted] |= MULTIPLIER_MOVED
+    return reason
 
 
 def regime(result: dict) -> np.ndarray:
@@ -93,7 +146,9 @@ def regime(result: dict) -> np.ndarray:
             contradiction = known & ((mu > 1.0 + NEUTRAL_MARGIN) | (stable & growing))
         out[known & stable] = PERIODIC
         out[known & neutral] = NEUTRAL
-    if "dt_sensitive" in result:
+    if "dt_sensitive_reason" in result:  # a number that moved is flagged, not undecided
+        contradiction |= (result["dt_sensitive_reason"] & BEHAVIOUR_CHANGED) != 0
+    elif "dt_sensitive" in result:
         contradiction |= result["dt_sensitive"] == 1
     out[contradiction] = UNRESOLVED
     out[codes != status.OK] = INVALID

@@ -3,6 +3,7 @@ persisted and written as they arrive.
 
 - ``runner``: :func:`run`, from a spec to the finished file;
 - ``compute``: one chunk of points, the function a dask task runs;
+- ``refinement``: its refined runs from the final states, and the verdict on them;
 - ``dispatch``: the chunks as tasks, submitted, checked, watched;
 - ``scheduler``: the dask client, a local cluster or a scheduler that answers;
 - ``warmup``: the batched kernel's cold compile shared with a helper process."""

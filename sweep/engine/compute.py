@@ -124,14 +124,9 @@ def compute_points(
     result["dominant_frequency"] = spectral["dominant_order"] * rows[:, PARAM.omega]
     out_of_range(nm, rows, out.tips, result)
     if nm.refine:  # the same points at Δt_p/2 (and /4): behaviour or numerical noise?
-        levels = []
-        for level in range(1, nm.refine_levels + 1):
-            fine = chunk_outputs(n, R, S, M, nm.lyapunov_count)
-            divided = config._replace(step_divisor=2**level)
-            if kernel(rows, divided, lines, starts, fine, flag):
-                raise Cancelled("the chunk was stopped part-way (the sweep was interrupted)")
-            levels.append({"tip_amplitude": fine.tip_amplitude, **chaos(spec, rows, fine)})
-        result.update(refined(nm, result, levels))
+        from sweep.engine.refinement import refine, refined
+
+        result.update(refined(nm, result, refine(spec, rows, out, kernel, flag), out, rows))
     result["regime"] = verdict.regime(result)
     return result
 
@@ -187,26 +182,6 @@ def chaos(spec: SweepSpec, rows: np.ndarray, out: ChunkOutputs) -> dict:
     if nm.floquet:
         got.update(floquet(nm, rows, out))
     return got
-
-
-def refined(nm: dict, result: dict, levels: list[dict]) -> dict:
-    """The refined runs' amplitude, period, leading exponent (and leading |μ|) on the
-    ``refinement`` dimension, and ``dt_sensitive`` (``verdict.dt_sensitive``)."""
-
-    def stack(name):
-        return np.stack([lv[name] for lv in levels], axis=1)
-
-    lead = [lv["lyapunov"][:, 0] if lv["lyapunov"].shape[1] else
-            np.full(lv["period"].shape, np.nan) for lv in levels]  # fmt: skip
-    out = {
-        "refined_tip_amplitude": stack("tip_amplitude"),
-        "refined_period": stack("period"),
-        "refined_lyapunov": np.stack(lead, axis=1),
-        "dt_sensitive": verdict.dt_sensitive(result, levels, nm.refine_tol),
-    }
-    if nm.floquet:
-        out["refined_floquet_modulus"] = stack("floquet_modulus")
-    return out
 
 
 def floquet(nm: dict, rows: np.ndarray, out: ChunkOutputs) -> dict:

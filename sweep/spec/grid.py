@@ -39,8 +39,9 @@ AXES = params.AXES  # dimensions of every sweep file (sweep.params.MODEL)
 # smooth map, the trapezoidal member with its own derivative, numerics §13; 8: those
 # multipliers from DΦⁿ taken at the fixed point itself; 9: DΦⁿ from runs of whole steps as
 # matrix powers, the same to its rounding, which can move Newton's fixed point within its
-# tolerance): a store of an older format is another sweep
-SPEC_FORMAT = 9
+# tolerance; 10: refined runs from the base run's final state, with refined_steady and
+# dt_sensitive_reason): a store of an older format is another sweep
+SPEC_FORMAT = 10
 DIRECTIONS = {"up": ("up",), "down": ("down",), "both": ("up", "down")}
 
 

@@ -5,10 +5,12 @@ and where its numbers come from (style §5), each a :class:`Variable` and each w
 - ``declaration``: :class:`Variable`, ``declared`` and ``declared_attributes``, and a model
   parameter as a variable (``parameter``);
 - ``maps``: the sweep maps' variables, coordinates and resonance maps, and their sizes;
+- ``refined``: the refined runs' variables and the verdict on them (``refine``);
 - ``run``: the variables of a run's file (``simulate``), its impacts, stick phases, clock;
 - ``orbits``: an orbit's file, a branch's and the orbits of a sweep;
 - ``basins``: a basin sweep's attractors;
-- ``flags``: the CF flag tables (status, regime, orbit status, bifurcation);
+- ``flags``: the CF flag tables (status, regime, orbit status, bifurcation, why a point
+  is dt_sensitive);
 - ``attributes``: what a variable's attributes say beyond units (methods, tolerances).
 
 Imports only ``sweep.params`` and the kernels' face (status codes, sample columns)."""
@@ -31,17 +33,25 @@ _FACE = {
     ),
     **dict.fromkeys(
         (
+            "BEHAVIOUR_CHANGED",
             "BIFURCATIONS",
             "CHAOTIC",
+            "DT_REASONS",
+            "EXPONENT_MOVED",
             "FLAG",
             "flag_attributes",
             "FLAG_TABLES",
             "INVALID",
+            "MULTIPLIER_MOVED",
             "NEUTRAL",
             "NOT_SETTLED",
+            "ONE_RUN_FAILED",
             "ORBIT_STATUS",
+            "PERIOD_CHANGED",
             "PERIODIC",
             "REGIMES",
+            "SIGN_CHANGED",
+            "STABILITY_CHANGED",
             "SWEEP_ORBIT_STATUS",
             "UNRESOLVED",
         ),

@@ -30,8 +30,9 @@ REGIME_RULES = {
     "there: the free slider's exponent is 0)",
     CHAOTIC: "not settled, with impacts, leading exponent above 0 by more than 3 errors",
     NOT_SETTLED: "not settled, leading exponent below 0 (still converging) or not computed",
-    UNRESOLVED: "dt_sensitive (the refined runs disagree), or a settled point whose orbit's "
-    "leading |Floquet multiplier| exceeds 1 or contradicts its leading exponent",
+    UNRESOLVED: "the refined runs disagree on the behaviour (dt_sensitive_reason: period, "
+    "stability, the exponent's sign, a failed run), or a settled point whose orbit's leading "
+    "|Floquet multiplier| exceeds 1 or contradicts its leading exponent",
     INVALID: "status is not ok",
 }
 
@@ -59,6 +60,36 @@ ORBIT_STATUS = {0: "converged", 1: "not_converged", 2: "run_failed"}
 SWEEP_ORBIT_STATUS = {**ORBIT_STATUS, 3: "not_periodic"}
 
 
+# why a point is dt_sensitive, one bit a reason (a CF flag_masks variable, numerics §11)
+PERIOD_CHANGED, STABILITY_CHANGED, EXPONENT_MOVED, ONE_RUN_FAILED, MULTIPLIER_MOVED = (
+    1, 2, 4, 8, 16
+)  # fmt: skip
+SIGN_CHANGED = 32
+DT_REASONS = {
+    PERIOD_CHANGED: "period_changed",
+    STABILITY_CHANGED: "stability_changed",
+    EXPONENT_MOVED: "exponent_moved",
+    ONE_RUN_FAILED: "one_run_failed",
+    MULTIPLIER_MOVED: "multiplier_moved",
+    SIGN_CHANGED: "exponent_sign_changed",
+}
+# the reasons that put the behaviour itself in doubt (the regime is then
+# numerically_unresolved); the others flag a number that moved, not what the point is
+BEHAVIOUR_CHANGED = PERIOD_CHANGED | STABILITY_CHANGED | ONE_RUN_FAILED | SIGN_CHANGED
+DT_REASON_RULES = (
+    "period_changed: a refined run's period differs (0: it did not settle); "
+    "stability_changed: the leading |Floquet multiplier| crosses 1 between the runs; "
+    "exponent_moved: an exponent moves by more than 3 errors of the difference plus "
+    "refine_tol of its size; one_run_failed: one of the two runs left float64 or stopped; "
+    "multiplier_moved: the leading |Floquet multiplier| moves by more than refine_tol of "
+    "its size; exponent_sign_changed: the leading exponent is above, within or below 3 "
+    "errors of 0 in one run and not in the other. The regime is numerically_unresolved for "
+    "period_changed, stability_changed, one_run_failed and exponent_sign_changed; the "
+    "others flag a number, not the behaviour"
+)
+# flag variables whose codes are bits (CF flag_masks), each set alone or together
+MASK_TABLES = {"dt_reason"}
+
 # a flag variable's (codes, their meanings, a comment or None), by Variable.flags
 FLAG_TABLES = {
     "status": _status_flags,
@@ -68,6 +99,7 @@ FLAG_TABLES = {
     "orbit_status": lambda: (list(ORBIT_STATUS), ORBIT_STATUS, None),
     "sweep_orbit_status": lambda: (list(SWEEP_ORBIT_STATUS), SWEEP_ORBIT_STATUS, None),
     "bifurcation": lambda: (list(FLAG.values()), dict(enumerate(BIFURCATIONS)), BIFURCATION_RULES),
+    "dt_reason": lambda: (list(DT_REASONS), DT_REASONS, DT_REASON_RULES),
 }
 
 
@@ -78,7 +110,7 @@ def flag_attributes(table: str | None) -> dict:
         return {}
     codes, meanings, comment = FLAG_TABLES[table]()
     attrs = {
-        "flag_values": np.array(codes, dtype=np.int8),
+        "flag_masks" if table in MASK_TABLES else "flag_values": np.array(codes, dtype=np.int8),
         "flag_meanings": " ".join(meanings[c] for c in codes),
     }
     if comment:

@@ -1,8 +1,8 @@
 """Every variable of a sweep's maps declared once (a ``declaration.Variable``, style §5):
 dims, dtype, units, long_name, what fills it (a kernel output and component, or the sweep
 function that computes it), its encoding and its CF flags; with the maps' coordinates and
-resonance maps. Those of a run's file are in ``run``, of a basin sweep's attractors in
-``basins``, of the orbit files in ``orbits``.
+resonance maps. The refined runs' (``refine``) are in ``refined``, a run's file's in ``run``,
+a basin sweep's attractors' in ``basins``, the orbit files' in ``orbits``.
 
 The tables drive the datasets built by ``simulate`` and the sweep, their netCDF
 attributes, and the docs' variable list. All quantities are nondimensional (numerics
@@ -17,6 +17,7 @@ import numpy as np
 from kernels import RESOLVED_CONTACT
 from sweep import params
 from sweep.variables.declaration import Variable, parameter
+from sweep.variables.refined import REFINED_VARIABLES
 
 # a sweep map's variable: the one declaration of every file's (declaration.Variable)
 MapVariable = Variable
@@ -232,44 +233,7 @@ MAP_VARIABLES: dict[str, MapVariable] = {
         "in the norm (u, v/omega_ref, x, x'/omega_ref); converged <= 1e-10",
         computed_by="sweep.engine.compute.floquet",
     ),
-    "refined_tip_amplitude": MapVariable(
-        ("refinement",),
-        "f8",
-        "1",
-        "tip_amplitude of the same point run at time_step / refinement",
-        computed_by="sweep.engine.compute.refined",
-    ),
-    "refined_period": MapVariable(
-        ("refinement",),
-        "i4",
-        "1",
-        "period of the same point run there",
-        computed_by="sweep.engine.compute.refined",
-    ),
-    "refined_lyapunov": MapVariable(
-        ("refinement",),
-        "f8",
-        "1",
-        "leading Lyapunov exponent of the same point run there",
-        computed_by="sweep.engine.compute.refined",
-    ),
-    "refined_floquet_modulus": MapVariable(
-        ("refinement",),
-        "f8",
-        "1",
-        "floquet_modulus of the same point run there",
-        computed_by="sweep.engine.compute.refined",
-    ),
-    "dt_sensitive": MapVariable(
-        (),
-        "i1",
-        "1",
-        "1 where a refined run changes the period, takes |mu| across 1, or moves an exponent "
-        "by more than its error plus refine_tol of its size: numerical, not physical, "
-        "behaviour (an amplitude that jitters, as chaos does, is not a flag)",
-        computed_by="sweep.engine.compute.refined",
-        flags="yes_no",
-    ),
+    **REFINED_VARIABLES,
 }
 # variables a sweep writes only when its numerics ask for them
 OPTIONAL_VARIABLES = {
@@ -277,7 +241,9 @@ OPTIONAL_VARIABLES = {
     "refined_period": lambda nm: nm.refine,
     "refined_lyapunov": lambda nm: nm.refine,
     "refined_floquet_modulus": lambda nm: nm.refine and nm.floquet,
+    "refined_steady": lambda nm: nm.refine,
     "dt_sensitive": lambda nm: nm.refine,
+    "dt_sensitive_reason": lambda nm: nm.refine,
     "lyapunov": lambda nm: nm.lyapunov_count > 0,
     "lyapunov_error": lambda nm: nm.lyapunov_count > 0,
     "floquet_modulus": lambda nm: nm.floquet,
