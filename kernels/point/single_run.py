@@ -11,6 +11,7 @@ from kernels.jit import njit
 from kernels.step import (
     add_step,
     apply_run,
+    beyond_a_stop,
     crossed_stop,
     defer_step,
     drive,
@@ -126,7 +127,7 @@ def advance(k, factors, state, n_steps, record, stats, tangents):
             )
         else:
             if runs:
-                defer_step(tangents, p > k.g2 or p < -k.g1)
+                defer_step(tangents, beyond_a_stop(p, k.g1, k.g2))
             else:
                 for j in range(n_tangents):
                     tangent_step(k, factors, tangents, j, branch, zt, rt)

@@ -34,7 +34,7 @@ from kernels.step.hht import (
     tangent_step,
     update_beam,
 )
-from kernels.step.rail import stuck_step
+from kernels.step.rail import beyond_a_stop, stuck_step
 from kernels.step.record import (
     impact_event,
     linear_fraction,
@@ -66,6 +66,7 @@ __all__ = [
     "add_step",
     "apply_run",
     "banded",
+    "beyond_a_stop",
     "carried_xprev",
     "contact_resolution",
     "crossed_stop",

@@ -35,6 +35,7 @@ from kernels.containers import Stats
 from kernels.jit import njit
 from kernels.step.banded import h_matvec, ul_solve
 from kernels.step.rail import (  # noqa: F401 (the step's functions, re-exported for kernels.lanes.block)
+    beyond_a_stop,
     contact,
     contact_branch,
     friction,

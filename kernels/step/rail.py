@@ -69,12 +69,20 @@ def contact(p, pv, q, inv_q_kappa, cs_k, g1, g2):
 
 
 @njit(nogil=True, cache=True, inline="always")
+def beyond_a_stop(p, g1, g2):
+    """True where the gap predictor p lies beyond a stop (p > g2 or p < −g1): the step's
+    contact branch, all an elastic stop's derivative depends on (:func:`tangent_contact`;
+    ``kernels.step.tangent`` groups whole steps by it)."""
+    return p > g2 or p < -g1
+
+
+@njit(nogil=True, cache=True, inline="always")
 def tangent_contact(p, pv, dp, dpv, q, inv_q_kappa, cs_k, g1, g2):
     """(δs, δfc): the derivative of :func:`contact` at (p, pv) applied to (δp, δpv)
     (numerics §9): on the branch the step took, fc = (p − g + (c_s/κ)pv)/(q' + 1/κ), so
     δfc = (δp + (c_s/κ)δpv)/(q' + 1/κ); at the stop's face δfc = δp/q; free or clipped,
     δfc = 0. The undamped contact force is continuous in p: no saltation term."""
-    side = p > g2 or p < -g1
+    side = beyond_a_stop(p, g1, g2)
     if cs_k == 0.0 or not side:  # elastic stops, or free: the branch is p's side alone
         dfc = dp * inv_q_kappa if side else 0.0
         return dp - q * dfc, dfc

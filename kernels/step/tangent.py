@@ -23,7 +23,7 @@ import numpy as np
 
 from kernels.containers import LAMBDA1_SQUARED, Tangents
 from kernels.jit import njit
-from kernels.step.hht import tangent_step
+from kernels.step.hht import beyond_a_stop, tangent_step
 
 N_SLIDER = 4  # δx, δẋ, δẍ, δfc
 
@@ -173,7 +173,7 @@ def step_powers(k, factors, M, bits):
     powers = np.empty((2, max(bits, 1), D, D))
     zt, rt = np.empty(M), np.empty(M)
     inside = k.g2 + abs(k.g2) + 1.0  # beyond the stop at g2, even a huge one
-    if not inside > k.g2:  # no stop at g2: beyond the one at −g1
+    if not beyond_a_stop(inside, k.g1, k.g2):  # no stop at g2: beyond the one at −g1
         inside = -k.g1 - abs(k.g1) - 1.0
     for side in range(2):
         t = identity_tangents(M, 1)

@@ -64,15 +64,17 @@ def sign_class(lam: np.ndarray, err: np.ndarray) -> np.ndarray:
         return np.where(lam > bound, 1, np.where(lam < -bound, -1, 0))
 
 
-def window_periods(strobe, tips, omega, periods, period_max: int, tol: float) -> np.ndarray:
+def window_periods(strobe, tips, omega, periods, period_max: int, tol: float, only=None):
     """The period each point's window repeats with, settled or not: the kernel's test
     (``kernels.detect_period`` on the window's strobes, on the scale of the tip's range over
     it) without its requirement that the transient passed the steady test (the kernel's
     ``periods`` are 0 there). A refined run from the base run's final state that repeats
     within ``period_tol`` of the orbit but not within ``steady_tol`` (a stiff stop's 2e-6
-    jitter) agrees on the period; ``periods`` where the run stopped (−1)."""
+    jitter) agrees on the period; ``periods`` where the run stopped (−1), and outside the
+    points ``only`` (a mask) where it is given."""
     out = np.asarray(periods).copy()
-    for p in np.flatnonzero(out >= 0):
+    todo = out >= 0 if only is None else (out >= 0) & only
+    for p in np.flatnonzero(todo):
         rows = np.ascontiguousarray(strobe[p, :, :N_STROBE_COMPONENTS])
         if not np.isfinite(rows).all() or not np.isfinite(tips[p]).all():
             continue

@@ -35,10 +35,11 @@ def refine(spec: SweepSpec, rows: np.ndarray, out: ChunkOutputs, kernel, flag) -
     return levels
 
 
-def window_periods(nm, rows: np.ndarray, out: ChunkOutputs) -> np.ndarray:
-    """``verdict.window_periods`` of a chunk's run."""
+def window_periods(nm, rows: np.ndarray, out: ChunkOutputs, only=None) -> np.ndarray:
+    """``verdict.window_periods`` of a chunk's run (of the points ``only``, where given)."""
+    omega = rows[:, PARAM.omega]
     return verdict.window_periods(
-        out.strobe, out.tips, rows[:, PARAM.omega], out.periods, nm.period_max, nm.period_tol
+        out.strobe, out.tips, omega, out.periods, nm.period_max, nm.period_tol, only
     )
 
 
@@ -62,7 +63,8 @@ def refined(nm: dict, result: dict, levels: list[dict], out: ChunkOutputs, rows)
             np.full(lv["period"].shape, np.nan) for lv in levels]  # fmt: skip
     # the base run's period as the refined runs' is taken: its window's, settled or not
     settled = out.steady == 1
-    base = {**result, "period": np.where(settled, result["period"], window_periods(nm, rows, out))}
+    windows = window_periods(nm, rows, out, only=~settled)
+    base = {**result, "period": np.where(settled, result["period"], windows)}
     reason = verdict.dt_sensitive_reason(base, levels, nm.refine_tol)
     out = {
         "refined_tip_amplitude": stack("tip_amplitude"),
